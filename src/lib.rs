@@ -1,0 +1,10 @@
+//! hopsim: the planar spring-mass (SLIP) model of running and hopping.
+//!
+//! A point mass on a massless spring leg alternates stance and flight. The library simulates
+//! many consecutive hops, solves the boundary-value problem for the symmetric stance (the
+//! stiffness `K*` and contact time `T*`), and analyses the apex return map.
+
+mod dop853_tableau;
+pub mod integrate;
+pub mod model;
+pub mod stance;

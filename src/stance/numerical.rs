@@ -1,0 +1,2 @@
+//! Numerical stance.
+pub struct NumericalStance;
