@@ -5,6 +5,9 @@
 //! stiffness `K*` and contact time `T*`), and analyses the apex return map.
 
 mod dop853_tableau;
+pub mod bvp;
+pub mod flight;
 pub mod integrate;
 pub mod model;
+pub mod sim;
 pub mod stance;

@@ -1,2 +1,292 @@
-//! Numerical stance.
-pub struct NumericalStance;
+//! The numerical stance: the full nonlinear equations, integrated in the Cartesian form (6)
+//! (no trigonometry in the right-hand side; equivalent to the polar form (11)) with an adaptive
+//! 8th-order method, lift-off located as the rising zero of `L^2 - 1`.
+
+use super::{check_lift_off, Failure, LiftOff, StanceModel};
+use crate::integrate::{
+    dop853_step, integrate_to_event, locate, Backend, Control, Ending, Event, Rhs, StepView,
+    Tolerances, Vec4,
+};
+use crate::model::{State, Touchdown};
+
+/// Stance equations (6) at stiffness `K`: `X'' = K (1/L - 1) X`, `Y'' = K (1/L - 1) Y - 1`.
+#[derive(Debug, Clone, Copy)]
+pub struct SlipRhs {
+    pub k: f64,
+}
+
+impl Rhs for SlipRhs {
+    #[inline(always)]
+    fn rhs(&self, y: &Vec4) -> Vec4 {
+        let l = (y[0] * y[0] + y[1] * y[1]).sqrt();
+        let s = self.k * (1.0 / l - 1.0);
+        [y[2], y[3], s * y[0], s * y[1] - 1.0]
+    }
+}
+
+/// Lift-off: `g = X^2 + Y^2 - 1` rises through zero (the leg regains its rest length while
+/// lengthening).
+pub struct LegAtRest;
+
+impl Event for LegAtRest {
+    #[inline(always)]
+    fn value(&self, y: &Vec4) -> f64 {
+        y[0] * y[0] + y[1] * y[1] - 1.0
+    }
+    #[inline(always)]
+    fn rate(&self, y: &Vec4, _f: &Vec4) -> f64 {
+        2.0 * (y[0] * y[2] + y[1] * y[3])
+    }
+}
+
+/// Maximum compression: `g = X X' + Y Y' = L L'` rises through zero.
+pub struct LegStopsShortening;
+
+impl Event for LegStopsShortening {
+    #[inline(always)]
+    fn value(&self, y: &Vec4) -> f64 {
+        y[0] * y[2] + y[1] * y[3]
+    }
+    #[inline(always)]
+    fn rate(&self, y: &Vec4, f: &Vec4) -> f64 {
+        y[2] * y[2] + y[3] * y[3] + y[0] * f[2] + y[1] * f[3]
+    }
+}
+
+/// Settings of the numerical stance.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NumericalStance {
+    /// Step-size control tolerances (default 1e-10, 1e-10).
+    pub tolerances: Tolerances,
+    /// Which driver takes the adaptive steps (default: the native one).
+    pub backend: Backend,
+    /// Bound on the dimensionless stance duration (default 10); beyond it: `no_lift_off`.
+    pub max_duration: f64,
+    /// Locate the instant of maximum compression precisely (default true). Without it the
+    /// largest compression is the one seen at accepted steps, which is enough for the apex map.
+    pub locate_max_compression: bool,
+}
+
+impl Default for NumericalStance {
+    fn default() -> Self {
+        Self {
+            tolerances: Tolerances::default(),
+            backend: Backend::Native,
+            max_duration: 10.0,
+            locate_max_compression: true,
+        }
+    }
+}
+
+fn to_vec(s: &State) -> Vec4 {
+    [s.x, s.y, s.vx, s.vy]
+}
+
+fn to_state(v: &Vec4) -> State {
+    State {
+        x: v[0],
+        y: v[1],
+        vx: v[2],
+        vy: v[3],
+    }
+}
+
+/// What the observer finds along the way.
+struct Watch {
+    min_l2: f64,
+    fell: bool,
+}
+
+impl NumericalStance {
+    /// The map-speed configuration: no precise maximum-compression location.
+    pub fn for_maps(self) -> Self {
+        Self {
+            locate_max_compression: false,
+            ..self
+        }
+    }
+
+    /// Integrates one stance; `record` receives every accepted step (the last one cut at
+    /// lift-off).
+    pub fn integrate(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        record: Option<&mut Vec<StepView>>,
+    ) -> Result<LiftOff, Failure> {
+        let lo = self.to_rest_length(k, td, record)?;
+        check_lift_off(&lo.state)?;
+        Ok(lo)
+    }
+
+    /// Integrates until the leg regains its rest length, without the lift-off checks of
+    /// [`check_lift_off`] (the shooting method needs the angle there whatever the velocity).
+    pub fn to_rest_length(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        mut record: Option<&mut Vec<StepView>>,
+    ) -> Result<LiftOff, Failure> {
+        if !(k > 0.0 && k.is_finite()) || td.l_d() <= 0.0 {
+            // No stiffness, or the leg would not be compressed at all.
+            return Err(Failure::NoFlight);
+        }
+        let sys = SlipRhs { k };
+        let s0 = td.state();
+        let y0 = to_vec(&s0);
+        let mut w = Watch {
+            min_l2: 1.0,
+            fell: false,
+        };
+        let mut extra = crate::integrate::Stats::default();
+        let locate_max = self.locate_max_compression;
+        let out = integrate_to_event(
+            &sys,
+            &LegAtRest,
+            0.0,
+            y0,
+            self.max_duration,
+            &self.tolerances,
+            self.backend,
+            |step| {
+                let l2 = step.y1[0] * step.y1[0] + step.y1[1] * step.y1[1];
+                if l2 < w.min_l2 {
+                    w.min_l2 = l2;
+                }
+                if locate_max {
+                    let e = LegStopsShortening;
+                    if e.value(&step.y0) < 0.0 && e.value(&step.y1) >= 0.0 {
+                        let (_, ym) = locate(&sys, &e, step, &mut extra);
+                        let lm = ym[0] * ym[0] + ym[1] * ym[1];
+                        w.min_l2 = w.min_l2.min(lm);
+                    }
+                }
+                if let Some(r) = record.as_deref_mut() {
+                    r.push(*step);
+                }
+                if step.y1[1] <= 0.0 || l2 < 1e-6 {
+                    w.fell = true;
+                    return Control::Abort;
+                }
+                Control::Continue
+            },
+        );
+        let mut stats = out.stats;
+        stats.add(&extra);
+        match out.ending {
+            Ending::Event => {}
+            Ending::Aborted if w.fell => return Err(Failure::Fall),
+            Ending::Aborted | Ending::TimeLimit => return Err(Failure::NoLiftOff),
+            Ending::Failed => return Err(Failure::IntegrationFailed),
+        }
+        let lo = to_state(&out.y);
+        if lo.y <= 0.0 {
+            // The leg regained its length below the ground: the body fell first.
+            return Err(Failure::Fall);
+        }
+        let e0 = s0.energy(k);
+        let e1 = lo.energy(k);
+        Ok(LiftOff {
+            duration: out.t,
+            state: lo,
+            max_compression: 1.0 - w.min_l2.sqrt(),
+            energy_drift: (e1 - e0) / e0,
+            stats,
+        })
+    }
+}
+
+impl StanceModel for NumericalStance {
+    fn name(&self) -> &'static str {
+        "numerical"
+    }
+
+    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        self.integrate(k, td, None)
+    }
+
+    fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
+        let mut steps = Vec::new();
+        if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
+            return Vec::new();
+        }
+        let sys = SlipRhs { k };
+        let mut out = Vec::with_capacity(times.len());
+        for &t in times {
+            // The accepted step containing t; re-step from its start (8th order, no interpolant).
+            let i = steps.partition_point(|s| s.t1 < t).min(steps.len() - 1);
+            let s = &steps[i];
+            let h = (t - s.t0).clamp(0.0, s.t1 - s.t0);
+            let y = if h == 0.0 {
+                s.y0
+            } else {
+                dop853_step(&sys, &s.y0, &s.f0, h)
+            };
+            out.push(to_state(&y));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mcmahon() -> Touchdown {
+        Touchdown::new(1.60, 0.245, 0.50)
+    }
+
+    #[test]
+    fn energy_is_conserved_to_1e9() {
+        for k in [12.0, 15.493, 40.0, 200.0] {
+            let lo = NumericalStance::default().stance(k, &mcmahon()).unwrap();
+            assert!(lo.energy_drift.abs() < 1e-9, "K={k}: drift {}", lo.energy_drift);
+        }
+    }
+
+    #[test]
+    fn backends_agree_to_1e10() {
+        let a = NumericalStance::default().stance(15.493, &mcmahon()).unwrap();
+        let b = NumericalStance {
+            backend: Backend::OdeSolvers,
+            ..Default::default()
+        }
+        .stance(15.493, &mcmahon())
+        .unwrap();
+        assert!((a.duration - b.duration).abs() < 1e-10);
+        assert!((a.state.vx - b.state.vx).abs() < 1e-10);
+        assert!((a.state.vy - b.state.vy).abs() < 1e-10);
+        assert!((a.max_compression - b.max_compression).abs() < 1e-10);
+    }
+
+    #[test]
+    fn lift_off_is_at_rest_length() {
+        let lo = NumericalStance::default().stance(15.493, &mcmahon()).unwrap();
+        assert!((lo.state.leg_length() - 1.0).abs() < 1e-14);
+        assert!(lo.state.leg_rate() > 0.0);
+    }
+
+    #[test]
+    fn soft_leg_falls_and_slow_runner_bounces_back() {
+        let s = NumericalStance::default();
+        // A leg too soft to carry the weight: the body reaches the ground.
+        assert_eq!(s.stance(0.5, &Touchdown::new(0.5, 0.3, 0.3)), Err(Failure::Fall));
+        // A soft leg at speed: the mass vaults over the foot and the leg regains its length
+        // on the way down.
+        assert_eq!(s.stance(5.0, &mcmahon()), Err(Failure::NoFlight));
+        // Too slow to vault over the foot: the mass comes back.
+        let slow = Touchdown::new(0.1, 0.3, 0.5);
+        assert_eq!(s.stance(20.0, &slow), Err(Failure::BounceBackwards));
+    }
+
+    #[test]
+    fn samples_match_the_located_lift_off() {
+        let s = NumericalStance::default();
+        let lo = s.stance(15.493, &mcmahon()).unwrap();
+        let pts = s.sample(15.493, &mcmahon(), &[0.0, 0.5 * lo.duration, lo.duration]);
+        assert!((pts[0].leg_length() - 1.0).abs() < 1e-15);
+        assert!(pts[1].leg_length() < 0.9);
+        assert!((pts[2].x - lo.state.x).abs() < 1e-12);
+        assert!((pts[2].vy - lo.state.vy).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,394 @@
+//! Multi-step simulation: flight and stance alternate for a number of apex-to-apex steps or
+//! until a failure, with per-step measures and a trajectory sampled at a fixed rate.
+//! Everything here is dimensionless (see [`crate::model`]); [`crate::report`] converts to SI.
+
+use crate::flight::{apex_after, ballistic, fall_time, rise_time, touchdown_after};
+use crate::integrate::Stats;
+use crate::model::{Apex, State, Touchdown};
+use crate::stance::{Failure, LiftOff, StanceModel};
+use serde::Serialize;
+
+/// The leg: dimensionless stiffness `K` and angle of attack `alpha` (from vertical, rad).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Leg {
+    pub k: f64,
+    pub alpha: f64,
+}
+
+/// One apex-to-apex map: the touchdown, the stance and the next apex.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hop {
+    pub touchdown: Touchdown,
+    pub lift_off: LiftOff,
+    pub apex: Apex,
+}
+
+/// The apex-to-apex map with any stance model.
+pub fn hop<M: StanceModel + ?Sized>(model: &M, leg: Leg, apex: &Apex) -> Result<Hop, Failure> {
+    let touchdown = touchdown_after(apex, leg.alpha)?;
+    let lift_off = model.stance(leg.k, &touchdown)?;
+    Ok(Hop {
+        touchdown,
+        lift_off,
+        apex: apex_after(&lift_off.state),
+    })
+}
+
+/// Per-step measures of a completed apex-to-apex step (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StepRecord {
+    /// 1-based step number.
+    pub index: usize,
+    /// Times of touchdown, lift-off and the apex that ends the step.
+    pub touchdown_time: f64,
+    pub lift_off_time: f64,
+    pub apex_time: f64,
+    /// Foot position of this stance.
+    pub foot_x: f64,
+    /// Touchdown Froude numbers.
+    pub touchdown_vx: f64,
+    pub touchdown_vy: f64,
+    /// Contact time `T_c`.
+    pub contact_time: f64,
+    /// Flight from this lift-off to the next touchdown; `None` when the next apex is too low
+    /// to place the leg.
+    pub aerial_time: Option<f64>,
+    /// Foot-to-foot distance to the next touchdown (`None` as for `aerial_time`).
+    pub step_length: Option<f64>,
+    /// The apex reached by this step.
+    pub apex_height: f64,
+    pub apex_speed: f64,
+    /// Leg angle from vertical at lift-off (rad) and the lift-off velocity.
+    pub lift_off_angle: f64,
+    pub lift_off_vx: f64,
+    pub lift_off_vy: f64,
+    /// Largest compression `1 - L_min` and leg force `K (1 - L_min)` (in body weights).
+    pub max_compression: f64,
+    pub peak_force: f64,
+    /// Relative energy change over the stance.
+    pub energy_drift: f64,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(tag = "outcome", rename_all = "snake_case")]
+pub enum RunOutcome {
+    /// All requested steps were completed.
+    Completed,
+    /// Step `step` (1-based) failed.
+    Failed { failure: Failure, step: usize },
+}
+
+impl RunOutcome {
+    /// `"completed"` or the failure's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunOutcome::Completed => "completed",
+            RunOutcome::Failed { failure, .. } => failure.name(),
+        }
+    }
+}
+
+/// Phase of a trajectory sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    Flight,
+    Stance,
+}
+
+impl Phase {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Phase::Flight => "flight",
+            Phase::Stance => "stance",
+        }
+    }
+}
+
+/// One trajectory sample: global position, velocity, leg length and force (body weights).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Sample {
+    pub t: f64,
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub leg_length: f64,
+    pub leg_force: f64,
+    pub phase: Phase,
+}
+
+/// Options of a multi-step run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Number of apex-to-apex steps.
+    pub steps: usize,
+    /// Trajectory sampling interval (dimensionless); `None` records no trajectory.
+    pub sample_interval: Option<f64>,
+    /// Time of the start apex; negative to start the record at a touchdown that follows it
+    /// (samples before `t = 0` are not recorded).
+    pub start_time: f64,
+}
+
+/// The result of a multi-step run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub leg: Leg,
+    pub start: Apex,
+    pub steps: Vec<StepRecord>,
+    pub outcome: RunOutcome,
+    pub trajectory: Vec<Sample>,
+    /// Integration work over all stances.
+    pub stats: Stats,
+}
+
+impl Run {
+    /// Largest relative energy change from the start over the run's lift-offs.
+    pub fn max_energy_drift(&self) -> f64 {
+        let e0 = self.start.energy();
+        self.steps
+            .iter()
+            .map(|s| {
+                let e = s.apex_height + 0.5 * s.apex_speed * s.apex_speed;
+                ((e - e0) / e0).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Sample times of the grid `start_time + j dt` inside `[a, b)` (and `t >= 0`).
+fn grid_times(opts: &RunOptions, a: f64, b: f64) -> Vec<f64> {
+    let Some(dt) = opts.sample_interval else {
+        return Vec::new();
+    };
+    let lo = a.max(0.0);
+    let j0 = ((lo - opts.start_time) / dt).ceil().max(0.0) as u64;
+    let mut out = Vec::new();
+    let mut j = j0;
+    loop {
+        let t = opts.start_time + j as f64 * dt;
+        if t >= b {
+            break;
+        }
+        if t >= lo {
+            out.push(t);
+        }
+        j += 1;
+    }
+    out
+}
+
+fn flight_samples(opts: &RunOptions, from: &State, t_from: f64, t_to: f64, out: &mut Vec<Sample>) {
+    for t in grid_times(opts, t_from, t_to) {
+        let s = ballistic(from, t - t_from);
+        out.push(Sample {
+            t,
+            x: s.x,
+            y: s.y,
+            vx: s.vx,
+            vy: s.vy,
+            leg_length: 1.0,
+            leg_force: 0.0,
+            phase: Phase::Flight,
+        });
+    }
+}
+
+/// Runs `opts.steps` apex-to-apex steps from the apex `start`.
+pub fn simulate<M: StanceModel + ?Sized>(
+    model: &M,
+    leg: Leg,
+    start: Apex,
+    opts: &RunOptions,
+) -> Run {
+    let mut run = Run {
+        leg,
+        start,
+        steps: Vec::with_capacity(opts.steps),
+        outcome: RunOutcome::Completed,
+        trajectory: Vec::new(),
+        stats: Stats::default(),
+    };
+    let mut apex = start;
+    let mut t = opts.start_time;
+    let mut x = 0.0;
+    let mut pending: Option<usize> = None; // step whose aerial time waits for this touchdown
+    for index in 1..=opts.steps {
+        let fail = |run: &mut Run, failure| {
+            run.outcome = RunOutcome::Failed {
+                failure,
+                step: index,
+            };
+        };
+        let td = match touchdown_after(&apex, leg.alpha) {
+            Ok(td) => td,
+            Err(f) => {
+                fail(&mut run, f);
+                break;
+            }
+        };
+        let t_fall = fall_time(&apex, leg.alpha).unwrap_or(0.0);
+        let t_td = t + t_fall;
+        let apex_state = State {
+            x,
+            y: apex.height,
+            vx: apex.speed,
+            vy: 0.0,
+        };
+        flight_samples(opts, &apex_state, t, t_td, &mut run.trajectory);
+        let x_td = x + apex.speed * t_fall;
+        let foot = x_td + leg.alpha.sin();
+        if let Some(prev) = pending.take() {
+            let p = &mut run.steps[prev];
+            p.aerial_time = Some(t_td - p.lift_off_time);
+            p.step_length = Some(foot - p.foot_x);
+        }
+        let lo = match model.stance(leg.k, &td) {
+            Ok(lo) => lo,
+            Err(f) => {
+                fail(&mut run, f);
+                break;
+            }
+        };
+        run.stats.add(&lo.stats);
+        let times = grid_times(opts, t_td, t_td + lo.duration);
+        if !times.is_empty() {
+            let local: Vec<f64> = times.iter().map(|&g| g - t_td).collect();
+            for (&g, s) in times.iter().zip(model.sample(leg.k, &td, &local)) {
+                let l = s.leg_length();
+                run.trajectory.push(Sample {
+                    t: g,
+                    x: s.x + foot,
+                    y: s.y,
+                    vx: s.vx,
+                    vy: s.vy,
+                    leg_length: l,
+                    leg_force: leg.k * (1.0 - l).max(0.0),
+                    phase: Phase::Stance,
+                });
+            }
+        }
+        let t_lo = t_td + lo.duration;
+        let next = apex_after(&lo.state);
+        let t_apex = t_lo + rise_time(&lo.state);
+        let lo_global = State {
+            x: lo.state.x + foot,
+            ..lo.state
+        };
+        flight_samples(opts, &lo_global, t_lo, t_apex, &mut run.trajectory);
+        run.steps.push(StepRecord {
+            index,
+            touchdown_time: t_td,
+            lift_off_time: t_lo,
+            apex_time: t_apex,
+            foot_x: foot,
+            touchdown_vx: td.vx,
+            touchdown_vy: td.vy,
+            contact_time: lo.duration,
+            aerial_time: None,
+            step_length: None,
+            apex_height: next.height,
+            apex_speed: next.speed,
+            lift_off_angle: lo.state.leg_angle(),
+            lift_off_vx: lo.state.vx,
+            lift_off_vy: lo.state.vy,
+            max_compression: lo.max_compression,
+            peak_force: leg.k * lo.max_compression,
+            energy_drift: lo.energy_drift,
+        });
+        pending = Some(run.steps.len() - 1);
+        apex = next;
+        t = t_apex;
+        x = lo_global.x + lo.state.vx * rise_time(&lo.state);
+    }
+    // The last completed step's flight ends at the touchdown that would follow, if any.
+    if let Some(prev) = pending {
+        if let Ok(t_fall) = fall_time(&apex, leg.alpha) {
+            let p = &mut run.steps[prev];
+            let t_td = t + t_fall;
+            p.aerial_time = Some(t_td - p.lift_off_time);
+            p.step_length = Some(x + apex.speed * t_fall + leg.alpha.sin() - p.foot_x);
+        }
+    }
+    if opts.sample_interval.is_some() {
+        // Close the record with the final state.
+        let last = State {
+            x,
+            y: apex.height,
+            vx: apex.speed,
+            vy: 0.0,
+        };
+        if run.outcome == RunOutcome::Completed && t >= 0.0 {
+            run.trajectory.push(Sample {
+                t,
+                x: last.x,
+                y: last.y,
+                vx: last.vx,
+                vy: last.vy,
+                leg_length: 1.0,
+                leg_force: 0.0,
+                phase: Phase::Flight,
+            });
+        }
+    }
+    run
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stance::NumericalStance;
+
+    #[test]
+    fn symmetric_gait_step_measures_match_the_paper_formulas() {
+        // McMahon & Cheng's example at its K*: contact time T*, aerial time 2 V_Y (5),
+        // step length 2 sin(alpha) + V_X t_a (41).
+        let td = Touchdown::new(1.60, 0.245, 0.50);
+        let leg = Leg {
+            k: 15.4929,
+            alpha: 0.5,
+        };
+        let opts = RunOptions {
+            steps: 3,
+            sample_interval: Some(0.01),
+            start_time: 0.0,
+        };
+        let run = simulate(&NumericalStance::default(), leg, td.apex(), &opts);
+        assert_eq!(run.outcome, RunOutcome::Completed);
+        let s = &run.steps[1];
+        assert!((s.contact_time - 0.6216).abs() < 1e-3);
+        assert!((s.aerial_time.unwrap() - 2.0 * 0.245).abs() < 1e-3);
+        let ls = 2.0 * 0.5f64.sin() + 1.6 * 0.49;
+        assert!((s.step_length.unwrap() - ls).abs() < 2e-3);
+        // Samples are on the grid, increasing, and continuous in position.
+        let tr = &run.trajectory;
+        assert!(tr.windows(2).all(|w| w[1].t > w[0].t));
+        assert!(tr.windows(2).all(|w| (w[1].x - w[0].x).abs() < 0.03));
+        assert!(tr.iter().any(|p| p.phase == Phase::Stance));
+    }
+
+    #[test]
+    fn stumble_is_reported_at_the_failing_step() {
+        // A steep leg at low energy: the first apex is already below touchdown height.
+        let leg = Leg { k: 20.0, alpha: 0.1 };
+        let start = Apex {
+            height: 0.99,
+            speed: 1.0,
+        };
+        let opts = RunOptions {
+            steps: 5,
+            sample_interval: None,
+            start_time: 0.0,
+        };
+        let run = simulate(&NumericalStance::default(), leg, start, &opts);
+        assert_eq!(
+            run.outcome,
+            RunOutcome::Failed {
+                failure: Failure::Stumble,
+                step: 1
+            }
+        );
+        assert!(run.steps.is_empty());
+    }
+}
