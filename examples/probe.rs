@@ -11,10 +11,14 @@ fn main() {
         let s = NumericalStance { backend, ..NumericalStance::default() }.for_maps();
         let h = hop(&s, leg, &apex).unwrap();
         println!("{:?} {:?} {:?}", backend, h.apex, h.lift_off.stats);
-        let n = 200000;
-        let t = Instant::now();
+        let n = 20000;
+        let mut best = f64::MAX;
         let mut acc = 0.0;
-        for i in 0..n { let a = Apex { height: 1.0 + 1e-9 * (i % 7) as f64, ..apex }; acc += hop(&s, leg, &a).unwrap().apex.height; }
-        println!("{:.3} us/hop ({acc})", t.elapsed().as_secs_f64() / n as f64 * 1e6);
+        for _ in 0..15 {
+            let t = Instant::now();
+            for i in 0..n { let a = Apex { height: 1.0 + 1e-9 * (i % 7) as f64, ..apex }; acc += hop(&s, leg, &a).unwrap().apex.height; }
+            best = best.min(t.elapsed().as_secs_f64() / n as f64 * 1e6);
+        }
+        println!("{:.3} us/hop min ({acc})", best);
     }
 }

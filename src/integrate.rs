@@ -4,7 +4,6 @@
 //! iteration on re-taken single steps from the start of the step that crossed the event.
 
 use crate::dop853_tableau as tab;
-use ode_solvers::controller::Controller;
 use ode_solvers::{Dop853, OutputType, System, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -14,6 +13,47 @@ pub type Vec4 = [f64; 4];
 /// An autonomous right-hand side `y' = f(y)`.
 pub trait Rhs {
     fn rhs(&self, y: &Vec4) -> Vec4;
+
+    /// True when `y = (q0, q1, q0', q1')` and `f = (q0', q1', q0'', q1'')`: events are then
+    /// first located on a quintic Hermite interpolant of the positions.
+    const SECOND_ORDER: bool = false;
+
+    /// A first step size that suits the problem, instead of Hairer's estimate.
+    fn step_hint(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// Hairer's step-size controller for DOP853 (order 8, PI coefficient beta = 0), the same rule
+/// as ode_solvers' `Controller` written without `powf` (`err^(1/8)` by three square roots).
+struct StepControl {
+    h_max: f64,
+    reject: bool,
+}
+
+impl StepControl {
+    const SAFETY: f64 = 0.9;
+    const FAC_MIN: f64 = 0.333;
+    const FAC_MAX: f64 = 6.0;
+
+    /// Accept or reject a step of size `h` with scaled error `err`; returns the next size.
+    #[inline(always)]
+    fn accept(&mut self, err: f64, h: f64) -> (bool, f64) {
+        let fac11 = err.sqrt().sqrt().sqrt();
+        let fac = (fac11 / Self::SAFETY).clamp(1.0 / Self::FAC_MAX, 1.0 / Self::FAC_MIN);
+        let mut h_new = h / fac;
+        if err <= 1.0 {
+            h_new = h_new.min(self.h_max);
+            if self.reject {
+                h_new = h_new.min(h);
+            }
+            self.reject = false;
+            (true, h_new)
+        } else {
+            self.reject = true;
+            (false, h / (1.0 / Self::FAC_MIN).min(fac11 / Self::SAFETY))
+        }
+    }
 }
 
 /// A scalar function of the state whose rising zero crossing is an event.
@@ -123,25 +163,6 @@ pub struct Outcome {
     pub stats: Stats,
 }
 
-/// The coefficients, as one value so that the hot loops see constants.
-struct Tableau {
-    a: [[f64; 12]; 12],
-    b: [f64; 12],
-    e: [f64; 12],
-    bhh: [f64; 3],
-}
-
-const TABLEAU: Tableau = Tableau {
-    a: tab::A,
-    b: tab::B,
-    e: tab::E,
-    bhh: tab::BHH,
-};
-
-fn tableau() -> &'static Tableau {
-    &TABLEAU
-}
-
 #[inline(always)]
 fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
     [
@@ -152,45 +173,79 @@ fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
     ]
 }
 
-/// The twelve stages of one step of size `h` from `y0` with `f0 = f(y0)`.
+/// `y + h * sum(c_j k_j)` over the listed stages, written out so that the coefficients are
+/// constants in the generated code.
+macro_rules! lin {
+    ($y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),+) => {{
+        let mut out = [0.0; 4];
+        for d in 0..4 {
+            let mut acc = 0.0;
+            $( acc += tab::A[$s][$j] * $k[$j][d]; )+
+            out[d] = $y[d] + $h * acc;
+        }
+        out
+    }};
+}
+
+/// The twelve stages of one step of size `h` from `y0` with `f0 = f(y0)` (11 evaluations).
 #[inline(always)]
-fn stages<S: Rhs + ?Sized>(sys: &S, tb: &Tableau, y0: &Vec4, f0: &Vec4, h: f64) -> [Vec4; 12] {
+fn stages<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> [Vec4; 12] {
     let mut k = [[0.0; 4]; 12];
     k[0] = *f0;
-    for s in 1..12 {
-        let mut y = *y0;
-        for (j, kj) in k.iter().enumerate().take(s) {
-            let c = h * tb.a[s][j];
-            if c != 0.0 {
-                for d in 0..4 {
-                    y[d] += c * kj[d];
-                }
-            }
-        }
-        k[s] = sys.rhs(&y);
-    }
+    k[1] = sys.rhs(&lin!(y0, h, k, 1; 0));
+    k[2] = sys.rhs(&lin!(y0, h, k, 2; 0, 1));
+    k[3] = sys.rhs(&lin!(y0, h, k, 3; 0, 2));
+    k[4] = sys.rhs(&lin!(y0, h, k, 4; 0, 2, 3));
+    k[5] = sys.rhs(&lin!(y0, h, k, 5; 0, 3, 4));
+    k[6] = sys.rhs(&lin!(y0, h, k, 6; 0, 3, 4, 5));
+    k[7] = sys.rhs(&lin!(y0, h, k, 7; 0, 3, 4, 5, 6));
+    k[8] = sys.rhs(&lin!(y0, h, k, 8; 0, 3, 4, 5, 6, 7));
+    k[9] = sys.rhs(&lin!(y0, h, k, 9; 0, 3, 4, 5, 6, 7, 8));
+    k[10] = sys.rhs(&lin!(y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8, 9));
+    k[11] = sys.rhs(&lin!(y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9, 10));
     k
 }
 
+/// The 8th-order increment `sum(b_i k_i)`.
 #[inline(always)]
-fn combine(tb: &Tableau, k: &[Vec4; 12]) -> Vec4 {
+fn combine(k: &[Vec4; 12]) -> Vec4 {
     let mut s = [0.0; 4];
-    for (i, ki) in k.iter().enumerate() {
-        let b = tb.b[i];
-        if b != 0.0 {
-            for d in 0..4 {
-                s[d] += b * ki[d];
-            }
-        }
+    for d in 0..4 {
+        s[d] = tab::B[0] * k[0][d]
+            + tab::B[5] * k[5][d]
+            + tab::B[6] * k[6][d]
+            + tab::B[7] * k[7][d]
+            + tab::B[8] * k[8][d]
+            + tab::B[9] * k[9][d]
+            + tab::B[10] * k[10][d]
+            + tab::B[11] * k[11][d];
     }
     s
 }
 
+/// The two error estimates of DOP853 (5th- and 3rd-order), per component.
+#[inline(always)]
+fn error_terms(k: &[Vec4; 12], bsum: &Vec4) -> (Vec4, Vec4) {
+    let mut e5 = [0.0; 4];
+    let mut e3 = [0.0; 4];
+    for d in 0..4 {
+        e5[d] = tab::E[0] * k[0][d]
+            + tab::E[5] * k[5][d]
+            + tab::E[6] * k[6][d]
+            + tab::E[7] * k[7][d]
+            + tab::E[8] * k[8][d]
+            + tab::E[9] * k[9][d]
+            + tab::E[10] * k[10][d]
+            + tab::E[11] * k[11][d];
+        e3[d] = bsum[d] - tab::BHH[0] * k[0][d] - tab::BHH[1] * k[8][d] - tab::BHH[2] * k[11][d];
+    }
+    (e5, e3)
+}
+
 /// One Dormand–Prince 8th-order step of size `h` (no error estimate): 11 evaluations.
 pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Vec4 {
-    let tb = tableau();
-    let k = stages(sys, tb, y0, f0, h);
-    axpy(y0, h, &combine(tb, &k))
+    let k = stages(sys, y0, f0, h);
+    axpy(y0, h, &combine(&k))
 }
 
 /// Hairer's initial step-size guess (as in ode_solvers' `hinit`): 1 evaluation.
@@ -222,6 +277,76 @@ fn initial_step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f0: &Vec4, tol: &Tolerances,
     (100.0 * h0).min(h1.min(h_max))
 }
 
+/// Cubic Hermite interpolant of a scalar `g` on `s` in `[0, 1]` and its `s`-derivative.
+fn cubic_g(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> (f64, f64) {
+    let s2 = s * s;
+    let s3 = s2 * s;
+    let v = (2.0 * s3 - 3.0 * s2 + 1.0) * g0
+        + (s3 - 2.0 * s2 + s) * d0
+        + (-2.0 * s3 + 3.0 * s2) * g1
+        + (s3 - s2) * d1;
+    let dv = (6.0 * s2 - 6.0 * s) * g0
+        + (3.0 * s2 - 4.0 * s + 1.0) * d0
+        + (-6.0 * s2 + 6.0 * s) * g1
+        + (3.0 * s2 - 2.0 * s) * d1;
+    (v, dv)
+}
+
+/// Quintic Hermite interpolant of a second-order system's step (`y = (q, q')`,
+/// `f = (q', q'')`): positions from their values, velocities and accelerations at both ends.
+/// Returns the interpolated state and its derivative at `s` in `[0, 1]`.
+fn quintic(step: &StepView, s: f64) -> (Vec4, Vec4) {
+    let h = step.t1 - step.t0;
+    let (s2, s3, s4, s5) = (s * s, s * s * s, s * s * s * s, s * s * s * s * s);
+    let b = [
+        1.0 - 10.0 * s3 + 15.0 * s4 - 6.0 * s5,
+        s - 6.0 * s3 + 8.0 * s4 - 3.0 * s5,
+        0.5 * (s2 - 3.0 * s3 + 3.0 * s4 - s5),
+        10.0 * s3 - 15.0 * s4 + 6.0 * s5,
+        -4.0 * s3 + 7.0 * s4 - 3.0 * s5,
+        0.5 * (s3 - 2.0 * s4 + s5),
+    ];
+    let d = [
+        -30.0 * s2 + 60.0 * s3 - 30.0 * s4,
+        1.0 - 18.0 * s2 + 32.0 * s3 - 15.0 * s4,
+        0.5 * (2.0 * s - 9.0 * s2 + 12.0 * s3 - 5.0 * s4),
+        30.0 * s2 - 60.0 * s3 + 30.0 * s4,
+        -12.0 * s2 + 28.0 * s3 - 15.0 * s4,
+        0.5 * (3.0 * s2 - 8.0 * s3 + 5.0 * s4),
+    ];
+    let dd = [
+        -60.0 * s + 180.0 * s2 - 120.0 * s3,
+        -36.0 * s + 96.0 * s2 - 60.0 * s3,
+        0.5 * (2.0 - 18.0 * s + 36.0 * s2 - 20.0 * s3),
+        60.0 * s - 180.0 * s2 + 120.0 * s3,
+        -24.0 * s + 84.0 * s2 - 60.0 * s3,
+        0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3),
+    ];
+    let mut y = [0.0; 4];
+    let mut f = [0.0; 4];
+    for q in 0..2 {
+        let c = [
+            step.y0[q],
+            h * step.y0[q + 2],
+            h * h * step.f0[q + 2],
+            step.y1[q],
+            h * step.y1[q + 2],
+            h * h * step.f1[q + 2],
+        ];
+        let (mut p, mut v, mut acc) = (0.0, 0.0, 0.0);
+        for i in 0..6 {
+            p += b[i] * c[i];
+            v += d[i] * c[i];
+            acc += dd[i] * c[i];
+        }
+        y[q] = p;
+        y[q + 2] = v / h;
+        f[q] = v / h;
+        f[q + 2] = acc / (h * h);
+    }
+    (y, f)
+}
+
 /// Locates the rising zero of `event` inside an accepted step by Newton iteration on the step
 /// size, each iterate a re-taken single step from `step.y0`. Starts from the root of the cubic
 /// Hermite interpolant of `g`, and keeps a bracket so that it falls back to bisection.
@@ -236,24 +361,20 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
     let g1 = event.value(&step.y1);
     let d0 = event.rate(&step.y0, &step.f0) * h1;
     let d1 = event.rate(&step.y1, &step.f1) * h1;
-    // Cubic Hermite of g on s in [0, 1]; root by safeguarded Newton.
-    let herm = |s: f64| {
-        let s2 = s * s;
-        let s3 = s2 * s;
-        let v = (2.0 * s3 - 3.0 * s2 + 1.0) * g0
-            + (s3 - 2.0 * s2 + s) * d0
-            + (-2.0 * s3 + 3.0 * s2) * g1
-            + (s3 - s2) * d1;
-        let dv = (6.0 * s2 - 6.0 * s) * g0
-            + (3.0 * s2 - 4.0 * s + 1.0) * d0
-            + (-6.0 * s2 + 6.0 * s) * g1
-            + (3.0 * s2 - 2.0 * s) * d1;
-        (v, dv)
+    // A first guess from an interpolant of the step: quintic Hermite of the positions for
+    // second-order systems, cubic Hermite of g otherwise; root by safeguarded Newton in s.
+    let guess = |s: f64| -> (f64, f64) {
+        if S::SECOND_ORDER {
+            let (y, f) = quintic(step, s);
+            (event.value(&y), event.rate(&y, &f) * h1)
+        } else {
+            cubic_g(g0, d0, g1, d1, s)
+        }
     };
     let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
     let mut s = g0 / (g0 - g1);
     for _ in 0..30 {
-        let (v, dv) = herm(s);
+        let (v, dv) = guess(s);
         if v < 0.0 {
             lo = s
         } else {
@@ -274,6 +395,14 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
     let mut h = (s * h1).clamp(0.0, h1);
     let mut y = step.y1;
     let mut best_h = h1;
+    // Bound on the second derivative of the velocity components over the step, from the
+    // change of acceleration across it.
+    let jerk = (2..4)
+        .map(|d| (step.f1[d] - step.f0[d]).abs())
+        .fold(0.0, f64::max)
+        / h1.abs()
+        * 2.0
+        + 1e-300;
     for _ in 0..12 {
         y = dop853_step(sys, &step.y0, &step.f0, h);
         let f = sys.rhs(&y);
@@ -287,7 +416,17 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
             bhi = h
         }
         let rate = event.rate(&y, &f);
-        let mut next = h - g / rate;
+        let dh = -g / rate;
+        if dh.is_finite() && 0.5 * dh * dh * jerk < 1e-13 && h + dh > blo && h + dh <= bhi {
+            // Close enough for a second-order Taylor step in position, first in velocity.
+            let mut z = y;
+            for d in 0..2 {
+                z[d] = y[d] + dh * f[d] + 0.5 * dh * dh * f[d + 2];
+                z[d + 2] = y[d + 2] + dh * f[d + 2];
+            }
+            return (step.t0 + h + dh, z);
+        }
+        let mut next = h + dh;
         if !(next > blo && next < bhi) || !next.is_finite() {
             next = 0.5 * (blo + bhi);
         }
@@ -338,16 +477,23 @@ where
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
 {
-    let tb = tableau();
     let span = t_max - t0;
-    let mut ctl = Controller::new(0.125, 0.0, 6.0, 0.333, span, 0.9, 1.0);
+    let mut ctl = StepControl {
+        h_max: span,
+        reject: false,
+    };
     let mut stats = Stats::default();
     let mut t = t0;
     let mut y = y0;
     let mut f = sys.rhs(&y);
-    let mut h = initial_step(sys, &y, &f, tol, span);
-    stats.evaluations += 2;
-    let mut h_new = 0.0;
+    let mut h = match sys.step_hint() {
+        Some(h) => h.min(span),
+        None => {
+            stats.evaluations += 1;
+            initial_step(sys, &y, &f, tol, span)
+        }
+    };
+    stats.evaluations += 1;
     let mut g = event.value(&y);
     for _ in 0..100_000 {
         if 0.1 * h.abs() <= f64::EPSILON * t.abs() {
@@ -363,27 +509,24 @@ where
             h = t_max - t;
             last = true;
         }
-        let k = stages(sys, tb, &y, &f, h);
+        let k = stages(sys, &y, &f, h);
         stats.evaluations += 11;
-        let bsum = combine(tb, &k);
+        let bsum = combine(&k);
         let y_new = axpy(&y, h, &bsum);
+        let (e5, e3) = error_terms(&k, &bsum);
         let (mut err, mut err2) = (0.0, 0.0);
         for i in 0..4 {
             let sc = tol.atol + y[i].abs().max(y_new[i].abs()) * tol.rtol;
-            let mut est = 0.0;
-            for (s, ks) in k.iter().enumerate() {
-                est += tb.e[s] * ks[i];
-            }
-            err += (est / sc).powi(2);
-            let e2 = bsum[i] - tb.bhh[0] * k[0][i] - tb.bhh[1] * k[8][i] - tb.bhh[2] * k[11][i];
-            err2 += (e2 / sc).powi(2);
+            err += (e5[i] / sc).powi(2);
+            err2 += (e3[i] / sc).powi(2);
         }
         let mut deno = err + 0.01 * err2;
         if deno <= 0.0 {
             deno = 1.0;
         }
         let err = h.abs() * err * (1.0 / (deno * 4.0)).sqrt();
-        if ctl.accept(err, h, &mut h_new) {
+        let (accepted, h_new) = ctl.accept(err, h);
+        if accepted {
             stats.accepted_steps += 1;
             let f_new = sys.rhs(&y_new);
             stats.evaluations += 1;

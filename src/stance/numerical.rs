@@ -16,13 +16,22 @@ pub struct SlipRhs {
 }
 
 impl Rhs for SlipRhs {
+    const SECOND_ORDER: bool = true;
+
     #[inline(always)]
     fn rhs(&self, y: &Vec4) -> Vec4 {
         let l = (y[0] * y[0] + y[1] * y[1]).sqrt();
         let s = self.k * (1.0 / l - 1.0);
         [y[2], y[3], s * y[0], s * y[1] - 1.0]
     }
+
+    fn step_hint(&self) -> Option<f64> {
+        Some(STEP_HINT / (self.k + 1.0).sqrt())
+    }
 }
+
+/// First step as a fraction of the spring's time scale `1/sqrt(K)`.
+const STEP_HINT: f64 = 0.3;
 
 /// Lift-off: `g = X^2 + Y^2 - 1` rises through zero (the leg regains its rest length while
 /// lengthening).
