@@ -14,7 +14,9 @@ use std::f64::consts::PI;
 pub enum BvpError {
     #[error("invalid touchdown state: {0}")]
     InvalidInput(String),
-    #[error("no symmetric stance exists for V_X = {vx}, V_Y = {vy}, alpha = {alpha} rad: {reason}")]
+    #[error(
+        "no symmetric stance exists for V_X = {vx}, V_Y = {vy}, alpha = {alpha} rad: {reason}"
+    )]
     NoSolution {
         vx: f64,
         vy: f64,
@@ -145,10 +147,7 @@ pub fn solve(td: &Touchdown, stance: &NumericalStance) -> Result<BvpSolution, Bv
             f64::NAN
         };
         let inside = |k: f64| {
-            k.is_finite()
-                && k > k_min
-                && soft.is_none_or(|s| k > s)
-                && stiff.is_none_or(|s| k < s)
+            k.is_finite() && k > k_min && soft.is_none_or(|s| k > s) && stiff.is_none_or(|s| k < s)
         };
         if !inside(next) {
             next = match (soft, stiff) {

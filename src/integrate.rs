@@ -249,7 +249,13 @@ pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Ve
 }
 
 /// Hairer's initial step-size guess (as in ode_solvers' `hinit`): 1 evaluation.
-fn initial_step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f0: &Vec4, tol: &Tolerances, h_max: f64) -> f64 {
+fn initial_step<S: Rhs + ?Sized>(
+    sys: &S,
+    y: &Vec4,
+    f0: &Vec4,
+    tol: &Tolerances,
+    h_max: f64,
+) -> f64 {
     let (mut d0, mut d1) = (0.0, 0.0);
     for i in 0..4 {
         let sc = tol.atol + y[i].abs() * tol.rtol;
@@ -798,7 +804,11 @@ mod tests {
             assert!(out.y[0].abs() < 1e-15, "residual {}", out.y[0]);
             // ...and at the exact time, to the integration accuracy.
             let want = 2.0 * std::f64::consts::PI;
-            assert!((out.t - want).abs() < 1e-12, "{backend:?}: {}", out.t - want);
+            assert!(
+                (out.t - want).abs() < 1e-12,
+                "{backend:?}: {}",
+                out.t - want
+            );
             assert!(out.stats.event_iterations <= 4);
         }
     }

@@ -4,8 +4,8 @@
 //! many consecutive hops, solves the boundary-value problem for the symmetric stance (the
 //! stiffness `K*` and contact time `T*`), and analyses the apex return map.
 
-mod dop853_tableau;
 pub mod bvp;
+mod dop853_tableau;
 pub mod flight;
 pub mod integrate;
 pub mod model;

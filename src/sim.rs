@@ -371,7 +371,10 @@ mod tests {
     #[test]
     fn stumble_is_reported_at_the_failing_step() {
         // A steep leg at low energy: the first apex is already below touchdown height.
-        let leg = Leg { k: 20.0, alpha: 0.1 };
+        let leg = Leg {
+            k: 20.0,
+            alpha: 0.1,
+        };
         let start = Apex {
             height: 0.99,
             speed: 1.0,

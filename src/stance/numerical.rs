@@ -249,13 +249,19 @@ mod tests {
     fn energy_is_conserved_to_1e9() {
         for k in [12.0, 15.493, 40.0, 200.0] {
             let lo = NumericalStance::default().stance(k, &mcmahon()).unwrap();
-            assert!(lo.energy_drift.abs() < 1e-9, "K={k}: drift {}", lo.energy_drift);
+            assert!(
+                lo.energy_drift.abs() < 1e-9,
+                "K={k}: drift {}",
+                lo.energy_drift
+            );
         }
     }
 
     #[test]
     fn backends_agree_to_1e10() {
-        let a = NumericalStance::default().stance(15.493, &mcmahon()).unwrap();
+        let a = NumericalStance::default()
+            .stance(15.493, &mcmahon())
+            .unwrap();
         let b = NumericalStance {
             backend: Backend::OdeSolvers,
             ..Default::default()
@@ -270,7 +276,9 @@ mod tests {
 
     #[test]
     fn lift_off_is_at_rest_length() {
-        let lo = NumericalStance::default().stance(15.493, &mcmahon()).unwrap();
+        let lo = NumericalStance::default()
+            .stance(15.493, &mcmahon())
+            .unwrap();
         assert!((lo.state.leg_length() - 1.0).abs() < 1e-14);
         assert!(lo.state.leg_rate() > 0.0);
     }
@@ -279,7 +287,10 @@ mod tests {
     fn soft_leg_falls_and_slow_runner_bounces_back() {
         let s = NumericalStance::default();
         // A leg too soft to carry the weight: the body reaches the ground.
-        assert_eq!(s.stance(0.5, &Touchdown::new(0.5, 0.3, 0.3)), Err(Failure::Fall));
+        assert_eq!(
+            s.stance(0.5, &Touchdown::new(0.5, 0.3, 0.3)),
+            Err(Failure::Fall)
+        );
         // A soft leg at speed: the mass vaults over the foot and the leg regains its length
         // on the way down.
         assert_eq!(s.stance(5.0, &mcmahon()), Err(Failure::NoFlight));
