@@ -9,5 +9,8 @@ mod dop853_tableau;
 pub mod flight;
 pub mod integrate;
 pub mod model;
+pub mod report;
 pub mod sim;
 pub mod stance;
+pub mod app;
+pub mod cli;

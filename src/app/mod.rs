@@ -1,0 +1,19 @@
+//! The commands behind the command line: each reads its inputs, calls the library, prints and
+//! writes its results (files through [`crate::export`], figures through [`crate::plot`]).
+
+pub mod run;
+pub mod solve;
+
+use crate::cli::CliError;
+use crate::export;
+use std::path::Path;
+
+/// Writes `bytes` to `dir/name` atomically, as a runtime error on failure.
+pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    export::write_atomic(&dir.join(name), bytes).map_err(CliError::runtime)
+}
+
+/// Creates the output folder or fails with a clear input error.
+pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
+    export::prepare_dir(dir).map_err(CliError::input)
+}

@@ -1,0 +1,275 @@
+//! `hopsim run`: a scenario's consecutive hops, as a table, CSV, JSON and plots.
+
+use super::{prepare, write};
+use crate::bvp;
+use crate::cli::{CliError, RunArgs};
+use crate::export::{csv_bytes, fmt_f64, fmt_opt, json_bytes};
+use crate::flight::fall_time;
+use crate::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use crate::report::{RunSummary, SampleSi, SummaryContext, STEP_COLUMNS, TRAJECTORY_COLUMNS};
+use crate::scenario::{Scenario, StartState, Stiffness};
+use crate::sim::{simulate, Leg, Phase, Run, RunOptions};
+use crate::stance::{NumericalStance, Stance};
+use anyhow::anyhow;
+use std::path::PathBuf;
+
+/// The numerical stance settings a scenario asks for.
+pub fn numerical_settings(s: &Scenario) -> NumericalStance {
+    NumericalStance {
+        tolerances: s.tolerances,
+        backend: s.integrator,
+        max_duration: s.max_stance_time,
+        locate_max_compression: true,
+    }
+}
+
+/// The dimensionless stiffness of a scenario and where it came from; `symmetric` solves the
+/// boundary-value problem for the start state.
+pub fn resolve_stiffness(s: &Scenario) -> Result<(f64, &'static str), CliError> {
+    match s.stiffness {
+        Stiffness::Physical { k_n_per_m } => Ok((s.body.dimensionless_stiffness(k_n_per_m), "given")),
+        Stiffness::Dimensionless(k) => Ok((k, "given")),
+        Stiffness::Symmetric => {
+            let td = s.touchdown();
+            let sol = bvp::solve(&td, &numerical_settings(s)).map_err(|e| {
+                CliError::input(anyhow!(
+                    "{}: leg.stiffness = \"symmetric\": {e}",
+                    s.source.display()
+                ))
+            })?;
+            Ok((sol.k_star, "symmetric (K* of the start state)"))
+        }
+    }
+}
+
+/// Everything `hopsim run` computes for a scenario.
+pub struct Outcome {
+    pub scenario: Scenario,
+    pub run: Run,
+    pub summary: RunSummary,
+}
+
+/// Simulates a scenario (no I/O beyond reading it).
+pub fn simulate_scenario(s: Scenario, dynamics: Option<crate::stance::Dynamics>) -> Result<Outcome, CliError> {
+    let dynamics = dynamics.unwrap_or(s.dynamics);
+    let (k, source) = resolve_stiffness(&s)?;
+    let model = Stance::new(dynamics, numerical_settings(&s));
+    let leg = Leg {
+        k,
+        alpha: s.alpha_rad,
+    };
+    let start = s.start_apex();
+    // A touchdown start puts t = 0 at that touchdown.
+    let start_time = match s.start {
+        StartState::Apex { .. } => 0.0,
+        StartState::Touchdown { .. } => -fall_time(&start, leg.alpha).unwrap_or(0.0),
+    };
+    let opts = RunOptions {
+        steps: s.steps,
+        sample_interval: Some(1.0 / (s.sample_rate_hz * s.body.time_scale())),
+        start_time,
+    };
+    let run = simulate(&model, leg, start, &opts);
+    let summary = RunSummary::new(
+        &run,
+        &SummaryContext {
+            scenario: &s.name,
+            dynamics: dynamics.name(),
+            integrator: if dynamics == crate::stance::Dynamics::Numerical {
+                s.integrator.name()
+            } else {
+                "closed form"
+            },
+            stiffness_source: source,
+            steps_requested: s.steps,
+            body: &s.body,
+        },
+    );
+    Ok(Outcome {
+        scenario: s,
+        run,
+        summary,
+    })
+}
+
+pub fn execute(a: &RunArgs) -> Result<(), CliError> {
+    let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let dir: PathBuf = a.out.join(&scenario.name);
+    prepare(&dir)?;
+    let plots = scenario.plots && !a.no_plots;
+    let out = simulate_scenario(scenario, a.dynamics)?;
+    write_outputs(&out, &dir, plots)?;
+    if a.json {
+        let bytes = json_bytes(&out.summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        print!("{}", table(&out.summary));
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The per-step table printed by `hopsim run`.
+pub fn table(s: &RunSummary) -> String {
+    let mut t = String::new();
+    t.push_str(&format!(
+        "{}: {} dynamics, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal)\n",
+        s.scenario, s.dynamics, s.k, s.k_kn_per_m, s.stiffness_source, s.alpha_rad, s.alpha0_deg
+    ));
+    t.push_str(" step  apex height (m)  apex speed (m/s)  contact (s)  aerial (s)  step length (m)  outcome\n");
+    let dash = |v: Option<f64>, w: usize, p: usize| match v {
+        Some(v) => format!("{v:>w$.p$}"),
+        None => format!("{:>w$}", "-"),
+    };
+    for st in &s.steps {
+        t.push_str(&format!(
+            "{:>5}  {:>15.6}  {:>16.6}  {:>11.5}  {}  {}  ok\n",
+            st.step,
+            st.apex_height_m,
+            st.apex_speed_m_s,
+            st.contact_time_s,
+            dash(st.aerial_time_s, 10, 5),
+            dash(st.step_length_m, 15, 5),
+        ));
+    }
+    if let Some(step) = s.failed_step {
+        t.push_str(&format!("{step:>5}  {:>15}  {:>16}  {:>11}  {:>10}  {:>15}  {}\n", "-", "-", "-", "-", "-", s.outcome));
+    }
+    t.push_str(&format!(
+        "outcome: {} ({} of {} steps completed; largest apex energy drift {:.1e})\n",
+        s.outcome, s.steps_completed, s.steps_requested, s.max_energy_drift
+    ));
+    t
+}
+
+fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<(), CliError> {
+    let s = &out.summary;
+    let rows: Vec<Vec<String>> = s
+        .steps
+        .iter()
+        .map(|st| {
+            vec![
+                st.step.to_string(),
+                fmt_f64(st.apex_height_m),
+                fmt_f64(st.apex_speed_m_s),
+                fmt_f64(st.contact_time_s),
+                fmt_opt(st.aerial_time_s),
+                fmt_opt(st.step_length_m),
+                fmt_f64(st.touchdown_time_s),
+                fmt_f64(st.lift_off_time_s),
+                fmt_f64(st.apex_time_s),
+                fmt_f64(st.foot_x_m),
+                fmt_f64(st.touchdown_vx_m_s),
+                fmt_f64(st.touchdown_vy_m_s),
+                fmt_f64(st.lift_off_angle_rad),
+                fmt_f64(st.peak_force_n),
+                fmt_f64(st.peak_force_bw),
+                fmt_f64(st.max_compression_m),
+                fmt_f64(st.energy_drift),
+            ]
+        })
+        .collect();
+    write(dir, "steps.csv", &csv_bytes(&STEP_COLUMNS, &rows).map_err(CliError::runtime)?)?;
+    let body = &out.scenario.body;
+    let samples: Vec<SampleSi> = out.run.trajectory.iter().map(|p| SampleSi::new(p, body)).collect();
+    let rows: Vec<Vec<String>> = samples
+        .iter()
+        .map(|p| {
+            vec![
+                fmt_f64(p.t_s),
+                fmt_f64(p.x_m),
+                fmt_f64(p.y_m),
+                fmt_f64(p.vx_m_s),
+                fmt_f64(p.vy_m_s),
+                fmt_f64(p.leg_length_m),
+                fmt_f64(p.leg_force_n),
+                p.phase.to_string(),
+            ]
+        })
+        .collect();
+    write(dir, "trajectory.csv", &csv_bytes(&TRAJECTORY_COLUMNS, &rows).map_err(CliError::runtime)?)?;
+    write(dir, "summary.json", &json_bytes(s).map_err(CliError::runtime)?)?;
+    if plots {
+        for (name, fig) in figures(out, &samples) {
+            plot::save(&fig, &dir.join(name)).map_err(CliError::runtime)?;
+        }
+    }
+    Ok(())
+}
+
+/// Splits samples into pen-up separated polylines per phase (NaN points lift the pen).
+fn phase_polyline(samples: &[SampleSi], phase: Phase, f: impl Fn(&SampleSi) -> (f64, f64)) -> Vec<(f64, f64)> {
+    let mut pts = Vec::new();
+    let mut prev_in = false;
+    for (i, p) in samples.iter().enumerate() {
+        let inside = p.phase == phase.name();
+        if inside {
+            if !prev_in && i > 0 {
+                pts.push((f64::NAN, f64::NAN));
+                // Start at the last sample of the other phase so the path has no gap.
+                pts.push(f(&samples[i - 1]));
+            }
+            pts.push(f(p));
+        } else if prev_in {
+            pts.push(f(p));
+        }
+        prev_in = inside;
+    }
+    pts
+}
+
+fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
+    let s = &out.summary;
+    let title = |what: &str| format!("{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg)", s.scenario, s.dynamics, s.k, s.alpha0_deg);
+    let xy = |p: &SampleSi| (p.x_m, p.y_m);
+    let mut flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy));
+    flight.color = Some((31, 119, 180));
+    let mut stance = Series::line("stance", phase_polyline(samples, Phase::Stance, xy));
+    stance.color = Some((214, 39, 40));
+    stance.width = 3;
+    let trajectory = LineChart {
+        title: title("centre-of-mass path"),
+        x_label: "forward position x (m)".into(),
+        y_label: "height y (m)".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series: vec![flight, stance],
+        vlines: Vec::new(),
+        x_range: None,
+        y_range: None,
+        equal_aspect: false,
+    };
+    let forces = LineChart {
+        title: title("ground reaction force"),
+        x_label: "time t (s)".into(),
+        y_label: "leg force (N)".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series: vec![Series::line("leg force", samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect())],
+        vlines: Vec::new(),
+        x_range: None,
+        y_range: None,
+        equal_aspect: false,
+    };
+    let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
+    apex_pts.extend(s.steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
+    let mut apex_series = Series::line("apex height", apex_pts);
+    apex_series.marker = Marker::FilledCircle;
+    let apex = LineChart {
+        title: title("apex height per step"),
+        x_label: "step (0 = start)".into(),
+        y_label: "apex height (m)".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series: vec![apex_series],
+        vlines: Vec::new(),
+        x_range: None,
+        y_range: None,
+        equal_aspect: false,
+    };
+    vec![
+        ("trajectory", Figure::Lines(trajectory)),
+        ("forces", Figure::Lines(forces)),
+        ("apex", Figure::Lines(apex)),
+    ]
+}

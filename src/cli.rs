@@ -1,0 +1,109 @@
+//! Command-line types (clap) and their dispatch to the commands in [`crate::app`].
+
+use crate::app;
+use crate::stance::Dynamics;
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+/// Simulate the planar spring-mass model of running and hopping, solve its symmetric
+/// boundary-value problem, and chart where the gait is stable.
+#[derive(Debug, Parser)]
+#[command(name = "hopsim", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate a scenario's consecutive hops; print a per-step table and write CSV, JSON and plots.
+    Run(RunArgs),
+    /// Solve the boundary-value problem (K*, T*) for a touchdown state, with its approximations.
+    Solve(SolveArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Print the summary as JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
+    #[arg(long, value_name = "D")]
+    pub dynamics: Option<Dynamics>,
+    /// Write no plots.
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SolveArgs {
+    /// Forward Froude number at touchdown, V_X = v_x / sqrt(g l0).
+    #[arg(long, value_name = "V_X", allow_negative_numbers = true)]
+    pub vx: f64,
+    /// Downward Froude number at touchdown, V_Y = v_y / sqrt(g l0) (positive when falling).
+    #[arg(long, value_name = "V_Y", allow_negative_numbers = true)]
+    pub vy: f64,
+    /// Angle of attack from the VERTICAL, in radians (the paper's alpha).
+    #[arg(long, value_name = "ALPHA", allow_negative_numbers = true)]
+    pub alpha: f64,
+    /// Print JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A failed command: bad input (exit status 2) or a failure while working (exit status 1).
+#[derive(Debug)]
+pub enum CliError {
+    Input(anyhow::Error),
+    Runtime(anyhow::Error),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Runtime(_) => 1,
+        }
+    }
+
+    pub fn input(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Input(e.into())
+    }
+
+    pub fn runtime(e: impl Into<anyhow::Error>) -> Self {
+        CliError::Runtime(e.into())
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (CliError::Input(e) | CliError::Runtime(e)) = self;
+        if f.alternate() {
+            write!(f, "{e:#}")
+        } else {
+            write!(f, "{e}")
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn execute(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Run(a) => app::run::execute(&a),
+        Command::Solve(a) => app::solve::execute(&a),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn command_definition_is_consistent() {
+        use clap::CommandFactory;
+        super::Cli::command().debug_assert();
+    }
+}

@@ -1,0 +1,205 @@
+//! SI reports of multi-step runs: the per-step records and the summary that `hopsim run`
+//! prints and writes, converted from the dimensionless simulation with the body's scales.
+
+use crate::integrate::Stats;
+use crate::model::{alpha0_deg_from_vertical, Body};
+use crate::sim::{Run, RunOutcome, Sample, StepRecord};
+use serde::Serialize;
+
+/// One apex-to-apex step in SI units.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StepSummary {
+    /// 1-based step number.
+    pub step: usize,
+    /// Apex reached by the step: height above ground (m) and forward speed (m/s).
+    pub apex_height_m: f64,
+    pub apex_speed_m_s: f64,
+    /// Ground contact time (s).
+    pub contact_time_s: f64,
+    /// Flight from lift-off to the next touchdown (s); null when the leg cannot be placed.
+    pub aerial_time_s: Option<f64>,
+    /// Foot-to-foot distance to the next touchdown (m); null as for the aerial time.
+    pub step_length_m: Option<f64>,
+    pub touchdown_time_s: f64,
+    pub lift_off_time_s: f64,
+    pub apex_time_s: f64,
+    /// Foot position of the stance (m).
+    pub foot_x_m: f64,
+    /// Touchdown velocity: forward and downward (m/s).
+    pub touchdown_vx_m_s: f64,
+    pub touchdown_vy_m_s: f64,
+    /// Leg angle at lift-off, from the vertical (rad; positive past the foot).
+    pub lift_off_angle_rad: f64,
+    /// Peak leg (ground reaction) force (N) and in body weights.
+    pub peak_force_n: f64,
+    pub peak_force_bw: f64,
+    /// Largest leg compression (m).
+    pub max_compression_m: f64,
+    /// Relative change of the mechanical energy over the stance.
+    pub energy_drift: f64,
+}
+
+impl StepSummary {
+    pub fn new(s: &StepRecord, body: &Body) -> Self {
+        let (l, t, v) = (body.leg_length_m, body.time_scale(), body.speed_scale());
+        Self {
+            step: s.index,
+            apex_height_m: s.apex_height * l,
+            apex_speed_m_s: s.apex_speed * v,
+            contact_time_s: s.contact_time * t,
+            aerial_time_s: s.aerial_time.map(|a| a * t),
+            step_length_m: s.step_length.map(|d| d * l),
+            touchdown_time_s: s.touchdown_time * t,
+            lift_off_time_s: s.lift_off_time * t,
+            apex_time_s: s.apex_time * t,
+            foot_x_m: s.foot_x * l,
+            touchdown_vx_m_s: s.touchdown_vx * v,
+            touchdown_vy_m_s: s.touchdown_vy * v,
+            lift_off_angle_rad: s.lift_off_angle,
+            peak_force_n: s.peak_force * body.force_scale(),
+            peak_force_bw: s.peak_force,
+            max_compression_m: s.max_compression * l,
+            energy_drift: s.energy_drift,
+        }
+    }
+}
+
+/// The column names of `steps.csv`, in order.
+pub const STEP_COLUMNS: [&str; 17] = [
+    "step",
+    "apex_height_m",
+    "apex_speed_m_s",
+    "contact_time_s",
+    "aerial_time_s",
+    "step_length_m",
+    "touchdown_time_s",
+    "lift_off_time_s",
+    "apex_time_s",
+    "foot_x_m",
+    "touchdown_vx_m_s",
+    "touchdown_vy_m_s",
+    "lift_off_angle_rad",
+    "peak_force_n",
+    "peak_force_bw",
+    "max_compression_m",
+    "energy_drift",
+];
+
+/// What was run and how it ended, in SI units (the `summary.json` of `hopsim run`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunSummary {
+    pub scenario: String,
+    pub dynamics: String,
+    pub integrator: String,
+    pub mass_kg: f64,
+    pub leg_length_m: f64,
+    pub gravity_m_s2: f64,
+    /// Dimensionless stiffness `K = k l0 / (m g)`.
+    #[serde(rename = "K")]
+    pub k: f64,
+    pub k_kn_per_m: f64,
+    /// Whether K was given or solved as the symmetric `K*` of the start state.
+    pub stiffness_source: String,
+    /// Angle of attack from the vertical (rad) and from the horizontal (deg).
+    pub alpha_rad: f64,
+    pub alpha0_deg: f64,
+    pub start_apex_height_m: f64,
+    pub start_apex_speed_m_s: f64,
+    /// Mechanical energy of the start apex (J).
+    pub system_energy_j: f64,
+    /// `"completed"` or the failure's name.
+    pub outcome: String,
+    /// The step that failed (1-based), if any.
+    pub failed_step: Option<usize>,
+    pub steps_requested: usize,
+    pub steps_completed: usize,
+    /// Largest relative change of the apex energy from the start over the run.
+    pub max_energy_drift: f64,
+    /// Integration work over all stances.
+    pub integration: Stats,
+    pub steps: Vec<StepSummary>,
+}
+
+/// Inputs of a summary that the run itself does not carry.
+pub struct SummaryContext<'a> {
+    pub scenario: &'a str,
+    pub dynamics: &'a str,
+    pub integrator: &'a str,
+    pub stiffness_source: &'a str,
+    pub steps_requested: usize,
+    pub body: &'a Body,
+}
+
+impl RunSummary {
+    pub fn new(run: &Run, ctx: &SummaryContext<'_>) -> Self {
+        let body = ctx.body;
+        let (outcome, failed_step) = match run.outcome {
+            RunOutcome::Completed => ("completed".to_string(), None),
+            RunOutcome::Failed { failure, step } => (failure.name().to_string(), Some(step)),
+        };
+        Self {
+            scenario: ctx.scenario.to_string(),
+            dynamics: ctx.dynamics.to_string(),
+            integrator: ctx.integrator.to_string(),
+            mass_kg: body.mass_kg,
+            leg_length_m: body.leg_length_m,
+            gravity_m_s2: body.gravity_m_s2,
+            k: run.leg.k,
+            k_kn_per_m: body.physical_stiffness(run.leg.k) / 1000.0,
+            stiffness_source: ctx.stiffness_source.to_string(),
+            alpha_rad: run.leg.alpha,
+            alpha0_deg: alpha0_deg_from_vertical(run.leg.alpha),
+            start_apex_height_m: run.start.height * body.leg_length_m,
+            start_apex_speed_m_s: run.start.speed * body.speed_scale(),
+            system_energy_j: run.start.energy() * body.energy_scale(),
+            outcome,
+            failed_step,
+            steps_requested: ctx.steps_requested,
+            steps_completed: run.steps.len(),
+            max_energy_drift: run.max_energy_drift(),
+            integration: run.stats,
+            steps: run.steps.iter().map(|s| StepSummary::new(s, body)).collect(),
+        }
+    }
+}
+
+/// The column names of `trajectory.csv`, in order.
+pub const TRAJECTORY_COLUMNS: [&str; 8] = [
+    "t_s",
+    "x_m",
+    "y_m",
+    "vx_m_s",
+    "vy_m_s",
+    "leg_length_m",
+    "leg_force_n",
+    "phase",
+];
+
+/// A trajectory sample in SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SampleSi {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_m: f64,
+    pub vx_m_s: f64,
+    pub vy_m_s: f64,
+    pub leg_length_m: f64,
+    pub leg_force_n: f64,
+    pub phase: &'static str,
+}
+
+impl SampleSi {
+    pub fn new(s: &Sample, body: &Body) -> Self {
+        let (l, v) = (body.leg_length_m, body.speed_scale());
+        Self {
+            t_s: s.t * body.time_scale(),
+            x_m: s.x * l,
+            y_m: s.y * l,
+            vx_m_s: s.vx * v,
+            vy_m_s: s.vy * v,
+            leg_length_m: s.leg_length * l,
+            leg_force_n: s.leg_force * body.force_scale(),
+            phase: s.phase.name(),
+        }
+    }
+}
