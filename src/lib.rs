@@ -8,4 +8,5 @@ mod dop853_tableau;
 pub mod export;
 pub mod integrate;
 pub mod model;
+pub mod scenario;
 pub mod stance;
