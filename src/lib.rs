@@ -7,4 +7,5 @@
 mod dop853_tableau;
 pub mod integrate;
 pub mod model;
+pub mod plot;
 pub mod stance;
