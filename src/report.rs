@@ -158,7 +158,11 @@ impl RunSummary {
             steps_completed: run.steps.len(),
             max_energy_drift: run.max_energy_drift(),
             integration: run.stats,
-            steps: run.steps.iter().map(|s| StepSummary::new(s, body)).collect(),
+            steps: run
+                .steps
+                .iter()
+                .map(|s| StepSummary::new(s, body))
+                .collect(),
         }
     }
 }

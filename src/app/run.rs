@@ -27,7 +27,9 @@ pub fn numerical_settings(s: &Scenario) -> NumericalStance {
 /// boundary-value problem for the start state.
 pub fn resolve_stiffness(s: &Scenario) -> Result<(f64, &'static str), CliError> {
     match s.stiffness {
-        Stiffness::Physical { k_n_per_m } => Ok((s.body.dimensionless_stiffness(k_n_per_m), "given")),
+        Stiffness::Physical { k_n_per_m } => {
+            Ok((s.body.dimensionless_stiffness(k_n_per_m), "given"))
+        }
         Stiffness::Dimensionless(k) => Ok((k, "given")),
         Stiffness::Symmetric => {
             let td = s.touchdown();
@@ -50,7 +52,10 @@ pub struct Outcome {
 }
 
 /// Simulates a scenario (no I/O beyond reading it).
-pub fn simulate_scenario(s: Scenario, dynamics: Option<crate::stance::Dynamics>) -> Result<Outcome, CliError> {
+pub fn simulate_scenario(
+    s: Scenario,
+    dynamics: Option<crate::stance::Dynamics>,
+) -> Result<Outcome, CliError> {
     let dynamics = dynamics.unwrap_or(s.dynamics);
     let (k, source) = resolve_stiffness(&s)?;
     let model = Stance::new(dynamics, numerical_settings(&s));
@@ -133,7 +138,10 @@ pub fn table(s: &RunSummary) -> String {
         ));
     }
     if let Some(step) = s.failed_step {
-        t.push_str(&format!("{step:>5}  {:>15}  {:>16}  {:>11}  {:>10}  {:>15}  {}\n", "-", "-", "-", "-", "-", s.outcome));
+        t.push_str(&format!(
+            "{step:>5}  {:>15}  {:>16}  {:>11}  {:>10}  {:>15}  {}\n",
+            "-", "-", "-", "-", "-", s.outcome
+        ));
     }
     t.push_str(&format!(
         "outcome: {} ({} of {} steps completed; largest apex energy drift {:.1e})\n",
@@ -169,9 +177,18 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
             ]
         })
         .collect();
-    write(dir, "steps.csv", &csv_bytes(&STEP_COLUMNS, &rows).map_err(CliError::runtime)?)?;
+    write(
+        dir,
+        "steps.csv",
+        &csv_bytes(&STEP_COLUMNS, &rows).map_err(CliError::runtime)?,
+    )?;
     let body = &out.scenario.body;
-    let samples: Vec<SampleSi> = out.run.trajectory.iter().map(|p| SampleSi::new(p, body)).collect();
+    let samples: Vec<SampleSi> = out
+        .run
+        .trajectory
+        .iter()
+        .map(|p| SampleSi::new(p, body))
+        .collect();
     let rows: Vec<Vec<String>> = samples
         .iter()
         .map(|p| {
@@ -187,8 +204,16 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
             ]
         })
         .collect();
-    write(dir, "trajectory.csv", &csv_bytes(&TRAJECTORY_COLUMNS, &rows).map_err(CliError::runtime)?)?;
-    write(dir, "summary.json", &json_bytes(s).map_err(CliError::runtime)?)?;
+    write(
+        dir,
+        "trajectory.csv",
+        &csv_bytes(&TRAJECTORY_COLUMNS, &rows).map_err(CliError::runtime)?,
+    )?;
+    write(
+        dir,
+        "summary.json",
+        &json_bytes(s).map_err(CliError::runtime)?,
+    )?;
     if plots {
         for (name, fig) in figures(out, &samples) {
             plot::save(&fig, &dir.join(name)).map_err(CliError::runtime)?;
@@ -198,7 +223,11 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
 }
 
 /// Splits samples into pen-up separated polylines per phase (NaN points lift the pen).
-fn phase_polyline(samples: &[SampleSi], phase: Phase, f: impl Fn(&SampleSi) -> (f64, f64)) -> Vec<(f64, f64)> {
+fn phase_polyline(
+    samples: &[SampleSi],
+    phase: Phase,
+    f: impl Fn(&SampleSi) -> (f64, f64),
+) -> Vec<(f64, f64)> {
     let mut pts = Vec::new();
     let mut prev_in = false;
     for (i, p) in samples.iter().enumerate() {
@@ -220,7 +249,12 @@ fn phase_polyline(samples: &[SampleSi], phase: Phase, f: impl Fn(&SampleSi) -> (
 
 fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let s = &out.summary;
-    let title = |what: &str| format!("{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg)", s.scenario, s.dynamics, s.k, s.alpha0_deg);
+    let title = |what: &str| {
+        format!(
+            "{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg)",
+            s.scenario, s.dynamics, s.k, s.alpha0_deg
+        )
+    };
     let xy = |p: &SampleSi| (p.x_m, p.y_m);
     let mut flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy));
     flight.color = Some((31, 119, 180));
@@ -245,7 +279,10 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
         y_label: "leg force (N)".into(),
         x_scale: Scale::Linear,
         y_scale: Scale::Linear,
-        series: vec![Series::line("leg force", samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect())],
+        series: vec![Series::line(
+            "leg force",
+            samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
+        )],
         vlines: Vec::new(),
         x_range: None,
         y_range: None,

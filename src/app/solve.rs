@@ -39,9 +39,19 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
         print!("{}", String::from_utf8_lossy(&bytes));
         return Ok(());
     }
-    let opt = |v: Option<f64>| v.map_or("(none: theta_d <= alpha)".to_string(), |v| format!("{v:.6}"));
-    println!("touchdown: V_X = {}, V_Y = {}, alpha = {} rad from vertical", a.vx, a.vy, a.alpha);
-    println!("K*   = {:.6}   stiffness of the symmetric stance (shooting)", r.k_star);
+    let opt = |v: Option<f64>| {
+        v.map_or("(none: theta_d <= alpha)".to_string(), |v| {
+            format!("{v:.6}")
+        })
+    };
+    println!(
+        "touchdown: V_X = {}, V_Y = {}, alpha = {} rad from vertical",
+        a.vx, a.vy, a.alpha
+    );
+    println!(
+        "K*   = {:.6}   stiffness of the symmetric stance (shooting)",
+        r.k_star
+    );
     println!("T*   = {:.6}   its contact time", r.t_star);
     println!("K~   = {}   approximation (22)", opt(r.k_tilde));
     println!("K~*  = {:.6}   approximation (24)", r.k_tilde_star);
