@@ -387,7 +387,7 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
             hi = s
         }
         let mut n = s - v / dv;
-        if !(n > lo && n < hi) || !n.is_finite() {
+        if !(n > lo && n < hi && n.is_finite()) {
             n = 0.5 * (lo + hi);
         }
         if (n - s).abs() < 1e-15 {
@@ -433,7 +433,7 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
             return (step.t0 + h + dh, z);
         }
         let mut next = h + dh;
-        if !(next > blo && next < bhi) || !next.is_finite() {
+        if !(next > blo && next < bhi && next.is_finite()) {
             next = 0.5 * (blo + bhi);
         }
         let tol = 1e-14 * (1.0 + step.t0.abs());

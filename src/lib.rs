@@ -8,6 +8,9 @@
 //! [`sim`] and [`bvp`]; then the edges: [`scenario`] (TOML in), [`report`] and [`export`]
 //! (results out), [`plot`], and the command line ([`app`], [`cli`]).
 
+// `!(x > 0.0)` is used on purpose: it rejects NaN along with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod app;
 pub mod bvp;
 pub mod cli;

@@ -757,7 +757,7 @@ fn key_at(table: &toml::de::DeTable, span: &std::ops::Range<usize>) -> Option<St
             for s in [k.span(), v.span()] {
                 if s.start <= span.start && span.end <= s.end {
                     let width = s.end - s.start;
-                    if best.as_ref().map_or(true, |(w, _)| width < *w) {
+                    if best.as_ref().is_none_or(|(w, _)| width < *w) {
                         *best = Some((width, path.clone()));
                     }
                 }
