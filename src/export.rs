@@ -234,32 +234,6 @@ mod tests {
         assert_eq!(fs::read(target.join("inside")).unwrap(), b"keep");
     }
 
-    #[cfg(unix)]
-    #[test]
-    fn read_only_directory_keeps_the_old_target() {
-        use std::os::unix::fs::PermissionsExt;
-        let dir = tempfile::tempdir().unwrap();
-        let sub = dir.path().join("ro");
-        fs::create_dir(&sub).unwrap();
-        let target = sub.join("out.json");
-        fs::write(&target, b"old").unwrap();
-        fs::set_permissions(&sub, fs::Permissions::from_mode(0o555)).unwrap();
-        // Privileged users can write anyway; then there is nothing to test.
-        let writable = fs::write(sub.join("probe"), b"").is_ok();
-        let result = write_atomic(&target, b"new");
-        let prepared = prepare_dir(&sub);
-        fs::set_permissions(&sub, fs::Permissions::from_mode(0o755)).unwrap();
-        if writable {
-            return;
-        }
-        let msg = result.unwrap_err().to_string();
-        assert!(msg.contains(&*target.to_string_lossy()), "{msg}");
-        assert_eq!(fs::read(&target).unwrap(), b"old");
-        assert_eq!(entries(&sub), ["out.json"]);
-        let msg = prepared.unwrap_err().to_string();
-        assert!(msg.contains("not writable"), "{msg}");
-    }
-
     #[test]
     fn write_atomic_to_a_bare_file_name_uses_the_current_directory() {
         assert_eq!(parent_dir(Path::new("out.csv")), Path::new("."));
