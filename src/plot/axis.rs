@@ -20,6 +20,8 @@ pub(crate) struct Axis {
     minor: Vec<f64>,
     /// Decimals used for linear tick labels (`None`: scientific/compact format).
     decimals: Option<usize>,
+    /// All labels in scientific notation (used when some tick is outside `[1e-3, 1e5)`).
+    sci: bool,
 }
 
 impl Axis {
@@ -33,11 +35,18 @@ impl Axis {
             major: Vec::new(),
             minor: Vec::new(),
             decimals: None,
+            sci: false,
         };
         if log {
             axis.log_ticks(target);
         } else {
             axis.linear_ticks(target);
+        }
+        if axis.decimals.is_none() {
+            axis.sci = axis
+                .major
+                .iter()
+                .any(|&t| t != 0.0 && !(1e-3..1e5).contains(&t.abs()));
         }
         axis
     }
@@ -89,6 +98,10 @@ impl Axis {
                     s
                 }
             }
+            None if self.sci && v != 0.0 => {
+                let rounded: f64 = format!("{:.5e}", v).parse().unwrap_or(v);
+                format!("{rounded:e}")
+            }
             None => format_compact(v),
         }
     }
@@ -104,15 +117,16 @@ impl Axis {
         let exp = raw.log10().floor();
         let base = 10f64.powf(exp);
         let mant = raw / base;
-        let (nice, minor_div) = if mant < 1.5 {
-            (1.0, 5.0)
+        let nice = if mant < 1.5 {
+            1.0
         } else if mant < 3.5 {
-            (2.0, 4.0)
+            2.0
         } else if mant < 7.5 {
-            (5.0, 5.0)
+            5.0
         } else {
-            (10.0, 5.0)
+            10.0
         };
+        let minor_div = 2.0;
         let step = nice * base;
         if !(step.is_finite() && step > 0.0) {
             self.major = vec![self.lo, self.hi];
@@ -510,6 +524,10 @@ mod tests {
         let ax = Axis::new(1e-3, 1e3, true, 8);
         assert_eq!(ax.major_ticks().len(), 7);
         assert_eq!(ax.format(1e-3), "0.001");
+        let ax = Axis::new(1e-4, 1e3, true, 8);
+        assert_eq!(ax.format(1e-4), "1e-4");
+        assert_eq!(ax.format(1e-3), "1e-3", "one format for the whole axis");
+        assert_eq!(ax.format(10.0), "1e1");
         let ax = Axis::new(2.0, 8.0, true, 6);
         assert!(ax.major_ticks().len() >= 3, "{:?}", ax.major_ticks());
         let ax = Axis::new(2.1, 2.2, true, 6);

@@ -13,11 +13,13 @@ use super::{LineStyle, Marker, Series, VLine};
 /// Internal drawing result; the message is wrapped into a [`super::PlotError`] with the path.
 pub(crate) type DResult<T = ()> = Result<T, String>;
 
-pub(crate) const TITLE_SIZE: u32 = 28;
-pub(crate) const SUBTITLE_SIZE: u32 = 22;
-pub(crate) const AXIS_LABEL_SIZE: u32 = 20;
-pub(crate) const TICK_SIZE: u32 = 16;
-pub(crate) const LEGEND_SIZE: u32 = 16;
+// Font sizes are plotters sizes: the SVG gets `font-size` = size / 1.24, so 20 gives the
+// 16 px minimum asked for tick labels and legend text.
+pub(crate) const TITLE_SIZE: u32 = 32;
+pub(crate) const SUBTITLE_SIZE: u32 = 26;
+pub(crate) const AXIS_LABEL_SIZE: u32 = 24;
+pub(crate) const TICK_SIZE: u32 = 20;
+pub(crate) const LEGEND_SIZE: u32 = 20;
 
 /// Tableau 10, the default colour cycle of line charts.
 pub(crate) const TABLEAU10: [(u8, u8, u8); 10] = [
@@ -177,17 +179,39 @@ impl Layout {
             margin_right: 28,
             margin_left: 8,
             margin_bottom: 6,
-            x_area: 62,
-            y_area: tick_w + 22 + if has_y_label { 34 } else { 0 },
+            x_area: 72,
+            y_area: tick_w + 22 + if has_y_label { 38 } else { 0 },
         }
     }
+}
 
-    /// Pixel size of the plotting rectangle inside an area of size `(w, h)`.
-    pub fn plot_size(&self, (w, h): (u32, u32)) -> (f64, f64) {
-        let pw = w as f64 - (self.margin_left + self.margin_right + self.y_area) as f64;
-        let ph = h as f64 - (self.margin_top + self.margin_bottom + self.x_area) as f64;
-        (pw.max(1.0), ph.max(1.0))
-    }
+/// The pixel rectangle `(left, right, top, bottom)` of the plot for `layout` in `area`, as
+/// plotters lays it out (building a chart draws nothing until the mesh is configured).
+pub(crate) fn measure_plot<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    layout: &Layout,
+) -> DResult<(f64, f64, f64, f64)> {
+    let unit = || Axis::new(0.0, 1.0, false, 2);
+    let chart = builder(area, layout)
+        .build_cartesian_2d(unit(), unit())
+        .map_err(de)?;
+    let (l, b) = chart.backend_coord(&(0.0, 0.0));
+    let (r, t) = chart.backend_coord(&(1.0, 1.0));
+    Ok((l as f64, r as f64, t as f64, b as f64))
+}
+
+fn builder<'a, 'b, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    layout: &Layout,
+) -> ChartBuilder<'a, 'b, DB> {
+    let mut b = ChartBuilder::on(area);
+    b.margin_top(layout.margin_top)
+        .margin_right(layout.margin_right)
+        .margin_left(layout.margin_left)
+        .margin_bottom(layout.margin_bottom)
+        .x_label_area_size(layout.x_area)
+        .y_label_area_size(layout.y_area);
+    b
 }
 
 /// Draws axes, ticks, tick labels, axis labels, a light grid and a frame. Returns the pixel
@@ -200,13 +224,7 @@ pub(crate) fn draw_axes<DB: DrawingBackend>(
     x_label: &str,
     y_label: &str,
 ) -> DResult<Frame> {
-    let mut chart = ChartBuilder::on(area)
-        .margin_top(layout.margin_top)
-        .margin_right(layout.margin_right)
-        .margin_left(layout.margin_left)
-        .margin_bottom(layout.margin_bottom)
-        .x_label_area_size(layout.x_area)
-        .y_label_area_size(layout.y_area)
+    let mut chart = builder(area, layout)
         .build_cartesian_2d(x.clone(), y.clone())
         .map_err(de)?;
     let mut mesh = chart.configure_mesh();
@@ -247,6 +265,18 @@ pub(crate) fn draw_border<DB: DrawingBackend>(abs: &DrawingArea<DB, Shift>, f: &
         BLACK.stroke_width(1),
     );
     abs.draw(&r).map_err(de)
+}
+
+/// Draws text at an absolute backend pixel position. (`DrawingArea::draw_text` offsets by the
+/// area's rectangle, not by its coordinate spec, so the offset is undone here.)
+pub(crate) fn text_at<DB: DrawingBackend>(
+    abs: &DrawingArea<DB, Shift>,
+    text: &str,
+    style: &TextStyle,
+    (x, y): (i32, i32),
+) -> DResult {
+    let (bx, by) = abs.get_base_pixel();
+    abs.draw_text(text, style, (x - bx, y - by)).map_err(de)
 }
 
 /// An area on the same backend whose coordinates are absolute backend pixels.
@@ -341,7 +371,12 @@ pub(crate) fn draw_series<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Vertical reference lines (dashed, dark grey) with their labels near the top of the plot.
+/// Extra top margin needed for the labels of vertical reference lines.
+pub(crate) const VLINE_LABEL_SPACE: u32 = 28;
+
+/// Vertical reference lines (dashed, dark grey). Their labels are written just above the plot
+/// frame, centred on the line (inside the margin reserved with [`VLINE_LABEL_SPACE`]), so they
+/// never cover data or the legend.
 pub(crate) fn draw_vlines<DB: DrawingBackend>(
     abs: &DrawingArea<DB, Shift>,
     f: &Frame,
@@ -350,7 +385,7 @@ pub(crate) fn draw_vlines<DB: DrawingBackend>(
     let color = RGBColor(70, 70, 70);
     let style = font(LEGEND_SIZE).color(&color);
     let (_, (v0, v1)) = f.u_box();
-    for (i, vl) in vlines.iter().enumerate() {
+    for vl in vlines {
         if !f.x.admits(vl.x) {
             continue;
         }
@@ -367,28 +402,14 @@ pub(crate) fn draw_vlines<DB: DrawingBackend>(
             color.stroke_width(2),
         ))
         .map_err(de)?;
-        if vl.label.is_empty() {
-            continue;
+        if !vl.label.is_empty() {
+            text_at(
+                abs,
+                &vl.label,
+                &style.pos(Pos::new(HPos::Center, VPos::Bottom)),
+                (px, top - 4),
+            )?;
         }
-        let (tw, th) = abs.estimate_text_size(&vl.label, &style).map_err(de)?;
-        let (tw, th) = (tw as i32, th as i32);
-        let y = top + 6 + (i as i32 % 3) * (th + 6);
-        let x = if px + 6 + tw < f.right as i32 - 2 {
-            px + 5
-        } else {
-            px - 5 - tw
-        };
-        abs.draw(&Rectangle::new(
-            [(x - 2, y - 2), (x + tw + 2, y + th + 2)],
-            WHITE.mix(0.8).filled(),
-        ))
-        .map_err(de)?;
-        abs.draw_text(
-            &vl.label,
-            &style.pos(Pos::new(HPos::Left, VPos::Top)),
-            (x, y),
-        )
-        .map_err(de)?;
     }
     Ok(())
 }
@@ -420,23 +441,31 @@ pub(crate) fn legend_entries(series: &[Series], colors: &[RGBColor]) -> Vec<Lege
     out
 }
 
-/// Draws the legend in the plot corner that covers the fewest data pixels.
-pub(crate) fn draw_legend<DB: DrawingBackend>(
-    abs: &DrawingArea<DB, Shift>,
-    f: &Frame,
+/// Box size and row layout of a legend.
+pub(crate) struct LegendBox {
+    pub w: i32,
+    pub h: i32,
+    row_h: i32,
+}
+
+const LEGEND_SAMPLE_W: i32 = 40;
+const LEGEND_PAD: i32 = 8;
+/// Distance of the legend from the plot frame.
+pub(crate) const LEGEND_INSET: i32 = 10;
+
+/// Measures the legend for `entries` (`None` when there is nothing to show).
+pub(crate) fn legend_box<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
     entries: &[LegendEntry],
-    series: &[Series],
-) -> DResult {
+) -> DResult<Option<LegendBox>> {
     if entries.is_empty() {
-        return Ok(());
+        return Ok(None);
     }
     let style = font(LEGEND_SIZE);
-    let sample_w = 40;
-    let pad = 8;
     let mut text_w = 0;
     let mut row_h = 0;
     for e in entries {
-        let (w, h) = abs.estimate_text_size(&e.label, &style).map_err(de)?;
+        let (w, h) = area.estimate_text_size(&e.label, &style).map_err(de)?;
         text_w = text_w.max(w as i32);
         row_h = row_h.max(h as i32);
     }
@@ -446,40 +475,64 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
         .max()
         .unwrap_or(4);
     row_h = row_h.max(2 * r_max) + 6;
-    let box_w = pad * 3 + sample_w + text_w;
-    let box_h = pad * 2 + row_h * entries.len() as i32;
-    let (l, r, t, b) = (f.left as i32, f.right as i32, f.top as i32, f.bottom as i32);
-    let inset = 10;
+    Ok(Some(LegendBox {
+        w: LEGEND_PAD * 3 + LEGEND_SAMPLE_W + text_w,
+        h: LEGEND_PAD * 2 + row_h * entries.len() as i32,
+        row_h,
+    }))
+}
+
+/// The plot corner where the legend covers the fewest data samples, and that count.
+/// Corners are tried in the order upper right, upper left, lower right, lower left.
+pub(crate) fn legend_corner(f: &Frame, b: &LegendBox, series: &[Series]) -> ((i32, i32), usize) {
+    let (l, r, t, bot) = (f.left as i32, f.right as i32, f.top as i32, f.bottom as i32);
     let corners = [
-        (r - inset - box_w, t + inset),
-        (l + inset, t + inset),
-        (r - inset - box_w, b - inset - box_h),
-        (l + inset, b - inset - box_h),
+        (r - LEGEND_INSET - b.w, t + LEGEND_INSET),
+        (l + LEGEND_INSET, t + LEGEND_INSET),
+        (r - LEGEND_INSET - b.w, bot - LEGEND_INSET - b.h),
+        (l + LEGEND_INSET, bot - LEGEND_INSET - b.h),
     ];
     let samples = data_samples(f, series);
-    let (x0, y0) = corners
+    corners
         .iter()
-        .copied()
-        .min_by_key(|&(cx, cy)| {
-            samples
+        .map(|&(cx, cy)| {
+            let n = samples
                 .iter()
-                .filter(|&&(x, y)| x >= cx && x <= cx + box_w && y >= cy && y <= cy + box_h)
-                .count()
+                .filter(|&&(x, y)| x >= cx && x <= cx + b.w && y >= cy && y <= cy + b.h)
+                .count();
+            ((cx, cy), n)
         })
-        .unwrap_or(corners[0]);
+        .min_by_key(|&(_, n)| n)
+        .unwrap_or((corners[0], 0))
+}
+
+/// Draws the legend in the plot corner that covers the fewest data samples, on a background of
+/// colour `bg`.
+pub(crate) fn draw_legend<DB: DrawingBackend>(
+    abs: &DrawingArea<DB, Shift>,
+    f: &Frame,
+    entries: &[LegendEntry],
+    series: &[Series],
+    bg: RGBColor,
+) -> DResult {
+    let Some(lb) = legend_box(abs, entries)? else {
+        return Ok(());
+    };
+    let ((x0, y0), _) = legend_corner(f, &lb, series);
     abs.draw(&Rectangle::new(
-        [(x0, y0), (x0 + box_w, y0 + box_h)],
-        WHITE.mix(0.88).filled(),
+        [(x0, y0), (x0 + lb.w, y0 + lb.h)],
+        bg.mix(0.88).filled(),
     ))
     .map_err(de)?;
     abs.draw(&Rectangle::new(
-        [(x0, y0), (x0 + box_w, y0 + box_h)],
+        [(x0, y0), (x0 + lb.w, y0 + lb.h)],
         RGBColor(150, 150, 150).stroke_width(1),
     ))
     .map_err(de)?;
+    let style = font(LEGEND_SIZE);
     for (i, e) in entries.iter().enumerate() {
-        let cy = y0 + pad + row_h * i as i32 + row_h / 2;
-        let sx = x0 + pad;
+        let cy = y0 + LEGEND_PAD + lb.row_h * i as i32 + lb.row_h / 2;
+        let sx = x0 + LEGEND_PAD;
         let line = if e.line == LineStyle::None && e.marker == Marker::None {
             LineStyle::Solid
         } else {
@@ -487,18 +540,24 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
         };
         draw_polyline(
             abs,
-            vec![(sx, cy), (sx + sample_w, cy)],
+            vec![(sx, cy), (sx + LEGEND_SAMPLE_W, cy)],
             line,
             e.color,
             e.width,
         )?;
-        draw_marker(abs, (sx + sample_w / 2, cy), e.marker, e.color, e.width)?;
-        abs.draw_text(
+        draw_marker(
+            abs,
+            (sx + LEGEND_SAMPLE_W / 2, cy),
+            e.marker,
+            e.color,
+            e.width,
+        )?;
+        text_at(
+            abs,
             &e.label,
             &style.pos(Pos::new(HPos::Left, VPos::Center)),
-            (sx + sample_w + pad, cy),
-        )
-        .map_err(de)?;
+            (sx + LEGEND_SAMPLE_W + LEGEND_PAD, cy),
+        )?;
     }
     Ok(())
 }

@@ -7,15 +7,15 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::axis::Axis;
 use super::draw::{
     absolute, de, draw_axes, draw_border, draw_legend, draw_series, font, legend_entries,
-    max_text_width, series_colors, titled, DResult, Layout, AXIS_LABEL_SIZE, OVERLAY_COLORS,
-    SUBTITLE_SIZE, TICK_SIZE, TITLE_SIZE,
+    max_text_width, measure_plot, series_colors, text_at, titled, DResult, Layout, AXIS_LABEL_SIZE,
+    OVERLAY_COLORS, SUBTITLE_SIZE, TICK_SIZE, TITLE_SIZE,
 };
 use super::{HeatMap, Heatmaps, Series};
 
 /// Pixel size of a single heat map figure.
 pub(crate) const HEAT_SIZE: (u32, u32) = (1000, 760);
 /// Pixel width of one map in a [`Heatmaps`] figure.
-const HEATS_CELL_W: u32 = 860;
+const HEATS_CELL_W: u32 = 900;
 
 /// Colour of cells without data.
 const NO_DATA: RGBColor = RGBColor(222, 222, 222);
@@ -139,7 +139,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         &font(TICK_SIZE),
     );
     let bar_w = 28;
-    let cb_label_w = if h.colorbar_label.is_empty() { 0 } else { 34 };
+    let cb_label_w = if h.colorbar_label.is_empty() { 0 } else { 38 };
     let cb_area_w = cb_tick_w + 22 + cb_label_w;
     let cb_w = 18 + bar_w + cb_area_w + 8;
     let no_data_w = 18
@@ -158,7 +158,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         _ => (0.0, 1.0),
     };
     let (xr, yr) = (span(&xe), span(&ye));
-    let (mw, mh) = main.dim_in_pixel();
+    let (_, mh) = main.dim_in_pixel();
     let y_pre = Axis::new(
         yr.0,
         yr.1,
@@ -166,7 +166,8 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         ((mh as f64 - 80.0) / 70.0).clamp(3.0, 10.0) as usize,
     );
     let layout = Layout::new(&main, &y_pre, !h.y_label.is_empty());
-    let (pw, _) = layout.plot_size((mw, mh));
+    let (l, r, _, _) = measure_plot(&main, &layout)?;
+    let pw = (r - l).max(1.0);
     let x = Axis::new(xr.0, xr.1, false, (pw / 120.0).clamp(3.0, 10.0) as usize);
     let frame = draw_axes(&main, &layout, x, y_pre, &h.x_label, &h.y_label)?;
     let abs = absolute(&main);
@@ -192,12 +193,8 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         draw_series(&abs, &frame, s, c)?;
     }
     draw_border(&abs, &frame)?;
-    draw_legend(
-        &abs,
-        &frame,
-        &legend_entries(&h.overlay, &colors),
-        &h.overlay,
-    )?;
+    let entries = legend_entries(&h.overlay, &colors);
+    draw_legend(&abs, &frame, &entries, &h.overlay, RGBColor(200, 200, 200))?;
 
     // the colour bar, vertically aligned with the map
     let mut chart = ChartBuilder::on(&cb)
@@ -215,9 +212,6 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         .label_style(font(TICK_SIZE))
         .axis_desc_style(font(AXIS_LABEL_SIZE))
         .axis_style(BLACK.stroke_width(1));
-    if !h.colorbar_label.is_empty() {
-        mesh.y_desc(h.colorbar_label.as_str());
-    }
     mesh.draw().map_err(de)?;
     let (l, b) = chart.backend_coord(&(0.0, range.0));
     let (r, t) = chart.backend_coord(&(1.0, range.1));
@@ -232,6 +226,19 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     cb_abs
         .draw(&Rectangle::new([(l, t), (r, b)], BLACK.stroke_width(1)))
         .map_err(de)?;
+    if !h.colorbar_label.is_empty() {
+        let (cx, _) = cb.get_base_pixel();
+        let (cw, _) = cb.dim_in_pixel();
+        let style = font(AXIS_LABEL_SIZE)
+            .transform(FontTransform::Rotate270)
+            .pos(Pos::new(HPos::Center, VPos::Bottom));
+        text_at(
+            &cb_abs,
+            &h.colorbar_label,
+            &style,
+            (cx + cw as i32 - 6, (t + b) / 2),
+        )?;
+    }
     if any_missing {
         let y = b + 18;
         cb_abs
@@ -243,20 +250,19 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
                 BLACK.stroke_width(1),
             ))
             .map_err(de)?;
-        cb_abs
-            .draw_text(
-                "no data",
-                &font(TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
-                (r + 8, y + 10),
-            )
-            .map_err(de)?;
+        text_at(
+            &cb_abs,
+            "no data",
+            &font(TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
+            (r + 8, y + 10),
+        )?;
     }
     Ok(())
 }
 
 /// Pixel size of a [`Heatmaps`] figure.
 pub(crate) fn heatmaps_size(h: &Heatmaps) -> (u32, u32) {
-    let title = if h.title.trim().is_empty() { 0 } else { 50 };
+    let title = if h.title.trim().is_empty() { 0 } else { 56 };
     (
         HEATS_CELL_W * h.maps.len().max(1) as u32,
         HEAT_SIZE.1 + title,
@@ -409,7 +415,7 @@ mod tests {
             maps: vec![sample_map("left map"), sample_map("right map")],
         };
         let size = heatmaps_size(&h);
-        assert_eq!(size, (1720, 810));
+        assert_eq!(size, (1800, 816));
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("heats");
         let files = save(&Figure::Heats(h), &base).unwrap();

@@ -5,15 +5,16 @@ use plotters::prelude::*;
 
 use super::axis::{equalize, resolve_range, Axis};
 use super::draw::{
-    absolute, draw_axes, draw_border, draw_legend, draw_series, draw_vlines, legend_entries,
-    series_colors, titled, DResult, Layout, SUBTITLE_SIZE, TABLEAU10, TITLE_SIZE,
+    absolute, draw_axes, draw_border, draw_legend, draw_series, draw_vlines, legend_box,
+    legend_corner, legend_entries, measure_plot, series_colors, titled, DResult, Frame, Layout,
+    LegendBox, LEGEND_INSET, SUBTITLE_SIZE, TABLEAU10, TITLE_SIZE, VLINE_LABEL_SPACE,
 };
 use super::{LineChart, Panels, Scale};
 
 /// Pixel size of a single line chart.
 pub(crate) const CHART_SIZE: (u32, u32) = (1000, 700);
 /// Pixel size of one cell of a [`Panels`] figure.
-const PANEL_SIZE: (u32, u32) = (680, 500);
+const PANEL_SIZE: (u32, u32) = (720, 540);
 
 fn ticks_for(px: f64, per_tick: f64) -> usize {
     ((px / per_tick) as usize).clamp(3, 10)
@@ -45,34 +46,89 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
 
     let y_log = c.y_scale == Scale::Log;
     let x_log = c.x_scale == Scale::Log;
-    let ph0 = dims.1 as f64 - 80.0;
-    let y_pre = Axis::new(yr.0, yr.1, y_log, ticks_for(ph0, 70.0));
-    let mut layout = Layout::new(&area, &y_pre, !c.y_label.is_empty());
     let equal = c.equal_aspect && !x_log && !y_log;
+    let ph_guess = dims.1 as f64 - 80.0;
+    let y_pre = Axis::new(yr.0, yr.1, y_log, ticks_for(ph_guess, 70.0));
+    let mut layout = Layout::new(&area, &y_pre, !c.y_label.is_empty());
+    if c.vlines.iter().any(|v| !v.label.is_empty()) {
+        layout.margin_top += VLINE_LABEL_SPACE;
+    }
     if equal {
+        // tick labels of the widened range may be longer; the layout must not change after
+        // the ranges are equalised
         layout.y_area += 12;
     }
-    let (pw, ph) = layout.plot_size(dims);
-    let (xr, yr) = if equal {
-        equalize(xr, yr, pw, ph)
+    let (l, r, t, b) = measure_plot(&area, &layout)?;
+    let (pw, ph) = ((r - l).max(1.0), (b - t).max(1.0));
+    let colors = series_colors(&c.series, &TABLEAU10);
+    let entries = if c.series.len() > 1 {
+        legend_entries(&c.series, &colors)
     } else {
-        (xr, yr)
+        Vec::new()
     };
-    let x = Axis::new(xr.0, xr.1, x_log, ticks_for(pw, 120.0));
-    let y = Axis::new(yr.0, yr.1, y_log, ticks_for(ph, 70.0));
+
+    let (x, y) = if equal {
+        let (xr, yr) = equalize(xr, yr, pw, ph);
+        (
+            Axis::new(xr.0, xr.1, false, ticks_for(pw, 120.0)),
+            Axis::new(yr.0, yr.1, false, ticks_for(ph, 70.0)),
+        )
+    } else {
+        let x = Axis::new(xr.0, xr.1, x_log, ticks_for(pw, 120.0));
+        let mut y = y_pre;
+        if c.y_range.is_none() {
+            if let Some(lb) = legend_box(&area, &entries)? {
+                y = make_room_for_legend(&c.series, &lb, x.clone(), y, (l, r, t, b));
+            }
+        }
+        // final layout for the final y tick labels; re-measure the plot width
+        layout.y_area = Layout::new(&area, &y, !c.y_label.is_empty()).y_area;
+        let (l, r, _, _) = measure_plot(&area, &layout)?;
+        let x = Axis::new(x.lo, x.hi, x_log, ticks_for((r - l).max(1.0), 120.0));
+        (x, y)
+    };
 
     let frame = draw_axes(&area, &layout, x, y, &c.x_label, &c.y_label)?;
     let abs = absolute(&area);
-    let colors = series_colors(&c.series, &TABLEAU10);
     for (s, &col) in c.series.iter().zip(&colors) {
         draw_series(&abs, &frame, s, col)?;
     }
     draw_vlines(&abs, &frame, &c.vlines)?;
     draw_border(&abs, &frame)?;
-    if c.series.len() > 1 {
-        draw_legend(&abs, &frame, &legend_entries(&c.series, &colors), &c.series)?;
-    }
+    draw_legend(&abs, &frame, &entries, &c.series, WHITE)?;
     Ok(())
+}
+
+/// If the legend would cover data in every corner, raises the top of the (automatic) y range
+/// so that a band as high as the legend stays free of data at the top of the plot.
+fn make_room_for_legend(
+    series: &[super::Series],
+    lb: &LegendBox,
+    x: Axis,
+    y: Axis,
+    (left, right, top, bottom): (f64, f64, f64, f64),
+) -> Axis {
+    let ph = bottom - top;
+    let frame = Frame {
+        x,
+        y: y.clone(),
+        left,
+        right,
+        top,
+        bottom,
+    };
+    let (_, covered) = legend_corner(&frame, lb, series);
+    let band = (lb.h + 2 * LEGEND_INSET) as f64;
+    if covered == 0 || band > 0.4 * ph {
+        return y;
+    }
+    let (ua, ub) = y.u_range();
+    let new_ub = ub + (ub - ua) * band / (ph - band);
+    let hi = if y.log { 10f64.powf(new_ub) } else { new_ub };
+    if !(hi.is_finite() && hi > y.hi) {
+        return y;
+    }
+    Axis::new(y.lo, hi, y.log, ticks_for(ph, 70.0))
 }
 
 fn grid(p: &Panels) -> (usize, usize) {
@@ -84,7 +140,7 @@ fn grid(p: &Panels) -> (usize, usize) {
 /// Pixel size of a [`Panels`] figure.
 pub(crate) fn panels_size(p: &Panels) -> (u32, u32) {
     let (rows, cols) = grid(p);
-    let title = if p.title.trim().is_empty() { 0 } else { 50 };
+    let title = if p.title.trim().is_empty() { 0 } else { 56 };
     (
         PANEL_SIZE.0 * cols as u32,
         PANEL_SIZE.1 * rows as u32 + title,
@@ -262,12 +318,12 @@ mod tests {
             panels: vec![sample_chart(), second.clone(), second],
             columns: 2,
         };
-        assert_eq!(super::panels_size(&p), (1360, 1050));
+        assert_eq!(super::panels_size(&p), (1440, 1136));
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("panels");
         let files = save(&Figure::Panels(p), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, (1360, 1050));
+        assert_png(&png, (1440, 1136));
         assert_svg_has(
             &svg,
             &[
