@@ -256,3 +256,142 @@ pub(crate) mod testutil {
         (png, svg)
     }
 }
+
+#[cfg(test)]
+mod examples {
+    //! Renders one example of each figure kind for visual inspection:
+    //! `PLOT_EXAMPLES_DIR=/tmp/plot-examples cargo test --release --lib plot::examples -- --ignored`
+    use super::*;
+
+    #[test]
+    #[ignore = "writes example figures to $PLOT_EXAMPLES_DIR for visual inspection"]
+    fn render_examples() {
+        let dir = PathBuf::from(
+            std::env::var("PLOT_EXAMPLES_DIR").unwrap_or_else(|_| "/tmp/plot-examples".into()),
+        );
+        let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.005).collect();
+        let hop = |phase: f64| -> Vec<(f64, f64)> {
+            t.iter()
+                .map(|&t| (t, 1.0 + 0.1 * (8.0 * t + phase).sin().abs()))
+                .collect()
+        };
+        let mut gap = hop(0.5);
+        gap.insert(100, (f64::NAN, f64::NAN));
+        let lines = LineChart {
+            title: "Centre-of-mass height over three hops".into(),
+            x_label: "time t [s]".into(),
+            y_label: "height y [m]".into(),
+            series: vec![
+                Series::line("k = 20 kN/m", hop(0.0)),
+                Series::dashed("k = 25 kN/m (pen up at t = 0.5 s)", gap),
+                Series::markers(
+                    "apex",
+                    vec![(0.196, 1.1), (0.589, 1.1), (0.982, 1.1)],
+                    Marker::FilledCircle,
+                ),
+                Series::markers(
+                    "touchdown",
+                    vec![(0.0, 1.0), (0.393, 1.0), (0.785, 1.0)],
+                    Marker::HollowCircle,
+                ),
+            ],
+            vlines: vec![
+                VLine {
+                    x: 0.3,
+                    label: "T*".into(),
+                },
+                VLine {
+                    x: 0.7,
+                    label: "2 T*".into(),
+                },
+            ],
+            ..Default::default()
+        };
+        save(&Figure::Lines(lines.clone()), &dir.join("lines")).unwrap();
+
+        let h: Vec<f64> = (0..12).map(|i| 10f64.powf(-4.0 + i as f64 * 0.3)).collect();
+        let conv = LineChart {
+            title: "Step-size convergence".into(),
+            x_label: "step size h [s]".into(),
+            y_label: "apex error [m]".into(),
+            x_scale: Scale::Log,
+            y_scale: Scale::Log,
+            series: vec![
+                Series::line("DOP853", h.iter().map(|&h| (h, 1e3 * h.powi(8))).collect()),
+                Series::dashed("h^8", h.iter().map(|&h| (h, 2e3 * h.powi(8))).collect()),
+                Series::markers(
+                    "RK4",
+                    h.iter().map(|&h| (h, 10.0 * h.powi(4))).collect(),
+                    Marker::Cross,
+                ),
+            ],
+            ..Default::default()
+        };
+        let theta: Vec<f64> = (0..=100)
+            .map(|i| i as f64 * std::f64::consts::TAU / 100.0)
+            .collect();
+        let orbit = LineChart {
+            title: "Leg trajectory (equal aspect)".into(),
+            x_label: "x [m]".into(),
+            y_label: "y [m]".into(),
+            series: vec![Series::line(
+                "foot",
+                theta
+                    .iter()
+                    .map(|&a| (0.3 * a.cos(), 1.0 + 0.1 * a.sin()))
+                    .collect(),
+            )],
+            equal_aspect: true,
+            ..Default::default()
+        };
+        let panels = Panels {
+            title: "Panel figure".into(),
+            panels: vec![lines, conv.clone(), orbit],
+            columns: 2,
+        };
+        save(&Figure::Panels(panels), &dir.join("panels")).unwrap();
+        save(&Figure::Lines(conv), &dir.join("log")).unwrap();
+
+        let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
+        let ys: Vec<f64> = (0..30).map(|i| 10.0 + i as f64).collect();
+        let mut values = Vec::new();
+        for &y in &ys {
+            for &x in &xs {
+                let v = ((x - 68.0) / 6.0).powi(2) + ((y - 25.0) / 10.0).powi(2);
+                values.push(if v > 2.5 { None } else { Some(v) });
+            }
+        }
+        let mask: Vec<bool> = values.iter().map(|v| v.is_some_and(|v| v < 1.0)).collect();
+        let heat = HeatMap {
+            title: "Return-map eigenvalue".into(),
+            x_label: "angle of attack α₀ [deg]".into(),
+            y_label: "stiffness k [kN/m]".into(),
+            x_values: xs,
+            y_values: ys,
+            values,
+            colorbar_label: "max |λ|".into(),
+            value_range: Some((0.0, 2.5)),
+            overlay: vec![
+                Series::segments("stable (|λ| < 1)", &mask_outline_from(&mask)),
+                Series::markers("nominal", vec![(68.0, 25.0)], Marker::Cross)
+                    .with_color((255, 255, 255)),
+            ],
+        };
+        save(&Figure::Heat(heat.clone()), &dir.join("heat")).unwrap();
+        let mut second = heat.clone();
+        second.title = "Second map".into();
+        second.colorbar_label = "period [s]".into();
+        second.value_range = None;
+        let heats = Heatmaps {
+            title: "Two maps side by side".into(),
+            maps: vec![heat, second],
+        };
+        save(&Figure::Heats(heats), &dir.join("heats")).unwrap();
+
+        fn mask_outline_from(mask: &[bool]) -> Vec<[(f64, f64); 2]> {
+            let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
+            let ys: Vec<f64> = (0..30).map(|i| 10.0 + i as f64).collect();
+            mask_outline(&xs, &ys, mask)
+        }
+    }
+}
