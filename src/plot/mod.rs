@@ -99,7 +99,8 @@ impl Series {
     }
 }
 
-/// A vertical reference line at `x`, labelled near the top of the plot (e.g. "T*").
+/// A vertical reference line at `x` (dashed), labelled just above the plot frame (e.g. "T*").
+/// Labels of lines closer than a label width apart may overlap.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VLine {
     pub x: f64,
@@ -113,7 +114,8 @@ pub struct VLine {
 /// are clipped. `equal_aspect` makes one data unit equally long on both axes by widening one
 /// range; it applies only when both axes are linear. A legend is drawn when there is more than
 /// one series; it lists the labelled series (same label listed once) and is placed in the plot
-/// corner covering the least data.
+/// corner covering the least data. If every corner covers data and `y_range` is automatic, the
+/// top of the y range is raised to leave a free band for the legend.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LineChart {
     pub title: String,
