@@ -249,16 +249,18 @@ fn phase_polyline(
 
 fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let s = &out.summary;
-    let title = |what: &str| {
-        format!(
-            "{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg)",
-            s.scenario, s.dynamics, s.k, s.alpha0_deg
-        )
-    };
+    let title = |what: &str| format!("{}: {what}", s.scenario);
+    let setting = format!(
+        "{}, K = {:.2}, alpha0 = {:.1} deg",
+        s.dynamics, s.k, s.alpha0_deg
+    );
     let xy = |p: &SampleSi| (p.x_m, p.y_m);
     let mut flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy));
     flight.color = Some((31, 119, 180));
-    let mut stance = Series::line("stance", phase_polyline(samples, Phase::Stance, xy));
+    let mut stance = Series::line(
+        format!("stance ({setting})"),
+        phase_polyline(samples, Phase::Stance, xy),
+    );
     stance.color = Some((214, 39, 40));
     stance.width = 3;
     let trajectory = LineChart {
@@ -280,7 +282,7 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
         x_scale: Scale::Linear,
         y_scale: Scale::Linear,
         series: vec![Series::line(
-            "leg force",
+            format!("leg force ({setting})"),
             samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
         )],
         vlines: Vec::new(),
@@ -290,7 +292,7 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     };
     let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
     apex_pts.extend(s.steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
-    let mut apex_series = Series::line("apex height", apex_pts);
+    let mut apex_series = Series::line(format!("apex height ({setting})"), apex_pts);
     apex_series.marker = Marker::FilledCircle;
     let apex = LineChart {
         title: title("apex height per step"),
