@@ -9,5 +9,6 @@ pub mod bvp;
 pub mod flight;
 pub mod integrate;
 pub mod model;
+pub mod paper;
 pub mod sim;
 pub mod stance;
