@@ -19,6 +19,7 @@ pub mod export;
 pub mod flight;
 pub mod integrate;
 pub mod model;
+pub mod paper;
 pub mod plot;
 pub mod report;
 pub mod scenario;
