@@ -20,6 +20,21 @@ pub enum Command {
     Run(RunArgs),
     /// Solve the boundary-value problem (K*, T*) for a touchdown state, with its approximations.
     Solve(SolveArgs),
+    /// Regenerate the paper's figures 2-6, tables 4-5 and a report comparing published values.
+    Paper(PaperArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct PaperArgs {
+    /// Output folder.
+    #[arg(long, value_name = "DIR", default_value = "output/paper")]
+    pub out: PathBuf,
+    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values.
+    #[arg(long, value_name = "FILE", default_value = crate::paper::DEFAULT_ATHLETES_PATH)]
+    pub athletes: PathBuf,
+    /// Write no plots (CSV and REPORT.md only).
+    #[arg(long)]
+    pub no_plots: bool,
 }
 
 #[derive(Debug, Args)]
@@ -96,6 +111,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(a) => app::run::execute(&a),
         Command::Solve(a) => app::solve::execute(&a),
+        Command::Paper(a) => app::paper::execute(&a),
     }
 }
 

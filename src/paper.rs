@@ -51,6 +51,8 @@ pub enum PaperError {
     },
     #[error("writing {name}: {message}")]
     Csv { name: String, message: String },
+    #[error(transparent)]
+    Export(crate::export::ExportError),
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -356,8 +358,10 @@ pub struct Figure3 {
     pub k_star: f64,
     pub t_star: f64,
     pub t_c_tilde: f64,
-    /// Rows `(T, theta, theta~ (18), L, L~ (20) at K = K*)`.
-    pub rows: Vec<[f64; 5]>,
+    /// `K~` (22), the stiffness of the self-consistent approximation.
+    pub k_tilde: f64,
+    /// Rows `(T, theta, theta~ (18), L, L~ (20) at K = K*, L~ (20) at K = K~)`.
+    pub rows: Vec<[f64; 6]>,
     /// Largest `|theta - theta~|` and `|L - L~|` over `[0, T*]`.
     pub max_err_theta: f64,
     pub max_err_l: f64,
@@ -372,6 +376,7 @@ pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
         source,
     })?;
     let tc = bvp::t_c_tilde(&td).unwrap_or(sol.t_star);
+    let k_tilde = bvp::k_tilde(&td).unwrap_or(f64::NAN);
     let t_end = sol.t_star.max(tc);
     let times = linspace(0.0, t_end, 201);
     let inside: Vec<f64> = times.iter().map(|&t| t.min(sol.t_star)).collect::<Vec<_>>();
@@ -390,13 +395,14 @@ pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
             et = et.max((th - tht).abs());
             el = el.max((l - lt).abs());
         }
-        rows.push([t, th, tht, l, lt]);
+        rows.push([t, th, tht, l, lt, bvp::l_tilde(&td, k_tilde, t)]);
     }
     Ok(Figure3 {
         td,
         k_star: sol.k_star,
         t_star: sol.t_star,
         t_c_tilde: tc,
+        k_tilde,
         rows,
         max_err_theta: et,
         max_err_l: el,
@@ -455,6 +461,10 @@ impl Figure3 {
                     label: "L~ (20) at K = K*".into(),
                     points: col(4),
                 },
+                Series {
+                    label: "L~ (20) at K = K~ (22)".into(),
+                    points: col(5),
+                },
             ],
         );
         p2.markers = markers;
@@ -462,8 +472,9 @@ impl Figure3 {
             id: "figure3".into(),
             caption: format!(
                 "theta and L from the numerical solution at K* = {:.3} against (18) and (20) \
-                 (at K = K*); alpha = 0.1, V_X = 1, V_Y = 0.1; T* = {:.4}, T~c = {:.4}.",
-                self.k_star, self.t_star, self.t_c_tilde
+                 (at K = K* and at K = K~ = {:.3}); alpha = 0.1, V_X = 1, V_Y = 0.1; \
+                 T* = {:.4}, T~c = {:.4}.",
+                self.k_star, self.k_tilde, self.t_star, self.t_c_tilde
             ),
             panels: vec![p1, p2],
         }
@@ -477,6 +488,7 @@ impl Figure3 {
             "theta_tilde_18_rad_from_vertical",
             "l_numerical",
             "l_tilde_20_at_k_star",
+            "l_tilde_20_at_k_tilde",
         ])
         .map_err(|e| e.to_string())?;
         for r in &self.rows {
@@ -2253,23 +2265,8 @@ fn table5_csv(t: &AthleteTables) -> Result<Vec<u8>, String> {
     w.into_inner().map_err(|e| e.to_string())
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PaperError> {
-    let io = |source| PaperError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let dir = path.parent().unwrap_or_else(|| Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(io)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io(e)
-    })
+    crate::export::write_atomic(path, bytes).map_err(PaperError::Export)
 }
 
 /// What [`generate`] produced.

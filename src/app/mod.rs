@@ -1,6 +1,7 @@
 //! The commands behind the command line: each reads its inputs, calls the library, prints and
 //! writes its results (files through [`crate::export`], figures through [`crate::plot`]).
 
+pub mod paper;
 pub mod run;
 pub mod solve;
 
