@@ -2,8 +2,12 @@
 //! `numerical` integrates the full equations (11); `approximate` is the paper's linearised
 //! closed form (17)-(20); `geyer` is Geyer, Seyfarth & Blickhan's (2005) closed form.
 
+pub mod approximate;
+pub mod geyer;
 pub mod numerical;
 
+pub use approximate::ApproximateStance;
+pub use geyer::GeyerStance;
 pub use numerical::NumericalStance;
 
 use crate::integrate::Stats;
@@ -138,6 +142,89 @@ impl std::str::FromStr for Dynamics {
             other => Err(format!(
                 "unknown dynamics '{other}': expected numerical, approximate or geyer"
             )),
+        }
+    }
+}
+
+/// Any of the stance models, dispatched statically (no boxing): what the rest of the crate
+/// holds when the dynamics is chosen at run time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stance {
+    Numerical(NumericalStance),
+    Approximate(ApproximateStance),
+    Geyer(GeyerStance),
+}
+
+impl Stance {
+    /// The model for `dynamics`; `numerical` holds the settings used when it is numerical.
+    pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
+        match dynamics {
+            Dynamics::Numerical => Stance::Numerical(numerical),
+            Dynamics::Approximate => Stance::Approximate(ApproximateStance),
+            Dynamics::Geyer => Stance::Geyer(GeyerStance),
+        }
+    }
+
+    /// Which dynamics this is.
+    pub fn dynamics(&self) -> Dynamics {
+        match self {
+            Stance::Numerical(_) => Dynamics::Numerical,
+            Stance::Approximate(_) => Dynamics::Approximate,
+            Stance::Geyer(_) => Dynamics::Geyer,
+        }
+    }
+}
+
+impl From<NumericalStance> for Stance {
+    fn from(s: NumericalStance) -> Self {
+        Stance::Numerical(s)
+    }
+}
+
+impl StanceModel for Stance {
+    fn name(&self) -> &'static str {
+        match self {
+            Stance::Numerical(s) => s.name(),
+            Stance::Approximate(s) => s.name(),
+            Stance::Geyer(s) => s.name(),
+        }
+    }
+
+    #[inline]
+    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        match self {
+            Stance::Numerical(s) => s.stance(k, td),
+            Stance::Approximate(s) => s.stance(k, td),
+            Stance::Geyer(s) => s.stance(k, td),
+        }
+    }
+
+    fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
+        match self {
+            Stance::Numerical(s) => s.sample(k, td, times),
+            Stance::Approximate(s) => s.sample(k, td, times),
+            Stance::Geyer(s) => s.sample(k, td, times),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stance_enum_dispatches_to_each_model() {
+        let td = Touchdown::new(1.60, 0.245, 0.50);
+        for d in Dynamics::ALL {
+            let s = Stance::new(d, NumericalStance::default());
+            assert_eq!(s.name(), d.name());
+            assert_eq!(s.dynamics(), d);
+            let direct = match d {
+                Dynamics::Numerical => NumericalStance::default().stance(15.493, &td),
+                Dynamics::Approximate => ApproximateStance.stance(15.493, &td),
+                Dynamics::Geyer => GeyerStance.stance(15.493, &td),
+            };
+            assert_eq!(s.stance(15.493, &td), direct);
         }
     }
 }
