@@ -5,6 +5,7 @@
 //! stiffness `K*` and contact time `T*`), and analyses the apex return map.
 
 mod dop853_tableau;
+pub mod apex;
 pub mod bvp;
 pub mod flight;
 pub mod integrate;

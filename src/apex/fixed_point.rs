@@ -1,0 +1,444 @@
+//! Fixed points `y* = P_e(y*)` of the 1-D apex map on its admissible range: a scan for sign
+//! changes of `P_e(y) - y`, Brent refinement, and the slope `P_e'(y*)` with an error estimate.
+
+use super::return_map::{admissible_range, return_map};
+use crate::stance::StanceModel;
+use serde::Serialize;
+
+/// Settings of the fixed-point search.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FixedPointOptions {
+    /// Points of the scan over the admissible range (cell midpoints; default 64).
+    pub scan_points: usize,
+    /// Width of the final bracket of each root (default 1e-12).
+    pub tolerance: f64,
+    /// Largest step `h` of the slope's central differences (default 1e-3). Near the ends of
+    /// the admissible range `P_e` has a square-root behaviour (`V_Y` or `V_X` goes to zero), so
+    /// `h` is at most 2 % of the distance to the nearer end; it is shrunk further where `P_e`
+    /// is undefined at a difference point.
+    pub slope_step: f64,
+    /// Assumed absolute error of one evaluation of `P_e` (default 1e-11, for the numerical
+    /// stance at its default tolerances 1e-10); enters `slope_error` as `3 noise / h`.
+    pub map_noise: f64,
+    /// Look for pairs of fixed points between two scan points where `P_e(y) - y` comes close
+    /// to zero without changing sign (one extra evaluation at the vertex of a parabola through
+    /// three scan points; default true). Lets a coarse scan catch nearly merged pairs.
+    pub refine_near_misses: bool,
+}
+
+impl Default for FixedPointOptions {
+    fn default() -> Self {
+        Self {
+            scan_points: 64,
+            tolerance: 1e-12,
+            slope_step: 1e-3,
+            map_noise: 1e-11,
+            refine_near_misses: true,
+        }
+    }
+}
+
+/// A fixed point of `P_e` and its stability.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FixedPoint {
+    /// Dimensionless apex height `y*`.
+    pub apex_height: f64,
+    /// `P_e'(y*)`, Richardson extrapolation of central differences at steps `h` and `h/2`.
+    pub slope: f64,
+    /// Error estimate of `slope`: `|D(h/2) - D(h)| / 3` (the truncation error of the better
+    /// difference, which bounds the extrapolated one's) plus `3 noise / h` (evaluation noise).
+    pub slope_error: f64,
+    /// `|slope| < 1`.
+    pub stable: bool,
+    /// `P_e(y*) - y*` at the returned point.
+    pub residual: f64,
+}
+
+impl FixedPoint {
+    /// See [`loss_of_stability`].
+    pub fn loss_of_stability(&self) -> Option<&'static str> {
+        loss_of_stability(self.slope)
+    }
+}
+
+/// How a fixed point with this slope lost (or would lose) stability: `"saddle-node (slope
+/// through +1)"` for `slope >= 1`, `"flip (slope through -1)"` for `slope <= -1`, `None` when it
+/// is stable.
+pub fn loss_of_stability(slope: f64) -> Option<&'static str> {
+    if slope >= 1.0 {
+        Some("saddle-node (slope through +1)")
+    } else if slope <= -1.0 {
+        Some("flip (slope through -1)")
+    } else {
+        None
+    }
+}
+
+/// Everything one search finds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FixedPointSearch {
+    /// The admissible range `(cos(alpha), e)` (`None` when empty: nothing was evaluated).
+    pub range: Option<(f64, f64)>,
+    /// Fixed points in increasing apex height.
+    pub fixed_points: Vec<FixedPoint>,
+    /// Evaluations of `P_e` used (scan, refinement and slopes).
+    pub evaluations: usize,
+    /// Scan points where `P_e` was defined (the runner did not fail).
+    pub defined_points: usize,
+}
+
+impl FixedPointSearch {
+    /// The stable fixed point closest to `y` (there is usually at most one).
+    pub fn stable_nearest(&self, y: f64) -> Option<&FixedPoint> {
+        self.fixed_points
+            .iter()
+            .filter(|p| p.stable)
+            .min_by(|a, b| {
+                (a.apex_height - y)
+                    .abs()
+                    .total_cmp(&(b.apex_height - y).abs())
+            })
+    }
+
+    /// Whether any fixed point is stable.
+    pub fn has_stable(&self) -> bool {
+        self.fixed_points.iter().any(|p| p.stable)
+    }
+}
+
+/// Brent's bracketing root finder on `[a, b]` with `f(a) fa`, `f(b) fb` of opposite signs.
+/// Returns the last iterate and its value once the bracket is narrower than `tol`, or `None`
+/// when `f` is undefined at an iterate.
+fn brent(
+    f: &mut impl FnMut(f64) -> Option<f64>,
+    mut a: f64,
+    mut b: f64,
+    mut fa: f64,
+    mut fb: f64,
+    tol: f64,
+) -> Option<(f64, f64)> {
+    let (mut c, mut fc) = (a, fa);
+    let mut d = b - a;
+    let mut e = d;
+    for _ in 0..200 {
+        if (fb > 0.0) == (fc > 0.0) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            (a, b, c) = (b, c, b);
+            (fa, fb, fc) = (fb, fc, fb);
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            return Some((b, fb));
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q);
+            if a == c {
+                p = 2.0 * xm * s;
+                q = 1.0 - s;
+            } else {
+                let qq = fa / fc;
+                let r = fb / fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
+        fb = f(b)?;
+    }
+    Some((b, fb))
+}
+
+/// Slope of `p` at `y` by central differences at `h` and `h/2` (Richardson), `h` shrunk until
+/// all four points are defined. Returns `(slope, error estimate)`.
+fn slope(
+    p: &mut impl FnMut(f64) -> Option<f64>,
+    y: f64,
+    (lo, hi): (f64, f64),
+    opts: &FixedPointOptions,
+) -> (f64, f64) {
+    let mut h = opts.slope_step.min(0.02 * (y - lo)).min(0.02 * (hi - y));
+    for _ in 0..6 {
+        let vals = (|| Some([p(y + h)?, p(y - h)?, p(y + 0.5 * h)?, p(y - 0.5 * h)?]))();
+        if let Some([a, b, c, d]) = vals {
+            let d1 = (a - b) / (2.0 * h);
+            let d2 = (c - d) / h;
+            let s = (4.0 * d2 - d1) / 3.0;
+            let err = (d2 - d1).abs() / 3.0 + 3.0 * opts.map_noise / h;
+            return (s, err);
+        }
+        h /= 8.0;
+    }
+    (f64::NAN, f64::INFINITY)
+}
+
+/// All fixed points of `P_e` (stiffness `k`, angle of attack `alpha` from vertical in rad,
+/// system energy `e`) found on the admissible range `(cos(alpha), e)`.
+///
+/// The range is scanned at `scan_points` cell midpoints; every sign change of `P_e(y) - y`
+/// between consecutive points where `P_e` is defined is refined by Brent's method, reusing the
+/// scan values as the bracket. Fixed points closer than the scan spacing to the edge of the
+/// region where the runner survives one step, or two fixed points inside one scan cell that
+/// the near-miss refinement does not separate, are not found.
+pub fn fixed_points<M: StanceModel + ?Sized>(
+    model: &M,
+    k: f64,
+    alpha: f64,
+    e: f64,
+    opts: &FixedPointOptions,
+) -> FixedPointSearch {
+    let mut evaluations = 0usize;
+    let Some(range) = admissible_range(alpha, e) else {
+        return FixedPointSearch {
+            range: None,
+            fixed_points: Vec::new(),
+            evaluations,
+            defined_points: 0,
+        };
+    };
+    let (lo, hi) = range;
+    let mut p = |y: f64| {
+        evaluations += 1;
+        return_map(model, k, alpha, e, y).ok()
+    };
+    let n = opts.scan_points.max(2);
+    let ys: Vec<f64> = (0..n)
+        .map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64)
+        .collect();
+    let gs: Vec<Option<f64>> = ys.iter().map(|&y| p(y).map(|v| v - y)).collect();
+    let defined_points = gs.iter().filter(|g| g.is_some()).count();
+
+    // Brackets [a, b] with g(a), g(b) of opposite signs (or an exact zero at a).
+    let mut brackets: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut roots: Vec<(f64, f64)> = Vec::new();
+    for i in 0..n {
+        let Some(gi) = gs[i] else { continue };
+        if gi == 0.0 {
+            roots.push((ys[i], 0.0));
+            continue;
+        }
+        let Some(Some(gj)) = gs.get(i + 1).copied() else {
+            continue;
+        };
+        if gj != 0.0 && (gi > 0.0) != (gj > 0.0) {
+            brackets.push((ys[i], ys[i + 1], gi, gj));
+        } else if opts.refine_near_misses && i > 0 && gj != 0.0 {
+            // Three defined points of one sign with |g| smallest in the middle: the vertex of
+            // the parabola through them may dip through zero.
+            let Some(gh) = gs[i - 1] else { continue };
+            let same = (gh > 0.0) == (gi > 0.0) && (gi > 0.0) == (gj > 0.0);
+            if !(same && gi.abs() < gh.abs() && gi.abs() < gj.abs()) {
+                continue;
+            }
+            let dy = ys[i] - ys[i - 1];
+            let curv = gh - 2.0 * gi + gj;
+            let v_off = 0.5 * dy * (gh - gj) / curv;
+            let g_vertex = gi - (gh - gj).powi(2) / (8.0 * curv);
+            // Only worth an evaluation if the parabola reaches at least near zero.
+            if !(g_vertex.abs() < 0.5 * gi.abs() || (g_vertex > 0.0) != (gi > 0.0)) {
+                continue;
+            }
+            let yv = ys[i] + v_off.clamp(-0.9 * dy, 0.9 * dy);
+            let Some(gv) = p(yv).map(|v| v - yv) else {
+                continue;
+            };
+            if gv == 0.0 {
+                roots.push((yv, 0.0));
+            } else if (gv > 0.0) != (gi > 0.0) {
+                let (a, ga, b, gb) = if yv < ys[i] {
+                    (ys[i - 1], gh, ys[i], gi)
+                } else {
+                    (ys[i], gi, ys[i + 1], gj)
+                };
+                brackets.push((a, yv, ga, gv));
+                brackets.push((yv, b, gv, gb));
+            }
+        }
+    }
+    for (a, b, ga, gb) in brackets {
+        let mut g = |y: f64| p(y).map(|v| v - y);
+        if let Some(r) = brent(&mut g, a, b, ga, gb, opts.tolerance) {
+            // A sign change across a jump of P_e is not a fixed point.
+            if r.1.abs() < 1e-8 {
+                roots.push(r);
+            }
+        }
+    }
+    roots.sort_by(|a, b| a.0.total_cmp(&b.0));
+    roots.dedup_by(|a, b| (a.0 - b.0).abs() < 10.0 * opts.tolerance);
+    let fixed_points = roots
+        .into_iter()
+        .map(|(y, residual)| {
+            let (s, err) = slope(&mut p, y, range, opts);
+            FixedPoint {
+                apex_height: y,
+                slope: s,
+                slope_error: err,
+                stable: s.abs() < 1.0,
+                residual,
+            }
+        })
+        .collect();
+    FixedPointSearch {
+        range: Some(range),
+        fixed_points,
+        evaluations,
+        defined_points,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{alpha_from_horizontal_deg, Apex, Body};
+    use crate::stance::{Dynamics, NumericalStance, Stance};
+
+    struct Seyfarth {
+        k: f64,
+        alpha: f64,
+        e: f64,
+    }
+
+    /// K = 20000 * 1 / (80 * 9.81), alpha = 22 deg from vertical, apex 1.0 at 5 m/s.
+    fn seyfarth() -> Seyfarth {
+        let body = Body::new(80.0, 1.0);
+        let start = Apex {
+            height: 1.0,
+            speed: 5.0 / 9.81f64.sqrt(),
+        };
+        Seyfarth {
+            k: body.dimensionless_stiffness(20_000.0),
+            alpha: alpha_from_horizontal_deg(68.0),
+            e: start.energy(),
+        }
+    }
+
+    #[test]
+    fn brent_finds_a_simple_root() {
+        let mut n = 0;
+        let mut f = |x: f64| {
+            n += 1;
+            Some(x * x * x - 2.0)
+        };
+        let (r, fr) = brent(&mut f, 0.0, 2.0, -2.0, 6.0, 1e-12).unwrap();
+        assert!((r - 2f64.cbrt()).abs() < 1e-12 && fr.abs() < 1e-11);
+        assert!(n < 20, "{n} evaluations");
+    }
+
+    #[test]
+    fn loss_of_stability_names_the_boundary() {
+        assert_eq!(loss_of_stability(0.3), None);
+        assert_eq!(loss_of_stability(-0.99), None);
+        assert_eq!(
+            loss_of_stability(1.2),
+            Some("saddle-node (slope through +1)")
+        );
+        assert_eq!(loss_of_stability(-1.0), Some("flip (slope through -1)"));
+    }
+
+    #[test]
+    fn seyfarth_setting_has_a_stable_and_an_unstable_fixed_point_above_it() {
+        // Measured (numerical, 64 scan points, 81 evaluations of P_e; range (0.92718, 2.27421)):
+        //   y* = 0.940267144355, slope -0.16131 +- 1e-5 (stable),
+        //   y* = 1.337686381429, slope +1.68697 +- 2e-7 (unstable, saddle-node side).
+        let s = seyfarth();
+        let model = NumericalStance::default().for_maps();
+        let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
+        let fp = &r.fixed_points;
+        for p in fp {
+            eprintln!("{p:?}");
+        }
+        eprintln!("{} evaluations", r.evaluations);
+        let stable = fp.iter().find(|p| p.stable).expect("a stable fixed point");
+        let above = fp
+            .iter()
+            .find(|p| p.apex_height > stable.apex_height)
+            .expect("a fixed point above the stable one");
+        assert!(!above.stable && above.slope > 1.0);
+        for p in fp {
+            assert!(p.residual.abs() < 1e-9);
+            let again = return_map(&model, s.k, s.alpha, s.e, p.apex_height).unwrap();
+            assert!((again - p.apex_height).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn slope_agrees_with_a_central_difference_at_another_step() {
+        let s = seyfarth();
+        let model = NumericalStance::default().for_maps();
+        let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
+        let p = |y: f64| return_map(&model, s.k, s.alpha, s.e, y).unwrap();
+        for fp in &r.fixed_points {
+            let y = fp.apex_height;
+            // A plain central difference at a step 1/10 of the search's (which is 2 % of the
+            // distance to the nearer end of the range, at most 1e-3).
+            let h = 0.1 * 0.02 * (y - s.alpha.cos()).min(s.e - y).min(0.05);
+            let d = (p(y + h) - p(y - h)) / (2.0 * h);
+            let diff = (d - fp.slope).abs();
+            eprintln!(
+                "y* = {y}: slope {} +- {:.1e}, central difference at h = {h:.1e}: {d} (diff {diff:.1e})",
+                fp.slope, fp.slope_error
+            );
+            // Stated accuracy: 1e-5. The difference at h carries its own truncation error,
+            // 1/100 of the search's h^2 term (bounded by slope_error), and a noise error of
+            // ~1e-11 / h < 1e-6.
+            assert!(diff < 1e-5, "{diff}");
+            assert!(
+                diff <= 1.01 * fp.slope_error + 1e-11 / h,
+                "{diff} > {}",
+                fp.slope_error
+            );
+            assert!(fp.slope_error < 1e-5);
+        }
+    }
+
+    #[test]
+    fn search_works_for_every_dynamics() {
+        let s = seyfarth();
+        for d in Dynamics::ALL {
+            let model = Stance::new(d, NumericalStance::default().for_maps());
+            let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
+            eprintln!("{d}: {:?} ({} evaluations)", r.fixed_points, r.evaluations);
+            assert!(r.defined_points > 0, "{d}");
+            for p in &r.fixed_points {
+                assert!(p.residual.abs() < 1e-9, "{d}: {p:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn empty_range_does_nothing() {
+        let r = fixed_points(
+            &NumericalStance::default(),
+            20.0,
+            0.3,
+            0.5,
+            &FixedPointOptions::default(),
+        );
+        assert_eq!(r.range, None);
+        assert_eq!(r.evaluations, 0);
+        assert!(r.fixed_points.is_empty());
+    }
+}
