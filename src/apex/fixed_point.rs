@@ -8,7 +8,8 @@ use serde::Serialize;
 /// Settings of the fixed-point search.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct FixedPointOptions {
-    /// Points of the scan over the admissible range (cell midpoints; default 64).
+    /// Points of the scan over the admissible range (default 64), evenly spaced in
+    /// `sqrt(y - cos(alpha))` (the touchdown's vertical speed), at cell midpoints.
     pub scan_points: usize,
     /// Width of the final bracket of each root (default 1e-12).
     pub tolerance: f64,
@@ -197,7 +198,8 @@ fn slope(
 /// All fixed points of `P_e` (stiffness `k`, angle of attack `alpha` from vertical in rad,
 /// system energy `e`) found on the admissible range `(cos(alpha), e)`.
 ///
-/// The range is scanned at `scan_points` cell midpoints; every sign change of `P_e(y) - y`
+/// The range is scanned at `scan_points` points (evenly spaced in the touchdown's vertical
+/// speed, so dense near the touchdown height); every sign change of `P_e(y) - y`
 /// between consecutive points where `P_e` is defined is refined by Brent's method, reusing the
 /// scan values as the bracket. Fixed points closer than the scan spacing to the edge of the
 /// region where the runner survives one step, or two fixed points inside one scan cell that
@@ -224,9 +226,11 @@ pub fn fixed_points<M: StanceModel + ?Sized>(
         return_map(model, k, alpha, e, y).ok()
     };
     let n = opts.scan_points.max(2);
-    let ys: Vec<f64> = (0..n)
-        .map(|i| lo + (hi - lo) * (i as f64 + 0.5) / n as f64)
-        .collect();
+    // Uniform in u = sqrt((y - lo) / (hi - lo)), i.e. in the touchdown's vertical speed: dense
+    // near the touchdown height, where running gaits (small V_Y) have their fixed points.
+    let to_y = |u: f64| lo + (hi - lo) * u * u;
+    let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+    let ys: Vec<f64> = us.iter().map(|&u| to_y(u)).collect();
     let gs: Vec<Option<f64>> = ys.iter().map(|&y| p(y).map(|v| v - y)).collect();
     let defined_points = gs.iter().filter(|g| g.is_some()).count();
 
@@ -252,15 +256,16 @@ pub fn fixed_points<M: StanceModel + ?Sized>(
             if !(same && gi.abs() < gh.abs() && gi.abs() < gj.abs()) {
                 continue;
             }
-            let dy = ys[i] - ys[i - 1];
+            // The parabola in u, where the scan points are evenly spaced.
+            let du = us[i] - us[i - 1];
             let curv = gh - 2.0 * gi + gj;
-            let v_off = 0.5 * dy * (gh - gj) / curv;
+            let v_off = 0.5 * du * (gh - gj) / curv;
             let g_vertex = gi - (gh - gj).powi(2) / (8.0 * curv);
             // Only worth an evaluation if the parabola reaches at least near zero.
             if !(g_vertex.abs() < 0.5 * gi.abs() || (g_vertex > 0.0) != (gi > 0.0)) {
                 continue;
             }
-            let yv = ys[i] + v_off.clamp(-0.9 * dy, 0.9 * dy);
+            let yv = to_y(us[i] + v_off.clamp(-0.9 * du, 0.9 * du));
             let Some(gv) = p(yv).map(|v| v - yv) else {
                 continue;
             };
