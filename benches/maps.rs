@@ -1,0 +1,50 @@
+//! One apex-to-apex map with each stance model, and one fixed-point search, at the Seyfarth
+//! et al. (2002) setting (80 kg, 1 m, k = 20 kN/m, alpha0 = 68 deg, apex 1 m at 5 m/s).
+//! Run: `cargo bench --bench maps`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hopsim::apex::{fixed_points, FixedPointOptions};
+use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
+use hopsim::sim::{hop, Leg};
+use hopsim::stance::{ApproximateStance, GeyerStance, NumericalStance};
+use std::hint::black_box;
+
+fn setting() -> (Leg, Apex) {
+    let body = Body::new(80.0, 1.0);
+    let leg = Leg {
+        k: body.dimensionless_stiffness(20_000.0),
+        alpha: alpha_from_horizontal_deg(68.0),
+    };
+    let apex = Apex {
+        height: 1.0,
+        speed: body.froude(5.0),
+    };
+    (leg, apex)
+}
+
+fn maps(c: &mut Criterion) {
+    let (leg, apex) = setting();
+    let numerical = NumericalStance::default().for_maps();
+    c.bench_function("map/numerical", |b| {
+        b.iter(|| hop(&numerical, black_box(leg), black_box(&apex)).unwrap())
+    });
+    c.bench_function("map/approximate", |b| {
+        b.iter(|| hop(&ApproximateStance, black_box(leg), black_box(&apex)).unwrap())
+    });
+    c.bench_function("map/geyer", |b| {
+        b.iter(|| hop(&GeyerStance, black_box(leg), black_box(&apex)).unwrap())
+    });
+    let e = apex.energy();
+    for scan_points in [64, 32] {
+        let opts = FixedPointOptions {
+            scan_points,
+            ..FixedPointOptions::default()
+        };
+        c.bench_function(&format!("fixed_points/numerical/scan{scan_points}"), |b| {
+            b.iter(|| fixed_points(&numerical, black_box(leg.k), leg.alpha, e, &opts))
+        });
+    }
+}
+
+criterion_group!(benches, maps);
+criterion_main!(benches);

@@ -1,0 +1,53 @@
+//! 201 x 201 stability charts at the Seyfarth et al. (2002) setting (80 kg, 1 m, start apex
+//! 1 m at 5 m/s), k 5-50 kN/m x alpha0 50-80 deg, numerical stance: steps survived (24) and
+//! fixed points, on the default rayon pool and on a 1-thread pool (for the speed-up).
+//! Run: `cargo bench --bench sweeps` (about 3 minutes on 2 cores: each chart takes seconds and
+//! is run 10 times) or a filtered run, e.g. `cargo bench --bench sweeps -- steps`.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use hopsim::apex::{linspace, sweep, Criterion as Chart, SweepOptions};
+use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
+use hopsim::stance::NumericalStance;
+
+fn grid(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let body = Body::new(80.0, 1.0);
+    let ks = linspace(5e3, 50e3, n)
+        .into_iter()
+        .map(|k| body.dimensionless_stiffness(k))
+        .collect();
+    let alphas = linspace(50.0, 80.0, n)
+        .into_iter()
+        .map(alpha_from_horizontal_deg)
+        .collect();
+    (ks, alphas)
+}
+
+fn sweeps(c: &mut Criterion) {
+    let body = Body::new(80.0, 1.0);
+    let start = Apex {
+        height: 1.0,
+        speed: body.froude(5.0),
+    };
+    let (ks, alphas) = grid(201);
+    let model = NumericalStance::default().for_maps();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut g = c.benchmark_group("sweep201");
+    g.sample_size(10);
+    for chart in [Chart::Steps, Chart::FixedPoints] {
+        let mut opts = SweepOptions::new(start);
+        opts.criterion = chart;
+        g.bench_function(format!("{}/pool", chart.name()), |b| {
+            b.iter(|| sweep(&model, &ks, &alphas, &opts, None))
+        });
+        g.bench_function(format!("{}/1thread", chart.name()), |b| {
+            b.iter(|| one.install(|| sweep(&model, &ks, &alphas, &opts, None)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, sweeps);
+criterion_main!(benches);
