@@ -1,8 +1,12 @@
 //! 201 x 201 stability charts at the Seyfarth et al. (2002) setting (80 kg, 1 m, start apex
 //! 1 m at 5 m/s), k 5-50 kN/m x alpha0 50-80 deg, numerical stance: steps survived (24) and
-//! fixed points, on the default rayon pool and on a 1-thread pool (for the speed-up).
-//! Run: `cargo bench --bench sweeps` (about 3 minutes on 2 cores: each chart takes seconds and
-//! is run 10 times) or a filtered run, e.g. `cargo bench --bench sweeps -- steps`.
+//! fixed points (32 scan points per cell, about 37 evaluations of P_e), on the default rayon
+//! pool and on a 1-thread pool (for the speed-up).
+//!
+//! One chart takes (2 cores shared with other builds, load average 2.5-4): steps 0.3-0.9 s on
+//! the pool, 0.6-1.0 s on one thread; fixed points 3.1-9 s on the pool, 6-11 s on one thread.
+//! With `sample_size(10)` a full run takes about 3 minutes; `-- --quick` about 35 s; a
+//! filtered run: `cargo bench --bench sweeps -- steps`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{linspace, sweep, Criterion as Chart, SweepOptions};
