@@ -11,6 +11,7 @@
 // `!(x > 0.0)` is used on purpose: it rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod apex;
 pub mod app;
 pub mod bvp;
 pub mod cli;
