@@ -2470,7 +2470,7 @@ mod tests {
         let (dir, out) = outputs();
         let expect = [
             ("figure2.csv", "vy_froude,sweep,vx_froude,alpha_rad_from_vertical,k_star,t_star"),
-            ("figure3.csv", "t_dimensionless,theta_numerical_rad_from_vertical,theta_tilde_18_rad_from_vertical,l_numerical,l_tilde_20_at_k_star"),
+            ("figure3.csv", "t_dimensionless,theta_numerical_rad_from_vertical,theta_tilde_18_rad_from_vertical,l_numerical,l_tilde_20_at_k_star,l_tilde_20_at_k_tilde"),
             ("figure4.csv", "k,eps,t_max_dimensionless,max_err_theta_rad,max_err_l,eps_squared"),
             ("figure5.csv", "alpha_rad_from_vertical,k_star,k_tilde_22,k_tilde_star_24"),
             ("figure6.csv", "alpha_rad_from_vertical,rel_err_k_tilde_22,rel_err_k_tilde_star_24"),

@@ -1337,6 +1337,8 @@ mod tests {
             .unwrap()
             .map(|e| e.unwrap().path())
             .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            // The athletes' data for `hopsim paper` lives beside the scenarios.
+            .filter(|p| p.file_name().is_some_and(|n| n != "athletes.toml"))
             .map(|p| {
                 let s = Scenario::from_file(&p).unwrap_or_else(|e| panic!("{e}"));
                 assert_eq!(s.source, p);

@@ -88,6 +88,10 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
             flagged.join(", ")
         }
     );
-    println!("wrote {} files to {} (see REPORT.md)", written.len(), a.out.display());
+    println!(
+        "wrote {} files to {} (see REPORT.md)",
+        written.len(),
+        a.out.display()
+    );
     Ok(())
 }
