@@ -4,8 +4,10 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{fixed_points, FixedPointOptions};
+use hopsim::integrate::{dop853_step, Backend, Rhs};
 use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
 use hopsim::sim::{hop, Leg};
+use hopsim::stance::numerical::SlipRhs;
 use hopsim::stance::{ApproximateStance, GeyerStance, NumericalStance};
 use std::hint::black_box;
 
@@ -27,6 +29,23 @@ fn maps(c: &mut Criterion) {
     let numerical = NumericalStance::default().for_maps();
     c.bench_function("map/numerical", |b| {
         b.iter(|| hop(&numerical, black_box(leg), black_box(&apex)).unwrap())
+    });
+    let via_crate = NumericalStance {
+        backend: Backend::OdeSolvers,
+        ..NumericalStance::default()
+    }
+    .for_maps();
+    c.bench_function("map/numerical_ode_solvers_driver", |b| {
+        b.iter(|| hop(&via_crate, black_box(leg), black_box(&apex)).unwrap())
+    });
+    // The integrator's unit costs, to compare the map with what its work allows:
+    // one right-hand-side evaluation, and one DOP853 step (11 evaluations and the stage sums).
+    let rhs = SlipRhs { k: leg.k };
+    let y = [-0.37, 0.93, 1.6, -0.38];
+    c.bench_function("unit/rhs_evaluation", |b| b.iter(|| rhs.rhs(black_box(&y))));
+    let f = rhs.rhs(&y);
+    c.bench_function("unit/dop853_step", |b| {
+        b.iter(|| dop853_step(&rhs, black_box(&y), black_box(&f), black_box(0.06)))
     });
     c.bench_function("map/approximate", |b| {
         b.iter(|| hop(&ApproximateStance, black_box(leg), black_box(&apex)).unwrap())

@@ -1,8 +1,7 @@
 //! The paper's linearised stance (17)-(20): `theta'' = theta`, `L'' + K L = K - 1` in closed
 //! form, lift-off where `L` returns to 1. It does not conserve energy; the drift is reported.
 
-use super::{check_lift_off, Failure, LiftOff, StanceModel};
-use crate::integrate::Stats;
+use super::{closed_form_lift_off, Failure, LiftOff, StanceModel};
 use crate::model::{State, Touchdown};
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -85,17 +84,7 @@ impl StanceModel for ApproximateStance {
         }
         // L(T_lo) = 1 up to rounding; the model's lift-off is at the rest length.
         debug_assert!((l - 1.0).abs() < 1e-9);
-        let state = cartesian(1.0, th, dl, dth);
-        check_lift_off(&state)?;
-        let e0 = td.state().energy(k);
-        let e1 = state.energy(k);
-        Ok(LiftOff {
-            duration: t_lo,
-            state,
-            max_compression,
-            energy_drift: (e1 - e0) / e0,
-            stats: Stats::default(),
-        })
+        closed_form_lift_off(k, td, t_lo, cartesian(1.0, th, dl, dth), max_compression)
     }
 
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {

@@ -2,8 +2,7 @@
 //! angular momentum, `L = 1 + A (1 - cos(wh t)) + B sin(wh t)`, `wh = sqrt(K + 3 w^2)`.
 
 use super::approximate::cartesian;
-use super::{check_lift_off, Failure, LiftOff, StanceModel};
-use crate::integrate::Stats;
+use super::{closed_form_lift_off, Failure, LiftOff, StanceModel};
 use crate::model::{State, Touchdown};
 use std::f64::consts::FRAC_PI_2;
 
@@ -85,17 +84,7 @@ impl StanceModel for GeyerStance {
             return Err(Failure::Fall);
         }
         // At lift-off L = 1 and theta' = w exactly.
-        let state = cartesian(1.0, th, dl, g.w);
-        check_lift_off(&state)?;
-        let e0 = td.state().energy(k);
-        let e1 = state.energy(k);
-        Ok(LiftOff {
-            duration: t_lo,
-            state,
-            max_compression,
-            energy_drift: (e1 - e0) / e0,
-            stats: Stats::default(),
-        })
+        closed_form_lift_off(k, td, t_lo, cartesian(1.0, th, dl, g.w), max_compression)
     }
 
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {

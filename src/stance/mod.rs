@@ -92,6 +92,26 @@ pub fn check_lift_off(state: &State) -> Result<(), Failure> {
     }
 }
 
+/// The lift-off of a closed-form model: the shared lift-off checks, and the energy change
+/// from touchdown (closed forms need not conserve it).
+pub(crate) fn closed_form_lift_off(
+    k: f64,
+    td: &Touchdown,
+    duration: f64,
+    state: State,
+    max_compression: f64,
+) -> Result<LiftOff, Failure> {
+    check_lift_off(&state)?;
+    let e0 = td.state().energy(k);
+    Ok(LiftOff {
+        duration,
+        state,
+        max_compression,
+        energy_drift: (state.energy(k) - e0) / e0,
+        stats: Stats::default(),
+    })
+}
+
 /// The choice of stance dynamics, as named on the command line and in scenarios.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
