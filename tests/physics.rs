@@ -115,7 +115,7 @@ fn rk4_lift_off(td: &Touchdown, k: f64, h: f64) -> (f64, f64, f64) {
 }
 
 #[test]
-fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration_to_1e9() {
+fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration() {
     for (td, k) in [
         (Touchdown::new(1.60, 0.245, 0.50), 15.493),
         (
@@ -129,8 +129,14 @@ fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration_to_1e9() {
         let (t_ref, th_ref, ld_ref) = rk4_lift_off(&td, k, 1e-4);
         for s in backends() {
             let lo = s.stance(k, &td).unwrap();
+            eprintln!(
+                "{:?} K = {k}: |T - T_ref| = {:.1e}, |theta - theta_ref| = {:.1e}",
+                s.backend,
+                (lo.duration - t_ref).abs(),
+                (lo.state.leg_angle() - th_ref).abs()
+            );
             assert!(
-                (lo.duration - t_ref).abs() < 1e-9,
+                (lo.duration - t_ref).abs() < 1e-10,
                 "{:?}: T {} vs {}",
                 s.backend,
                 lo.duration,
