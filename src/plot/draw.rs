@@ -51,7 +51,155 @@ pub(crate) fn bold_font(size: u32) -> TextStyle<'static> {
     (FAMILY, size, FontStyle::Bold).into_font().color(&BLACK)
 }
 
-/// Draws `title` (if not empty) at the top of `area` and returns the remaining area.
+/// Smallest size text is shrunk to when it does not fit (SVG `font-size` 16 px).
+pub(crate) const MIN_TEXT_SIZE: u32 = 20;
+/// Last-resort size, used only when a single word is wider than the space at
+/// [`MIN_TEXT_SIZE`]; text is never cut.
+const FLOOR_TEXT_SIZE: u32 = 8;
+
+/// Width in pixels of `text` in `style`, as the backends lay it out (0 if the font is missing).
+pub(crate) fn text_width(style: &TextStyle, text: &str) -> u32 {
+    style.font.box_size(text).map(|s| s.0).unwrap_or(0)
+}
+
+/// Splits `text` at spaces into as few lines as possible, each at most `max_w` wide as measured
+/// by `width` (greedy). A single word wider than `max_w` gets a line of its own; words are
+/// never broken.
+pub(crate) fn wrap_words(text: &str, max_w: u32, width: impl Fn(&str) -> u32) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    let mut cur = String::new();
+    for word in text.split_whitespace() {
+        if cur.is_empty() {
+            cur.push_str(word);
+            continue;
+        }
+        let candidate = format!("{cur} {word}");
+        if width(&candidate) <= max_w {
+            cur = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut cur, word.to_string()));
+        }
+    }
+    if !cur.is_empty() {
+        lines.push(cur);
+    }
+    lines
+}
+
+/// The split of `text` into two lines at a word boundary whose wider line is narrowest, with
+/// that width (`None` for a single word).
+pub(crate) fn split_in_two(
+    text: &str,
+    width: impl Fn(&str) -> u32,
+) -> Option<(String, String, u32)> {
+    let words: Vec<&str> = text.split_whitespace().collect();
+    (1..words.len())
+        .map(|k| {
+            let (a, b) = (words[..k].join(" "), words[k..].join(" "));
+            let w = width(&a).max(width(&b));
+            (a, b, w)
+        })
+        .min_by_key(|t| t.2)
+}
+
+/// Text fitted into a given width: its font size and lines.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct FittedText {
+    pub size: u32,
+    pub lines: Vec<String>,
+}
+
+impl FittedText {
+    /// Baseline-to-baseline distance of the lines (the bitmap glyphs are `size` pixels high).
+    pub fn line_height(&self) -> u32 {
+        self.size + self.size / 8
+    }
+}
+
+/// Fits `text` into `max_w` pixels: one line at `size` if it fits, else two lines split at a
+/// word boundary; only if two lines do not fit either the font shrinks (down to
+/// [`MIN_TEXT_SIZE`]), and at that size the text is wrapped onto as many lines as needed.
+pub(crate) fn fit_text(text: &str, max_w: u32, size: u32, bold: bool) -> FittedText {
+    super::font::ensure_registered();
+    let style = |s: u32| if bold { bold_font(s) } else { font(s) };
+    let text = text.trim();
+    let min = MIN_TEXT_SIZE.min(size);
+    for s in (min..=size).rev() {
+        let st = style(s);
+        let w = |t: &str| text_width(&st, t);
+        if w(text) <= max_w {
+            return FittedText {
+                size: s,
+                lines: vec![text.to_string()],
+            };
+        }
+        if let Some((a, b, wmax)) = split_in_two(text, w) {
+            if wmax <= max_w {
+                return FittedText {
+                    size: s,
+                    lines: vec![a, b],
+                };
+            }
+        }
+    }
+    // more than two lines; shrink further only if a single word is too wide
+    let floor = FLOOR_TEXT_SIZE.min(min);
+    let mut lines = Vec::new();
+    for s in (floor..=min).rev() {
+        let st = style(s);
+        lines = wrap_words(text, max_w, |t| text_width(&st, t));
+        if lines.iter().all(|l| text_width(&st, l) <= max_w) || s == floor {
+            return FittedText { size: s, lines };
+        }
+    }
+    FittedText { size: floor, lines }
+}
+
+/// The largest size (at most `size`, at least [`MIN_TEXT_SIZE`] unless even that is too wide)
+/// at which the single line `text` is at most `max_w` wide.
+pub(crate) fn fit_size(text: &str, max_w: u32, size: u32) -> u32 {
+    super::font::ensure_registered();
+    let floor = FLOOR_TEXT_SIZE.min(size);
+    (floor..=size)
+        .rev()
+        .find(|&s| text_width(&font(s), text) <= max_w)
+        .unwrap_or(floor)
+}
+
+/// Gap between a title and the edges of its area, and above its first line.
+const TITLE_PAD: u32 = 5;
+
+/// How `title` is laid out in an area `area_w` pixels wide.
+pub(crate) fn fit_title(title: &str, area_w: u32, size: u32) -> FittedText {
+    fit_text(
+        title,
+        area_w.saturating_sub(2 * TITLE_PAD).max(1),
+        size,
+        true,
+    )
+}
+
+/// Height taken by a fitted title (padding included).
+fn title_height(t: &FittedText) -> u32 {
+    let n = t.lines.len().max(1) as u32;
+    2 * TITLE_PAD + (n - 1) * t.line_height() + (t.size as f64 / 1.24) as u32
+}
+
+/// Extra height a title needs in an area `area_w` wide compared to a one-line title of `size`
+/// (0 for titles that fit on one line). Figures grow by this so that their plots keep their size.
+pub(crate) fn title_extra_height(title: &str, area_w: u32, size: u32) -> u32 {
+    if title.trim().is_empty() {
+        return 0;
+    }
+    let one = FittedText {
+        size,
+        lines: vec![String::new()],
+    };
+    title_height(&fit_title(title, area_w, size)).saturating_sub(title_height(&one))
+}
+
+/// Draws `title` (if not empty) at the top of `area`, wrapped or shrunk to fit its width (see
+/// [`fit_text`]), and returns the remaining area.
 pub(crate) fn titled<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -60,8 +208,16 @@ pub(crate) fn titled<DB: DrawingBackend>(
     if title.trim().is_empty() {
         return Ok(area.clone());
     }
-    let a = area.titled(title, bold_font(size)).map_err(de)?;
-    Ok(a.margin(4, 0, 0, 0))
+    let (w, _) = area.dim_in_pixel();
+    let fitted = fit_title(title, w, size);
+    let style = bold_font(fitted.size).pos(Pos::new(HPos::Center, VPos::Top));
+    for (i, line) in fitted.lines.iter().enumerate() {
+        let y = TITLE_PAD + i as u32 * fitted.line_height();
+        area.draw_text(line, &style, ((w / 2) as i32, y as i32))
+            .map_err(de)?;
+    }
+    let (_, rest) = area.split_vertically(title_height(&fitted));
+    Ok(rest.margin(4, 0, 0, 0))
 }
 
 /// Width in pixels of the widest text.
@@ -161,12 +317,18 @@ pub(crate) struct Layout {
     pub margin_bottom: u32,
     pub x_area: u32,
     pub y_area: u32,
+    /// The x-axis label fitted to the plot width (wrapped or shrunk; `x_area` has room for it).
+    pub x_label: FittedText,
 }
+
+/// Slack left when fitting the x label, for a y tick area that grows a little later.
+const X_LABEL_SLACK: u32 = 16;
 
 impl Layout {
     pub fn new<DB: DrawingBackend>(
         area: &DrawingArea<DB, Shift>,
         y_ticks: &Axis,
+        x_label: &str,
         has_y_label: bool,
     ) -> Layout {
         let tick_w = max_text_width(
@@ -174,14 +336,32 @@ impl Layout {
             y_ticks.major_ticks().iter().map(|&t| y_ticks.format(t)),
             &font(TICK_SIZE),
         );
-        Layout {
+        let mut layout = Layout {
             margin_top: 12,
             margin_right: 28,
             margin_left: 8,
             margin_bottom: 6,
             x_area: 72,
             y_area: tick_w + 22 + if has_y_label { 38 } else { 0 },
+            x_label: FittedText {
+                size: AXIS_LABEL_SIZE,
+                lines: Vec::new(),
+            },
+        };
+        if !x_label.trim().is_empty() {
+            let w = layout.plot_width(area).saturating_sub(X_LABEL_SLACK).max(1);
+            layout.x_label = fit_text(x_label, w, AXIS_LABEL_SIZE, false);
+            let n = layout.x_label.lines.len() as u32;
+            layout.x_area += (n - 1) * layout.x_label.line_height();
         }
+        layout
+    }
+
+    /// Width of the plot (inside the axes) in `area`.
+    fn plot_width<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> u32 {
+        area.dim_in_pixel()
+            .0
+            .saturating_sub(self.margin_left + self.margin_right + self.y_area)
     }
 }
 
@@ -215,13 +395,12 @@ fn builder<'a, 'b, DB: DrawingBackend>(
 }
 
 /// Draws axes, ticks, tick labels, axis labels, a light grid and a frame. Returns the pixel
-/// mapping for the plotted data.
+/// mapping for the plotted data. The x label is the one fitted in `layout`.
 pub(crate) fn draw_axes<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     layout: &Layout,
     x: Axis,
     y: Axis,
-    x_label: &str,
     y_label: &str,
 ) -> DResult<Frame> {
     let mut chart = builder(area, layout)
@@ -231,16 +410,9 @@ pub(crate) fn draw_axes<DB: DrawingBackend>(
     mesh.x_labels(50)
         .y_labels(50)
         .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(AXIS_LABEL_SIZE))
         .bold_line_style(RGBColor(214, 214, 214))
         .light_line_style(RGBColor(240, 240, 240))
         .axis_style(BLACK.stroke_width(1));
-    if !x_label.is_empty() {
-        mesh.x_desc(x_label);
-    }
-    if !y_label.is_empty() {
-        mesh.y_desc(y_label);
-    }
     mesh.draw().map_err(de)?;
     let (l, b) = chart.backend_coord(&(x.lo, y.lo));
     let (r, t) = chart.backend_coord(&(x.hi, y.hi));
@@ -252,6 +424,29 @@ pub(crate) fn draw_axes<DB: DrawingBackend>(
         top: t as f64,
         bottom: b as f64,
     };
+    // axis labels where plotters would put them, but fitted to the plot: the x label as laid
+    // out (wrapped or shrunk), the y label shrunk if longer than the plot is high
+    let abs = absolute(area);
+    let xl = &layout.x_label;
+    let n = xl.lines.len() as i32;
+    let style = font(xl.size).pos(Pos::new(HPos::Center, VPos::Bottom));
+    for (i, line) in xl.lines.iter().enumerate() {
+        let y = b + layout.x_area as i32 - (n - 1 - i as i32) * xl.line_height() as i32;
+        text_at(&abs, line, &style, ((l + r) / 2, y))?;
+    }
+    if !y_label.trim().is_empty() {
+        let size = fit_size(y_label, (b - t).max(1) as u32, AXIS_LABEL_SIZE);
+        let style = font(size)
+            .transform(FontTransform::Rotate270)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        let (x0, _) = area.get_base_pixel();
+        text_at(
+            &abs,
+            y_label.trim(),
+            &style,
+            (x0 + layout.margin_left as i32, (t + b) / 2),
+        )?;
+    }
     Ok(frame)
 }
 
@@ -371,30 +566,139 @@ pub(crate) fn draw_series<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Extra top margin needed for the labels of vertical reference lines.
+/// Extra top margin needed for the first row of labels of vertical reference lines.
 pub(crate) const VLINE_LABEL_SPACE: u32 = 28;
+/// Extra top margin for each further row of vertical-line labels.
+pub(crate) const VLINE_ROW_HEIGHT: u32 = 24;
+/// Least horizontal gap between two vertical-line labels in the same row.
+const VLINE_LABEL_GAP: i32 = 8;
 
-/// Vertical reference lines (dashed, dark grey). Their labels are written just above the plot
-/// frame, centred on the line (inside the margin reserved with [`VLINE_LABEL_SPACE`]), so they
-/// never cover data or the legend.
+/// Where a label of a vertical reference line goes: its left edge and width in pixels, and its
+/// row (0 just above the plot frame, 1 above that, ...).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct LabelSlot {
+    pub left: i32,
+    pub width: i32,
+    pub row: usize,
+}
+
+/// Lays out labels given as `(centre, width)` in pixels: each is centred on its line, shifted
+/// sideways if needed to stay within `bounds` (`(left, right)`, when it is wide enough), and put
+/// into the lowest row where it keeps at least `gap` pixels from the labels already there.
+/// Labels are placed from left to right; the result is in the order of `labels`.
+pub(crate) fn stagger_labels(
+    labels: &[(i32, i32)],
+    bounds: (i32, i32),
+    gap: i32,
+) -> Vec<LabelSlot> {
+    let mut order: Vec<usize> = (0..labels.len()).collect();
+    order.sort_by_key(|&i| labels[i].0);
+    let mut rows: Vec<Vec<(i32, i32)>> = Vec::new();
+    let mut out = vec![
+        LabelSlot {
+            left: 0,
+            width: 0,
+            row: 0
+        };
+        labels.len()
+    ];
+    for i in order {
+        let (c, w) = labels[i];
+        let mut left = c - w / 2;
+        if bounds.1 - bounds.0 >= w {
+            left = left.clamp(bounds.0, bounds.1 - w);
+        }
+        let free = |row: &Vec<(i32, i32)>| {
+            row.iter()
+                .all(|&(a, b)| left + w + gap <= a || left >= b + gap)
+        };
+        let row = match rows.iter().position(free) {
+            Some(r) => r,
+            None => {
+                rows.push(Vec::new());
+                rows.len() - 1
+            }
+        };
+        rows[row].push((left, left + w));
+        out[i] = LabelSlot {
+            left,
+            width: w,
+            row,
+        };
+    }
+    out
+}
+
+/// Colour of vertical reference lines and their labels.
+const VLINE_COLOR: RGBColor = RGBColor(70, 70, 70);
+
+fn vline_style() -> (RGBColor, TextStyle<'static>) {
+    (VLINE_COLOR, font(LEGEND_SIZE).color(&VLINE_COLOR))
+}
+
+/// The vertical lines that are drawn, with their pixel x position.
+fn visible_vlines<'a>(f: &Frame, vlines: &'a [VLine]) -> Vec<(&'a VLine, i32)> {
+    let (_, (v0, _)) = f.u_box();
+    vlines
+        .iter()
+        .filter(|vl| f.x.admits(vl.x))
+        .map(|vl| (vl, f.x.to_u(vl.x)))
+        .filter(|&(_, u)| f.contains_u((u, v0)))
+        .map(|(vl, u)| (vl, f.px_u((u, v0)).0))
+        .collect()
+}
+
+/// Label slots for the labelled visible lines of `vlines` (in that order), kept within the
+/// horizontal pixel range `bounds`.
+fn vline_label_slots<'a>(
+    f: &Frame,
+    vlines: &'a [VLine],
+    bounds: (i32, i32),
+) -> Vec<(&'a VLine, LabelSlot)> {
+    let (_, style) = vline_style();
+    let shown: Vec<(&VLine, i32)> = visible_vlines(f, vlines)
+        .into_iter()
+        .filter(|(vl, _)| !vl.label.is_empty())
+        .collect();
+    let labels: Vec<(i32, i32)> = shown
+        .iter()
+        .map(|(vl, px)| (*px, text_width(&style, &vl.label) as i32))
+        .collect();
+    let slots = stagger_labels(&labels, bounds, VLINE_LABEL_GAP);
+    shown.into_iter().map(|(vl, _)| vl).zip(slots).collect()
+}
+
+/// Number of label rows the vertical lines need in frame `f` (0 if none is labelled).
+pub(crate) fn vline_label_rows(f: &Frame, vlines: &[VLine], bounds: (i32, i32)) -> usize {
+    vline_label_slots(f, vlines, bounds)
+        .iter()
+        .map(|(_, s)| s.row + 1)
+        .max()
+        .unwrap_or(0)
+}
+
+/// Top margin reserved for `rows` rows of vertical-line labels.
+pub(crate) fn vline_label_space(rows: usize) -> u32 {
+    match rows {
+        0 => 0,
+        n => VLINE_LABEL_SPACE + (n as u32 - 1) * VLINE_ROW_HEIGHT,
+    }
+}
+
+/// Vertical reference lines (dashed, dark grey). Their labels are written above the plot frame,
+/// centred on the line (inside the margin reserved with [`vline_label_space`]), so they never
+/// cover data or the legend; labels that would overlap go onto separate rows
+/// ([`stagger_labels`]), and labels stay inside the area `abs`.
 pub(crate) fn draw_vlines<DB: DrawingBackend>(
     abs: &DrawingArea<DB, Shift>,
     f: &Frame,
     vlines: &[VLine],
 ) -> DResult {
-    let color = RGBColor(70, 70, 70);
-    let style = font(LEGEND_SIZE).color(&color);
+    let (color, style) = vline_style();
     let (_, (v0, v1)) = f.u_box();
-    for vl in vlines {
-        if !f.x.admits(vl.x) {
-            continue;
-        }
-        let u = f.x.to_u(vl.x);
-        if !f.contains_u((u, v0)) {
-            continue;
-        }
-        let (px, top) = f.px_u((u, v1));
-        let (_, bottom) = f.px_u((u, v0));
+    let top = f.px_u((0.0, v1)).1;
+    let bottom = f.px_u((0.0, v0)).1;
+    for (_, px) in visible_vlines(f, vlines) {
         abs.draw(&DashedPathElement::new(
             vec![(px, top), (px, bottom)],
             10,
@@ -402,14 +706,17 @@ pub(crate) fn draw_vlines<DB: DrawingBackend>(
             color.stroke_width(2),
         ))
         .map_err(de)?;
-        if !vl.label.is_empty() {
-            text_at(
-                abs,
-                &vl.label,
-                &style.pos(Pos::new(HPos::Center, VPos::Bottom)),
-                (px, top - 4),
-            )?;
-        }
+    }
+    let (x0, _) = abs.get_base_pixel();
+    let (w, _) = abs.dim_in_pixel();
+    for (vl, slot) in vline_label_slots(f, vlines, (x0, x0 + w as i32)) {
+        let y = top - 4 - (slot.row as u32 * VLINE_ROW_HEIGHT) as i32;
+        text_at(
+            abs,
+            &vl.label,
+            &style.pos(Pos::new(HPos::Left, VPos::Bottom)),
+            (slot.left, y),
+        )?;
     }
     Ok(())
 }
@@ -591,4 +898,152 @@ fn data_samples(f: &Frame, series: &[Series]) -> Vec<(i32, i32)> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FIG3: &str = "figure3: theta and L from the numerical solution at K* = 246.403 against \
+        (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, V_Y = 0.1; \
+        T* = 0.2004, T~c = 0.2037.";
+
+    fn words(s: &str) -> Vec<&str> {
+        s.split_whitespace().collect()
+    }
+
+    #[test]
+    fn greedy_wrap_splits_at_word_boundaries() {
+        let w = |t: &str| 10 * t.chars().count() as u32;
+        let lines = wrap_words("aaa bbb cc dddd e", 70, w);
+        assert_eq!(lines, vec!["aaa bbb", "cc dddd", "e"]);
+        // a word longer than the width is kept whole on its own line
+        assert_eq!(
+            wrap_words("x verylongword y", 50, w),
+            vec!["x", "verylongword", "y"]
+        );
+        assert!(wrap_words("   ", 50, w).is_empty());
+        let (a, b, m) = split_in_two("one two three four", w).unwrap();
+        assert_eq!((a.as_str(), b.as_str(), m), ("one two", "three four", 100));
+        assert!(split_in_two("single", w).is_none());
+    }
+
+    #[test]
+    fn long_titles_wrap_at_words_and_fit_their_width() {
+        for (text, area_w, size) in [
+            (FIG3, 1440 - 8, TITLE_SIZE),
+            (
+                "seyfarth2002: centre-of-mass path (numerical dynamics, K = 25.48, alpha0 = 68.0 deg)",
+                1000 - 8,
+                TITLE_SIZE,
+            ),
+            (FIG3, 700, SUBTITLE_SIZE),
+            (FIG3, 300, TITLE_SIZE),
+        ] {
+            let t = fit_title(text, area_w, size);
+            let max_w = area_w - 2 * TITLE_PAD;
+            assert!(t.lines.len() >= 2, "{text:?} at {area_w} px should wrap");
+            assert!(t.size <= size && t.size >= MIN_TEXT_SIZE);
+            if t.lines.len() > 2 {
+                assert_eq!(t.size, MIN_TEXT_SIZE, "shrinks before a third line");
+            }
+            for line in &t.lines {
+                let w = text_width(&bold_font(t.size), line);
+                assert!(w > 0 && w <= max_w, "{line:?}: {w} > {max_w}");
+            }
+            // nothing is lost and words are not broken
+            let joined = t.lines.join(" ");
+            assert_eq!(words(&joined), words(text));
+        }
+        // the two real titles fit on two lines without shrinking
+        let t = fit_title(FIG3, 1440 - 8, TITLE_SIZE);
+        assert_eq!((t.lines.len(), t.size), (2, TITLE_SIZE));
+        // a short title stays on one line; an empty one takes no extra space
+        let t = fit_title("Overview", 1000, TITLE_SIZE);
+        assert_eq!(t.lines, vec!["Overview"]);
+        assert_eq!(title_extra_height("Overview", 1000, TITLE_SIZE), 0);
+        assert!(title_extra_height(FIG3, 1432, TITLE_SIZE) > 0);
+        // a word that does not fit even at the minimum size is shrunk, not cut
+        let t = fit_title("Supercalifragilisticexpialidocious", 300, TITLE_SIZE);
+        assert!(t.size < MIN_TEXT_SIZE);
+        assert!(text_width(&bold_font(t.size), &t.lines[0]) <= 290);
+    }
+
+    /// Pixel rectangle `(left, right, top, bottom)` of a label placed in `slot` above a frame
+    /// whose top is at y = 0, as `draw_vlines` draws it (glyphs are `LEGEND_SIZE` high).
+    fn label_rect(slot: &LabelSlot) -> (i32, i32, i32, i32) {
+        let bottom = -4 - (slot.row as u32 * VLINE_ROW_HEIGHT) as i32;
+        (
+            slot.left,
+            slot.left + slot.width,
+            bottom - LEGEND_SIZE as i32,
+            bottom,
+        )
+    }
+
+    fn overlap(a: (i32, i32, i32, i32), b: (i32, i32, i32, i32)) -> bool {
+        a.0 < b.1 && b.0 < a.1 && a.2 < b.3 && b.2 < a.3
+    }
+
+    #[test]
+    fn close_vline_labels_are_staggered() {
+        assert!(ensure_font());
+        let style = font(LEGEND_SIZE);
+        let w = |t: &str| text_width(&style, t) as i32;
+        let slots = stagger_labels(&[(500, w("T*")), (501, w("T~c (19)"))], (0, 1000), 8);
+        assert_ne!(slots[0].row, slots[1].row);
+        assert!(!overlap(label_rect(&slots[0]), label_rect(&slots[1])));
+        // far apart: both stay on the first row, centred on their lines
+        let far = stagger_labels(&[(100, 40), (600, 40)], (0, 1000), 8);
+        assert_eq!((far[0].row, far[1].row), (0, 0));
+        assert_eq!((far[0].left, far[1].left), (80, 580));
+        // three lines close together need three rows; a free slot in a lower row is reused
+        let three = stagger_labels(&[(500, 60), (505, 60), (510, 60), (700, 60)], (0, 1000), 8);
+        let rows: Vec<usize> = three.iter().map(|s| s.row).collect();
+        assert_eq!(rows, vec![0, 1, 2, 0]);
+        for i in 0..three.len() {
+            for j in i + 1..three.len() {
+                assert!(!overlap(label_rect(&three[i]), label_rect(&three[j])));
+            }
+        }
+        // labels are kept inside the bounds
+        let edge = stagger_labels(&[(995, 80), (3, 80)], (0, 1000), 8);
+        assert_eq!((edge[0].left, edge[1].left), (920, 0));
+    }
+
+    #[test]
+    fn vlines_one_pixel_apart_in_a_frame() {
+        assert!(ensure_font());
+        let f = Frame {
+            x: Axis::new(0.0, 1000.0, false, 5),
+            y: Axis::new(0.0, 1.0, false, 5),
+            left: 0.0,
+            right: 1000.0,
+            top: 100.0,
+            bottom: 600.0,
+        };
+        let vlines = [
+            VLine {
+                x: 400.0,
+                label: "T*".into(),
+            },
+            VLine {
+                x: 401.0,
+                label: "T~c (19)".into(),
+            },
+            VLine {
+                x: 800.0,
+                label: String::new(),
+            },
+        ];
+        let slots = vline_label_slots(&f, &vlines, (0, 1000));
+        assert_eq!(slots.len(), 2, "unlabelled lines get no slot");
+        assert!(!overlap(label_rect(&slots[0].1), label_rect(&slots[1].1)));
+        assert_eq!(vline_label_rows(&f, &vlines, (0, 1000)), 2);
+        assert_eq!(vline_label_space(2), VLINE_LABEL_SPACE + VLINE_ROW_HEIGHT);
+    }
+
+    fn ensure_font() -> bool {
+        super::super::font::ensure_registered()
+    }
 }

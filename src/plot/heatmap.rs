@@ -6,13 +6,14 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::Axis;
 use super::draw::{
-    absolute, de, draw_axes, draw_border, draw_legend, draw_series, font, legend_entries,
-    max_text_width, measure_plot, series_colors, text_at, titled, DResult, Layout, AXIS_LABEL_SIZE,
-    OVERLAY_COLORS, SUBTITLE_SIZE, TICK_SIZE, TITLE_SIZE,
+    absolute, de, draw_axes, draw_border, draw_legend, draw_series, fit_size, font, legend_entries,
+    max_text_width, measure_plot, series_colors, text_at, title_extra_height, titled, DResult,
+    Layout, AXIS_LABEL_SIZE, OVERLAY_COLORS, SUBTITLE_SIZE, TICK_SIZE, TITLE_SIZE,
 };
+use super::lines::FIGURE_SIDE_MARGINS;
 use super::{HeatMap, Heatmaps, Series};
 
-/// Pixel size of a single heat map figure.
+/// Pixel size of a single heat map figure (with a one-line title; see [`heat_size`]).
 pub(crate) const HEAT_SIZE: (u32, u32) = (1000, 760);
 /// Pixel width of one map in a [`Heatmaps`] figure.
 const HEATS_CELL_W: u32 = 900;
@@ -165,11 +166,11 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
         false,
         ((mh as f64 - 80.0) / 70.0).clamp(3.0, 10.0) as usize,
     );
-    let layout = Layout::new(&main, &y_pre, !h.y_label.is_empty());
+    let layout = Layout::new(&main, &y_pre, &h.x_label, !h.y_label.is_empty());
     let (l, r, _, _) = measure_plot(&main, &layout)?;
     let pw = (r - l).max(1.0);
     let x = Axis::new(xr.0, xr.1, false, (pw / 120.0).clamp(3.0, 10.0) as usize);
-    let frame = draw_axes(&main, &layout, x, y_pre, &h.x_label, &h.y_label)?;
+    let frame = draw_axes(&main, &layout, x, y_pre, &h.y_label)?;
     let abs = absolute(&main);
     let nx = h.x_values.len();
     let mut any_missing = false;
@@ -229,7 +230,9 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     if !h.colorbar_label.is_empty() {
         let (cx, _) = cb.get_base_pixel();
         let (cw, _) = cb.dim_in_pixel();
-        let style = font(AXIS_LABEL_SIZE)
+        // shrinks if longer than the bar
+        let size = fit_size(&h.colorbar_label, (b - t).max(1) as u32, AXIS_LABEL_SIZE);
+        let style = font(size)
             .transform(FontTransform::Rotate270)
             .pos(Pos::new(HPos::Center, VPos::Bottom));
         text_at(
@@ -260,13 +263,22 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Pixel size of a [`Heatmaps`] figure.
+/// Pixel size of a single heat map: [`HEAT_SIZE`], taller by the extra lines of a title that
+/// has to be wrapped.
+pub(crate) fn heat_size(h: &HeatMap) -> (u32, u32) {
+    let extra = title_extra_height(&h.title, HEAT_SIZE.0 - FIGURE_SIDE_MARGINS, TITLE_SIZE);
+    (HEAT_SIZE.0, HEAT_SIZE.1 + extra)
+}
+
+/// Pixel size of a [`Heatmaps`] figure (taller if its title has to be wrapped).
 pub(crate) fn heatmaps_size(h: &Heatmaps) -> (u32, u32) {
-    let title = if h.title.trim().is_empty() { 0 } else { 56 };
-    (
-        HEATS_CELL_W * h.maps.len().max(1) as u32,
-        HEAT_SIZE.1 + title,
-    )
+    let w = HEATS_CELL_W * h.maps.len().max(1) as u32;
+    let title = if h.title.trim().is_empty() {
+        0
+    } else {
+        56 + title_extra_height(&h.title, w - FIGURE_SIDE_MARGINS, TITLE_SIZE)
+    };
+    (w, HEAT_SIZE.1 + title)
 }
 
 /// Draws heat maps side by side under a common title.
@@ -425,6 +437,30 @@ mod tests {
             &svg,
             &["Two maps", "left map", "right map", "eigenvalue |λ|"],
         );
+    }
+
+    #[test]
+    fn long_heat_map_titles_render_completely() {
+        let title = "Return-map eigenvalue over angle of attack and leg stiffness for the \
+                     spring-mass model with damping (numerical dynamics, 201 x 201 grid)";
+        let dir = tempfile::tempdir().unwrap();
+        let map = sample_map(title);
+        let size = heat_size(&map);
+        assert!(size.1 > HEAT_SIZE.1);
+        let base = dir.path().join("heat-long");
+        let files = save(&Figure::Heat(map.clone()), &base).unwrap();
+        let (png, svg) = assert_outputs(&base, &files);
+        assert_png(&png, size);
+        let words: Vec<&str> = title.split_whitespace().collect();
+        assert_svg_has(&svg, &words);
+        let h = Heatmaps {
+            title: title.into(),
+            maps: vec![map.clone(), map],
+        };
+        let base = dir.path().join("heats-long");
+        let files = save(&Figure::Heats(h), &base).unwrap();
+        let (_, svg) = assert_outputs(&base, &files);
+        assert_svg_has(&svg, &words);
     }
 
     #[test]

@@ -6,18 +6,35 @@ use plotters::prelude::*;
 use super::axis::{equalize, resolve_range, Axis};
 use super::draw::{
     absolute, draw_axes, draw_border, draw_legend, draw_series, draw_vlines, legend_box,
-    legend_corner, legend_entries, measure_plot, series_colors, titled, DResult, Frame, Layout,
-    LegendBox, LEGEND_INSET, SUBTITLE_SIZE, TABLEAU10, TITLE_SIZE, VLINE_LABEL_SPACE,
+    legend_corner, legend_entries, measure_plot, series_colors, title_extra_height, titled,
+    vline_label_rows, vline_label_space, DResult, Frame, Layout, LegendBox, LegendEntry,
+    LEGEND_INSET, SUBTITLE_SIZE, TABLEAU10, TITLE_SIZE,
 };
 use super::{LineChart, Panels, Scale};
 
-/// Pixel size of a single line chart.
+/// Pixel size of a single line chart (with a one-line title; see [`chart_size`]).
 pub(crate) const CHART_SIZE: (u32, u32) = (1000, 700);
+/// Horizontal margin of the figure around its content (see `output::draw_figure`).
+pub(crate) const FIGURE_SIDE_MARGINS: u32 = 8;
+
+/// Pixel size of a single line chart: [`CHART_SIZE`], taller by the extra lines of a title
+/// that has to be wrapped.
+pub(crate) fn chart_size(c: &LineChart) -> (u32, u32) {
+    let extra = title_extra_height(&c.title, CHART_SIZE.0 - FIGURE_SIDE_MARGINS, TITLE_SIZE);
+    (CHART_SIZE.0, CHART_SIZE.1 + extra)
+}
 /// Pixel size of one cell of a [`Panels`] figure.
 const PANEL_SIZE: (u32, u32) = (720, 540);
 
 fn ticks_for(px: f64, per_tick: f64) -> usize {
     ((px / per_tick) as usize).clamp(3, 10)
+}
+
+/// The axes and layout of a chart, before anything is drawn.
+struct Plan {
+    layout: Layout,
+    x: Axis,
+    y: Axis,
 }
 
 /// Draws one chart (title included) into `area`.
@@ -27,8 +44,55 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     title_size: u32,
 ) -> DResult {
     let area = titled(area, &c.title, title_size)?;
-    let dims = area.dim_in_pixel();
+    let colors = series_colors(&c.series, &TABLEAU10);
+    let entries = if c.series.len() > 1 {
+        legend_entries(&c.series, &colors)
+    } else {
+        Vec::new()
+    };
+    let (ax, _) = area.get_base_pixel();
+    let bounds = (ax, ax + area.dim_in_pixel().0 as i32);
+    // close vertical lines may need more than one row of labels, which takes height from the
+    // plot and may change the axes; re-plan until the reserved rows suffice
+    let mut rows = usize::from(c.vlines.iter().any(|v| !v.label.is_empty()));
+    let mut plan = plan_chart(&area, c, &entries, rows)?;
+    for _ in 0..4 {
+        let (l, r, t, b) = measure_plot(&area, &plan.layout)?;
+        let frame = Frame {
+            x: plan.x.clone(),
+            y: plan.y.clone(),
+            left: l,
+            right: r,
+            top: t,
+            bottom: b,
+        };
+        let need = vline_label_rows(&frame, &c.vlines, bounds);
+        if need <= rows {
+            break;
+        }
+        rows = need;
+        plan = plan_chart(&area, c, &entries, rows)?;
+    }
 
+    let frame = draw_axes(&area, &plan.layout, plan.x, plan.y, &c.y_label)?;
+    let abs = absolute(&area);
+    for (s, &col) in c.series.iter().zip(&colors) {
+        draw_series(&abs, &frame, s, col)?;
+    }
+    draw_vlines(&abs, &frame, &c.vlines)?;
+    draw_border(&abs, &frame)?;
+    draw_legend(&abs, &frame, &entries, &c.series, WHITE)?;
+    Ok(())
+}
+
+/// Ranges, ticks and layout of a chart whose vertical-line labels take `label_rows` rows.
+fn plan_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: &LineChart,
+    entries: &[LegendEntry],
+    label_rows: usize,
+) -> DResult<Plan> {
+    let dims = area.dim_in_pixel();
     let pts = || c.series.iter().flat_map(|s| s.points.iter().copied());
     let xr = resolve_range(
         pts().map(|p| p.0).chain(c.vlines.iter().map(|v| v.x)),
@@ -47,25 +111,18 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     let y_log = c.y_scale == Scale::Log;
     let x_log = c.x_scale == Scale::Log;
     let equal = c.equal_aspect && !x_log && !y_log;
+    let label_space = vline_label_space(label_rows);
     let ph_guess = dims.1 as f64 - 80.0;
     let y_pre = Axis::new(yr.0, yr.1, y_log, ticks_for(ph_guess, 70.0));
-    let mut layout = Layout::new(&area, &y_pre, !c.y_label.is_empty());
-    if c.vlines.iter().any(|v| !v.label.is_empty()) {
-        layout.margin_top += VLINE_LABEL_SPACE;
-    }
+    let mut layout = Layout::new(area, &y_pre, &c.x_label, !c.y_label.is_empty());
+    layout.margin_top += label_space;
     if equal {
         // tick labels of the widened range may be longer; the layout must not change after
         // the ranges are equalised
         layout.y_area += 12;
     }
-    let (l, r, t, b) = measure_plot(&area, &layout)?;
+    let (l, r, t, b) = measure_plot(area, &layout)?;
     let (pw, ph) = ((r - l).max(1.0), (b - t).max(1.0));
-    let colors = series_colors(&c.series, &TABLEAU10);
-    let entries = if c.series.len() > 1 {
-        legend_entries(&c.series, &colors)
-    } else {
-        Vec::new()
-    };
 
     let (x, y) = if equal {
         let (xr, yr) = equalize(xr, yr, pw, ph);
@@ -77,26 +134,17 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         let x = Axis::new(xr.0, xr.1, x_log, ticks_for(pw, 120.0));
         let mut y = y_pre;
         if c.y_range.is_none() {
-            if let Some(lb) = legend_box(&area, &entries)? {
+            if let Some(lb) = legend_box(area, entries)? {
                 y = make_room_for_legend(&c.series, &lb, x.clone(), y, (l, r, t, b));
             }
         }
         // final layout for the final y tick labels; re-measure the plot width
-        layout.y_area = Layout::new(&area, &y, !c.y_label.is_empty()).y_area;
-        let (l, r, _, _) = measure_plot(&area, &layout)?;
+        layout.y_area = Layout::new(area, &y, "", !c.y_label.is_empty()).y_area;
+        let (l, r, _, _) = measure_plot(area, &layout)?;
         let x = Axis::new(x.lo, x.hi, x_log, ticks_for((r - l).max(1.0), 120.0));
         (x, y)
     };
-
-    let frame = draw_axes(&area, &layout, x, y, &c.x_label, &c.y_label)?;
-    let abs = absolute(&area);
-    for (s, &col) in c.series.iter().zip(&colors) {
-        draw_series(&abs, &frame, s, col)?;
-    }
-    draw_vlines(&abs, &frame, &c.vlines)?;
-    draw_border(&abs, &frame)?;
-    draw_legend(&abs, &frame, &entries, &c.series, WHITE)?;
-    Ok(())
+    Ok(Plan { layout, x, y })
 }
 
 /// If the legend would cover data in every corner, raises the top of the (automatic) y range
@@ -137,14 +185,16 @@ fn grid(p: &Panels) -> (usize, usize) {
     (n.div_ceil(cols), cols)
 }
 
-/// Pixel size of a [`Panels`] figure.
+/// Pixel size of a [`Panels`] figure (taller if its title has to be wrapped).
 pub(crate) fn panels_size(p: &Panels) -> (u32, u32) {
     let (rows, cols) = grid(p);
-    let title = if p.title.trim().is_empty() { 0 } else { 56 };
-    (
-        PANEL_SIZE.0 * cols as u32,
-        PANEL_SIZE.1 * rows as u32 + title,
-    )
+    let w = PANEL_SIZE.0 * cols as u32;
+    let title = if p.title.trim().is_empty() {
+        0
+    } else {
+        56 + title_extra_height(&p.title, w - FIGURE_SIDE_MARGINS, TITLE_SIZE)
+    };
+    (w, PANEL_SIZE.1 * rows as u32 + title)
 }
 
 /// Draws a grid of charts under a common title.
@@ -210,6 +260,56 @@ mod tests {
         assert!(svg.contains("<circle"));
         // saving again overwrites in place
         save(&Figure::Lines(sample_chart()), &base).unwrap();
+    }
+
+    const FIG3: &str = "figure3: theta and L from the numerical solution at K* = 246.403 against \
+        (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, V_Y = 0.1; \
+        T* = 0.2004, T~c = 0.2037.";
+    const SEYFARTH: &str =
+        "seyfarth2002: centre-of-mass path (numerical dynamics, K = 25.48, alpha0 = 68.0 deg)";
+
+    #[test]
+    fn very_long_titles_render_completely() {
+        let dir = tempfile::tempdir().unwrap();
+        let words = |t: &str| t.split_whitespace().map(String::from).collect::<Vec<_>>();
+
+        let mut chart = sample_chart();
+        chart.title = SEYFARTH.into();
+        chart.vlines = vec![
+            VLine {
+                x: 2.004,
+                label: "T*".into(),
+            },
+            VLine {
+                x: 2.037,
+                label: "T~c (19)".into(),
+            },
+        ];
+        let size = super::chart_size(&chart);
+        assert!(size.1 > CHART_SIZE.1, "room is made for the second line");
+        let base = dir.path().join("long");
+        let files = save(&Figure::Lines(chart.clone()), &base).unwrap();
+        let (png, svg) = assert_outputs(&base, &files);
+        assert_png(&png, size);
+        let w = words(SEYFARTH);
+        let svg = assert_svg_has(&svg, &w.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(svg.contains("T~c (19)"));
+
+        let mut panel = chart;
+        panel.title = FIG3.into();
+        let p = Panels {
+            title: FIG3.into(),
+            panels: vec![panel.clone(), panel],
+            columns: 2,
+        };
+        let size = super::panels_size(&p);
+        assert!(size.1 > 540 + 56);
+        let base = dir.path().join("long-panels");
+        let files = save(&Figure::Panels(p), &base).unwrap();
+        let (png, svg) = assert_outputs(&base, &files);
+        assert_png(&png, size);
+        let w = words(FIG3);
+        assert_svg_has(&svg, &w.iter().map(String::as_str).collect::<Vec<_>>());
     }
 
     #[test]

@@ -5,6 +5,9 @@
 //! - Non-finite points are skipped; on a log axis non-positive values are skipped too.
 //! - A point `(f64::NAN, f64::NAN)` inside [`Series::points`] means "pen up": the line is split
 //!   there into separate polylines (in line charts and in heat-map overlays alike).
+//! - Text is never cut: titles too wide for their figure or panel are wrapped onto a second line
+//!   at a word boundary (the figure grows to make room for a wrapped figure title) and shrink
+//!   only if two lines do not fit; long axis labels are wrapped (x) or shrunk (y) likewise.
 //! - Degenerate ranges (empty data, all-equal values) are padded, never rejected; only
 //!   structurally inconsistent input (e.g. a heat-map grid whose size does not match its values)
 //!   is an error.
@@ -100,7 +103,8 @@ impl Series {
 }
 
 /// A vertical reference line at `x` (dashed), labelled just above the plot frame (e.g. "T*").
-/// Labels of lines closer than a label width apart may overlap.
+/// Labels that would overlap (lines closer than a label width apart) are stacked on separate
+/// rows above the frame; the chart reserves the height they need.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VLine {
     pub x: f64,

@@ -9,16 +9,16 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::draw::{de, DResult, TITLE_SIZE};
-use super::heatmap::{draw_heatmap, draw_heatmaps, heatmaps_size, validate, HEAT_SIZE};
-use super::lines::{draw_line_chart, draw_panels, panels_size, CHART_SIZE};
+use super::heatmap::{draw_heatmap, draw_heatmaps, heat_size, heatmaps_size, validate};
+use super::lines::{chart_size, draw_line_chart, draw_panels, panels_size};
 use super::{font, Figure, PlotError};
 
 /// Pixel size of a figure (the SVG uses the same size in user units).
 fn figure_size(fig: &Figure) -> (u32, u32) {
     match fig {
-        Figure::Lines(_) => CHART_SIZE,
+        Figure::Lines(c) => chart_size(c),
         Figure::Panels(p) => panels_size(p),
-        Figure::Heat(_) => HEAT_SIZE,
+        Figure::Heat(h) => heat_size(h),
         Figure::Heats(h) => heatmaps_size(h),
     }
 }
