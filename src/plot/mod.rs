@@ -394,6 +394,61 @@ mod examples {
         };
         save(&Figure::Heats(heats), &dir.join("heats")).unwrap();
 
+        // long titles (wrapped onto two lines) and labels of close vertical lines (staggered)
+        let tt: Vec<f64> = (0..=100).map(|i| 0.18 + i as f64 * 0.0004).collect();
+        let close = |title: &str, phase: f64| LineChart {
+            title: title.into(),
+            x_label: "hop period T [s]".into(),
+            y_label: "leg angle θ [rad]".into(),
+            series: vec![
+                Series::line(
+                    "numerical",
+                    tt.iter().map(|&t| (t, (60.0 * t + phase).sin())).collect(),
+                ),
+                Series::dashed(
+                    "(18)",
+                    tt.iter()
+                        .map(|&t| (t, 0.9 * (60.0 * t + phase).sin()))
+                        .collect(),
+                ),
+            ],
+            vlines: vec![
+                VLine {
+                    x: 0.2004,
+                    label: "T*".into(),
+                },
+                VLine {
+                    x: 0.2037,
+                    label: "T~c (19)".into(),
+                },
+                VLine {
+                    x: 0.2196,
+                    label: "edge".into(),
+                },
+            ],
+            ..Default::default()
+        };
+        let fig3 = Panels {
+            title: "figure3: theta and L from the numerical solution at K* = 246.403 against \
+                    (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, \
+                    V_Y = 0.1; T* = 0.2004, T~c = 0.2037."
+                .into(),
+            panels: vec![
+                close("theta at K = K* = 246.403 against (18) and (20)", 0.0),
+                close("L at K = K~ = 250.1", 1.0),
+            ],
+            columns: 2,
+        };
+        save(&Figure::Panels(fig3), &dir.join("long-titles")).unwrap();
+        let mut seyfarth = close(
+            "seyfarth2002: centre-of-mass path (numerical dynamics, K = 25.48, alpha0 = 68.0 deg)",
+            0.5,
+        );
+        seyfarth.x_label = "horizontal position of the centre of mass x [m] in the world frame, \
+                            measured from the first touchdown of the leg"
+            .into();
+        save(&Figure::Lines(seyfarth), &dir.join("long-title")).unwrap();
+
         fn mask_outline_from(mask: &[bool]) -> Vec<[(f64, f64); 2]> {
             let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
             let ys: Vec<f64> = (0..30).map(|i| 10.0 + i as f64).collect();
