@@ -5,6 +5,9 @@
 //! - Non-finite points are skipped; on a log axis non-positive values are skipped too.
 //! - A point `(f64::NAN, f64::NAN)` inside [`Series::points`] means "pen up": the line is split
 //!   there into separate polylines (in line charts and in heat-map overlays alike).
+//! - Text is never cut: titles too wide for their figure or panel are wrapped onto a second line
+//!   at a word boundary (the figure grows to make room for a wrapped figure title) and shrink
+//!   only if two lines do not fit; long axis labels are wrapped (x) or shrunk (y) likewise.
 //! - Degenerate ranges (empty data, all-equal values) are padded, never rejected; only
 //!   structurally inconsistent input (e.g. a heat-map grid whose size does not match its values)
 //!   is an error.
@@ -100,7 +103,8 @@ impl Series {
 }
 
 /// A vertical reference line at `x` (dashed), labelled just above the plot frame (e.g. "T*").
-/// Labels of lines closer than a label width apart may overlap.
+/// Labels that would overlap (lines closer than a label width apart) are stacked on separate
+/// rows above the frame; the chart reserves the height they need.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VLine {
     pub x: f64,
@@ -389,6 +393,61 @@ mod examples {
             maps: vec![heat, second],
         };
         save(&Figure::Heats(heats), &dir.join("heats")).unwrap();
+
+        // long titles (wrapped onto two lines) and labels of close vertical lines (staggered)
+        let tt: Vec<f64> = (0..=100).map(|i| 0.18 + i as f64 * 0.0004).collect();
+        let close = |title: &str, phase: f64| LineChart {
+            title: title.into(),
+            x_label: "hop period T [s]".into(),
+            y_label: "leg angle θ [rad]".into(),
+            series: vec![
+                Series::line(
+                    "numerical",
+                    tt.iter().map(|&t| (t, (60.0 * t + phase).sin())).collect(),
+                ),
+                Series::dashed(
+                    "(18)",
+                    tt.iter()
+                        .map(|&t| (t, 0.9 * (60.0 * t + phase).sin()))
+                        .collect(),
+                ),
+            ],
+            vlines: vec![
+                VLine {
+                    x: 0.2004,
+                    label: "T*".into(),
+                },
+                VLine {
+                    x: 0.2037,
+                    label: "T~c (19)".into(),
+                },
+                VLine {
+                    x: 0.2196,
+                    label: "edge".into(),
+                },
+            ],
+            ..Default::default()
+        };
+        let fig3 = Panels {
+            title: "figure3: theta and L from the numerical solution at K* = 246.403 against \
+                    (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, \
+                    V_Y = 0.1; T* = 0.2004, T~c = 0.2037."
+                .into(),
+            panels: vec![
+                close("theta at K = K* = 246.403 against (18) and (20)", 0.0),
+                close("L at K = K~ = 250.1", 1.0),
+            ],
+            columns: 2,
+        };
+        save(&Figure::Panels(fig3), &dir.join("long-titles")).unwrap();
+        let mut seyfarth = close(
+            "seyfarth2002: centre-of-mass path (numerical dynamics, K = 25.48, alpha0 = 68.0 deg)",
+            0.5,
+        );
+        seyfarth.x_label = "horizontal position of the centre of mass x [m] in the world frame, \
+                            measured from the first touchdown of the leg"
+            .into();
+        save(&Figure::Lines(seyfarth), &dir.join("long-title")).unwrap();
 
         fn mask_outline_from(mask: &[bool]) -> Vec<[(f64, f64); 2]> {
             let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
