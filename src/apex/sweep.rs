@@ -238,11 +238,34 @@ fn compute_cell<M: StanceModel + ?Sized>(model: &M, k: f64, alpha: f64, o: &Swee
     cell
 }
 
+/// Maps `f` over `items` in parallel on the current rayon pool and returns the results in the
+/// order of `items`. Each item is computed on its own, so the results do not depend on the
+/// number of threads. `progress`, if given, is called after each finished item with the number
+/// of items finished so far (in any order across threads).
+pub fn par_map<T, R, F>(items: &[T], f: F, progress: Option<&(dyn Fn(usize) + Sync)>) -> Vec<R>
+where
+    T: Sync,
+    R: Send,
+    F: Fn(&T) -> R + Sync + Send,
+{
+    let done = AtomicUsize::new(0);
+    items
+        .par_iter()
+        .map(|item| {
+            let r = f(item);
+            if let Some(p) = progress {
+                p(done.fetch_add(1, Ordering::Relaxed) + 1);
+            }
+            r
+        })
+        .collect()
+}
+
 /// Sweeps the grid `alpha_values` (rows, from vertical, rad) × `k_values` (columns,
-/// dimensionless) in parallel on the current rayon pool. The results do not depend on the
-/// number of threads (each cell is computed on its own and collected in cell order).
-/// `progress`, if given, is called after each finished cell with the number of cells finished
-/// so far (in any order across threads).
+/// dimensionless) in parallel on the current rayon pool (with [`par_map`]). The results do not
+/// depend on the number of threads (each cell is computed on its own and collected in cell
+/// order). `progress`, if given, is called after each finished cell with the number of cells
+/// finished so far (in any order across threads).
 pub fn sweep<M: StanceModel + ?Sized>(
     model: &M,
     k_values: &[f64],
@@ -250,19 +273,15 @@ pub fn sweep<M: StanceModel + ?Sized>(
     opts: &SweepOptions,
     progress: Option<&(dyn Fn(usize) + Sync)>,
 ) -> SweepResult {
-    let nk = k_values.len();
-    let n = nk * alpha_values.len();
-    let done = AtomicUsize::new(0);
-    let cells: Vec<Cell> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            let cell = compute_cell(model, k_values[i % nk], alpha_values[i / nk], opts);
-            if let Some(p) = progress {
-                p(done.fetch_add(1, Ordering::Relaxed) + 1);
-            }
-            cell
-        })
+    let grid: Vec<(f64, f64)> = alpha_values
+        .iter()
+        .flat_map(|&alpha| k_values.iter().map(move |&k| (k, alpha)))
         .collect();
+    let cells = par_map(
+        &grid,
+        |&(k, alpha)| compute_cell(model, k, alpha, opts),
+        progress,
+    );
     SweepResult {
         k_values: k_values.to_vec(),
         alpha_values: alpha_values.to_vec(),
@@ -365,6 +384,36 @@ mod tests {
         assert_eq!(a, b);
         assert!(a.cells.iter().any(|c| c.steps == Some(24)));
         assert!(a.cells.iter().any(|c| c.failure.is_some()));
+    }
+
+    #[test]
+    fn par_map_keeps_order_on_one_and_two_threads() {
+        let items: Vec<u64> = (0..257).collect();
+        // Uneven work per item, so that threads finish out of order.
+        let f =
+            |&i: &u64| -> f64 { (0..(i % 7) * 1000).fold(i as f64, |x, j| (x + j as f64).sqrt()) };
+        let expected: Vec<f64> = items.iter().map(f).collect();
+        let run = |n: usize| {
+            let count = AtomicUsize::new(0);
+            let last = AtomicUsize::new(0);
+            let tick = |done: usize| {
+                count.fetch_add(1, Ordering::Relaxed);
+                last.fetch_max(done, Ordering::Relaxed);
+            };
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap();
+            let r = pool.install(|| par_map(&items, f, Some(&tick)));
+            assert_eq!(count.load(Ordering::Relaxed), items.len());
+            assert_eq!(last.load(Ordering::Relaxed), items.len());
+            r
+        };
+        let (a, b) = (run(1), run(2));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&expected));
+        assert_eq!(bits(&b), bits(&expected));
+        assert!(par_map(&[] as &[u64], f, None).is_empty());
     }
 
     #[test]
