@@ -1,0 +1,322 @@
+//! Figures 3 and 4: the approximations (18) of the leg angle and (20) of the leg length
+//! against the numerical stance, and their errors as the stiffness grows (Theorem 2).
+
+use super::figures::{
+    floats, linspace, log_log_slope, logspace, panel, Figure, Marker, Scale, Series,
+};
+use super::{bvp_error, PaperError, FIG34_ALPHA, FIG_VX, FIG_VY};
+use crate::apex::sweep::par_map;
+use crate::bvp;
+use crate::export::{csv_bytes, ExportError};
+use crate::model::Touchdown;
+use crate::stance::{NumericalStance, StanceModel};
+use serde::Serialize;
+use std::f64::consts::PI;
+
+// ---------------------------------------------------------------------------------------------
+// Figure 3: theta and L against (18) and (20) over the contact phase.
+
+/// Figure 3's data: numerical and approximate angle and length over the stance at `K*`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figure3 {
+    pub td: Touchdown,
+    pub k_star: f64,
+    pub t_star: f64,
+    pub t_c_tilde: f64,
+    /// `K~` (22), the stiffness of the self-consistent approximation.
+    pub k_tilde: f64,
+    /// Rows `(T, theta, theta~ (18), L, L~ (20) at K = K*, L~ (20) at K = K~)`.
+    pub rows: Vec<[f64; 6]>,
+    /// Largest `|theta - theta~|` and `|L - L~|` over `[0, T*]`.
+    pub max_err_theta: f64,
+    pub max_err_l: f64,
+}
+
+/// Computes figure 3 at `alpha = 0.1`, `V_X = 1`, `V_Y = 0.1`; the approximation (20) uses
+/// `K = K*`. The numerical curve ends at lift-off `T*`, the approximate ones at `max(T*, T~c)`.
+pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
+    let td = Touchdown::new(FIG_VX, FIG_VY, FIG34_ALPHA);
+    let sol = bvp::solve(&td, stance).map_err(bvp_error("figure 3"))?;
+    let tc = bvp::t_c_tilde(&td).unwrap_or(sol.t_star);
+    let k_tilde = bvp::k_tilde(&td).unwrap_or(f64::NAN);
+    let t_end = sol.t_star.max(tc);
+    let times = linspace(0.0, t_end, 201);
+    let inside: Vec<f64> = times.iter().map(|&t| t.min(sol.t_star)).collect::<Vec<_>>();
+    let states = stance.sample(sol.k_star, &td, &inside);
+    let mut rows = Vec::new();
+    let (mut et, mut el) = (0.0f64, 0.0f64);
+    for (i, &t) in times.iter().enumerate() {
+        let (th, l) = if t <= sol.t_star {
+            (states[i].leg_angle(), states[i].leg_length())
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        let tht = bvp::theta_tilde(&td, t);
+        let lt = bvp::l_tilde(&td, sol.k_star, t);
+        if th.is_finite() {
+            et = et.max((th - tht).abs());
+            el = el.max((l - lt).abs());
+        }
+        rows.push([t, th, tht, l, lt, bvp::l_tilde(&td, k_tilde, t)]);
+    }
+    Ok(Figure3 {
+        td,
+        k_star: sol.k_star,
+        t_star: sol.t_star,
+        t_c_tilde: tc,
+        k_tilde,
+        rows,
+        max_err_theta: et,
+        max_err_l: el,
+    })
+}
+
+impl Figure3 {
+    pub fn figure(&self) -> Figure {
+        let col = |j: usize| -> Vec<(f64, f64)> {
+            self.rows
+                .iter()
+                .filter(|r| r[j].is_finite())
+                .map(|r| (r[0], r[j]))
+                .collect()
+        };
+        let markers = vec![
+            Marker {
+                label: "T*".into(),
+                x: self.t_star,
+            },
+            Marker {
+                label: "T~c (19)".into(),
+                x: self.t_c_tilde,
+            },
+        ];
+        let mut p1 = panel(
+            "leg angle",
+            "T",
+            "theta (rad, from vertical)",
+            Scale::Linear,
+            Scale::Linear,
+            vec![
+                Series {
+                    label: "numerical".into(),
+                    points: col(1),
+                },
+                Series {
+                    label: "theta~ (18)".into(),
+                    points: col(2),
+                },
+            ],
+        );
+        p1.markers = markers.clone();
+        let mut p2 = panel(
+            "leg length",
+            "T",
+            "L",
+            Scale::Linear,
+            Scale::Linear,
+            vec![
+                Series {
+                    label: "numerical".into(),
+                    points: col(3),
+                },
+                Series {
+                    label: "L~ (20) at K = K*".into(),
+                    points: col(4),
+                },
+                Series {
+                    label: "L~ (20) at K = K~ (22)".into(),
+                    points: col(5),
+                },
+            ],
+        );
+        p2.markers = markers;
+        Figure {
+            id: "figure3".into(),
+            caption: format!(
+                "theta and L from the numerical solution at K* = {:.3} against (18) and (20) \
+                 (at K = K* and at K = K~ = {:.3}); alpha = 0.1, V_X = 1, V_Y = 0.1; \
+                 T* = {:.4}, T~c = {:.4}.",
+                self.k_star, self.k_tilde, self.t_star, self.t_c_tilde
+            ),
+            panels: vec![p1, p2],
+        }
+    }
+
+    pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
+        let rows: Vec<Vec<String>> = self.rows.iter().map(|r| floats(*r)).collect();
+        csv_bytes(
+            &[
+                "t_dimensionless",
+                "theta_numerical_rad_from_vertical",
+                "theta_tilde_18_rad_from_vertical",
+                "l_numerical",
+                "l_tilde_20_at_k_star",
+                "l_tilde_20_at_k_tilde",
+            ],
+            &rows,
+        )
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Figure 4: errors of (18) and (20) on [0, eps pi], eps = 1/sqrt(K).
+
+/// One stiffness of figure 4.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorPoint {
+    pub k: f64,
+    pub eps: f64,
+    /// End of the compared interval: `min(eps pi, numerical lift-off)`.
+    pub t_max: f64,
+    pub err_theta: f64,
+    pub err_l: f64,
+}
+
+/// Figure 4's data and fitted log-log slopes (against `eps`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Figure4 {
+    pub points: Vec<ErrorPoint>,
+    pub slope_theta: f64,
+    pub slope_l: f64,
+    /// Stiffnesses whose numerical stance lifted off before `eps pi`.
+    pub restricted: usize,
+}
+
+pub const FIG4_K_MIN: f64 = 1e2;
+pub const FIG4_K_MAX: f64 = 1e5;
+pub const FIG4_POINTS: usize = 25;
+/// Samples per interval `[0, eps pi]`.
+pub const FIG4_SAMPLES: usize = 400;
+
+/// Computes figure 4 at `alpha = 0.1`, `V_X = 1`, `V_Y = 0.1`.
+pub fn figure4_data(stance: &NumericalStance) -> Figure4 {
+    let td = Touchdown::new(FIG_VX, FIG_VY, FIG34_ALPHA);
+    let ks = logspace(FIG4_K_MIN, FIG4_K_MAX, FIG4_POINTS);
+    let pts: Vec<Option<(ErrorPoint, bool)>> = par_map(
+        &ks,
+        |&k| {
+            let eps = 1.0 / k.sqrt();
+            let lo = stance.to_rest_length(k, &td, None).ok()?;
+            let t_max = (eps * PI).min(lo.duration);
+            let times = linspace(0.0, t_max, FIG4_SAMPLES + 1);
+            let states = stance.sample(k, &td, &times);
+            if states.len() != times.len() {
+                return None;
+            }
+            let (mut et, mut el) = (0.0f64, 0.0f64);
+            for (s, &t) in states.iter().zip(&times) {
+                et = et.max((s.leg_angle() - bvp::theta_tilde(&td, t)).abs());
+                el = el.max((s.leg_length() - bvp::l_tilde(&td, k, t)).abs());
+            }
+            Some((
+                ErrorPoint {
+                    k,
+                    eps,
+                    t_max,
+                    err_theta: et,
+                    err_l: el,
+                },
+                lo.duration < eps * PI,
+            ))
+        },
+        None,
+    );
+    let restricted = pts.iter().flatten().filter(|p| p.1).count();
+    let points: Vec<ErrorPoint> = pts.into_iter().flatten().map(|p| p.0).collect();
+    let th: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_theta)).collect();
+    let l: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_l)).collect();
+    Figure4 {
+        slope_theta: log_log_slope(&th),
+        slope_l: log_log_slope(&l),
+        points,
+        restricted,
+    }
+}
+
+impl Figure4 {
+    pub fn figure(&self) -> Figure {
+        let s = |f: &dyn Fn(&ErrorPoint) -> f64| -> Vec<(f64, f64)> {
+            self.points.iter().map(|p| (p.eps, f(p))).collect()
+        };
+        Figure {
+            id: "figure4".into(),
+            caption: format!(
+                "Maximum absolute error of (18) and (20) against the numerical solution over \
+                 T in [0, eps pi], eps = 1/sqrt(K), K = 1e2..1e5; alpha = 0.1, V_X = 1, V_Y = 0.1. \
+                 Fitted log-log slopes: theta {:.3}, L {:.3}.",
+                self.slope_theta, self.slope_l
+            ),
+            panels: vec![panel(
+                "errors of the approximations",
+                "eps = 1/sqrt(K)",
+                "max absolute error",
+                Scale::Log,
+                Scale::Log,
+                vec![
+                    Series {
+                        label: "|theta - theta~ (18)|".into(),
+                        points: s(&|p| p.err_theta),
+                    },
+                    Series {
+                        label: "|L - L~ (20)|".into(),
+                        points: s(&|p| p.err_l),
+                    },
+                    Series {
+                        label: "eps^2".into(),
+                        points: s(&|p| p.eps * p.eps),
+                    },
+                ],
+            )],
+        }
+    }
+
+    pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
+        let rows: Vec<Vec<String>> = self
+            .points
+            .iter()
+            .map(|p| floats([p.k, p.eps, p.t_max, p.err_theta, p.err_l, p.eps * p.eps]))
+            .collect();
+        csv_bytes(
+            &[
+                "k",
+                "eps",
+                "t_max_dimensionless",
+                "max_err_theta_rad",
+                "max_err_l",
+                "eps_squared",
+            ],
+            &rows,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::tests::outputs;
+
+    #[test]
+    fn theorem_2_errors_are_of_order_eps_squared() {
+        let f4 = &outputs().1.data.figure4;
+        assert_eq!(f4.points.len(), FIG4_POINTS);
+        assert!(
+            (f4.slope_theta - 2.0).abs() < 0.2,
+            "theta slope {}",
+            f4.slope_theta
+        );
+        assert!((f4.slope_l - 2.0).abs() < 0.2, "L slope {}", f4.slope_l);
+        // The errors sit at a fixed multiple of eps^2 (below 3 eps^2 everywhere).
+        for p in &f4.points {
+            assert!(p.err_theta < 3.0 * p.eps * p.eps && p.err_l < 3.0 * p.eps * p.eps);
+        }
+    }
+
+    #[test]
+    fn figure_3_approximations_follow_the_numerical_stance() {
+        let f3 = &outputs().1.data.figure3;
+        assert!((f3.t_c_tilde - f3.t_star).abs() / f3.t_star < 0.02);
+        assert!(f3.max_err_theta < 5e-3 && f3.max_err_l < 1e-2);
+        let fig = f3.figure();
+        assert_eq!(fig.panels[0].markers.len(), 2);
+    }
+}
