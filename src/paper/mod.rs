@@ -1,0 +1,248 @@
+//! Reproduction of the paper's figures 2-6 (as plain data series), its Tables 4-5 for the
+//! athletes of section 5, and a Markdown report comparing every published number with ours.
+
+mod approximations;
+mod athletes;
+mod checks;
+mod figures;
+mod report;
+mod stiffness;
+
+pub use approximations::{
+    figure3_data, figure4_data, ErrorPoint, Figure3, Figure4, FIG4_K_MAX, FIG4_K_MIN, FIG4_POINTS,
+    FIG4_SAMPLES,
+};
+pub use athletes::{
+    athlete_model, athlete_tables, Athlete, AthleteFile, AthleteResult, AthleteTables, Errors,
+    Group, GroupResult, GroupStats, ModelResult, ModelValues, VideoValues,
+};
+pub use checks::{checks, Check};
+pub use figures::{linear_fit, log_log_slope, Figure, Marker, Panel, Scale, Series};
+pub use report::report_markdown;
+pub use stiffness::{
+    figure2_data, figure56_alphas, figure56_data, Figure2, Figure56, KStarCurve, KStarPoint,
+    StiffnessPoint, FIG2_ALPHA_VALUES, FIG2_POINTS, FIG2_VX_VALUES,
+};
+
+use crate::bvp::{self, BvpError};
+use crate::model::{Touchdown, STANDARD_GRAVITY};
+use crate::stance::NumericalStance;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Gravity used for the athletes' conversions, in m/s^2 (the paper's value).
+pub const G: f64 = STANDARD_GRAVITY;
+
+/// A difference above this relative size is flagged in the report.
+pub const FLAG_THRESHOLD: f64 = 0.01;
+
+/// Where the paper's athlete data lives, relative to the crate root.
+pub const DEFAULT_ATHLETES_PATH: &str = "scenarios/athletes.toml";
+
+/// Section 4's example (McMahon & Cheng's runner): inputs and published results.
+pub const EXAMPLE_VX: f64 = 1.60;
+pub const EXAMPLE_VY: f64 = 0.245;
+pub const EXAMPLE_ALPHA: f64 = 0.50;
+pub const EXAMPLE_K_STAR: f64 = 15.493;
+pub const EXAMPLE_T_STAR: f64 = 0.622;
+
+/// Touchdown state of figures 3-6: `alpha = 0.1` for figures 3-4, `V_X = 1`, `V_Y = 0.1`.
+pub const FIG_VX: f64 = 1.0;
+pub const FIG_VY: f64 = 0.1;
+pub const FIG34_ALPHA: f64 = 0.1;
+
+/// Everything that can go wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum PaperError {
+    #[error("{path}: {message}")]
+    Athletes { path: PathBuf, message: String },
+    #[error("{context}: {source}")]
+    Bvp {
+        context: String,
+        #[source]
+        source: BvpError,
+    },
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("writing {name}: {message}")]
+    Csv { name: String, message: String },
+    #[error(transparent)]
+    Export(crate::export::ExportError),
+}
+
+/// Turns a failed boundary-value problem into a [`PaperError::Bvp`] naming what was solved.
+fn bvp_error(context: impl Into<String>) -> impl FnOnce(BvpError) -> PaperError {
+    let context = context.into();
+    move |source| PaperError::Bvp { context, source }
+}
+
+/// All the paper's reproduced data.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PaperData {
+    pub figure2: Figure2,
+    pub figure3: Figure3,
+    pub figure4: Figure4,
+    pub figure56: Figure56,
+    /// Section 4's example recomputed: `(K*, T*)`.
+    pub example: (f64, f64),
+    pub tables: AthleteTables,
+    pub checks: Vec<Check>,
+}
+
+impl PaperData {
+    /// Figures 2-6 as plain series.
+    pub fn figures(&self) -> Vec<Figure> {
+        vec![
+            self.figure2.figure(),
+            self.figure3.figure(),
+            self.figure4.figure(),
+            self.figure56.figure5(),
+            self.figure56.figure6(),
+        ]
+    }
+
+    /// Ids of the athletes whose published `K*` is flagged.
+    pub fn flagged_k_star_ids(&self) -> Vec<String> {
+        self.checks
+            .iter()
+            .filter(|c| c.table == "Table 4" && c.quantity == "K*" && c.flagged)
+            .filter(|c| self.tables.rows.iter().any(|r| r.athlete.id == c.item))
+            .map(|c| c.item.clone())
+            .collect()
+    }
+}
+
+/// Computes every figure and table (sweeps in parallel).
+pub fn compute(athletes: &AthleteFile) -> Result<PaperData, PaperError> {
+    let stance = NumericalStance::default();
+    let ex = bvp::solve(
+        &Touchdown::new(EXAMPLE_VX, EXAMPLE_VY, EXAMPLE_ALPHA),
+        &stance,
+    )
+    .map_err(bvp_error("section 4's example"))?;
+    let figure2 = figure2_data(&stance);
+    let figure3 = figure3_data(&stance)?;
+    let figure4 = figure4_data(&stance);
+    let figure56 = figure56_data(&stance);
+    let tables = athlete_tables(&stance, athletes)?;
+    let checks = checks(&ex, &tables);
+    Ok(PaperData {
+        figure2,
+        figure3,
+        figure4,
+        figure56,
+        example: (ex.k_star, ex.t_star),
+        tables,
+        checks,
+    })
+}
+
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PaperError> {
+    crate::export::write_atomic(path, bytes).map_err(PaperError::Export)
+}
+
+/// What [`generate`] produced.
+#[derive(Debug, Clone)]
+pub struct PaperOutputs {
+    pub data: PaperData,
+    pub report: String,
+    /// Files written, in order.
+    pub files: Vec<PathBuf>,
+}
+
+/// Computes everything and writes `figure2.csv` ... `figure6.csv`, `table4.csv`, `table5.csv`
+/// and `REPORT.md` into `out_dir` (created if needed).
+pub fn generate(out_dir: &Path, athletes_path: &Path) -> Result<PaperOutputs, PaperError> {
+    let athletes = AthleteFile::load(athletes_path)?;
+    let data = compute(&athletes)?;
+    std::fs::create_dir_all(out_dir).map_err(|source| PaperError::Io {
+        path: out_dir.to_path_buf(),
+        source,
+    })?;
+    let report = report_markdown(&data, athletes_path);
+    let csvs = [
+        ("figure2.csv", data.figure2.csv()),
+        ("figure3.csv", data.figure3.csv()),
+        ("figure4.csv", data.figure4.csv()),
+        ("figure5.csv", data.figure56.csv5()),
+        ("figure6.csv", data.figure56.csv6()),
+        ("table4.csv", athletes::table4_csv(&data.tables)),
+        ("table5.csv", athletes::table5_csv(&data.tables)),
+    ];
+    let mut files = Vec::new();
+    for (name, bytes) in csvs {
+        let bytes = bytes.map_err(|e| PaperError::Csv {
+            name: name.into(),
+            message: e.to_string(),
+        })?;
+        let path = out_dir.join(name);
+        write_atomic(&path, &bytes)?;
+        files.push(path);
+    }
+    let path = out_dir.join("REPORT.md");
+    write_atomic(&path, report.as_bytes())?;
+    files.push(path);
+    Ok(PaperOutputs {
+        data,
+        report,
+        files,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::OnceLock;
+
+    pub(super) fn athletes_path() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_ATHLETES_PATH)
+    }
+
+    /// Generated once into a temporary directory and shared by the tests.
+    pub(super) fn outputs() -> &'static (tempfile::TempDir, PaperOutputs) {
+        static OUT: OnceLock<(tempfile::TempDir, PaperOutputs)> = OnceLock::new();
+        OUT.get_or_init(|| {
+            let dir = tempfile::tempdir().unwrap();
+            let out = generate(dir.path(), &athletes_path()).unwrap();
+            (dir, out)
+        })
+    }
+
+    #[test]
+    fn every_file_is_written_with_its_header() {
+        let (dir, out) = outputs();
+        let expect = [
+            ("figure2.csv", "vy_froude,sweep,vx_froude,alpha_rad_from_vertical,k_star,t_star"),
+            ("figure3.csv", "t_dimensionless,theta_numerical_rad_from_vertical,theta_tilde_18_rad_from_vertical,l_numerical,l_tilde_20_at_k_star,l_tilde_20_at_k_tilde"),
+            ("figure4.csv", "k,eps,t_max_dimensionless,max_err_theta_rad,max_err_l,eps_squared"),
+            ("figure5.csv", "alpha_rad_from_vertical,k_star,k_tilde_22,k_tilde_star_24"),
+            ("figure6.csv", "alpha_rad_from_vertical,rel_err_k_tilde_22,rel_err_k_tilde_star_24"),
+            ("table4.csv", "id,group,source,vx_froude,vy_froude,alpha_rad_from_vertical,k_star,t_star,t_c_s,t_a_s,t_s_s,l_s_m"),
+            ("table5.csv", "id,group,source,err_t_c,err_t_a,err_t_s,err_l_s"),
+        ];
+        assert_eq!(out.files.len(), expect.len() + 1);
+        for (name, header) in expect {
+            let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+            assert_eq!(text.lines().next(), Some(header), "{name}");
+            assert!(text.lines().count() > 10, "{name}");
+        }
+        let t4 = std::fs::read_to_string(dir.path().join("table4.csv")).unwrap();
+        assert!(t4.contains("1EO,sprint,published,2.79,0.25,0.3,81.579,0.214,"));
+        assert!(t4.contains("2AJ,sprint,model_a_table3_inputs,"));
+        assert!(t4.contains("mean,long_distance,published,"));
+        let t5 = std::fs::read_to_string(dir.path().join("table5.csv")).unwrap();
+        assert!(t5.contains("8RM,long_distance,published,0.25,0.0063,0.0861,0.0045"));
+        let rep = std::fs::read_to_string(dir.path().join("REPORT.md")).unwrap();
+        assert_eq!(rep, out.report);
+        // No temporary files are left behind.
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert!(names.iter().all(|n| !n.starts_with('.')), "{names:?}");
+    }
+}
