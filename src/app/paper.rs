@@ -63,6 +63,8 @@ pub fn to_plot(f: &PaperFigure) -> Figure {
 }
 
 pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
+    // A bad athletes file is reported before anything is created.
+    paper::AthleteFile::load(&a.athletes).map_err(CliError::input)?;
     super::prepare(&a.out)?;
     let out = paper::generate(&a.out, &a.athletes).map_err(|e| match e {
         paper::PaperError::Athletes { .. } | paper::PaperError::Io { .. } => CliError::input(e),
