@@ -22,6 +22,119 @@ pub enum Command {
     Solve(SolveArgs),
     /// Regenerate the paper's figures 2-6, tables 4-5 and a report comparing published values.
     Paper(PaperArgs),
+    /// Fixed points of the apex return map at the scenario's energy, stiffness and angle.
+    FixedPoints(FixedPointsArgs),
+    /// The apex return map P_e with its fixed points and a cobweb of the scenario's run.
+    ReturnMap(ReturnMapArgs),
+    /// Stability region over a (stiffness, angle of attack) grid: CSV, heat maps and a summary.
+    Stability(StabilityArgs),
+}
+
+/// One stance dynamics, or all three.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DynamicsChoice {
+    One(Dynamics),
+    All,
+}
+
+impl DynamicsChoice {
+    /// The dynamics to compute, `default` when none was given.
+    pub fn resolve(choice: Option<DynamicsChoice>, default: Dynamics) -> Vec<Dynamics> {
+        match choice {
+            None => vec![default],
+            Some(DynamicsChoice::One(d)) => vec![d],
+            Some(DynamicsChoice::All) => Dynamics::ALL.to_vec(),
+        }
+    }
+}
+
+impl std::str::FromStr for DynamicsChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "all" {
+            return Ok(DynamicsChoice::All);
+        }
+        s.parse::<Dynamics>().map(DynamicsChoice::One).map_err(|_| {
+            format!("unknown dynamics '{s}': expected numerical, approximate, geyer or all")
+        })
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct FixedPointsArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
+    #[arg(long, value_name = "D")]
+    pub dynamics: Option<Dynamics>,
+    /// Print JSON on stdout instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct ReturnMapArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// Stance dynamics (numerical, approximate, geyer) or `all` for one curve each; default:
+    /// the scenario's `simulation.dynamics`.
+    #[arg(long, value_name = "D|all")]
+    pub dynamics: Option<DynamicsChoice>,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Apex heights at which P_e is evaluated (evenly spaced in the touchdown's vertical speed).
+    #[arg(long, value_name = "N", default_value_t = 400)]
+    pub points: usize,
+    /// Steps of the cobweb (the scenario's run from its start apex); default: `simulation.steps`.
+    #[arg(long, value_name = "N")]
+    pub cobweb_steps: Option<usize>,
+    /// Print a summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write no plots (CSV only).
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    /// Scenario file (TOML); its `[stability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// Stance dynamics (numerical, approximate, geyer) or `all`; default: the scenario's
+    /// `simulation.dynamics`.
+    #[arg(long, value_name = "D|all")]
+    pub dynamics: Option<DynamicsChoice>,
+    /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
+    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    pub k_kn: Option<String>,
+    /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
+    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    pub alpha0_deg: Option<String>,
+    /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
+    #[arg(long = "K", value_name = "A:B:N")]
+    pub big_k: Option<String>,
+    /// Angle axis A:B:N, alpha in radians from the VERTICAL.
+    #[arg(long = "alpha", value_name = "A:B:N")]
+    pub alpha: Option<String>,
+    /// Steps a run must survive (default: `stability.steps`, or 24).
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// What to compute: steps, fixed-points or both (default: `stability.criterion`, or both).
+    #[arg(long, value_name = "C")]
+    pub criterion: Option<crate::scenario::Criterion>,
+    /// Write no plots (CSV only).
+    #[arg(long)]
+    pub no_plots: bool,
+    /// Output folder; results go to DIR/<scenario name>/.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -112,6 +225,9 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Run(a) => app::run::execute(&a),
         Command::Solve(a) => app::solve::execute(&a),
         Command::Paper(a) => app::paper::execute(&a),
+        Command::FixedPoints(a) => app::fixed_points::execute(&a),
+        Command::ReturnMap(a) => app::return_map::execute(&a),
+        Command::Stability(a) => app::stability::execute(&a),
     }
 }
 

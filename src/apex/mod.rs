@@ -8,7 +8,7 @@ pub mod sweep;
 pub use fixed_point::{
     fixed_points, loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch,
 };
-pub use return_map::{admissible_range, full_map, return_map};
+pub use return_map::{admissible_range, cobweb, full_map, orbit, return_map, Orbit};
 pub use sweep::{
     linspace, mask_iou, survived_steps, sweep, Cell, Criterion, SweepOptions, SweepResult,
 };

@@ -1,9 +1,12 @@
 //! The commands behind the command line: each reads its inputs, calls the library, prints and
 //! writes its results (files through [`crate::export`], figures through [`crate::plot`]).
 
+pub mod fixed_points;
 pub mod paper;
+pub mod return_map;
 pub mod run;
 pub mod solve;
+pub mod stability;
 
 use crate::cli::CliError;
 use crate::export;

@@ -1,0 +1,176 @@
+//! `hopsim fixed-points`: the fixed points of the apex return map `P_e` at a scenario's system
+//! energy, stiffness and angle of attack, with their slopes and stability.
+
+use super::run::{numerical_settings, resolve_stiffness};
+use crate::apex::{fixed_points, FixedPointOptions, FixedPointSearch};
+use crate::cli::{CliError, FixedPointsArgs};
+use crate::export::json_bytes;
+use crate::model::alpha0_deg_from_vertical;
+use crate::scenario::Scenario;
+use crate::stance::{Dynamics, Stance};
+use serde::Serialize;
+
+/// The map a scenario defines: its stiffness, angle and system energy (dimensionless).
+pub struct MapSetting {
+    pub k: f64,
+    pub stiffness_source: &'static str,
+    pub alpha: f64,
+    pub energy: f64,
+}
+
+impl MapSetting {
+    /// Resolves the stiffness as `hopsim run` does (including `symmetric`).
+    pub fn of(s: &Scenario) -> Result<MapSetting, CliError> {
+        let (k, stiffness_source) = resolve_stiffness(s)?;
+        Ok(MapSetting {
+            k,
+            stiffness_source,
+            alpha: s.alpha_rad,
+            energy: s.start_apex().energy(),
+        })
+    }
+
+    /// The fixed-point search with the scenario's numerical settings and default options.
+    pub fn search(&self, s: &Scenario, d: Dynamics) -> FixedPointSearch {
+        let model = Stance::new(d, numerical_settings(s).for_maps());
+        fixed_points(
+            &model,
+            self.k,
+            self.alpha,
+            self.energy,
+            &FixedPointOptions::default(),
+        )
+    }
+}
+
+/// One fixed point, in SI and dimensionless units.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedPointReport {
+    pub apex_height_m: f64,
+    /// Dimensionless (units of `l0`).
+    pub apex_height: f64,
+    /// Forward speed at the fixed point's apex (on the energy level).
+    pub apex_speed_m_s: f64,
+    pub slope: f64,
+    pub slope_error: f64,
+    pub stable: bool,
+    pub loss_of_stability: Option<&'static str>,
+    pub residual: f64,
+}
+
+/// What `hopsim fixed-points --json` prints.
+#[derive(Debug, Clone, Serialize)]
+pub struct FixedPointsReport {
+    pub scenario: String,
+    pub dynamics: &'static str,
+    #[serde(rename = "K")]
+    pub k: f64,
+    pub k_kn_per_m: f64,
+    pub stiffness_source: &'static str,
+    pub alpha_rad: f64,
+    pub alpha0_deg: f64,
+    /// System energy `e` of the start apex (units of `m g l0`).
+    pub energy: f64,
+    pub energy_j: f64,
+    /// The admissible apex heights `(l0 cos(alpha), e l0)`, in m (`null` when empty).
+    pub admissible_range_m: Option<(f64, f64)>,
+    pub evaluations: usize,
+    pub fixed_points: Vec<FixedPointReport>,
+}
+
+impl FixedPointsReport {
+    pub fn new(s: &Scenario, d: Dynamics, m: &MapSetting, r: &FixedPointSearch) -> Self {
+        let l0 = s.body.leg_length_m;
+        let v = s.body.speed_scale();
+        FixedPointsReport {
+            scenario: s.name.clone(),
+            dynamics: d.name(),
+            k: m.k,
+            k_kn_per_m: s.body.physical_stiffness(m.k) / 1000.0,
+            stiffness_source: m.stiffness_source,
+            alpha_rad: m.alpha,
+            alpha0_deg: alpha0_deg_from_vertical(m.alpha),
+            energy: m.energy,
+            energy_j: m.energy * s.body.energy_scale(),
+            admissible_range_m: r.range.map(|(a, b)| (a * l0, b * l0)),
+            evaluations: r.evaluations,
+            fixed_points: r
+                .fixed_points
+                .iter()
+                .map(|p| FixedPointReport {
+                    apex_height_m: p.apex_height * l0,
+                    apex_height: p.apex_height,
+                    apex_speed_m_s: (2.0 * (m.energy - p.apex_height)).max(0.0).sqrt() * v,
+                    slope: p.slope,
+                    slope_error: p.slope_error,
+                    stable: p.stable,
+                    loss_of_stability: p.loss_of_stability(),
+                    residual: p.residual,
+                })
+                .collect(),
+        }
+    }
+
+    /// The table printed without `--json`.
+    pub fn table(&self) -> String {
+        let mut t = format!(
+            "{}: {} dynamics, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal), energy e = {:.6} ({:.1} J)\n",
+            self.scenario,
+            self.dynamics,
+            self.k,
+            self.k_kn_per_m,
+            self.stiffness_source,
+            self.alpha_rad,
+            self.alpha0_deg,
+            self.energy,
+            self.energy_j
+        );
+        match self.admissible_range_m {
+            Some((a, b)) => t.push_str(&format!(
+                "admissible apex heights {a:.5} to {b:.5} m; {} evaluations of P_e\n",
+                self.evaluations
+            )),
+            None => {
+                t.push_str("no admissible apex height (the energy is below the touchdown height)\n")
+            }
+        }
+        if self.fixed_points.is_empty() {
+            t.push_str("no fixed points found\n");
+            return t;
+        }
+        t.push_str(
+            " apex height (m)  apex height  apex speed (m/s)      slope  slope error  stability\n",
+        );
+        for p in &self.fixed_points {
+            t.push_str(&format!(
+                "{:>16.6}  {:>11.6}  {:>16.5}  {:>9.5}  {:>11.1e}  {}\n",
+                p.apex_height_m,
+                p.apex_height,
+                p.apex_speed_m_s,
+                p.slope,
+                p.slope_error,
+                if p.stable {
+                    "stable"
+                } else {
+                    p.loss_of_stability.unwrap_or("unstable")
+                }
+            ));
+        }
+        t
+    }
+}
+
+pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let d = a.dynamics.unwrap_or(s.dynamics);
+    let m = MapSetting::of(&s)?;
+    let r = m.search(&s, d);
+    let report = FixedPointsReport::new(&s, d, &m, &r);
+    if a.json {
+        let bytes = json_bytes(&report).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        print!("{}", report.table());
+    }
+    Ok(())
+}

@@ -1,0 +1,358 @@
+//! `hopsim return-map`: the apex return map `P_e(y)` at a scenario's energy, stiffness and
+//! angle of attack, with its fixed points and a cobweb of the scenario's run, as CSV and a chart.
+
+use super::fixed_points::{FixedPointReport, FixedPointsReport, MapSetting};
+use super::run::numerical_settings;
+use super::{prepare, write};
+use crate::apex::{admissible_range, cobweb, orbit, return_map};
+use crate::cli::{CliError, DynamicsChoice, ReturnMapArgs};
+use crate::export::{csv_bytes, fmt_f64, json_bytes};
+use crate::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use crate::scenario::Scenario;
+use crate::sim::Leg;
+use crate::stance::{Dynamics, Stance};
+use anyhow::anyhow;
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Columns of `return_map.csv`.
+pub const RETURN_MAP_COLUMNS: [&str; 6] = [
+    "dynamics",
+    "apex_height_m",
+    "apex_height",
+    "next_apex_height_m",
+    "next_apex_height",
+    "failure",
+];
+
+/// Columns of `cobweb.csv`.
+pub const COBWEB_COLUMNS: [&str; 6] = [
+    "dynamics",
+    "step",
+    "apex_height_m",
+    "apex_height",
+    "apex_speed_m_s",
+    "failure",
+];
+
+/// Largest `--points`.
+pub const MAX_POINTS: usize = 100_000;
+
+/// The colour of each dynamics in charts that compare them.
+pub fn dynamics_color(d: Dynamics) -> (u8, u8, u8) {
+    match d {
+        Dynamics::Numerical => (31, 119, 180),
+        Dynamics::Approximate => (255, 127, 14),
+        Dynamics::Geyer => (44, 160, 44),
+    }
+}
+
+/// `P_e` and the cobweb for one dynamics (dimensionless heights).
+struct Curve {
+    dynamics: Dynamics,
+    /// `(y, P_e(y) or the failure)`.
+    points: Vec<(f64, Result<f64, crate::stance::Failure>)>,
+    fixed: FixedPointsReport,
+    orbit: crate::apex::Orbit,
+}
+
+#[derive(Serialize)]
+struct DynamicsSummary {
+    dynamics: &'static str,
+    /// Points where `P_e` is defined.
+    defined_points: usize,
+    fixed_points: Vec<FixedPointReport>,
+    /// Apex heights of the cobweb, start included, in m.
+    cobweb_apex_heights_m: Vec<f64>,
+    cobweb_failure: Option<&'static str>,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    scenario: String,
+    #[serde(rename = "K")]
+    k: f64,
+    alpha_rad: f64,
+    energy: f64,
+    points: usize,
+    cobweb_steps: usize,
+    out_dir: PathBuf,
+    results: Vec<DynamicsSummary>,
+}
+
+pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    if !(2..=MAX_POINTS).contains(&a.points) {
+        return Err(CliError::input(anyhow!(
+            "--points: expected a number of points in 2..={MAX_POINTS}, got {}",
+            a.points
+        )));
+    }
+    let steps = a.cobweb_steps.unwrap_or(s.steps);
+    if steps > crate::scenario::MAX_STEPS {
+        return Err(CliError::input(anyhow!(
+            "--cobweb-steps: expected at most {} steps, got {steps}",
+            crate::scenario::MAX_STEPS
+        )));
+    }
+    let m = MapSetting::of(&s)?;
+    let Some((lo, hi)) = admissible_range(m.alpha, m.energy) else {
+        return Err(CliError::input(anyhow!(
+            "{}: the start apex's energy is below the touchdown height l0 cos(alpha): P_e is defined nowhere",
+            s.source.display()
+        )));
+    };
+    let dir = a.out.join(&s.name);
+    prepare(&dir)?;
+    let ys: Vec<f64> = (0..a.points)
+        .map(|i| {
+            let u = (i as f64 + 0.5) / a.points as f64;
+            lo + (hi - lo) * u * u
+        })
+        .collect();
+    let curves: Vec<Curve> = DynamicsChoice::resolve(a.dynamics, s.dynamics)
+        .into_iter()
+        .map(|d| {
+            let model = Stance::new(d, numerical_settings(&s).for_maps());
+            let points = ys
+                .iter()
+                .map(|&y| (y, return_map(&model, m.k, m.alpha, m.energy, y)))
+                .collect();
+            let leg = Leg {
+                k: m.k,
+                alpha: m.alpha,
+            };
+            Curve {
+                dynamics: d,
+                points,
+                fixed: FixedPointsReport::new(&s, d, &m, &m.search(&s, d)),
+                orbit: orbit(&model, leg, s.start_apex(), steps),
+            }
+        })
+        .collect();
+
+    let l0 = s.body.leg_length_m;
+    let v = s.body.speed_scale();
+    let mut rows = Vec::new();
+    let mut web = Vec::new();
+    for c in &curves {
+        for (y, p) in &c.points {
+            let (next_m, next, failure) = match p {
+                Ok(n) => (fmt_f64(n * l0), fmt_f64(*n), String::new()),
+                Err(f) => (String::new(), String::new(), f.name().to_string()),
+            };
+            rows.push(vec![
+                c.dynamics.name().to_string(),
+                fmt_f64(y * l0),
+                fmt_f64(*y),
+                next_m,
+                next,
+                failure,
+            ]);
+        }
+        for (i, ap) in c.orbit.apexes.iter().enumerate() {
+            web.push(vec![
+                c.dynamics.name().to_string(),
+                i.to_string(),
+                fmt_f64(ap.height * l0),
+                fmt_f64(ap.height),
+                fmt_f64(ap.speed * v),
+                String::new(),
+            ]);
+        }
+        if let Some(f) = c.orbit.failure {
+            web.push(vec![
+                c.dynamics.name().to_string(),
+                c.orbit.apexes.len().to_string(),
+                String::new(),
+                String::new(),
+                String::new(),
+                f.name().to_string(),
+            ]);
+        }
+    }
+    write(
+        &dir,
+        "return_map.csv",
+        &csv_bytes(&RETURN_MAP_COLUMNS, &rows).map_err(CliError::runtime)?,
+    )?;
+    write(
+        &dir,
+        "cobweb.csv",
+        &csv_bytes(&COBWEB_COLUMNS, &web).map_err(CliError::runtime)?,
+    )?;
+    if s.plots && !a.no_plots {
+        let fig = chart(&s, &m, &curves);
+        plot::save(&Figure::Lines(fig), &dir.join("return_map")).map_err(CliError::runtime)?;
+    }
+
+    let summary = Summary {
+        scenario: s.name.clone(),
+        k: m.k,
+        alpha_rad: m.alpha,
+        energy: m.energy,
+        points: a.points,
+        cobweb_steps: steps,
+        out_dir: dir.clone(),
+        results: curves
+            .iter()
+            .map(|c| DynamicsSummary {
+                dynamics: c.dynamics.name(),
+                defined_points: c.points.iter().filter(|p| p.1.is_ok()).count(),
+                fixed_points: c.fixed.fixed_points.clone(),
+                cobweb_apex_heights_m: c.orbit.apexes.iter().map(|a| a.height * l0).collect(),
+                cobweb_failure: c.orbit.failure.map(|f| f.name()),
+            })
+            .collect(),
+    };
+    if a.json {
+        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        println!(
+            "{}: P_e at K = {:.4}, alpha = {:.4} rad from vertical, energy e = {:.6}; {} points on ({:.5}, {:.5}) m",
+            s.name,
+            m.k,
+            m.alpha,
+            m.energy,
+            a.points,
+            lo * l0,
+            hi * l0
+        );
+        for r in &summary.results {
+            let fps: Vec<String> = r
+                .fixed_points
+                .iter()
+                .map(|p| {
+                    format!(
+                        "{:.5} m (slope {:.4}, {})",
+                        p.apex_height_m,
+                        p.slope,
+                        if p.stable { "stable" } else { "unstable" }
+                    )
+                })
+                .collect();
+            println!(
+                "  {}: P_e defined at {} of {} points; fixed points: {}; cobweb: {}{}",
+                r.dynamics,
+                r.defined_points,
+                a.points,
+                if fps.is_empty() {
+                    "none".to_string()
+                } else {
+                    fps.join(", ")
+                },
+                plural(r.cobweb_apex_heights_m.len() - 1, "step"),
+                r.cobweb_failure
+                    .map(|f| format!(", then {f}"))
+                    .unwrap_or_default()
+            );
+        }
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}
+
+/// `P_e(y)` against `y` (m) with the diagonal, the fixed points and the cobweb.
+fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
+    let l0 = s.body.leg_length_m;
+    let mut series = Vec::new();
+    let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut extend = |x: f64| {
+        xmin = xmin.min(x);
+        xmax = xmax.max(x);
+    };
+    let mut markers = Vec::new();
+    for c in curves {
+        let color = dynamics_color(c.dynamics);
+        // Pen up across the points where P_e is undefined.
+        let mut pts = Vec::new();
+        for (y, p) in &c.points {
+            match p {
+                Ok(n) => {
+                    extend(y * l0);
+                    pts.push((y * l0, n * l0));
+                }
+                Err(_) => {
+                    if pts.last().is_some_and(|p: &(f64, f64)| p.0.is_finite()) {
+                        pts.push((f64::NAN, f64::NAN));
+                    }
+                }
+            }
+        }
+        let mut label = format!("P_e, {}", c.dynamics);
+        if series.is_empty() {
+            // The setting goes into the first curve's legend label.
+            label.push_str(&format!(
+                " (k = {:.1} kN/m, alpha0 = {:.1} deg)",
+                s.body.physical_stiffness(m.k) / 1000.0,
+                crate::model::alpha0_deg_from_vertical(m.alpha)
+            ));
+        }
+        series.push(Series::line(label, pts).with_color(color));
+        let web: Vec<(f64, f64)> = cobweb(&c.orbit.heights())
+            .into_iter()
+            .map(|(a, b)| (a * l0, b * l0))
+            .collect();
+        for p in &web {
+            extend(p.0);
+        }
+        let mut w = Series::line(
+            format!(
+                "cobweb, {} ({} from the start apex)",
+                c.dynamics,
+                plural(c.orbit.apexes.len() - 1, "step")
+            ),
+            web,
+        )
+        .with_color(color);
+        w.width = 1;
+        series.push(w);
+        for (stable, marker) in [(true, Marker::FilledCircle), (false, Marker::HollowCircle)] {
+            let pts: Vec<(f64, f64)> = c
+                .fixed
+                .fixed_points
+                .iter()
+                .filter(|p| p.stable == stable)
+                .map(|p| (p.apex_height_m, p.apex_height_m))
+                .collect();
+            if !pts.is_empty() {
+                let label = if stable {
+                    "stable fixed point"
+                } else {
+                    "unstable fixed point"
+                };
+                markers.push(Series::markers(label, pts, marker).with_color(color));
+            }
+        }
+    }
+    if xmin < xmax {
+        series.insert(
+            0,
+            Series::dashed("diagonal (next = y)", vec![(xmin, xmin), (xmax, xmax)])
+                .with_color((127, 127, 127)),
+        );
+    }
+    series.extend(markers);
+    LineChart {
+        title: format!("{}: apex return map", s.name),
+        x_label: "apex height y (m)".into(),
+        y_label: "next apex height (m)".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series,
+        vlines: Vec::new(),
+        x_range: None,
+        y_range: None,
+        equal_aspect: false,
+    }
+}
+
+/// `1 step`, `2 steps`.
+fn plural(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("{n} {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
