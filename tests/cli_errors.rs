@@ -215,3 +215,145 @@ fn solve_rejects_bad_numbers() {
         .code(2)
         .stderr(predicate::str::contains("no symmetric stance"));
 }
+
+/// Runs `hopsim stability` on `scenario` with `args`, expects exit status 2, no panic, a message
+/// containing every one of `needles`, and no CSV written.
+fn stability_rejects(scenario: &std::path::Path, args: &[&str], needles: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut all = vec![
+        "stability",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    all.extend_from_slice(args);
+    let assert = hopsim()
+        .args(&all)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("panicked").not());
+    let stderr = String::from_utf8_lossy(&assert.get_output().stderr).to_string();
+    for n in needles {
+        assert!(
+            stderr.contains(n),
+            "{args:?}: message lacks {n:?}:\n{stderr}"
+        );
+    }
+    assert!(!out
+        .join("seyfarth2002")
+        .join("stability_numerical.csv")
+        .exists());
+}
+
+#[test]
+fn stability_rejects_bad_grid_arguments() {
+    let s = common::repo("scenarios/seyfarth2002.toml");
+    let ok_angle = ["--alpha0-deg", "60:70:3"];
+    let with = |flag: &'static str, value: &'static str| {
+        let mut v = vec![flag, value];
+        v.extend_from_slice(&ok_angle);
+        v
+    };
+    stability_rejects(&s, &with("--k-kn", "5:50"), &["--k-kn", "A:B:N", "'5:50'"]);
+    stability_rejects(
+        &s,
+        &with("--k-kn", "a:b:3"),
+        &["--k-kn", "'a' is not a number"],
+    );
+    stability_rejects(&s, &with("--k-kn", "5:50:0"), &["--k-kn", "N >= 1"]);
+    stability_rejects(&s, &with("--k-kn", "50:5:3"), &["--k-kn", "A <= B"]);
+    stability_rejects(&s, &with("--k-kn", "0:5:3"), &["--k-kn", "stiffnesses > 0"]);
+    stability_rejects(&s, &with("--k-kn", ""), &["--k-kn", "A:B:N"]);
+    stability_rejects(
+        &s,
+        &["--k-kn", "5:50:3", "--alpha0-deg", "0:95:5"],
+        &["--alpha0-deg", "(0, 90) degrees"],
+    );
+    stability_rejects(
+        &s,
+        &["--k-kn", "5:50:3", "--alpha", "0.1:1.7:5"],
+        &["--alpha", "(0, pi/2) radians"],
+    );
+    stability_rejects(
+        &s,
+        &["--k-kn", "1:50:2000", "--alpha0-deg", "50:80:2000"],
+        &[
+            "--k-kn x --alpha0-deg",
+            "at most 1000000 cells",
+            "2000 x 2000",
+        ],
+    );
+    stability_rejects(&s, &["--steps", "0"], &["--steps", "1..=10000"]);
+    stability_rejects(
+        &s,
+        &["--criterion", "stable"],
+        &["unknown criterion 'stable'"],
+    );
+    stability_rejects(
+        &s,
+        &["--dynamics", "exact"],
+        &["numerical, approximate, geyer or all"],
+    );
+}
+
+#[test]
+fn stability_rejects_conflicting_flags() {
+    let s = common::repo("scenarios/seyfarth2002.toml");
+    stability_rejects(
+        &s,
+        &["--k-kn", "5:50:3", "--K", "5:50:3"],
+        &["--k-kn", "--K", "cannot be used with"],
+    );
+    stability_rejects(
+        &s,
+        &["--alpha0-deg", "50:60:3", "--alpha", "0.3:0.4:3"],
+        &["--alpha0-deg", "--alpha", "cannot be used with"],
+    );
+}
+
+#[test]
+fn stability_needs_a_grid_from_the_flags_or_the_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    // BASE has no [stability] table.
+    let p = write_scenario(dir.path(), "plain.toml", BASE);
+    stability_rejects(
+        &p,
+        &[],
+        &[
+            "no stiffness axis",
+            "--k-kn",
+            "--K",
+            "stability.k_kn_per_m",
+            "plain.toml",
+        ],
+    );
+    stability_rejects(
+        &p,
+        &["--k-kn", "5:50:3"],
+        &[
+            "no angle axis",
+            "--alpha0-deg",
+            "--alpha",
+            "stability.alpha0_deg",
+        ],
+    );
+}
+
+#[test]
+fn map_commands_reject_bad_arguments() {
+    let s = common::repo("scenarios/seyfarth2002.toml");
+    let dir = tempfile::tempdir().unwrap();
+    hopsim()
+        .args(["return-map", s.to_str().unwrap(), "--points", "1"])
+        .args(["--out", dir.path().to_str().unwrap()])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--points"));
+    hopsim()
+        .args(["fixed-points", "/nonexistent/x.toml"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("/nonexistent/x.toml"));
+}

@@ -159,3 +159,35 @@ fn table_output_lists_every_step() {
         24
     );
 }
+
+#[test]
+fn run_with_closed_form_dynamics_reports_them() {
+    for d in ["geyer", "approximate"] {
+        let dir = tempfile::tempdir().unwrap();
+        let o = hopsim()
+            .args([
+                "run",
+                repo("scenarios/seyfarth2002.toml").to_str().unwrap(),
+                "--dynamics",
+                d,
+                "--no-plots",
+                "--json",
+                "--out",
+                dir.path().to_str().unwrap(),
+            ])
+            .assert()
+            .success()
+            .get_output()
+            .stdout
+            .clone();
+        let v: Value = serde_json::from_slice(&o).unwrap();
+        assert_eq!(v["dynamics"], d);
+        assert_eq!(v["integrator"], "closed form");
+        // Measured: geyer completes the 24 steps; the approximate stance stumbles at step 2.
+        let expected = if d == "geyer" { "completed" } else { "stumble" };
+        assert_eq!(v["outcome"], expected, "{d}");
+        let summary = dir.path().join("seyfarth2002/summary.json");
+        let written: Value = serde_json::from_slice(&std::fs::read(summary).unwrap()).unwrap();
+        assert_eq!(written["dynamics"], d);
+    }
+}
