@@ -63,17 +63,17 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     let bad = |flag: &str, e: String| CliError::input(anyhow!("{flag}: {e}"));
     let (stiffness, k_name) = match (&a.k_kn, &a.big_k, table) {
         (Some(t), _, _) => (
-            StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(|e| bad_msg(e))?),
+            StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(bad_msg)?),
             "--k-kn".to_string(),
         ),
         (None, Some(t), _) => (
-            StiffnessAxis::K(parse_range("--K", t).map_err(|e| bad_msg(e))?),
+            StiffnessAxis::K(parse_range("--K", t).map_err(bad_msg)?),
             "--K".to_string(),
         ),
         (None, None, Some(g)) => (
             g.stiffness,
             format!(
-                "{file}: stability.{}",
+                "stability.{}",
                 match g.stiffness {
                     StiffnessAxis::KknPerM(_) => "k_kn_per_m",
                     StiffnessAxis::K(_) => "K",
@@ -89,17 +89,17 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     stiffness.validate().map_err(|e| bad(&k_name, e))?;
     let (angle, a_name) = match (&a.alpha0_deg, &a.alpha, table) {
         (Some(t), _, _) => (
-            AngleAxis::Alpha0Deg(parse_range("--alpha0-deg", t).map_err(|e| bad_msg(e))?),
+            AngleAxis::Alpha0Deg(parse_range("--alpha0-deg", t).map_err(bad_msg)?),
             "--alpha0-deg".to_string(),
         ),
         (None, Some(t), _) => (
-            AngleAxis::AlphaRad(parse_range("--alpha", t).map_err(|e| bad_msg(e))?),
+            AngleAxis::AlphaRad(parse_range("--alpha", t).map_err(bad_msg)?),
             "--alpha".to_string(),
         ),
         (None, None, Some(g)) => (
             g.angle,
             format!(
-                "{file}: stability.{}",
+                "stability.{}",
                 match g.angle {
                     AngleAxis::Alpha0Deg(_) => "alpha0_deg",
                     AngleAxis::AlphaRad(_) => "alpha_rad",
