@@ -322,47 +322,8 @@ impl AngleAxis {
     }
 }
 
-/// Which runs of a stability sweep count as stable.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Criterion {
-    /// The runner survives the given number of steps.
-    Steps,
-    /// The apex return map has a stable fixed point.
-    FixedPoints,
-    /// Both of the above (reported separately).
-    #[default]
-    Both,
-}
-
-impl Criterion {
-    pub const ALL: [Criterion; 3] = [Criterion::Steps, Criterion::FixedPoints, Criterion::Both];
-
-    /// The name used in files and on the command line.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Criterion::Steps => "steps",
-            Criterion::FixedPoints => "fixed-points",
-            Criterion::Both => "both",
-        }
-    }
-}
-
-impl fmt::Display for Criterion {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Criterion {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Criterion::ALL
-            .into_iter()
-            .find(|c| c.name() == s)
-            .ok_or_else(|| format!("unknown criterion '{s}': expected steps, fixed-points or both"))
-    }
-}
+/// What a stability sweep computes and which runs count as stable (shared with the sweep).
+pub use crate::apex::Criterion;
 
 /// The grid and settings of a stability sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -1202,8 +1163,13 @@ fn validate_stability(c: &Checker<'_>, s: RawStability) -> Result<StabilityGrid,
     if !(1..=MAX_STABILITY_STEPS).contains(&steps) {
         return Err(c.bad("stability.steps", steps));
     }
-    StabilityGrid::new(stiffness, angle, steps, s.criterion.unwrap_or_default())
-        .map_err(|e| c.err("stability", e))
+    StabilityGrid::new(
+        stiffness,
+        angle,
+        steps,
+        s.criterion.unwrap_or(Criterion::Both),
+    )
+    .map_err(|e| c.err("stability", e))
 }
 
 #[cfg(test)]

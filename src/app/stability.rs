@@ -46,15 +46,6 @@ pub fn stable_mask(r: &SweepResult, c: Criterion) -> Vec<bool> {
     }
 }
 
-/// The library's criterion for the scenario's.
-pub fn sweep_criterion(c: Criterion) -> apex::Criterion {
-    match c {
-        Criterion::Steps => apex::Criterion::Steps,
-        Criterion::FixedPoints => apex::Criterion::FixedPoints,
-        Criterion::Both => apex::Criterion::Both,
-    }
-}
-
 /// The grid from the command line and the scenario's `[stability]` table; every error names
 /// the flag or key concerned.
 pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
@@ -261,7 +252,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let axes = Axes::new(&grid, &s.body);
     let mut opts = SweepOptions::new(s.start_apex());
     opts.max_steps = grid.steps;
-    opts.criterion = sweep_criterion(grid.criterion);
+    opts.criterion = grid.criterion;
     let show = !a.quiet && std::io::stderr().is_terminal();
 
     let mut results: Vec<(Dynamics, SweepResult)> = Vec::new();
