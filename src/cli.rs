@@ -64,7 +64,8 @@ impl std::str::FromStr for DynamicsChoice {
 pub struct FixedPointsArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
+    /// Stance dynamics (numerical, approximate, geyer), overriding the scenario's
+    /// `simulation.dynamics`.
     #[arg(long, value_name = "D")]
     pub dynamics: Option<Dynamics>,
     /// Print JSON on stdout instead of the table.
@@ -160,7 +161,8 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
+    /// Stance dynamics (numerical, approximate, geyer), overriding the scenario's
+    /// `simulation.dynamics`.
     #[arg(long, value_name = "D")]
     pub dynamics: Option<Dynamics>,
     /// Write no plots.
