@@ -130,3 +130,43 @@ fn steps_and_fixed_point_criteria_agree_on_a_coarse_seyfarth_grid() {
     assert_eq!(differ_inside, 0);
     assert!(differ <= 8, "{differ} cells differ");
 }
+
+#[test]
+fn seyfarth_fixed_points_at_default_settings_match_a_much_tighter_run_to_1e9() {
+    // The map-speed configuration (native driver, rtol = atol = 1e-10) against ode_solvers'
+    // driver at rtol = atol = 1e-13 with a 256-point scan.
+    use hopsim::integrate::{Backend, Tolerances};
+    let body = Body::new(80.0, 1.0);
+    let k = body.dimensionless_stiffness(20_000.0);
+    let alpha = alpha_from_horizontal_deg(68.0);
+    let e = Apex {
+        height: 1.0,
+        speed: body.froude(5.0),
+    }
+    .energy();
+    let fast = NumericalStance::default().for_maps();
+    let tight = NumericalStance {
+        tolerances: Tolerances {
+            rtol: 1e-13,
+            atol: 1e-13,
+        },
+        backend: Backend::OdeSolvers,
+        ..NumericalStance::default()
+    }
+    .for_maps();
+    let fine = FixedPointOptions {
+        scan_points: 256,
+        ..FixedPointOptions::default()
+    };
+    let a = fixed_points(&fast, k, alpha, e, &FixedPointOptions::default()).fixed_points;
+    let b = fixed_points(&tight, k, alpha, e, &fine).fixed_points;
+    assert_eq!(a.len(), 2);
+    assert_eq!(b.len(), 2);
+    for (p, q) in a.iter().zip(&b) {
+        let dy = (p.apex_height - q.apex_height).abs();
+        eprintln!("y* = {:.12}: default vs tight {dy:.1e}", q.apex_height);
+        assert!(dy < 1e-9, "{} vs {}", p.apex_height, q.apex_height);
+        assert!((p.slope - q.slope).abs() < 1e-6);
+        assert_eq!(p.stable, q.stable);
+    }
+}
