@@ -3,8 +3,8 @@
 //! fixed points (32 scan points per cell, about 37 evaluations of P_e), on the default rayon
 //! pool and on a 1-thread pool (for the speed-up).
 //!
-//! One chart takes (2 cores shared with other builds, load average 2.5-4): steps 0.3-0.9 s on
-//! the pool, 0.6-1.0 s on one thread; fixed points 3.1-9 s on the pool, 6-11 s on one thread.
+//! Measured on the 2-core machine, otherwise idle: steps 0.243 s on the pool (2 threads) and
+//! 0.487 s on one thread (speed-up 2.00); fixed points 2.33 s and 4.32 s (speed-up 1.85).
 //! With `sample_size(10)` a full run takes about 3 minutes; `-- --quick` about 35 s; a
 //! filtered run: `cargo bench --bench sweeps -- steps`.
 
