@@ -5,23 +5,16 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{fixed_points, FixedPointOptions};
 use hopsim::integrate::{dop853_step, Backend, Rhs};
-use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
+use hopsim::model::Apex;
+use hopsim::reference::seyfarth2002;
 use hopsim::sim::{hop, Leg};
 use hopsim::stance::numerical::SlipRhs;
 use hopsim::stance::{ApproximateStance, GeyerStance, NumericalStance};
 use std::hint::black_box;
 
 fn setting() -> (Leg, Apex) {
-    let body = Body::new(80.0, 1.0);
-    let leg = Leg {
-        k: body.dimensionless_stiffness(20_000.0),
-        alpha: alpha_from_horizontal_deg(68.0),
-    };
-    let apex = Apex {
-        height: 1.0,
-        speed: body.froude(5.0),
-    };
-    (leg, apex)
+    let s = seyfarth2002();
+    (s.leg, s.start)
 }
 
 fn maps(c: &mut Criterion) {

@@ -10,7 +10,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{linspace, sweep, Criterion as Chart, SweepOptions};
-use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
+use hopsim::model::{alpha_from_horizontal_deg, Body};
+use hopsim::reference::seyfarth2002;
 use hopsim::stance::NumericalStance;
 
 fn grid(n: usize) -> (Vec<f64>, Vec<f64>) {
@@ -27,11 +28,7 @@ fn grid(n: usize) -> (Vec<f64>, Vec<f64>) {
 }
 
 fn sweeps(c: &mut Criterion) {
-    let body = Body::new(80.0, 1.0);
-    let start = Apex {
-        height: 1.0,
-        speed: body.froude(5.0),
-    };
+    let start = seyfarth2002().start;
     let (ks, alphas) = grid(201);
     let model = NumericalStance::default().for_maps();
     let one = rayon::ThreadPoolBuilder::new()

@@ -42,6 +42,7 @@ pub mod integrate;
 pub mod model;
 pub mod paper;
 pub mod plot;
+pub mod reference;
 pub mod report;
 pub mod scenario;
 pub mod sim;

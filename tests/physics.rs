@@ -153,18 +153,9 @@ fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration() {
 #[test]
 fn integration_work_of_one_seyfarth_map_is_pinned() {
     // A silent slow-down (more steps, rejected steps, extra event iterations) fails here.
-    use hopsim::model::{alpha_from_horizontal_deg, Apex, Body};
-    use hopsim::sim::{hop, Leg};
-    let body = Body::new(80.0, 1.0);
-    let leg = Leg {
-        k: body.dimensionless_stiffness(20_000.0),
-        alpha: alpha_from_horizontal_deg(68.0),
-    };
-    let apex = Apex {
-        height: 1.0,
-        speed: body.froude(5.0),
-    };
-    let stats = hop(&NumericalStance::default().for_maps(), leg, &apex)
+    use hopsim::sim::hop;
+    let s = hopsim::reference::seyfarth2002();
+    let stats = hop(&NumericalStance::default().for_maps(), s.leg, &s.start)
         .unwrap()
         .lift_off
         .stats;

@@ -4,7 +4,7 @@
 use hopsim::apex::{fixed_points, linspace, mask_iou, return_map, sweep, Criterion};
 use hopsim::apex::{FixedPointOptions, SweepOptions};
 use hopsim::bvp;
-use hopsim::model::{alpha_from_horizontal_deg, Apex, Body, Touchdown};
+use hopsim::model::{alpha_from_horizontal_deg, Touchdown};
 use hopsim::stance::NumericalStance;
 
 /// Table 3 of the paper: athlete, V_X, V_Y, alpha (from vertical, rad).
@@ -65,11 +65,8 @@ fn each_athlete_gait_at_its_k_star_is_a_fixed_point() {
 
 #[test]
 fn steps_and_fixed_point_criteria_agree_on_a_coarse_seyfarth_grid() {
-    let body = Body::new(80.0, 1.0);
-    let start = Apex {
-        height: 1.0,
-        speed: body.froude(5.0),
-    };
+    let setting = hopsim::reference::seyfarth2002();
+    let (body, start) = (setting.body, setting.start);
     let ks: Vec<f64> = linspace(10.0, 40.0, 8)
         .into_iter()
         .map(|k| body.dimensionless_stiffness(1000.0 * k))
@@ -136,14 +133,8 @@ fn seyfarth_fixed_points_at_default_settings_match_a_much_tighter_run_to_1e9() {
     // The map-speed configuration (native driver, rtol = atol = 1e-10) against ode_solvers'
     // driver at rtol = atol = 1e-13 with a 256-point scan.
     use hopsim::integrate::{Backend, Tolerances};
-    let body = Body::new(80.0, 1.0);
-    let k = body.dimensionless_stiffness(20_000.0);
-    let alpha = alpha_from_horizontal_deg(68.0);
-    let e = Apex {
-        height: 1.0,
-        speed: body.froude(5.0),
-    }
-    .energy();
+    let s = hopsim::reference::seyfarth2002();
+    let (k, alpha, e) = (s.leg.k, s.leg.alpha, s.energy());
     let fast = NumericalStance::default().for_maps();
     let tight = NumericalStance {
         tolerances: Tolerances {

@@ -40,11 +40,11 @@ pub const FLAG_THRESHOLD: f64 = 0.01;
 pub const DEFAULT_ATHLETES_PATH: &str = "scenarios/athletes.toml";
 
 /// Section 4's example (McMahon & Cheng's runner): inputs and published results.
-pub const EXAMPLE_VX: f64 = 1.60;
-pub const EXAMPLE_VY: f64 = 0.245;
-pub const EXAMPLE_ALPHA: f64 = 0.50;
-pub const EXAMPLE_K_STAR: f64 = 15.493;
-pub const EXAMPLE_T_STAR: f64 = 0.622;
+pub const EXAMPLE_VX: f64 = crate::reference::MCMAHON_CHENG.vx;
+pub const EXAMPLE_VY: f64 = crate::reference::MCMAHON_CHENG.vy;
+pub const EXAMPLE_ALPHA: f64 = crate::reference::MCMAHON_CHENG.alpha;
+pub const EXAMPLE_K_STAR: f64 = crate::reference::MCMAHON_CHENG_K_STAR;
+pub const EXAMPLE_T_STAR: f64 = crate::reference::MCMAHON_CHENG_T_STAR;
 
 /// Touchdown state of figures 3-6: `alpha = 0.1` for figures 3-4, `V_X = 1`, `V_Y = 0.1`.
 pub const FIG_VX: f64 = 1.0;
