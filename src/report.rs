@@ -1,6 +1,7 @@
 //! SI reports of multi-step runs: the per-step records and the summary that `hopsim run`
 //! prints and writes, converted from the dimensionless simulation with the body's scales.
 
+use crate::export::{fmt_f64, fmt_opt};
 use crate::integrate::Stats;
 use crate::model::{alpha0_deg_from_vertical, Body};
 use crate::sim::{Run, RunOutcome, Sample, StepRecord};
@@ -61,6 +62,31 @@ impl StepSummary {
             max_compression_m: s.max_compression * l,
             energy_drift: s.energy_drift,
         }
+    }
+}
+
+impl StepSummary {
+    /// The row of `steps.csv`, in the order of [`STEP_COLUMNS`] (empty fields for `None`).
+    pub fn csv_row(&self) -> Vec<String> {
+        vec![
+            self.step.to_string(),
+            fmt_f64(self.apex_height_m),
+            fmt_f64(self.apex_speed_m_s),
+            fmt_f64(self.contact_time_s),
+            fmt_opt(self.aerial_time_s),
+            fmt_opt(self.step_length_m),
+            fmt_f64(self.touchdown_time_s),
+            fmt_f64(self.lift_off_time_s),
+            fmt_f64(self.apex_time_s),
+            fmt_f64(self.foot_x_m),
+            fmt_f64(self.touchdown_vx_m_s),
+            fmt_f64(self.touchdown_vy_m_s),
+            fmt_f64(self.lift_off_angle_rad),
+            fmt_f64(self.peak_force_n),
+            fmt_f64(self.peak_force_bw),
+            fmt_f64(self.max_compression_m),
+            fmt_f64(self.energy_drift),
+        ]
     }
 }
 
@@ -193,6 +219,20 @@ pub struct SampleSi {
 }
 
 impl SampleSi {
+    /// The row of `trajectory.csv`, in the order of [`TRAJECTORY_COLUMNS`].
+    pub fn csv_row(&self) -> Vec<String> {
+        vec![
+            fmt_f64(self.t_s),
+            fmt_f64(self.x_m),
+            fmt_f64(self.y_m),
+            fmt_f64(self.vx_m_s),
+            fmt_f64(self.vy_m_s),
+            fmt_f64(self.leg_length_m),
+            fmt_f64(self.leg_force_n),
+            self.phase.to_string(),
+        ]
+    }
+
     pub fn new(s: &Sample, body: &Body) -> Self {
         let (l, v) = (body.leg_length_m, body.speed_scale());
         Self {
@@ -205,5 +245,65 @@ impl SampleSi {
             leg_force_n: s.leg_force * body.force_scale(),
             phase: s.phase.name(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The CSV rows and the column lists cannot drift apart: the serde field names of the
+    /// records are the column names, in order.
+    #[test]
+    fn csv_columns_match_the_records() {
+        fn field_names<T: Serialize>(v: &T) -> Vec<String> {
+            // The csv crate writes a header of the field names, in declaration order.
+            let mut w = csv::Writer::from_writer(Vec::new());
+            w.serialize(v).unwrap();
+            let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
+            let header = text.lines().next().unwrap().to_string();
+            header.split(',').map(str::to_string).collect()
+        }
+        let body = Body::new(80.0, 1.0);
+        let rec = StepRecord {
+            index: 1,
+            touchdown_time: 0.1,
+            lift_off_time: 0.2,
+            apex_time: 0.3,
+            foot_x: 0.4,
+            touchdown_vx: 1.0,
+            touchdown_vy: 0.2,
+            contact_time: 0.1,
+            aerial_time: None,
+            step_length: Some(1.5),
+            apex_height: 1.0,
+            apex_speed: 1.0,
+            lift_off_angle: 0.3,
+            lift_off_vx: 1.0,
+            lift_off_vy: 0.2,
+            max_compression: 0.1,
+            peak_force: 2.5,
+            energy_drift: 1e-12,
+        };
+        let step = StepSummary::new(&rec, &body);
+        assert_eq!(field_names(&step), STEP_COLUMNS);
+        let row = step.csv_row();
+        assert_eq!(row.len(), STEP_COLUMNS.len());
+        assert_eq!(row[4], "", "aerial_time_s of None is an empty field");
+        let sample = SampleSi::new(
+            &Sample {
+                t: 0.0,
+                x: 0.0,
+                y: 1.0,
+                vx: 1.0,
+                vy: 0.0,
+                leg_length: 1.0,
+                leg_force: 0.0,
+                phase: crate::sim::Phase::Flight,
+            },
+            &body,
+        );
+        assert_eq!(field_names(&sample), TRAJECTORY_COLUMNS);
+        assert_eq!(sample.csv_row().len(), TRAJECTORY_COLUMNS.len());
     }
 }

@@ -3,10 +3,12 @@
 use super::{prepare, write};
 use crate::bvp;
 use crate::cli::{CliError, RunArgs};
-use crate::export::{csv_bytes, fmt_f64, fmt_opt, json_bytes};
+use crate::export::{csv_bytes, json_bytes};
 use crate::flight::fall_time;
 use crate::plot::{self, Figure, LineChart, Marker, Scale, Series};
-use crate::report::{RunSummary, SampleSi, SummaryContext, STEP_COLUMNS, TRAJECTORY_COLUMNS};
+use crate::report::{
+    RunSummary, SampleSi, StepSummary, SummaryContext, STEP_COLUMNS, TRAJECTORY_COLUMNS,
+};
 use crate::scenario::{Scenario, StartState, Stiffness};
 use crate::sim::{simulate, Leg, Phase, Run, RunOptions};
 use crate::stance::{NumericalStance, Stance};
@@ -152,31 +154,7 @@ pub fn table(s: &RunSummary) -> String {
 
 fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<(), CliError> {
     let s = &out.summary;
-    let rows: Vec<Vec<String>> = s
-        .steps
-        .iter()
-        .map(|st| {
-            vec![
-                st.step.to_string(),
-                fmt_f64(st.apex_height_m),
-                fmt_f64(st.apex_speed_m_s),
-                fmt_f64(st.contact_time_s),
-                fmt_opt(st.aerial_time_s),
-                fmt_opt(st.step_length_m),
-                fmt_f64(st.touchdown_time_s),
-                fmt_f64(st.lift_off_time_s),
-                fmt_f64(st.apex_time_s),
-                fmt_f64(st.foot_x_m),
-                fmt_f64(st.touchdown_vx_m_s),
-                fmt_f64(st.touchdown_vy_m_s),
-                fmt_f64(st.lift_off_angle_rad),
-                fmt_f64(st.peak_force_n),
-                fmt_f64(st.peak_force_bw),
-                fmt_f64(st.max_compression_m),
-                fmt_f64(st.energy_drift),
-            ]
-        })
-        .collect();
+    let rows: Vec<Vec<String>> = s.steps.iter().map(StepSummary::csv_row).collect();
     write(
         dir,
         "steps.csv",
@@ -189,21 +167,7 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
         .iter()
         .map(|p| SampleSi::new(p, body))
         .collect();
-    let rows: Vec<Vec<String>> = samples
-        .iter()
-        .map(|p| {
-            vec![
-                fmt_f64(p.t_s),
-                fmt_f64(p.x_m),
-                fmt_f64(p.y_m),
-                fmt_f64(p.vx_m_s),
-                fmt_f64(p.vy_m_s),
-                fmt_f64(p.leg_length_m),
-                fmt_f64(p.leg_force_n),
-                p.phase.to_string(),
-            ]
-        })
-        .collect();
+    let rows: Vec<Vec<String>> = samples.iter().map(SampleSi::csv_row).collect();
     write(
         dir,
         "trajectory.csv",
