@@ -5,7 +5,7 @@ use crate::bvp;
 use crate::cli::{CliError, RunArgs};
 use crate::export::{csv_bytes, json_bytes};
 use crate::flight::fall_time;
-use crate::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use crate::plot::{self, Figure, LineChart, Marker, Series};
 use crate::report::{
     RunSummary, SampleSi, StepSummary, SummaryContext, STEP_COLUMNS, TRAJECTORY_COLUMNS,
 };
@@ -213,62 +213,46 @@ fn phase_polyline(
 
 fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let s = &out.summary;
-    let title = |what: &str| format!("{}: {what}", s.scenario);
-    let setting = format!(
-        "{}, K = {:.2}, alpha0 = {:.1} deg",
-        s.dynamics, s.k, s.alpha0_deg
-    );
+    // Long titles wrap onto a second line in the plot layer.
+    let title = |what: &str| {
+        format!(
+            "{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg from horizontal)",
+            s.scenario, s.dynamics, s.k, s.alpha0_deg
+        )
+    };
     let xy = |p: &SampleSi| (p.x_m, p.y_m);
-    let mut flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy));
-    flight.color = Some((31, 119, 180));
-    let mut stance = Series::line(
-        format!("stance ({setting})"),
-        phase_polyline(samples, Phase::Stance, xy),
-    );
-    stance.color = Some((214, 39, 40));
+    let flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy))
+        .with_color((31, 119, 180));
+    let mut stance = Series::line("stance", phase_polyline(samples, Phase::Stance, xy))
+        .with_color((214, 39, 40));
     stance.width = 3;
     let trajectory = LineChart {
         title: title("centre-of-mass path"),
         x_label: "forward position x (m)".into(),
         y_label: "height y (m)".into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
         series: vec![flight, stance],
-        vlines: Vec::new(),
-        x_range: None,
-        y_range: None,
-        equal_aspect: false,
+        ..Default::default()
     };
     let forces = LineChart {
         title: title("ground reaction force"),
         x_label: "time t (s)".into(),
         y_label: "leg force (N)".into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
         series: vec![Series::line(
-            format!("leg force ({setting})"),
+            "leg force",
             samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
         )],
-        vlines: Vec::new(),
-        x_range: None,
-        y_range: None,
-        equal_aspect: false,
+        ..Default::default()
     };
     let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
     apex_pts.extend(s.steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
-    let mut apex_series = Series::line(format!("apex height ({setting})"), apex_pts);
+    let mut apex_series = Series::line("apex height", apex_pts);
     apex_series.marker = Marker::FilledCircle;
     let apex = LineChart {
         title: title("apex height per step"),
         x_label: "step (0 = start)".into(),
         y_label: "apex height (m)".into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
         series: vec![apex_series],
-        vlines: Vec::new(),
-        x_range: None,
-        y_range: None,
-        equal_aspect: false,
+        ..Default::default()
     };
     vec![
         ("trajectory", Figure::Lines(trajectory)),
