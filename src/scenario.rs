@@ -992,11 +992,30 @@ fn validate(raw: RawScenario, file: &Path) -> Result<Scenario, ScenarioError> {
         .map(|s| validate_stability(&c, s))
         .transpose()?;
 
-    let name = raw.name.unwrap_or_else(|| {
-        file.file_stem()
+    let name = match raw.name {
+        Some(n) => {
+            // The name becomes a folder under the output directory: one plain path component.
+            let plain = !n.is_empty()
+                && n != "."
+                && n != ".."
+                && !n
+                    .chars()
+                    .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
+            if !plain {
+                return Err(c.err(
+                    "name",
+                    format!(
+                        "expected a name usable as a folder name (no '/', '\\', '.' or '..'), got {n:?}"
+                    ),
+                ));
+            }
+            n
+        }
+        None => file
+            .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scenario".to_string())
-    });
+            .unwrap_or_else(|| "scenario".to_string()),
+    };
 
     Ok(Scenario {
         name,

@@ -159,6 +159,18 @@ fn step_count_zero_or_too_large() {
 }
 
 #[test]
+fn name_that_is_not_a_plain_folder_name() {
+    rejects(
+        replace("name = \"base\"", "name = \"../../elsewhere\""),
+        &["name", "folder"],
+    );
+    rejects(
+        replace("name = \"base\"", "name = \"\""),
+        &["name", "folder"],
+    );
+}
+
+#[test]
 fn syntax_error_names_the_line() {
     rejects(replace("[body]", "[body"), &["line"]);
 }
