@@ -81,7 +81,7 @@ pub struct ReturnMapArgs {
     /// the scenario's `simulation.dynamics`.
     #[arg(long, value_name = "D|all")]
     pub dynamics: Option<DynamicsChoice>,
-    /// Output folder; results go to DIR/<scenario name>/.
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// Apex heights at which P_e is evaluated (evenly spaced in the touchdown's vertical speed).
@@ -127,7 +127,7 @@ pub struct StabilityArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
-    /// Output folder; results go to DIR/<scenario name>/.
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// No progress bar.
@@ -155,7 +155,7 @@ pub struct PaperArgs {
 pub struct RunArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Output folder; results go to DIR/<scenario name>/.
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// Print the summary as JSON on stdout instead of the table.

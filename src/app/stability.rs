@@ -1,5 +1,5 @@
 //! `hopsim stability`: sweeps a (stiffness, angle of attack) grid at a scenario's system energy
-//! with [`crate::apex::sweep`], for one or all stance dynamics; writes one CSV per dynamics,
+//! with [`crate::apex::sweep()`], for one or all stance dynamics; writes one CSV per dynamics,
 //! heat maps, a comparison of the stable regions, and prints a summary.
 
 use super::return_map::dynamics_color;
