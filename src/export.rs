@@ -169,7 +169,10 @@ pub fn json_bytes<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, Ex
 pub fn fmt_f64(v: f64) -> String {
     if !v.is_finite() {
         String::new()
-    } else if v == 0.0 || (1e-5..1e16).contains(&v.abs()) {
+    } else if v == 0.0 {
+        // Also for -0.0.
+        "0".to_string()
+    } else if (1e-5..1e16).contains(&v.abs()) {
         format!("{v}")
     } else {
         format!("{v:e}")

@@ -194,7 +194,7 @@ impl RunSummary {
 }
 
 /// The column names of `trajectory.csv`, in order.
-pub const TRAJECTORY_COLUMNS: [&str; 8] = [
+pub const TRAJECTORY_COLUMNS: [&str; 10] = [
     "t_s",
     "x_m",
     "y_m",
@@ -203,6 +203,8 @@ pub const TRAJECTORY_COLUMNS: [&str; 8] = [
     "leg_length_m",
     "leg_force_n",
     "phase",
+    "grf_x_n",
+    "grf_y_n",
 ];
 
 /// A trajectory sample in SI units.
@@ -216,6 +218,9 @@ pub struct SampleSi {
     pub leg_length_m: f64,
     pub leg_force_n: f64,
     pub phase: &'static str,
+    /// Ground reaction force on the body: horizontal (positive forward) and vertical (N).
+    pub grf_x_n: f64,
+    pub grf_y_n: f64,
 }
 
 impl SampleSi {
@@ -230,6 +235,8 @@ impl SampleSi {
             fmt_f64(self.leg_length_m),
             fmt_f64(self.leg_force_n),
             self.phase.to_string(),
+            fmt_f64(self.grf_x_n),
+            fmt_f64(self.grf_y_n),
         ]
     }
 
@@ -244,6 +251,8 @@ impl SampleSi {
             leg_length_m: s.leg_length * l,
             leg_force_n: s.leg_force * body.force_scale(),
             phase: s.phase.name(),
+            grf_x_n: s.force_x * body.force_scale(),
+            grf_y_n: s.force_y * body.force_scale(),
         }
     }
 }
@@ -299,6 +308,8 @@ mod tests {
                 vy: 0.0,
                 leg_length: 1.0,
                 leg_force: 0.0,
+                force_x: 0.0,
+                force_y: 0.0,
                 phase: crate::sim::Phase::Flight,
             },
             &body,

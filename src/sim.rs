@@ -106,7 +106,9 @@ impl Phase {
     }
 }
 
-/// One trajectory sample: global position, velocity, leg length and force (body weights).
+/// One trajectory sample: global position, velocity, leg length, leg force and its
+/// horizontal and vertical components (the ground reaction force on the body), in body
+/// weights.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
     pub t: f64,
@@ -116,6 +118,8 @@ pub struct Sample {
     pub vy: f64,
     pub leg_length: f64,
     pub leg_force: f64,
+    pub force_x: f64,
+    pub force_y: f64,
     pub phase: Phase,
 }
 
@@ -157,17 +161,16 @@ impl Run {
     }
 }
 
-/// Sample times of the grid `start_time + j dt` inside `[a, b)` (and `t >= 0`).
+/// Sample times of the grid `j dt` (`j >= 0`) inside `[a, b)`.
 fn grid_times(opts: &RunOptions, a: f64, b: f64) -> Vec<f64> {
     let Some(dt) = opts.sample_interval else {
         return Vec::new();
     };
     let lo = a.max(0.0);
-    let j0 = ((lo - opts.start_time) / dt).ceil().max(0.0) as u64;
     let mut out = Vec::new();
-    let mut j = j0;
+    let mut j = (lo / dt).ceil() as u64;
     loop {
-        let t = opts.start_time + j as f64 * dt;
+        let t = j as f64 * dt;
         if t >= b {
             break;
         }
@@ -190,6 +193,8 @@ fn flight_samples(opts: &RunOptions, from: &State, t_from: f64, t_to: f64, out: 
             vy: s.vy,
             leg_length: 1.0,
             leg_force: 0.0,
+            force_x: 0.0,
+            force_y: 0.0,
             phase: Phase::Flight,
         });
     }
@@ -257,6 +262,8 @@ pub fn simulate<M: StanceModel + ?Sized>(
             let local: Vec<f64> = times.iter().map(|&g| g - t_td).collect();
             for (&g, s) in times.iter().zip(model.sample(leg.k, &td, &local)) {
                 let l = s.leg_length();
+                // The leg pushes the body away from the foot, along (X, Y) / L.
+                let f = leg.k * (1.0 - l).max(0.0);
                 run.trajectory.push(Sample {
                     t: g,
                     x: s.x + foot,
@@ -264,7 +271,9 @@ pub fn simulate<M: StanceModel + ?Sized>(
                     vx: s.vx,
                     vy: s.vy,
                     leg_length: l,
-                    leg_force: leg.k * (1.0 - l).max(0.0),
+                    leg_force: f,
+                    force_x: f * s.x / l,
+                    force_y: f * s.y / l,
                     phase: Phase::Stance,
                 });
             }
@@ -328,6 +337,8 @@ pub fn simulate<M: StanceModel + ?Sized>(
                 vy: last.vy,
                 leg_length: 1.0,
                 leg_force: 0.0,
+                force_x: 0.0,
+                force_y: 0.0,
                 phase: Phase::Flight,
             });
         }
@@ -366,6 +377,46 @@ mod tests {
         assert!(tr.windows(2).all(|w| w[1].t > w[0].t));
         assert!(tr.windows(2).all(|w| (w[1].x - w[0].x).abs() < 0.03));
         assert!(tr.iter().any(|p| p.phase == Phase::Stance));
+    }
+
+    #[test]
+    fn ground_reaction_impulse_balances_momentum() {
+        // Over one stance of the symmetric gait: the vertical impulse of the leg is
+        // 2 V_Y + T_c body weights x time units (weight over the stance plus the reversal of the
+        // vertical velocity), and the horizontal impulse vanishes (lift-off V_X = touchdown V_X).
+        let td = Touchdown::new(1.60, 0.245, 0.50);
+        let leg = Leg {
+            k: 15.493623,
+            alpha: 0.5,
+        };
+        let dt = 1e-4;
+        let opts = RunOptions {
+            steps: 1,
+            sample_interval: Some(dt),
+            start_time: 0.0,
+        };
+        let run = simulate(&NumericalStance::default(), leg, td.apex(), &opts);
+        let stance: Vec<&Sample> = run
+            .trajectory
+            .iter()
+            .filter(|p| p.phase == Phase::Stance)
+            .collect();
+        // Trapezoid rule; the force is zero at both ends of the stance.
+        let (mut jx, mut jy) = (0.0, 0.0);
+        for w in stance.windows(2) {
+            jx += 0.5 * (w[0].force_x + w[1].force_x) * dt;
+            jy += 0.5 * (w[0].force_y + w[1].force_y) * dt;
+        }
+        let tc = run.steps[0].contact_time;
+        let want = 2.0 * td.vy + tc;
+        assert!(
+            (jy - want).abs() < 1e-3 * want,
+            "vertical impulse {jy} vs {want}"
+        );
+        assert!(jx.abs() < 1e-3 * want, "horizontal impulse {jx}");
+        // Braking before mid-stance, propulsion after.
+        assert!(stance[stance.len() / 4].force_x < 0.0);
+        assert!(stance[3 * stance.len() / 4].force_x > 0.0);
     }
 
     #[test]

@@ -236,11 +236,21 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let forces = LineChart {
         title: title("ground reaction force"),
         x_label: "time t (s)".into(),
-        y_label: "leg force (N)".into(),
-        series: vec![Series::line(
-            "leg force",
-            samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
-        )],
+        y_label: "ground reaction force (N)".into(),
+        series: vec![
+            Series::line(
+                "leg force",
+                samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
+            ),
+            Series::line(
+                "vertical",
+                samples.iter().map(|p| (p.t_s, p.grf_y_n)).collect(),
+            ),
+            Series::dashed(
+                "horizontal (positive forward)",
+                samples.iter().map(|p| (p.t_s, p.grf_x_n)).collect(),
+            ),
+        ],
         ..Default::default()
     };
     let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
