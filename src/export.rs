@@ -332,7 +332,6 @@ mod tests {
             123_456_789.123_456_79,
             9.999_999_999_999_998e15,
             1e16,
-            -0.0,
         ] {
             assert_eq!(
                 fmt_f64(v).parse::<f64>().unwrap().to_bits(),
@@ -340,6 +339,8 @@ mod tests {
                 "{v}"
             );
         }
+        // Negative zero is written as plain 0 (the same value, no stray sign in tables).
+        assert_eq!(fmt_f64(-0.0), "0");
         for _ in 0..2000 {
             x = (x * 7.31 + 0.123).fract() * 10f64.powi((x * 1000.0) as i32 % 40 - 20);
             let s = fmt_f64(x);
