@@ -2,7 +2,7 @@
 //! and the published check of the boundary-value problem.
 
 mod common;
-use common::{hopsim, repo};
+use common::{hopsim, repo, stdout_of};
 use serde_json::Value;
 
 #[test]
@@ -32,19 +32,13 @@ fn solve_reproduces_the_papers_section_4_example() {
 }
 
 fn run_json(scenario: &str, out: &std::path::Path) -> Value {
-    let o = hopsim()
-        .args([
-            "run",
-            repo(scenario).to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let o = stdout_of(&[
+        "run",
+        repo(scenario).to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
     serde_json::from_slice(&o).unwrap()
 }
 
@@ -137,18 +131,12 @@ fn athlete_scenarios_run_symmetric_gaits() {
 #[test]
 fn table_output_lists_every_step() {
     let dir = tempfile::tempdir().unwrap();
-    let o = hopsim()
-        .args([
-            "run",
-            repo("scenarios/seyfarth2002.toml").to_str().unwrap(),
-            "--out",
-            dir.path().to_str().unwrap(),
-        ])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
+    let o = stdout_of(&[
+        "run",
+        repo("scenarios/seyfarth2002.toml").to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
     let text = String::from_utf8(o).unwrap();
     assert!(text.contains("apex height (m)"));
     assert!(text.contains("outcome: completed (24 of 24"));
@@ -164,22 +152,16 @@ fn table_output_lists_every_step() {
 fn run_with_closed_form_dynamics_reports_them() {
     for d in ["geyer", "approximate"] {
         let dir = tempfile::tempdir().unwrap();
-        let o = hopsim()
-            .args([
-                "run",
-                repo("scenarios/seyfarth2002.toml").to_str().unwrap(),
-                "--dynamics",
-                d,
-                "--no-plots",
-                "--json",
-                "--out",
-                dir.path().to_str().unwrap(),
-            ])
-            .assert()
-            .success()
-            .get_output()
-            .stdout
-            .clone();
+        let o = stdout_of(&[
+            "run",
+            repo("scenarios/seyfarth2002.toml").to_str().unwrap(),
+            "--dynamics",
+            d,
+            "--no-plots",
+            "--json",
+            "--out",
+            dir.path().to_str().unwrap(),
+        ]);
         let v: Value = serde_json::from_slice(&o).unwrap();
         assert_eq!(v["dynamics"], d);
         assert_eq!(v["integrator"], "closed form");

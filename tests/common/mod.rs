@@ -41,3 +41,14 @@ pub fn write_scenario(dir: &Path, name: &str, text: &str) -> PathBuf {
     std::fs::write(&p, text).unwrap();
     p
 }
+
+/// Runs `hopsim` with `args`, expects success and returns its stdout.
+pub fn stdout_of(args: &[&str]) -> Vec<u8> {
+    hopsim()
+        .args(args)
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone()
+}
