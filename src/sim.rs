@@ -249,34 +249,41 @@ pub fn simulate<M: StanceModel + ?Sized>(
             p.aerial_time = Some(t_td - p.lift_off_time);
             p.step_length = Some(foot - p.foot_x);
         }
-        let lo = match model.stance(leg.k, &td) {
-            Ok(lo) => lo,
+        // Stance sample times: the grid inside this stance, relative to its touchdown.
+        let local_times = |duration: f64| -> Vec<f64> {
+            grid_times(opts, t_td, t_td + duration)
+                .into_iter()
+                .map(|g| g - t_td)
+                .collect()
+        };
+        let (lo, states) = match model.stance_sampled(leg.k, &td, &local_times) {
+            Ok(v) => v,
             Err(f) => {
                 fail(&mut run, f);
                 break;
             }
         };
         run.stats.add(&lo.stats);
-        let times = grid_times(opts, t_td, t_td + lo.duration);
-        if !times.is_empty() {
-            let local: Vec<f64> = times.iter().map(|&g| g - t_td).collect();
-            for (&g, s) in times.iter().zip(model.sample(leg.k, &td, &local)) {
-                let l = s.leg_length();
-                // The leg pushes the body away from the foot, along (X, Y) / L.
-                let f = leg.k * (1.0 - l).max(0.0);
-                run.trajectory.push(Sample {
-                    t: g,
-                    x: s.x + foot,
-                    y: s.y,
-                    vx: s.vx,
-                    vy: s.vy,
-                    leg_length: l,
-                    leg_force: f,
-                    force_x: f * s.x / l,
-                    force_y: f * s.y / l,
-                    phase: Phase::Stance,
-                });
-            }
+        // The same grid points, as global times.
+        for (g, s) in grid_times(opts, t_td, t_td + lo.duration)
+            .into_iter()
+            .zip(states)
+        {
+            let l = s.leg_length();
+            // The leg pushes the body away from the foot, along (X, Y) / L.
+            let f = leg.k * (1.0 - l).max(0.0);
+            run.trajectory.push(Sample {
+                t: g,
+                x: s.x + foot,
+                y: s.y,
+                vx: s.vx,
+                vy: s.vy,
+                leg_length: l,
+                leg_force: f,
+                force_x: f * s.x / l,
+                force_y: f * s.y / l,
+                phase: Phase::Stance,
+            });
         }
         let t_lo = t_td + lo.duration;
         let next = apex_after(&lo.state);

@@ -64,13 +64,13 @@ pub fn to_plot(f: &PaperFigure) -> Figure {
 
 pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
     // A bad athletes file is reported before anything is created.
-    paper::AthleteFile::load(&a.athletes).map_err(CliError::input)?;
+    let athletes = paper::AthleteFile::load(&a.athletes).map_err(CliError::input)?;
     super::prepare(&a.out)?;
-    let out = paper::generate(&a.out, &a.athletes).map_err(|e| match e {
+    let out = paper::generate_for(&a.out, &athletes, &a.athletes).map_err(|e| match e {
         paper::PaperError::Athletes { .. } | paper::PaperError::Io { .. } => CliError::input(e),
         other => CliError::runtime(other),
     })?;
-    let mut written = out.files.clone();
+    let mut written = out.files;
     if !a.no_plots {
         for f in out.data.figures() {
             let files = plot::save(&to_plot(&f), &a.out.join(&f.id)).map_err(CliError::runtime)?;

@@ -157,8 +157,16 @@ pub struct PaperOutputs {
 /// Computes everything and writes `figure2.csv` ... `figure6.csv`, `table4.csv`, `table5.csv`
 /// and `REPORT.md` into `out_dir` (created if needed).
 pub fn generate(out_dir: &Path, athletes_path: &Path) -> Result<PaperOutputs, PaperError> {
-    let athletes = AthleteFile::load(athletes_path)?;
-    let data = compute(&athletes)?;
+    generate_for(out_dir, &AthleteFile::load(athletes_path)?, athletes_path)
+}
+
+/// [`generate`] for athletes already read from `athletes_path` (named in the report).
+pub fn generate_for(
+    out_dir: &Path,
+    athletes: &AthleteFile,
+    athletes_path: &Path,
+) -> Result<PaperOutputs, PaperError> {
+    let data = compute(athletes)?;
     std::fs::create_dir_all(out_dir).map_err(|source| PaperError::Io {
         path: out_dir.to_path_buf(),
         source,

@@ -79,6 +79,19 @@ pub trait StanceModel: Send + Sync {
     /// States at the given times since touchdown (each within `[0, duration]` of a successful
     /// stance), for trajectories and plots.
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State>;
+
+    /// The stance and its states at `times(duration)` since touchdown, in one go (a model that
+    /// integrates can sample the same integration instead of repeating it).
+    fn stance_sampled(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, Vec<State>), Failure> {
+        let lo = self.stance(k, td)?;
+        let t = times(lo.duration);
+        Ok((lo, self.sample(k, td, &t)))
+    }
 }
 
 /// Lift-off checks shared by every model: forward and upward motion are needed for a flight.
@@ -224,6 +237,19 @@ impl StanceModel for Stance {
             Stance::Numerical(s) => s.sample(k, td, times),
             Stance::Approximate(s) => s.sample(k, td, times),
             Stance::Geyer(s) => s.sample(k, td, times),
+        }
+    }
+
+    fn stance_sampled(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, Vec<State>), Failure> {
+        match self {
+            Stance::Numerical(s) => s.stance_sampled(k, td, times),
+            Stance::Approximate(s) => s.stance_sampled(k, td, times),
+            Stance::Geyer(s) => s.stance_sampled(k, td, times),
         }
     }
 }

@@ -219,10 +219,32 @@ impl StanceModel for NumericalStance {
         if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
             return Vec::new();
         }
-        let sys = SlipRhs { k };
-        let mut out = Vec::with_capacity(times.len());
-        for &t in times {
-            // The accepted step containing t; re-step from its start (8th order, no interpolant).
+        sample_steps(k, &steps, times)
+    }
+
+    fn stance_sampled(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, Vec<State>), Failure> {
+        let mut steps = Vec::new();
+        let lo = self.integrate(k, td, Some(&mut steps))?;
+        let states = sample_steps(k, &steps, &times(lo.duration));
+        Ok((lo, states))
+    }
+}
+
+/// States at `times` from the recorded accepted steps of one stance: each from a single step
+/// re-taken from the start of the step that contains it (8th order, no interpolant).
+fn sample_steps(k: f64, steps: &[StepView], times: &[f64]) -> Vec<State> {
+    if steps.is_empty() {
+        return Vec::new();
+    }
+    let sys = SlipRhs { k };
+    times
+        .iter()
+        .map(|&t| {
             let i = steps.partition_point(|s| s.t1 < t).min(steps.len() - 1);
             let s = &steps[i];
             let h = (t - s.t0).clamp(0.0, s.t1 - s.t0);
@@ -231,10 +253,9 @@ impl StanceModel for NumericalStance {
             } else {
                 dop853_step(&sys, &s.y0, &s.f0, h)
             };
-            out.push(to_state(&y));
-        }
-        out
-    }
+            to_state(&y)
+        })
+        .collect()
 }
 
 #[cfg(test)]
