@@ -3,11 +3,11 @@
 //! Run: `cargo bench --bench maps`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hopsim::apex::{fixed_points, FixedPointOptions};
+use hopsim::apex::{ApexMap, FixedPointOptions};
 use hopsim::integrate::{dop853_step, Backend, Rhs};
 use hopsim::model::Apex;
+use hopsim::model::Leg;
 use hopsim::reference::seyfarth2002;
-use hopsim::sim::{hop, Leg};
 use hopsim::stance::numerical::SlipRhs;
 use hopsim::stance::{ApproximateStance, GeyerStance, NumericalStance};
 use std::hint::black_box;
@@ -19,17 +19,18 @@ fn setting() -> (Leg, Apex) {
 
 fn maps(c: &mut Criterion) {
     let (leg, apex) = setting();
-    let numerical = NumericalStance::default().for_maps();
+    let e = apex.energy();
+    let numerical = ApexMap::new(NumericalStance::default(), leg, e);
     c.bench_function("map/numerical", |b| {
-        b.iter(|| hop(&numerical, black_box(leg), black_box(&apex)).unwrap())
+        b.iter(|| numerical.next_apex(black_box(&apex)).unwrap())
     });
     let via_crate = NumericalStance {
         backend: Backend::OdeSolvers,
         ..NumericalStance::default()
-    }
-    .for_maps();
+    };
+    let via_crate = ApexMap::new(via_crate, leg, e);
     c.bench_function("map/numerical_ode_solvers_driver", |b| {
-        b.iter(|| hop(&via_crate, black_box(leg), black_box(&apex)).unwrap())
+        b.iter(|| via_crate.next_apex(black_box(&apex)).unwrap())
     });
     // The integrator's unit costs, to compare the map with what its work allows:
     // one right-hand-side evaluation, and one DOP853 step (11 evaluations and the stage sums).
@@ -40,20 +41,21 @@ fn maps(c: &mut Criterion) {
     c.bench_function("unit/dop853_step", |b| {
         b.iter(|| dop853_step(&rhs, black_box(&y), black_box(&f), black_box(0.06)))
     });
+    let approximate = ApexMap::new(ApproximateStance, leg, e);
     c.bench_function("map/approximate", |b| {
-        b.iter(|| hop(&ApproximateStance, black_box(leg), black_box(&apex)).unwrap())
+        b.iter(|| approximate.next_apex(black_box(&apex)).unwrap())
     });
+    let geyer = ApexMap::new(GeyerStance, leg, e);
     c.bench_function("map/geyer", |b| {
-        b.iter(|| hop(&GeyerStance, black_box(leg), black_box(&apex)).unwrap())
+        b.iter(|| geyer.next_apex(black_box(&apex)).unwrap())
     });
-    let e = apex.energy();
     for scan_points in [64, 32] {
         let opts = FixedPointOptions {
             scan_points,
             ..FixedPointOptions::default()
         };
         c.bench_function(&format!("fixed_points/numerical/scan{scan_points}"), |b| {
-            b.iter(|| fixed_points(&numerical, black_box(leg.k), leg.alpha, e, &opts))
+            b.iter(|| black_box(&numerical).fixed_points(&opts))
         });
     }
 }

@@ -9,12 +9,13 @@
 //! filtered run: `cargo bench --bench sweeps -- steps`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hopsim::apex::{linspace, sweep, Criterion as Chart, SweepOptions};
+use hopsim::apex::measure::CriterionMeasure;
+use hopsim::apex::{linspace, sweep, Criterion as Chart, Grid, SweepOptions};
 use hopsim::model::{alpha_from_horizontal_deg, Body};
 use hopsim::reference::seyfarth2002;
 use hopsim::stance::NumericalStance;
 
-fn grid(n: usize) -> (Vec<f64>, Vec<f64>) {
+fn grid(n: usize) -> Grid {
     let body = Body::new(80.0, 1.0);
     let ks = linspace(5e3, 50e3, n)
         .into_iter()
@@ -24,13 +25,14 @@ fn grid(n: usize) -> (Vec<f64>, Vec<f64>) {
         .into_iter()
         .map(alpha_from_horizontal_deg)
         .collect();
-    (ks, alphas)
+    Grid::new(ks, alphas)
 }
 
 fn sweeps(c: &mut Criterion) {
     let start = seyfarth2002().start;
-    let (ks, alphas) = grid(201);
-    let model = NumericalStance::default().for_maps();
+    let grid = grid(201);
+    let model = NumericalStance::default();
+    let opts = SweepOptions::new(start);
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
@@ -38,13 +40,12 @@ fn sweeps(c: &mut Criterion) {
     let mut g = c.benchmark_group("sweep201");
     g.sample_size(10);
     for chart in [Chart::Steps, Chart::FixedPoints] {
-        let mut opts = SweepOptions::new(start);
-        opts.criterion = chart;
+        let measure = CriterionMeasure::new(chart, 24);
         g.bench_function(format!("{}/pool", chart.name()), |b| {
-            b.iter(|| sweep(&model, &ks, &alphas, &opts, None))
+            b.iter(|| sweep(model, &grid, &opts, &measure, &()))
         });
         g.bench_function(format!("{}/1thread", chart.name()), |b| {
-            b.iter(|| one.install(|| sweep(&model, &ks, &alphas, &opts, None)))
+            b.iter(|| one.install(|| sweep(model, &grid, &opts, &measure, &())))
         });
     }
     g.finish();

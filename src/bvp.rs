@@ -4,7 +4,7 @@
 //! `T~c` (19), `K~` (22), `K~*` (24), `theta~` (18) and `L~` (20).
 
 use crate::model::Touchdown;
-use crate::stance::{Failure, LiftOff, NumericalStance};
+use crate::stance::{Failure, LiftOff, StanceModel};
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -71,20 +71,24 @@ fn check(td: &Touchdown) -> Result<(), BvpError> {
 
 /// Shooting residual `theta(T_lo) - alpha`; `+inf` when the leg is too soft to return to its
 /// rest length (the body falls or never lifts off).
-fn residual(stance: &NumericalStance, k: f64, td: &Touchdown) -> (f64, Option<LiftOff>) {
-    match stance.to_rest_length(k, td, None) {
+fn residual<M: StanceModel>(stance: &M, k: f64, td: &Touchdown) -> (f64, Option<LiftOff>) {
+    match stance.rest_length_return(k, td) {
         Ok(lo) => (lo.state.leg_angle() - td.alpha, Some(lo)),
         Err(Failure::Fall | Failure::NoLiftOff) => (f64::INFINITY, None),
         Err(_) => (f64::NAN, None),
     }
 }
 
-/// Solves (15) for `K*` and `T*` by shooting on `K`.
+/// Solves (15) for `K*` and `T*` by shooting on `K`, with any stance model (each model has its
+/// own symmetric stiffness: for the paper's approximate stance it is `K~` of (22)).
 ///
 /// Starts from `K~*` (24), takes secant steps while they stay inside the bracket known so far,
-/// and falls back to bisection (in `log K`) or bracket expansion otherwise.
-pub fn solve(td: &Touchdown, stance: &NumericalStance) -> Result<BvpSolution, BvpError> {
+/// and falls back to bisection (in `log K`) or bracket expansion otherwise. The iterations use
+/// the model's map configuration ([`StanceModel::for_maps`]); the returned lift-off is
+/// computed with `stance` as given.
+pub fn solve<M: StanceModel + Copy>(td: &Touchdown, stance: &M) -> Result<BvpSolution, BvpError> {
     check(td)?;
+    let full = *stance;
     let stance = stance.for_maps();
     let no_solution = |reason: &str| BvpError::NoSolution {
         vx: td.vx,
@@ -136,7 +140,7 @@ pub fn solve(td: &Touchdown, stance: &NumericalStance) -> Result<BvpSolution, Bv
                     t_star: lo.duration,
                     iterations: evals,
                     residual: fb,
-                    lift_off: stance_at(&stance, kb, td).unwrap_or(lo),
+                    lift_off: full.rest_length_return(kb, td).unwrap_or(lo),
                 });
             }
         }
@@ -174,15 +178,6 @@ pub fn solve(td: &Touchdown, stance: &NumericalStance) -> Result<BvpSolution, Bv
         k: kb,
         residual: fb,
     })
-}
-
-fn stance_at(stance: &NumericalStance, k: f64, td: &Touchdown) -> Option<LiftOff> {
-    NumericalStance {
-        locate_max_compression: true,
-        ..*stance
-    }
-    .to_rest_length(k, td, None)
-    .ok()
 }
 
 /// `T~c = log((theta_d + alpha) / (theta_d - alpha))` (19); `None` unless `theta_d > alpha`.
@@ -227,13 +222,12 @@ pub fn k_tilde_star(td: &Touchdown) -> f64 {
 
 /// `theta~(T) = theta_d sinh(T) - alpha cosh(T)` (18).
 pub fn theta_tilde(td: &Touchdown, t: f64) -> f64 {
-    td.theta_d() * t.sinh() - td.alpha * t.cosh()
+    crate::stance::approximate::theta(td, t)
 }
 
 /// `L~(T) = 1 - L_d sin(w T) / w - (1 - cos(w T)) / w^2`, `w = sqrt(K)` (20).
 pub fn l_tilde(td: &Touchdown, k: f64, t: f64) -> f64 {
-    let w = k.sqrt();
-    1.0 - td.l_d() * (w * t).sin() / w - (1.0 - (w * t).cos()) / (w * w)
+    crate::stance::approximate::leg_length(k, td, t)
 }
 
 /// Everything `hopsim solve` reports.
@@ -254,8 +248,8 @@ pub struct BvpReport {
     pub iterations: usize,
 }
 
-/// Solves the problem and evaluates the approximations.
-pub fn report(td: &Touchdown, stance: &NumericalStance) -> Result<BvpReport, BvpError> {
+/// Solves the problem with `stance` and evaluates the approximations.
+pub fn report<M: StanceModel + Copy>(td: &Touchdown, stance: &M) -> Result<BvpReport, BvpError> {
     let sol = solve(td, stance)?;
     Ok(BvpReport {
         vx: td.vx,
@@ -276,6 +270,7 @@ pub fn report(td: &Touchdown, stance: &NumericalStance) -> Result<BvpReport, Bvp
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::stance::NumericalStance;
 
     #[test]
     fn mcmahon_cheng_example_matches_the_paper() {
@@ -296,6 +291,27 @@ mod tests {
         let lo = s.lift_off.state;
         assert!((lo.vx - td.vx).abs() < 1e-8, "vx {}", lo.vx - td.vx);
         assert!((lo.vy - td.vy).abs() < 1e-8, "vy {}", lo.vy - td.vy);
+        assert!((lo.leg_angle() - td.alpha).abs() < 1e-10);
+    }
+
+    #[test]
+    fn the_approximate_model_has_k_tilde_as_its_symmetric_stiffness() {
+        // The paper's linearised stance (17) is symmetric exactly when (21) holds, whose root
+        // is K~ of (22): shooting with that model must land on K~, computed independently.
+        use crate::stance::{ApproximateStance, GeyerStance};
+        let td = Touchdown::new(1.60, 0.245, 0.50);
+        let s = solve(&td, &ApproximateStance).unwrap();
+        let want = k_tilde(&td).unwrap();
+        assert!(
+            (s.k_star - want).abs() < 1e-9 * want,
+            "{} vs {want}",
+            s.k_star
+        );
+        assert!(s.residual.abs() < 1e-12);
+        // Geyer's model has its own, close to the numerical K* (15.4936).
+        let g = solve(&td, &GeyerStance).unwrap();
+        assert!((g.k_star - 15.4936).abs() < 0.05 * 15.4936, "{}", g.k_star);
+        let lo = g.lift_off.state;
         assert!((lo.leg_angle() - td.alpha).abs() < 1e-10);
     }
 

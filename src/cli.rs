@@ -1,8 +1,8 @@
-//! Command-line types (clap) and their dispatch to the commands in [`crate::app`].
+//! Command-line types (clap) and their dispatch to the commands in [`crate::commands`].
 
-use crate::app;
-use crate::stance::Dynamics;
+use crate::commands;
 use clap::{Args, Parser, Subcommand};
+use hopsim::stance::Dynamics;
 use std::path::PathBuf;
 
 /// Simulate the planar spring-mass model of running and hopping, solve its symmetric
@@ -123,7 +123,7 @@ pub struct StabilityArgs {
     pub steps: Option<usize>,
     /// What to compute: steps, fixed-points or both (default: `stability.criterion`, or both).
     #[arg(long, value_name = "C")]
-    pub criterion: Option<crate::scenario::Criterion>,
+    pub criterion: Option<hopsim::scenario::Criterion>,
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
@@ -144,7 +144,7 @@ pub struct PaperArgs {
     #[arg(long, value_name = "DIR", default_value = "output/paper")]
     pub out: PathBuf,
     /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values.
-    #[arg(long, value_name = "FILE", default_value = crate::paper::DEFAULT_ATHLETES_PATH)]
+    #[arg(long, value_name = "FILE", default_value = hopsim::paper::DEFAULT_ATHLETES_PATH)]
     pub athletes: PathBuf,
     /// Write no plots (CSV and REPORT.md only).
     #[arg(long)]
@@ -224,12 +224,12 @@ impl std::fmt::Display for CliError {
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {
-        Command::Run(a) => app::run::execute(&a),
-        Command::Solve(a) => app::solve::execute(&a),
-        Command::Paper(a) => app::paper::execute(&a),
-        Command::FixedPoints(a) => app::fixed_points::execute(&a),
-        Command::ReturnMap(a) => app::return_map::execute(&a),
-        Command::Stability(a) => app::stability::execute(&a),
+        Command::Run(a) => commands::run::execute(&a),
+        Command::Solve(a) => commands::solve::execute(&a),
+        Command::Paper(a) => commands::paper::execute(&a),
+        Command::FixedPoints(a) => commands::fixed_points::execute(&a),
+        Command::ReturnMap(a) => commands::return_map::execute(&a),
+        Command::Stability(a) => commands::stability::execute(&a),
     }
 }
 

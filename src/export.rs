@@ -3,6 +3,10 @@
 //! Encoders return bytes; [`write_atomic`] puts them on disk so that a reader never sees a
 //! half-written file and a failed write leaves an existing file untouched.
 
+pub use crate::table::fmt_f64;
+
+use crate::table::{RecordError, Table, Value};
+use serde::Serialize;
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -32,6 +36,9 @@ pub enum ExportError {
     /// The CSV encoder failed.
     #[error("CSV encoding failed: {0}")]
     Csv(#[from] csv::Error),
+    /// A row is not a flat record.
+    #[error("{0}")]
+    Record(#[from] RecordError),
     /// The JSON encoder failed.
     #[error("JSON encoding failed: {0}")]
     Json(#[from] serde_json::Error),
@@ -129,29 +136,46 @@ pub fn prepare_dir(dir: &Path) -> Result<(), ExportError> {
     ))
 }
 
-/// CSV bytes (RFC 4180 quoting, `\n` line ends) from a header and rows of already formatted
-/// fields. Every row must have as many fields as the header.
-pub fn csv_bytes(header: &[&str], rows: &[Vec<String>]) -> Result<Vec<u8>, ExportError> {
-    if let Some((i, r)) = rows
+/// CSV bytes of a typed table (RFC 4180 quoting, `\n` line ends), each value written by
+/// [`Value::to_field`] (the one float format). Every row must have as many fields as the
+/// header.
+pub fn csv_table(t: &Table) -> Result<Vec<u8>, ExportError> {
+    if let Some((i, r)) = t
+        .rows
         .iter()
         .enumerate()
-        .find(|(_, r)| r.len() != header.len())
+        .find(|(_, r)| r.len() != t.columns.len())
     {
         return Err(ExportError::CsvShape {
             row: i + 1,
             got: r.len(),
-            expected: header.len(),
+            expected: t.columns.len(),
         });
     }
     let mut w = csv::WriterBuilder::new()
         .terminator(csv::Terminator::Any(b'\n'))
         .from_writer(Vec::new());
-    w.write_record(header)?;
-    for r in rows {
-        w.write_record(r)?;
+    w.write_record(t.columns.iter().map(|c| c.as_bytes()))?;
+    for r in &t.rows {
+        w.write_record(r.iter().map(|v| v.to_field().into_owned()))?;
     }
     w.into_inner()
         .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
+}
+
+/// CSV bytes of records (`#[derive(Serialize, Default)]` structs): one column per field.
+pub fn csv_records<T: Serialize + Default>(rows: &[T]) -> Result<Vec<u8>, ExportError> {
+    csv_table(&Table::from_records(rows)?)
+}
+
+/// CSV bytes from a header and rows of already formatted text fields.
+pub fn csv_bytes(header: &[&str], rows: &[Vec<String>]) -> Result<Vec<u8>, ExportError> {
+    let mut t = Table::new(header.iter().map(|h| h.to_string()));
+    t.rows = rows
+        .iter()
+        .map(|r| r.iter().map(|f| Value::from(f.clone())).collect())
+        .collect();
+    csv_table(&t)
 }
 
 /// Pretty JSON bytes of any `Serialize` value, with a trailing newline (floats round-trip;
@@ -160,23 +184,6 @@ pub fn json_bytes<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, Ex
     let mut bytes = serde_json::to_vec_pretty(value)?;
     bytes.push(b'\n');
     Ok(bytes)
-}
-
-/// A float for CSV: the shortest representation that parses back to the same value; NaN and
-/// infinities as an empty field. Plain decimal notation (Rust's `{}`) for magnitudes in
-/// `[1e-5, 1e16)` and zero, the shortest exponent form (`{:e}`, e.g. `3.2e-13`) otherwise, so
-/// that tiny or huge values do not become hundreds of digits long.
-pub fn fmt_f64(v: f64) -> String {
-    if !v.is_finite() {
-        String::new()
-    } else if v == 0.0 {
-        // Also for -0.0.
-        "0".to_string()
-    } else if (1e-5..1e16).contains(&v.abs()) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
 }
 
 /// [`fmt_f64`] of an optional float; `None` is an empty field.

@@ -32,18 +32,23 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod apex;
-pub mod app;
 pub mod bvp;
-pub mod cli;
+pub mod choice;
 mod dop853_tableau;
 pub mod export;
 pub mod flight;
 pub mod integrate;
 pub mod model;
+#[cfg(feature = "scenario")]
 pub mod paper;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
 pub mod report;
+#[cfg(feature = "scenario")]
 pub mod scenario;
+#[cfg(feature = "scenario")]
+pub mod setting;
 pub mod sim;
 pub mod stance;
+pub mod table;

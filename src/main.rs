@@ -1,10 +1,13 @@
-//! The `hopsim` command line: parses arguments and hands them to [`hopsim::cli`].
+//! The `hopsim` command line: parses arguments ([`cli`]) and runs a command ([`commands`]).
+
+mod cli;
+mod commands;
 
 use clap::Parser;
 
 fn main() {
-    let cli = hopsim::cli::Cli::parse();
-    if let Err(e) = hopsim::cli::execute(cli) {
+    let cli = cli::Cli::parse();
+    if let Err(e) = cli::execute(cli) {
         eprintln!("error: {e:#}");
         std::process::exit(e.exit_code());
     }

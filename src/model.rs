@@ -222,3 +222,34 @@ mod tests {
         assert!((s.leg_rate() + td.l_d()).abs() < 1e-14);
     }
 }
+
+crate::choice! {
+    /// Why a step ended without reaching the next apex. A fall is a result, not an error: it is
+    /// data in runs and sweeps (it also implements [`std::error::Error`] for `?` in callers that
+    /// treat it as one).
+    pub enum Failure: "failure" {
+        /// The apex is at or below touchdown height (`Y_a <= cos(alpha)`): the leg cannot be placed.
+        Stumble = "stumble": "the apex is at or below the touchdown height: the leg cannot be placed",
+        /// The body reaches the ground in stance (`Y <= 0`, the leg rotated past horizontal).
+        Fall = "fall": "the body reaches the ground in stance",
+        /// The leg never returns to its rest length within the stance time bound.
+        NoLiftOff = "no_lift_off": "the leg never returns to its rest length within the stance time bound",
+        /// Lift-off with `Y' <= 0`: there is no flight phase.
+        NoFlight = "no_flight": "lift-off without upward speed: no flight phase",
+        /// Lift-off with `X' <= 0`: the runner bounces backwards.
+        BounceBackwards = "bounce_backwards": "lift-off without forward speed: the runner bounces backwards",
+        /// The integrator could not continue (step-size underflow).
+        IntegrationFailed = "integration_failed": "the integrator could not continue (step-size underflow)",
+    }
+}
+
+impl std::error::Error for Failure {}
+
+/// The leg: dimensionless stiffness `K` and angle of attack `alpha` (from vertical, rad).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Leg {
+    /// Dimensionless stiffness `K = k l0 / (m g)`.
+    pub k: f64,
+    /// Angle of attack from the vertical, rad.
+    pub alpha: f64,
+}

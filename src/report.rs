@@ -1,14 +1,13 @@
 //! SI reports of multi-step runs: the per-step records and the summary that `hopsim run`
 //! prints and writes, converted from the dimensionless simulation with the body's scales.
 
-use crate::export::{fmt_f64, fmt_opt};
 use crate::integrate::Stats;
 use crate::model::{alpha0_deg_from_vertical, Body};
 use crate::sim::{Run, RunOutcome, Sample, StepRecord};
 use serde::Serialize;
 
-/// One apex-to-apex step in SI units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One apex-to-apex step in SI units; the fields are the columns of `steps.csv`, in order.
+#[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct StepSummary {
     /// 1-based step number.
     pub step: usize,
@@ -64,52 +63,6 @@ impl StepSummary {
         }
     }
 }
-
-impl StepSummary {
-    /// The row of `steps.csv`, in the order of [`STEP_COLUMNS`] (empty fields for `None`).
-    pub fn csv_row(&self) -> Vec<String> {
-        vec![
-            self.step.to_string(),
-            fmt_f64(self.apex_height_m),
-            fmt_f64(self.apex_speed_m_s),
-            fmt_f64(self.contact_time_s),
-            fmt_opt(self.aerial_time_s),
-            fmt_opt(self.step_length_m),
-            fmt_f64(self.touchdown_time_s),
-            fmt_f64(self.lift_off_time_s),
-            fmt_f64(self.apex_time_s),
-            fmt_f64(self.foot_x_m),
-            fmt_f64(self.touchdown_vx_m_s),
-            fmt_f64(self.touchdown_vy_m_s),
-            fmt_f64(self.lift_off_angle_rad),
-            fmt_f64(self.peak_force_n),
-            fmt_f64(self.peak_force_bw),
-            fmt_f64(self.max_compression_m),
-            fmt_f64(self.energy_drift),
-        ]
-    }
-}
-
-/// The column names of `steps.csv`, in order.
-pub const STEP_COLUMNS: [&str; 17] = [
-    "step",
-    "apex_height_m",
-    "apex_speed_m_s",
-    "contact_time_s",
-    "aerial_time_s",
-    "step_length_m",
-    "touchdown_time_s",
-    "lift_off_time_s",
-    "apex_time_s",
-    "foot_x_m",
-    "touchdown_vx_m_s",
-    "touchdown_vy_m_s",
-    "lift_off_angle_rad",
-    "peak_force_n",
-    "peak_force_bw",
-    "max_compression_m",
-    "energy_drift",
-];
 
 /// What was run and how it ended, in SI units (the `summary.json` of `hopsim run`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -193,53 +146,33 @@ impl RunSummary {
     }
 }
 
-/// The column names of `trajectory.csv`, in order.
-pub const TRAJECTORY_COLUMNS: [&str; 10] = [
-    "t_s",
-    "x_m",
-    "y_m",
-    "vx_m_s",
-    "vy_m_s",
-    "leg_length_m",
-    "leg_force_n",
-    "phase",
-    "grf_x_n",
-    "grf_y_n",
-];
-
-/// A trajectory sample in SI units.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// A trajectory sample in SI units; the fields are the columns of `trajectory.csv`, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct SampleSi {
+    /// Time (s).
     pub t_s: f64,
+    /// Forward position (m).
     pub x_m: f64,
+    /// Height (m).
     pub y_m: f64,
+    /// Forward velocity (m/s).
     pub vx_m_s: f64,
+    /// Vertical velocity, positive upward (m/s).
     pub vy_m_s: f64,
+    /// Leg length (m; the rest length in flight).
     pub leg_length_m: f64,
+    /// Leg force (N).
     pub leg_force_n: f64,
+    /// `flight` or `stance`.
     pub phase: &'static str,
-    /// Ground reaction force on the body: horizontal (positive forward) and vertical (N).
+    /// Ground reaction force on the body: horizontal (positive forward) (N).
     pub grf_x_n: f64,
+    /// Ground reaction force on the body: vertical (N).
     pub grf_y_n: f64,
 }
 
 impl SampleSi {
-    /// The row of `trajectory.csv`, in the order of [`TRAJECTORY_COLUMNS`].
-    pub fn csv_row(&self) -> Vec<String> {
-        vec![
-            fmt_f64(self.t_s),
-            fmt_f64(self.x_m),
-            fmt_f64(self.y_m),
-            fmt_f64(self.vx_m_s),
-            fmt_f64(self.vy_m_s),
-            fmt_f64(self.leg_length_m),
-            fmt_f64(self.leg_force_n),
-            self.phase.to_string(),
-            fmt_f64(self.grf_x_n),
-            fmt_f64(self.grf_y_n),
-        ]
-    }
-
+    /// The sample `s` in SI units.
     pub fn new(s: &Sample, body: &Body) -> Self {
         let (l, v) = (body.leg_length_m, body.speed_scale());
         Self {
@@ -260,19 +193,11 @@ impl SampleSi {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::table::{record_columns, record_values, Value};
 
-    /// The CSV rows and the column lists cannot drift apart: the serde field names of the
-    /// records are the column names, in order.
+    /// The column contract of `steps.csv` and `trajectory.csv`: the records' fields, in order.
     #[test]
-    fn csv_columns_match_the_records() {
-        fn field_names<T: Serialize>(v: &T) -> Vec<String> {
-            // The csv crate writes a header of the field names, in declaration order.
-            let mut w = csv::Writer::from_writer(Vec::new());
-            w.serialize(v).unwrap();
-            let text = String::from_utf8(w.into_inner().unwrap()).unwrap();
-            let header = text.lines().next().unwrap().to_string();
-            header.split(',').map(str::to_string).collect()
-        }
+    fn csv_columns_are_the_record_fields() {
         let body = Body::new(80.0, 1.0);
         let rec = StepRecord {
             index: 1,
@@ -295,10 +220,34 @@ mod tests {
             energy_drift: 1e-12,
         };
         let step = StepSummary::new(&rec, &body);
-        assert_eq!(field_names(&step), STEP_COLUMNS);
-        let row = step.csv_row();
-        assert_eq!(row.len(), STEP_COLUMNS.len());
-        assert_eq!(row[4], "", "aerial_time_s of None is an empty field");
+        assert_eq!(
+            record_columns(&step).unwrap(),
+            [
+                "step",
+                "apex_height_m",
+                "apex_speed_m_s",
+                "contact_time_s",
+                "aerial_time_s",
+                "step_length_m",
+                "touchdown_time_s",
+                "lift_off_time_s",
+                "apex_time_s",
+                "foot_x_m",
+                "touchdown_vx_m_s",
+                "touchdown_vy_m_s",
+                "lift_off_angle_rad",
+                "peak_force_n",
+                "peak_force_bw",
+                "max_compression_m",
+                "energy_drift",
+            ]
+        );
+        let row = record_values(&step).unwrap();
+        assert_eq!(
+            row[4],
+            Value::Empty,
+            "aerial_time_s of None is an empty field"
+        );
         let sample = SampleSi::new(
             &Sample {
                 t: 0.0,
@@ -314,7 +263,24 @@ mod tests {
             },
             &body,
         );
-        assert_eq!(field_names(&sample), TRAJECTORY_COLUMNS);
-        assert_eq!(sample.csv_row().len(), TRAJECTORY_COLUMNS.len());
+        assert_eq!(
+            record_columns(&sample).unwrap(),
+            [
+                "t_s",
+                "x_m",
+                "y_m",
+                "vx_m_s",
+                "vy_m_s",
+                "leg_length_m",
+                "leg_force_n",
+                "phase",
+                "grf_x_n",
+                "grf_y_n",
+            ]
+        );
+        assert_eq!(
+            record_values(&sample).unwrap()[7],
+            Value::Text("flight".into())
+        );
     }
 }

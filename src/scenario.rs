@@ -1503,13 +1503,17 @@ mod tests {
 
     #[test]
     fn criterion_names_round_trip() {
-        for c in Criterion::ALL {
+        for &c in Criterion::ALL {
             assert_eq!(c.name().parse::<Criterion>(), Ok(c));
             let v: toml::Value = toml::Value::try_from(c).unwrap();
             assert_eq!(v.as_str(), Some(c.name()));
         }
         let e = "fixed_points".parse::<Criterion>().unwrap_err();
-        assert!(e.contains("expected steps, fixed-points or both"), "{e}");
+        assert!(
+            e.to_string()
+                .contains("expected steps, fixed-points or both"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -2,37 +2,16 @@
 //! until a failure, with per-step measures and a trajectory sampled at a fixed rate.
 //! Everything here is dimensionless (see [`crate::model`]); [`crate::report`] converts to SI.
 
-use crate::flight::{apex_after, ballistic, fall_time, rise_time, touchdown_after};
+use crate::apex::ApexMap;
+use crate::flight::{ballistic, fall_time, rise_time, touchdown_after};
 use crate::integrate::Stats;
-use crate::model::{Apex, State, Touchdown};
-use crate::stance::{Failure, LiftOff, StanceModel};
+use crate::model::{Apex, State};
+use crate::stance::{Failure, StanceModel};
 use serde::Serialize;
 
-/// The leg: dimensionless stiffness `K` and angle of attack `alpha` (from vertical, rad).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Leg {
-    pub k: f64,
-    pub alpha: f64,
-}
+pub use crate::model::Leg;
 
-/// One apex-to-apex map: the touchdown, the stance and the next apex.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hop {
-    pub touchdown: Touchdown,
-    pub lift_off: LiftOff,
-    pub apex: Apex,
-}
-
-/// The apex-to-apex map with any stance model.
-pub fn hop<M: StanceModel + ?Sized>(model: &M, leg: Leg, apex: &Apex) -> Result<Hop, Failure> {
-    let touchdown = touchdown_after(apex, leg.alpha)?;
-    let lift_off = model.stance(leg.k, &touchdown)?;
-    Ok(Hop {
-        touchdown,
-        lift_off,
-        apex: apex_after(&lift_off.state),
-    })
-}
+pub use crate::apex::Hop;
 
 /// Per-step measures of a completed apex-to-apex step (dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -89,20 +68,13 @@ impl RunOutcome {
     }
 }
 
-/// Phase of a trajectory sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Phase {
-    Flight,
-    Stance,
-}
-
-impl Phase {
-    pub fn name(&self) -> &'static str {
-        match self {
-            Phase::Flight => "flight",
-            Phase::Stance => "stance",
-        }
+crate::choice! {
+    /// Phase of a trajectory sample.
+    pub enum Phase: "phase" {
+        /// Ballistic flight, the leg off the ground.
+        Flight = "flight": "ballistic flight, the leg off the ground",
+        /// Contact, the foot on the ground.
+        Stance = "stance": "contact, the foot on the ground",
     }
 }
 
@@ -184,29 +156,56 @@ fn grid_times(opts: &RunOptions, a: f64, b: f64) -> Vec<f64> {
 
 fn flight_samples(opts: &RunOptions, from: &State, t_from: f64, t_to: f64, out: &mut Vec<Sample>) {
     for t in grid_times(opts, t_from, t_to) {
-        let s = ballistic(from, t - t_from);
-        out.push(Sample {
-            t,
-            x: s.x,
-            y: s.y,
-            vx: s.vx,
-            vy: s.vy,
-            leg_length: 1.0,
-            leg_force: 0.0,
-            force_x: 0.0,
-            force_y: 0.0,
-            phase: Phase::Flight,
-        });
+        out.push(flight_sample(&ballistic(from, t - t_from), t));
     }
 }
 
-/// Runs `opts.steps` apex-to-apex steps from the apex `start`.
-pub fn simulate<M: StanceModel + ?Sized>(
-    model: &M,
-    leg: Leg,
-    start: Apex,
-    opts: &RunOptions,
-) -> Run {
+/// The position and time of a run between hops.
+struct Clock {
+    /// Time of the current apex.
+    t: f64,
+    /// Forward position of the current apex.
+    x: f64,
+}
+
+fn flight_sample(s: &State, t: f64) -> Sample {
+    Sample {
+        t,
+        x: s.x,
+        y: s.y,
+        vx: s.vx,
+        vy: s.vy,
+        leg_length: 1.0,
+        leg_force: 0.0,
+        force_x: 0.0,
+        force_y: 0.0,
+        phase: Phase::Flight,
+    }
+}
+
+/// A stance state (foot-centred) as a global trajectory sample with its leg force.
+fn stance_sample(s: &State, t: f64, foot: f64, k: f64) -> Sample {
+    let l = s.leg_length();
+    // The leg pushes the body away from the foot, along (X, Y) / L.
+    let f = k * (1.0 - l).max(0.0);
+    Sample {
+        t,
+        x: s.x + foot,
+        y: s.y,
+        vx: s.vx,
+        vy: s.vy,
+        leg_length: l,
+        leg_force: f,
+        force_x: f * s.x / l,
+        force_y: f * s.y / l,
+        phase: Phase::Stance,
+    }
+}
+
+/// Runs `opts.steps` apex-to-apex steps from the apex `start` with the model as configured
+/// (its every stance measure recorded), through the apex map's hop iterator.
+pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &RunOptions) -> Run {
+    let map = ApexMap::with_model_as_given(*model, leg, start.energy());
     let mut run = Run {
         leg,
         start,
@@ -215,40 +214,18 @@ pub fn simulate<M: StanceModel + ?Sized>(
         trajectory: Vec::new(),
         stats: Stats::default(),
     };
-    let mut apex = start;
-    let mut t = opts.start_time;
-    let mut x = 0.0;
-    let mut pending: Option<usize> = None; // step whose aerial time waits for this touchdown
+    let mut hops = map.hops(start);
+    let mut clock = Clock {
+        t: opts.start_time,
+        x: 0.0,
+    };
     for index in 1..=opts.steps {
-        let fail = |run: &mut Run, failure| {
-            run.outcome = RunOutcome::Failed {
-                failure,
-                step: index,
-            };
-        };
-        let td = match touchdown_after(&apex, leg.alpha) {
-            Ok(td) => td,
-            Err(f) => {
-                fail(&mut run, f);
-                break;
-            }
-        };
+        let apex = hops.apex();
+        // The flight down to this touchdown (the hop fails before it if the leg cannot be
+        // placed, and then nothing is sampled, as no touchdown time exists).
         let t_fall = fall_time(&apex, leg.alpha).unwrap_or(0.0);
-        let t_td = t + t_fall;
-        let apex_state = State {
-            x,
-            y: apex.height,
-            vx: apex.speed,
-            vy: 0.0,
-        };
-        flight_samples(opts, &apex_state, t, t_td, &mut run.trajectory);
-        let x_td = x + apex.speed * t_fall;
-        let foot = x_td + leg.alpha.sin();
-        if let Some(prev) = pending.take() {
-            let p = &mut run.steps[prev];
-            p.aerial_time = Some(t_td - p.lift_off_time);
-            p.step_length = Some(foot - p.foot_x);
-        }
+        let t_td = clock.t + t_fall;
+        let foot = clock.x + apex.speed * t_fall + leg.alpha.sin();
         // Stance sample times: the grid inside this stance, relative to its touchdown.
         let local_times = |duration: f64| -> Vec<f64> {
             grid_times(opts, t_td, t_td + duration)
@@ -256,106 +233,129 @@ pub fn simulate<M: StanceModel + ?Sized>(
                 .map(|g| g - t_td)
                 .collect()
         };
-        let (lo, states) = match model.stance_sampled(leg.k, &td, &local_times) {
-            Ok(v) => v,
-            Err(f) => {
-                fail(&mut run, f);
+        let (hop, states) = match hops.next_sampled(&local_times) {
+            Some(Ok(v)) => v,
+            Some(Err(failure)) => {
+                // A failed stance follows a flight down to its touchdown.
+                if touchdown_after(&apex, leg.alpha).is_ok() {
+                    record_flight_down(&mut run, opts, &clock, &apex, t_td, foot);
+                }
+                run.outcome = RunOutcome::Failed {
+                    failure,
+                    step: index,
+                };
                 break;
             }
+            None => break,
         };
+        record_flight_down(&mut run, opts, &clock, &apex, t_td, foot);
+        let lo = hop.lift_off;
         run.stats.add(&lo.stats);
         // The same grid points, as global times.
         for (g, s) in grid_times(opts, t_td, t_td + lo.duration)
             .into_iter()
             .zip(states)
         {
-            let l = s.leg_length();
-            // The leg pushes the body away from the foot, along (X, Y) / L.
-            let f = leg.k * (1.0 - l).max(0.0);
-            run.trajectory.push(Sample {
-                t: g,
-                x: s.x + foot,
-                y: s.y,
-                vx: s.vx,
-                vy: s.vy,
-                leg_length: l,
-                leg_force: f,
-                force_x: f * s.x / l,
-                force_y: f * s.y / l,
-                phase: Phase::Stance,
-            });
+            run.trajectory.push(stance_sample(&s, g, foot, leg.k));
         }
         let t_lo = t_td + lo.duration;
-        let next = apex_after(&lo.state);
         let t_apex = t_lo + rise_time(&lo.state);
         let lo_global = State {
             x: lo.state.x + foot,
             ..lo.state
         };
         flight_samples(opts, &lo_global, t_lo, t_apex, &mut run.trajectory);
-        run.steps.push(StepRecord {
-            index,
-            touchdown_time: t_td,
-            lift_off_time: t_lo,
-            apex_time: t_apex,
-            foot_x: foot,
-            touchdown_vx: td.vx,
-            touchdown_vy: td.vy,
-            contact_time: lo.duration,
-            aerial_time: None,
-            step_length: None,
-            apex_height: next.height,
-            apex_speed: next.speed,
-            lift_off_angle: lo.state.leg_angle(),
-            lift_off_vx: lo.state.vx,
-            lift_off_vy: lo.state.vy,
-            max_compression: lo.max_compression,
-            peak_force: leg.k * lo.max_compression,
-            energy_drift: lo.energy_drift,
-        });
-        pending = Some(run.steps.len() - 1);
-        apex = next;
-        t = t_apex;
-        x = lo_global.x + lo.state.vx * rise_time(&lo.state);
+        run.steps
+            .push(step_record(index, &hop, t_td, t_lo, t_apex, foot, leg.k));
+        clock = Clock {
+            t: t_apex,
+            x: lo_global.x + lo.state.vx * rise_time(&lo.state),
+        };
     }
-    // The last completed step's flight ends at the touchdown that would follow, if any.
-    if let Some(prev) = pending {
-        if let Ok(t_fall) = fall_time(&apex, leg.alpha) {
-            let p = &mut run.steps[prev];
-            let t_td = t + t_fall;
-            p.aerial_time = Some(t_td - p.lift_off_time);
-            p.step_length = Some(x + apex.speed * t_fall + leg.alpha.sin() - p.foot_x);
+    finish_run(&mut run, opts, &clock, hops.apex(), leg);
+    run
+}
+
+/// The flight from the current apex down to the touchdown at `t_td`, and the aerial time and
+/// step length of the previous step, which end at this touchdown.
+fn record_flight_down(
+    run: &mut Run,
+    opts: &RunOptions,
+    clock: &Clock,
+    apex: &Apex,
+    t_td: f64,
+    foot: f64,
+) {
+    let apex_state = State {
+        x: clock.x,
+        y: apex.height,
+        vx: apex.speed,
+        vy: 0.0,
+    };
+    flight_samples(opts, &apex_state, clock.t, t_td, &mut run.trajectory);
+    if let Some(p) = run.steps.last_mut() {
+        p.aerial_time = Some(t_td - p.lift_off_time);
+        p.step_length = Some(foot - p.foot_x);
+    }
+}
+
+/// The per-step record of a completed hop.
+fn step_record(
+    index: usize,
+    hop: &Hop,
+    t_td: f64,
+    t_lo: f64,
+    t_apex: f64,
+    foot: f64,
+    k: f64,
+) -> StepRecord {
+    let (td, lo) = (&hop.touchdown, &hop.lift_off);
+    StepRecord {
+        index,
+        touchdown_time: t_td,
+        lift_off_time: t_lo,
+        apex_time: t_apex,
+        foot_x: foot,
+        touchdown_vx: td.vx,
+        touchdown_vy: td.vy,
+        contact_time: lo.duration,
+        aerial_time: None,
+        step_length: None,
+        apex_height: hop.apex.height,
+        apex_speed: hop.apex.speed,
+        lift_off_angle: lo.state.leg_angle(),
+        lift_off_vx: lo.state.vx,
+        lift_off_vy: lo.state.vy,
+        max_compression: lo.max_compression,
+        peak_force: k * lo.max_compression,
+        energy_drift: lo.energy_drift,
+    }
+}
+
+/// After the last hop: the last step's flight ends at the touchdown that would follow (if the
+/// leg can be placed), and a completed run's record closes with its final apex.
+fn finish_run(run: &mut Run, opts: &RunOptions, clock: &Clock, apex: Apex, leg: Leg) {
+    if run.outcome == RunOutcome::Completed {
+        if let (Some(p), Ok(t_fall)) = (run.steps.last_mut(), fall_time(&apex, leg.alpha)) {
+            p.aerial_time = Some(clock.t + t_fall - p.lift_off_time);
+            p.step_length = Some(clock.x + apex.speed * t_fall + leg.alpha.sin() - p.foot_x);
         }
     }
-    if opts.sample_interval.is_some() {
-        // Close the record with the final state.
+    if opts.sample_interval.is_some() && run.outcome == RunOutcome::Completed && clock.t >= 0.0 {
         let last = State {
-            x,
+            x: clock.x,
             y: apex.height,
             vx: apex.speed,
             vy: 0.0,
         };
-        if run.outcome == RunOutcome::Completed && t >= 0.0 {
-            run.trajectory.push(Sample {
-                t,
-                x: last.x,
-                y: last.y,
-                vx: last.vx,
-                vy: last.vy,
-                leg_length: 1.0,
-                leg_force: 0.0,
-                force_x: 0.0,
-                force_y: 0.0,
-                phase: Phase::Flight,
-            });
-        }
+        run.trajectory.push(flight_sample(&last, clock.t));
     }
-    run
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::Touchdown;
     use crate::stance::NumericalStance;
 
     #[test]

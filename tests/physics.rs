@@ -153,12 +153,9 @@ fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration() {
 #[test]
 fn integration_work_of_one_seyfarth_map_is_pinned() {
     // A silent slow-down (more steps, rejected steps, extra event iterations) fails here.
-    use hopsim::sim::hop;
     let s = hopsim::reference::seyfarth2002();
-    let stats = hop(&NumericalStance::default().for_maps(), s.leg, &s.start)
-        .unwrap()
-        .lift_off
-        .stats;
+    let map = hopsim::apex::ApexMap::new(NumericalStance::default(), s.leg, s.energy());
+    let stats = map.hop(&s.start).unwrap().lift_off.stats;
     assert_eq!(stats.accepted_steps, 8, "{stats:?}");
     assert_eq!(stats.rejected_steps, 0, "{stats:?}");
     assert_eq!(stats.event_iterations, 1, "{stats:?}");

@@ -1,10 +1,11 @@
 //! Stability of the apex map: the athletes' gaits as fixed points, and the steps-survived
 //! criterion against the fixed-point criterion on a coarse Seyfarth et al. (2002) grid.
 
-use hopsim::apex::{fixed_points, linspace, mask_iou, return_map, sweep, Criterion};
+use hopsim::apex::measure::{FixedPointsMeasure, StepsMeasure};
+use hopsim::apex::{linspace, mask_iou, sweep, ApexMap, Grid};
 use hopsim::apex::{FixedPointOptions, SweepOptions};
 use hopsim::bvp;
-use hopsim::model::{alpha_from_horizontal_deg, Touchdown};
+use hopsim::model::{alpha_from_horizontal_deg, Leg, Touchdown};
 use hopsim::stance::NumericalStance;
 
 /// Table 3 of the paper: athlete, V_X, V_Y, alpha (from vertical, rad).
@@ -33,15 +34,19 @@ fn each_athlete_gait_at_its_k_star_is_a_fixed_point() {
     //   8RM K* = 58.03  y* = 0.98986  slope +0.4570   (other: 1.384, slope 1.35)
     // slope_error 3e-6 to 9e-6; about 81 evaluations of P_e per search.
     let stance = NumericalStance::default();
-    let model = stance.for_maps();
     for (name, vx, vy, alpha) in ATHLETES {
         let td = Touchdown::new(vx, vy, alpha);
         let sol = bvp::solve(&td, &stance).unwrap();
         let y = alpha.cos() + 0.5 * vy * vy;
         let e = y + 0.5 * vx * vx;
-        let p = return_map(&model, sol.k_star, alpha, e, y).unwrap();
+        let leg = Leg {
+            k: sol.k_star,
+            alpha,
+        };
+        let map = ApexMap::new(stance, leg, e);
+        let p = map.next_height(y).unwrap();
         assert!((p - y).abs() < 1e-9, "{name}: P_e(y*) - y* = {:e}", p - y);
-        let r = fixed_points(&model, sol.k_star, alpha, e, &FixedPointOptions::default());
+        let r = map.fixed_points(&FixedPointOptions::default());
         let fp = r
             .fixed_points
             .iter()
@@ -75,16 +80,24 @@ fn steps_and_fixed_point_criteria_agree_on_a_coarse_seyfarth_grid() {
         .into_iter()
         .map(alpha_from_horizontal_deg)
         .collect();
-    let mut opts = SweepOptions::new(start);
-    opts.criterion = Criterion::Both;
-    let r = sweep(
-        &NumericalStance::default().for_maps(),
-        &ks,
-        &alphas,
-        &opts,
-        None,
+    let grid = Grid::new(ks.clone(), alphas.clone());
+    let measure = (
+        StepsMeasure { max_steps: 24 },
+        FixedPointsMeasure::default(),
     );
-    let (a, b) = (r.steps_mask(), r.fixed_point_mask());
+    let r = sweep(
+        NumericalStance::default(),
+        &grid,
+        &SweepOptions::new(start),
+        &measure,
+        &(),
+    );
+    let a: Vec<bool> = r.cells.iter().map(|c| c.output.0.survived).collect();
+    let b: Vec<bool> = r
+        .cells
+        .iter()
+        .map(|c| c.output.1.stable_apex_height.is_some())
+        .collect();
     let nk = ks.len();
     let mut differ = 0;
     let mut differ_inside = 0;
@@ -134,8 +147,7 @@ fn seyfarth_fixed_points_at_default_settings_match_a_much_tighter_run_to_1e9() {
     // driver at rtol = atol = 1e-13 with a 256-point scan.
     use hopsim::integrate::{Backend, Tolerances};
     let s = hopsim::reference::seyfarth2002();
-    let (k, alpha, e) = (s.leg.k, s.leg.alpha, s.energy());
-    let fast = NumericalStance::default().for_maps();
+    let fast = ApexMap::new(NumericalStance::default(), s.leg, s.energy());
     let tight = NumericalStance {
         tolerances: Tolerances {
             rtol: 1e-13,
@@ -143,14 +155,16 @@ fn seyfarth_fixed_points_at_default_settings_match_a_much_tighter_run_to_1e9() {
         },
         backend: Backend::OdeSolvers,
         ..NumericalStance::default()
-    }
-    .for_maps();
+    };
+    let tight = ApexMap::new(tight, s.leg, s.energy());
     let fine = FixedPointOptions {
         scan_points: 256,
         ..FixedPointOptions::default()
     };
-    let a = fixed_points(&fast, k, alpha, e, &FixedPointOptions::default()).fixed_points;
-    let b = fixed_points(&tight, k, alpha, e, &fine).fixed_points;
+    let a = fast
+        .fixed_points(&FixedPointOptions::default())
+        .fixed_points;
+    let b = tight.fixed_points(&fine).fixed_points;
     assert_eq!(a.len(), 2);
     assert_eq!(b.len(), 2);
     for (p, q) in a.iter().zip(&b) {

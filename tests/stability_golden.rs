@@ -13,11 +13,12 @@
 
 mod common;
 use common::{hopsim, repo};
-use hopsim::apex::{sweep, Criterion, SweepOptions};
-use hopsim::app::run::numerical_settings;
+use hopsim::apex::measure::{FixedPointsMeasure, StepsMeasure};
+use hopsim::apex::{sweep, Grid, SweepOptions};
 use hopsim::integrate::{Backend, Tolerances};
 use hopsim::model::alpha_from_horizontal_deg;
 use hopsim::scenario::{Range, Scenario};
+use hopsim::setting::numerical_stance;
 use hopsim::stance::{Dynamics, Stance};
 use std::path::PathBuf;
 
@@ -123,7 +124,8 @@ fn cli_masks() -> Vec<(Dynamics, Mask)> {
         .assert()
         .success();
     Dynamics::ALL
-        .into_iter()
+        .iter()
+        .copied()
         .map(|d| {
             let path = dir.path().join(format!("seyfarth2002/stability_{d}.csv"));
             let mut r = csv::Reader::from_path(&path).unwrap();
@@ -186,7 +188,7 @@ fn stable_regions_match_the_golden_masks() {
 #[ignore = "regenerates tests/golden/stability_<dynamics>.txt from a tight independent run"]
 fn regenerate_golden() {
     let s = Scenario::from_file(&repo("scenarios/seyfarth2002.toml")).unwrap();
-    let mut tight = numerical_settings(&s);
+    let mut tight = numerical_stance(&s);
     tight.tolerances = Tolerances {
         rtol: GOLDEN_TOLERANCE,
         atol: GOLDEN_TOLERANCE,
@@ -201,25 +203,26 @@ fn regenerate_golden() {
         .iter()
         .map(|&a| alpha_from_horizontal_deg(a))
         .collect();
-    let mut opts = SweepOptions::new(s.start_apex());
-    opts.max_steps = STEPS;
-    opts.criterion = Criterion::Both;
-    opts.fixed_points.scan_points = GOLDEN_SCAN_POINTS;
-    opts.fixed_points.map_noise = 1e-13;
-    let mut default_opts = opts;
-    default_opts.fixed_points.scan_points = SweepOptions::DEFAULT_SCAN_POINTS;
-    default_opts.fixed_points.map_noise = SweepOptions::new(s.start_apex()).fixed_points.map_noise;
-    for d in Dynamics::ALL {
-        let model = Stance::new(d, tight.for_maps());
-        let r = sweep(&model, &ks, &alphas, &opts, None);
+    let opts = SweepOptions::new(s.start_apex());
+    let grid = Grid::new(ks, alphas);
+    let default_measure = (
+        StepsMeasure { max_steps: STEPS },
+        FixedPointsMeasure::default(),
+    );
+    let mut measure = default_measure;
+    measure.1.options.scan_points = GOLDEN_SCAN_POINTS;
+    measure.1.options.map_noise = 1e-13;
+    for &d in Dynamics::ALL {
+        let r = sweep(Stance::new(d, tight), &grid, &opts, &measure, &());
         // The same sweep at the default settings (what the regular test runs through the CLI),
         // only to record how far the two are apart.
-        let default_model = Stance::new(d, numerical_settings(&s).for_maps());
-        let q = sweep(&default_model, &ks, &alphas, &default_opts, None);
+        let default_model = Stance::new(d, numerical_stance(&s));
+        let q = sweep(default_model, &grid, &opts, &default_measure, &());
         let mut max_dy = 0.0f64;
         let mut max_dslope = 0.0f64;
         let mut margin = f64::INFINITY;
         for (a, b) in r.cells.iter().zip(&q.cells) {
+            let (a, b) = (&a.output.1, &b.output.1);
             if let (Some(ya), Some(yb)) = (a.stable_apex_height, b.stable_apex_height) {
                 max_dy = max_dy.max((ya - yb).abs());
                 max_dslope = max_dslope.max((a.slope.unwrap() - b.slope.unwrap()).abs());
@@ -228,11 +231,12 @@ fn regenerate_golden() {
                 margin = margin.min((p.slope.abs() - 1.0).abs());
             }
         }
-        let agree = r.fixed_point_mask() == q.fixed_point_mask();
+        // The rule of criterion `both`: a stable fixed point.
+        let agree = r.stable_mask(&measure) == q.stable_mask(&default_measure);
         let mask = Mask {
             k_kn: k_kn.clone(),
             alpha0_deg: alpha0.clone(),
-            stable: r.fixed_point_mask(),
+            stable: r.stable_mask(&measure),
         };
         let settings = if d == Dynamics::Numerical {
             format!(

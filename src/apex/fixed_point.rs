@@ -1,7 +1,7 @@
 //! Fixed points `y* = P_e(y*)` of the 1-D apex map on its admissible range: a scan for sign
 //! changes of `P_e(y) - y`, Brent refinement, and the slope `P_e'(y*)` with an error estimate.
 
-use super::return_map::{admissible_range, return_map};
+use super::map::ApexMap;
 use crate::stance::StanceModel;
 use serde::Serialize;
 
@@ -195,8 +195,8 @@ fn slope(
     (f64::NAN, f64::INFINITY)
 }
 
-/// All fixed points of `P_e` (stiffness `k`, angle of attack `alpha` from vertical in rad,
-/// system energy `e`) found on the admissible range `(cos(alpha), e)`.
+/// All fixed points of the map's `P_e` found on its admissible range `(cos(alpha), e)`
+/// (also [`ApexMap::fixed_points`]).
 ///
 /// The range is scanned at `scan_points` points (evenly spaced in the touchdown's vertical
 /// speed, so dense near the touchdown height); every sign change of `P_e(y) - y`
@@ -204,15 +204,9 @@ fn slope(
 /// scan values as the bracket. Fixed points closer than the scan spacing to the edge of the
 /// region where the runner survives one step, or two fixed points inside one scan cell that
 /// the near-miss refinement does not separate, are not found.
-pub fn fixed_points<M: StanceModel + ?Sized>(
-    model: &M,
-    k: f64,
-    alpha: f64,
-    e: f64,
-    opts: &FixedPointOptions,
-) -> FixedPointSearch {
+pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> FixedPointSearch {
     let mut evaluations = 0usize;
-    let Some(range) = admissible_range(alpha, e) else {
+    let Some(range) = map.range() else {
         return FixedPointSearch {
             range: None,
             fixed_points: Vec::new(),
@@ -223,7 +217,7 @@ pub fn fixed_points<M: StanceModel + ?Sized>(
     let (lo, hi) = range;
     let mut p = |y: f64| {
         evaluations += 1;
-        return_map(model, k, alpha, e, y).ok()
+        map.next_height(y).ok()
     };
     let n = opts.scan_points.max(2);
     // Uniform in u = sqrt((y - lo) / (hi - lo)), i.e. in the touchdown's vertical speed: dense
@@ -320,10 +314,25 @@ mod tests {
     use crate::model::{alpha_from_horizontal_deg, Apex, Body};
     use crate::stance::{Dynamics, NumericalStance, Stance};
 
+    use crate::model::Leg;
+
     struct Seyfarth {
         k: f64,
         alpha: f64,
         e: f64,
+    }
+
+    impl Seyfarth {
+        fn map<M: StanceModel>(&self, model: M) -> ApexMap<M> {
+            ApexMap::new(
+                model,
+                Leg {
+                    k: self.k,
+                    alpha: self.alpha,
+                },
+                self.e,
+            )
+        }
     }
 
     /// K = 20000 * 1 / (80 * 9.81), alpha = 22 deg from vertical, apex 1.0 at 5 m/s.
@@ -369,8 +378,8 @@ mod tests {
         //   y* = 0.940267144355, slope -0.16131 +- 1e-5 (stable),
         //   y* = 1.337686381429, slope +1.68697 +- 2e-7 (unstable, saddle-node side).
         let s = seyfarth();
-        let model = NumericalStance::default().for_maps();
-        let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
+        let map = s.map(NumericalStance::default());
+        let r = map.fixed_points(&FixedPointOptions::default());
         let fp = &r.fixed_points;
         for p in fp {
             eprintln!("{p:?}");
@@ -384,7 +393,7 @@ mod tests {
         assert!(!above.stable && above.slope > 1.0);
         for p in fp {
             assert!(p.residual.abs() < 1e-9);
-            let again = return_map(&model, s.k, s.alpha, s.e, p.apex_height).unwrap();
+            let again = map.next_height(p.apex_height).unwrap();
             assert!((again - p.apex_height).abs() < 1e-9);
         }
     }
@@ -392,9 +401,9 @@ mod tests {
     #[test]
     fn slope_agrees_with_a_central_difference_at_another_step() {
         let s = seyfarth();
-        let model = NumericalStance::default().for_maps();
-        let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
-        let p = |y: f64| return_map(&model, s.k, s.alpha, s.e, y).unwrap();
+        let map = s.map(NumericalStance::default());
+        let r = map.fixed_points(&FixedPointOptions::default());
+        let p = |y: f64| map.next_height(y).unwrap();
         for fp in &r.fixed_points {
             let y = fp.apex_height;
             // A plain central difference at a step 1/10 of the search's (which is 2 % of the
@@ -422,9 +431,9 @@ mod tests {
     #[test]
     fn search_works_for_every_dynamics() {
         let s = seyfarth();
-        for d in Dynamics::ALL {
-            let model = Stance::new(d, NumericalStance::default().for_maps());
-            let r = fixed_points(&model, s.k, s.alpha, s.e, &FixedPointOptions::default());
+        for &d in Dynamics::ALL {
+            let map = s.map(Stance::new(d, NumericalStance::default()));
+            let r = map.fixed_points(&FixedPointOptions::default());
             eprintln!("{d}: {:?} ({} evaluations)", r.fixed_points, r.evaluations);
             assert!(r.defined_points > 0, "{d}");
             for p in &r.fixed_points {
@@ -435,13 +444,12 @@ mod tests {
 
     #[test]
     fn empty_range_does_nothing() {
-        let r = fixed_points(
-            &NumericalStance::default(),
-            20.0,
-            0.3,
-            0.5,
-            &FixedPointOptions::default(),
-        );
+        let leg = Leg {
+            k: 20.0,
+            alpha: 0.3,
+        };
+        let r = ApexMap::new(NumericalStance::default(), leg, 0.5)
+            .fixed_points(&FixedPointOptions::default());
         assert_eq!(r.range, None);
         assert_eq!(r.evaluations, 0);
         assert!(r.fixed_points.is_empty());

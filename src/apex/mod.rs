@@ -1,14 +1,15 @@
-//! The apex return map and its stability: the 1-D map `P_e` at fixed system energy, its fixed
-//! points and slopes, and (K, alpha) sweeps of the steps-survived and fixed-point criteria.
+//! The apex return map and its stability: the map as an object ([`ApexMap`]: the 1-D map
+//! `P_e` at fixed system energy, the full-state map, hops and orbits), its fixed points and
+//! slopes, and sweeps of per-cell measures over a grid.
 
 pub mod fixed_point;
-pub mod return_map;
+pub mod map;
+pub mod measure;
 pub mod sweep;
 
-pub use fixed_point::{
-    fixed_points, loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch,
-};
-pub use return_map::{admissible_range, cobweb, full_map, orbit, return_map, Orbit};
+pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
+pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
+pub use measure::{FixedPointsMeasure, Measure, StepsMeasure};
 pub use sweep::{
-    linspace, mask_iou, survived_steps, sweep, Cell, Criterion, SweepOptions, SweepResult,
+    linspace, mask_iou, par_map, sweep, Criterion, Grid, Progress, SweepOptions, SweepResult,
 };

@@ -1,45 +1,40 @@
-//! Stability charts over a (K, alpha) grid at one system energy: steps survived from a start
-//! apex (Seyfarth et al. 2002) and/or the fixed points of `P_e`, computed in parallel.
+//! Sweeps over a (K, alpha) grid at one system energy: any [`Measure`] per cell (steps
+//! survived from a start apex, fixed points of `P_e`, ...), computed in parallel with results
+//! that do not depend on the number of threads.
 
-use super::fixed_point::{fixed_points, FixedPoint, FixedPointOptions};
-use super::return_map::full_map;
-use crate::model::Apex;
-use crate::sim::Leg;
-use crate::stance::{Failure, StanceModel};
+use super::map::ApexMap;
+use super::measure::Measure;
+use crate::model::{Apex, Body, Leg};
+use crate::stance::StanceModel;
+use crate::table::{Table, Value};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
-use std::fmt;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use serde::Serialize;
 
-/// What a sweep computes per cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Criterion {
-    /// Steps survived from the start apex (the 24-step criterion).
-    #[default]
-    Steps,
-    /// Fixed points of `P_e` and their stability.
-    FixedPoints,
-    /// Both.
-    Both,
+crate::choice! {
+    /// What a sweep computes per cell.
+    pub enum Criterion: "criterion" {
+        /// Steps survived from the start apex (the 24-step criterion).
+        Steps = "steps": "steps survived from the start apex (Seyfarth et al. 2002)",
+        /// Fixed points of `P_e` and their stability.
+        FixedPoints = "fixed-points": "fixed points of the apex map P_e and their stability",
+        /// Both.
+        Both = "both": "both; the stable region is the fixed-point rule",
+    }
+}
+
+impl Default for Criterion {
+    fn default() -> Self {
+        Criterion::Steps
+    }
 }
 
 impl Criterion {
-    pub const ALL: [Criterion; 3] = [Criterion::Steps, Criterion::FixedPoints, Criterion::Both];
-
-    /// `steps`, `fixed-points` or `both`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Criterion::Steps => "steps",
-            Criterion::FixedPoints => "fixed-points",
-            Criterion::Both => "both",
-        }
-    }
-
+    /// Whether the steps survived are computed.
     pub fn compute_steps(&self) -> bool {
         matches!(self, Criterion::Steps | Criterion::Both)
     }
 
+    /// Whether the fixed points are computed.
     pub fn compute_fixed_points(&self) -> bool {
         matches!(self, Criterion::FixedPoints | Criterion::Both)
     }
@@ -55,55 +50,56 @@ impl Criterion {
     }
 }
 
-impl fmt::Display for Criterion {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
+/// The grid of a sweep: angles of attack (rows, from the vertical, rad) by dimensionless
+/// stiffnesses (columns). Cells are row-major: the cell of `alpha_values[i]` and
+/// `k_values[j]` is number `i * k_values.len() + j`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Grid {
+    /// Dimensionless stiffnesses `K` (columns).
+    pub k_values: Vec<f64>,
+    /// Angles of attack from the vertical, rad (rows).
+    pub alpha_values: Vec<f64>,
 }
 
-impl std::str::FromStr for Criterion {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "steps" => Ok(Criterion::Steps),
-            "fixed-points" => Ok(Criterion::FixedPoints),
-            "both" => Ok(Criterion::Both),
-            other => Err(format!(
-                "unknown criterion '{other}': expected steps, fixed-points or both"
-            )),
+impl Grid {
+    /// The grid of `alpha_values` rows by `k_values` columns.
+    pub fn new(k_values: Vec<f64>, alpha_values: Vec<f64>) -> Self {
+        Grid {
+            k_values,
+            alpha_values,
         }
     }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.k_values.len() * self.alpha_values.len()
+    }
+
+    /// Whether the grid has no cell.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The legs of the cells, row-major.
+    pub fn legs(&self) -> Vec<Leg> {
+        self.alpha_values
+            .iter()
+            .flat_map(|&alpha| self.k_values.iter().map(move |&k| Leg { k, alpha }))
+            .collect()
+    }
 }
 
-/// Settings of a sweep.
+/// Settings of a sweep that do not depend on the measure.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SweepOptions {
     /// The start apex (dimensionless); it fixes the system energy `e = Y_a + V_X^2 / 2`.
     pub start: Apex,
-    /// Apex-to-apex maps to survive (default 24).
-    pub max_steps: usize,
-    pub criterion: Criterion,
-    /// Settings of each cell's fixed-point search (default: 32 scan points with near-miss
-    /// refinement; see [`SweepOptions::DEFAULT_SCAN_POINTS`]).
-    pub fixed_points: FixedPointOptions,
 }
 
 impl SweepOptions {
-    /// Scan points of a sweep's fixed-point search: coarser than a single search's 64, which
-    /// the near-miss refinement makes up for in all but nearly merged pairs.
-    pub const DEFAULT_SCAN_POINTS: usize = 32;
-
-    /// Defaults (24 steps, steps criterion) from the start apex.
+    /// A sweep from the start apex `start`.
     pub fn new(start: Apex) -> Self {
-        Self {
-            start,
-            max_steps: 24,
-            criterion: Criterion::Steps,
-            fixed_points: FixedPointOptions {
-                scan_points: Self::DEFAULT_SCAN_POINTS,
-                ..FixedPointOptions::default()
-            },
-        }
+        Self { start }
     }
 
     /// The system energy of the start apex.
@@ -112,72 +108,70 @@ impl SweepOptions {
     }
 }
 
-/// One grid cell.
+/// Observes a sweep's progress (called from the worker threads). `()` observes nothing.
+pub trait Progress: Sync {
+    /// The sweep starts with `cells` cells.
+    fn start(&self, _cells: usize) {}
+    /// One more cell is done (in any order across threads).
+    fn cell_done(&self) {}
+    /// The sweep is over.
+    fn finish(&self) {}
+}
+
+impl Progress for () {}
+
+/// One grid cell and its measure.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Cell {
+pub struct Cell<O> {
     /// Dimensionless stiffness `K`.
     pub k: f64,
     /// Angle of attack from the vertical, rad.
     pub alpha_rad: f64,
-    /// Apex-to-apex maps completed from the start apex (at most `max_steps`); `None` when
-    /// not computed.
-    pub steps: Option<usize>,
-    /// The failure that ended the run (`None` if it survived or was not computed).
-    pub failure: Option<Failure>,
-    /// Fixed points of `P_e`, increasing in height (empty when none or not computed).
-    pub fixed_points: Vec<FixedPoint>,
-    /// The stable fixed point closest to the start apex height, and its slope.
-    pub stable_apex_height: Option<f64>,
-    pub slope: Option<f64>,
-    /// Evaluations of `P_e` by the fixed-point search.
-    pub evaluations: usize,
+    /// What the measure gave.
+    pub output: O,
 }
 
-/// A sweep's results. Cells are row-major with one row per angle: the cell of
-/// `alpha_values[i]` and `k_values[j]` is `cells[i * k_values.len() + j]`.
+/// A sweep's results, cells row-major as in [`Grid`].
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SweepResult {
-    /// Dimensionless stiffnesses (columns).
-    pub k_values: Vec<f64>,
-    /// Angles of attack from the vertical, rad (rows).
-    pub alpha_values: Vec<f64>,
+pub struct SweepResult<O> {
+    /// The grid.
+    pub grid: Grid,
     /// System energy of the start apex.
     pub energy: f64,
+    /// The start apex.
     pub start: Apex,
-    pub max_steps: usize,
-    pub criterion: Criterion,
-    pub cells: Vec<Cell>,
+    /// The cells.
+    pub cells: Vec<Cell<O>>,
 }
 
-impl SweepResult {
+impl<O> SweepResult<O> {
     /// Index of the cell at row `i_alpha`, column `i_k`.
     pub fn index(&self, i_alpha: usize, i_k: usize) -> usize {
-        i_alpha * self.k_values.len() + i_k
+        i_alpha * self.grid.k_values.len() + i_k
     }
 
-    pub fn cell(&self, i_alpha: usize, i_k: usize) -> &Cell {
+    /// The cell at row `i_alpha`, column `i_k`.
+    pub fn cell(&self, i_alpha: usize, i_k: usize) -> &Cell<O> {
         &self.cells[self.index(i_alpha, i_k)]
     }
 
-    /// Cells that survived all `max_steps` maps (all false when steps were not computed).
-    pub fn steps_mask(&self) -> Vec<bool> {
+    /// The stable region by the measure's rule (false where it has none).
+    pub fn stable_mask<X: Measure<Output = O>>(&self, measure: &X) -> Vec<bool> {
         self.cells
             .iter()
-            .map(|c| c.steps == Some(self.max_steps))
+            .map(|c| measure.stable(&c.output).unwrap_or(false))
             .collect()
     }
 
-    /// Cells with a stable fixed point.
-    pub fn fixed_point_mask(&self) -> Vec<bool> {
-        self.cells
-            .iter()
-            .map(|c| c.stable_apex_height.is_some())
-            .collect()
-    }
-
-    /// Total evaluations of `P_e` by the fixed-point searches.
-    pub fn evaluations(&self) -> usize {
-        self.cells.iter().map(|c| c.evaluations).sum()
+    /// The table of the sweep: `K`, `alpha_rad`, then the measure's columns.
+    pub fn table<X: Measure<Output = O>>(&self, measure: &X, body: &Body) -> Table {
+        let mut t = Table::new(["K", "alpha_rad"].into_iter().chain(measure.columns()));
+        for c in &self.cells {
+            let mut row = vec![Value::Float(c.k), Value::Float(c.alpha_rad)];
+            measure.values(&c.output, body, &mut row);
+            t.rows.push(row);
+        }
+        t
     }
 }
 
@@ -192,103 +186,71 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     }
 }
 
-/// Apex-to-apex maps completed from `start` with the full-state map (at most `max_steps`),
-/// and the failure that ended the run (`None` if it survived).
-pub fn survived_steps<M: StanceModel + ?Sized>(
-    model: &M,
-    leg: Leg,
-    start: Apex,
-    max_steps: usize,
-) -> (usize, Option<Failure>) {
-    let mut apex = start;
-    for i in 0..max_steps {
-        match full_map(model, leg, &apex) {
-            Ok(next) => apex = next,
-            Err(f) => return (i, Some(f)),
-        }
-    }
-    (max_steps, None)
-}
-
-fn compute_cell<M: StanceModel + ?Sized>(model: &M, k: f64, alpha: f64, o: &SweepOptions) -> Cell {
-    let mut cell = Cell {
-        k,
-        alpha_rad: alpha,
-        steps: None,
-        failure: None,
-        fixed_points: Vec::new(),
-        stable_apex_height: None,
-        slope: None,
-        evaluations: 0,
-    };
-    if o.criterion.compute_steps() {
-        let (n, f) = survived_steps(model, Leg { k, alpha }, o.start, o.max_steps);
-        cell.steps = Some(n);
-        cell.failure = f;
-    }
-    if o.criterion.compute_fixed_points() {
-        let r = fixed_points(model, k, alpha, o.energy(), &o.fixed_points);
-        if let Some(p) = r.stable_nearest(o.start.height) {
-            cell.stable_apex_height = Some(p.apex_height);
-            cell.slope = Some(p.slope);
-        }
-        cell.evaluations = r.evaluations;
-        cell.fixed_points = r.fixed_points;
-    }
-    cell
-}
-
 /// Maps `f` over `items` in parallel on the current rayon pool and returns the results in the
 /// order of `items`. Each item is computed on its own, so the results do not depend on the
-/// number of threads. `progress`, if given, is called after each finished item with the number
-/// of items finished so far (in any order across threads).
-pub fn par_map<T, R, F>(items: &[T], f: F, progress: Option<&(dyn Fn(usize) + Sync)>) -> Vec<R>
+/// number of threads. `progress` is told of each finished item (in any order across threads).
+pub fn par_map<T, R, F>(items: &[T], f: F, progress: &dyn Progress) -> Vec<R>
 where
     T: Sync,
     R: Send,
     F: Fn(&T) -> R + Sync + Send,
 {
-    let done = AtomicUsize::new(0);
-    items
+    progress.start(items.len());
+    let out = items
         .par_iter()
         .map(|item| {
             let r = f(item);
-            if let Some(p) = progress {
-                p(done.fetch_add(1, Ordering::Relaxed) + 1);
-            }
+            progress.cell_done();
             r
         })
-        .collect()
+        .collect();
+    progress.finish();
+    out
 }
 
-/// Sweeps the grid `alpha_values` (rows, from vertical, rad) × `k_values` (columns,
-/// dimensionless) in parallel on the current rayon pool (with [`par_map`]). The results do not
-/// depend on the number of threads (each cell is computed on its own and collected in cell
-/// order). `progress`, if given, is called after each finished cell with the number of cells
-/// finished so far (in any order across threads).
-pub fn sweep<M: StanceModel + ?Sized>(
-    model: &M,
-    k_values: &[f64],
-    alpha_values: &[f64],
+/// Sweeps `grid` with `measure` at the energy of the start apex, in parallel on the current
+/// rayon pool (with [`par_map`]). The results do not depend on the number of threads (each
+/// cell is computed on its own and collected in cell order).
+///
+/// ```
+/// use hopsim::apex::{sweep, Grid, StepsMeasure, SweepOptions};
+/// use hopsim::reference::seyfarth2002;
+/// use hopsim::stance::NumericalStance;
+///
+/// let s = seyfarth2002();
+/// let grid = Grid::new(vec![20.0, 25.48, 30.0], vec![0.35, 0.384]);
+/// let measure = StepsMeasure { max_steps: 24 };
+/// let r = sweep(NumericalStance::default(), &grid, &SweepOptions::new(s.start), &measure, &());
+/// let mask = r.stable_mask(&measure);
+/// assert_eq!(mask.len(), 6);
+/// assert!(mask[4]); // K = 25.48, alpha = 22 deg: the Seyfarth runner survives
+/// ```
+pub fn sweep<M, X>(
+    model: M,
+    grid: &Grid,
     opts: &SweepOptions,
-    progress: Option<&(dyn Fn(usize) + Sync)>,
-) -> SweepResult {
-    let grid: Vec<(f64, f64)> = alpha_values
-        .iter()
-        .flat_map(|&alpha| k_values.iter().map(move |&k| (k, alpha)))
-        .collect();
+    measure: &X,
+    progress: &dyn Progress,
+) -> SweepResult<X::Output>
+where
+    M: StanceModel + Copy,
+    X: Measure,
+{
+    let energy = opts.energy();
+    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
     let cells = par_map(
-        &grid,
-        |&(k, alpha)| compute_cell(model, k, alpha, opts),
+        &grid.legs(),
+        |&leg| Cell {
+            k: leg.k,
+            alpha_rad: leg.alpha,
+            output: measure.compute(&map.with_leg(leg), opts.start),
+        },
         progress,
     );
     SweepResult {
-        k_values: k_values.to_vec(),
-        alpha_values: alpha_values.to_vec(),
-        energy: opts.energy(),
+        grid: grid.clone(),
+        energy,
         start: opts.start,
-        max_steps: opts.max_steps,
-        criterion: opts.criterion,
         cells,
     }
 }
@@ -308,8 +270,10 @@ pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{alpha_from_horizontal_deg, Body};
+    use crate::apex::measure::{CriterionMeasure, FixedPointsMeasure, StepsMeasure};
+    use crate::model::alpha_from_horizontal_deg;
     use crate::stance::NumericalStance;
+    use std::sync::atomic::{AtomicUsize, Ordering};
 
     fn seyfarth_start() -> Apex {
         Apex {
@@ -319,7 +283,7 @@ mod tests {
     }
 
     /// k in kN/m and alpha0 in degrees to the grid's K and alpha.
-    fn grid(k_kn: (f64, f64, usize), a0: (f64, f64, usize)) -> (Vec<f64>, Vec<f64>) {
+    fn grid(k_kn: (f64, f64, usize), a0: (f64, f64, usize)) -> Grid {
         let body = Body::new(80.0, 1.0);
         let ks = linspace(k_kn.0, k_kn.1, k_kn.2)
             .into_iter()
@@ -329,12 +293,32 @@ mod tests {
             .into_iter()
             .map(alpha_from_horizontal_deg)
             .collect();
-        (ks, alphas)
+        Grid::new(ks, alphas)
+    }
+
+    /// Counts the cells it is told of.
+    #[derive(Default)]
+    struct Count {
+        started: AtomicUsize,
+        done: AtomicUsize,
+        finished: AtomicUsize,
+    }
+
+    impl Progress for Count {
+        fn start(&self, cells: usize) {
+            self.started.store(cells, Ordering::Relaxed);
+        }
+        fn cell_done(&self) {
+            self.done.fetch_add(1, Ordering::Relaxed);
+        }
+        fn finish(&self) {
+            self.finished.fetch_add(1, Ordering::Relaxed);
+        }
     }
 
     #[test]
     fn criterion_names_round_trip() {
-        for c in Criterion::ALL {
+        for &c in Criterion::ALL {
             assert_eq!(c.name().parse::<Criterion>().unwrap(), c);
             assert_eq!(
                 serde_json::to_string(&c).unwrap(),
@@ -357,22 +341,21 @@ mod tests {
 
     #[test]
     fn results_are_identical_on_one_and_two_threads() {
-        let (ks, alphas) = grid((10.0, 40.0, 5), (60.0, 75.0, 4));
-        let mut opts = SweepOptions::new(seyfarth_start());
-        opts.criterion = Criterion::Both;
-        opts.fixed_points.scan_points = 16;
-        let model = NumericalStance::default().for_maps();
+        let g = grid((10.0, 40.0, 5), (60.0, 75.0, 4));
+        let opts = SweepOptions::new(seyfarth_start());
+        let mut measure = CriterionMeasure::new(Criterion::Both, 24);
+        measure.fixed_points.options.scan_points = 16;
+        let model = NumericalStance::default();
         let run = |n: usize| {
-            let count = AtomicUsize::new(0);
-            let tick = |_: usize| {
-                count.fetch_add(1, Ordering::Relaxed);
-            };
+            let count = Count::default();
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .unwrap();
-            let r = pool.install(|| sweep(&model, &ks, &alphas, &opts, Some(&tick)));
-            assert_eq!(count.load(Ordering::Relaxed), ks.len() * alphas.len());
+            let r = pool.install(|| sweep(model, &g, &opts, &measure, &count));
+            assert_eq!(count.started.load(Ordering::Relaxed), g.len());
+            assert_eq!(count.done.load(Ordering::Relaxed), g.len());
+            assert_eq!(count.finished.load(Ordering::Relaxed), 1);
             r
         };
         let (a, b) = (run(1), run(2));
@@ -382,8 +365,9 @@ mod tests {
             serde_json::to_string(&b).unwrap()
         );
         assert_eq!(a, b);
-        assert!(a.cells.iter().any(|c| c.steps == Some(24)));
-        assert!(a.cells.iter().any(|c| c.failure.is_some()));
+        let steps = |c: &Cell<<CriterionMeasure as Measure>::Output>| c.output.0.unwrap();
+        assert!(a.cells.iter().any(|c| steps(c).steps == 24));
+        assert!(a.cells.iter().any(|c| steps(c).failure.is_some()));
     }
 
     #[test]
@@ -394,44 +378,56 @@ mod tests {
             |&i: &u64| -> f64 { (0..(i % 7) * 1000).fold(i as f64, |x, j| (x + j as f64).sqrt()) };
         let expected: Vec<f64> = items.iter().map(f).collect();
         let run = |n: usize| {
-            let count = AtomicUsize::new(0);
-            let last = AtomicUsize::new(0);
-            let tick = |done: usize| {
-                count.fetch_add(1, Ordering::Relaxed);
-                last.fetch_max(done, Ordering::Relaxed);
-            };
+            let count = Count::default();
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .unwrap();
-            let r = pool.install(|| par_map(&items, f, Some(&tick)));
-            assert_eq!(count.load(Ordering::Relaxed), items.len());
-            assert_eq!(last.load(Ordering::Relaxed), items.len());
+            let r = pool.install(|| par_map(&items, f, &count));
+            assert_eq!(count.done.load(Ordering::Relaxed), items.len());
             r
         };
         let (a, b) = (run(1), run(2));
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&a), bits(&expected));
         assert_eq!(bits(&b), bits(&expected));
-        assert!(par_map(&[] as &[u64], f, None).is_empty());
+        assert!(par_map(&[] as &[u64], f, &()).is_empty());
     }
 
     #[test]
     fn row_major_layout_alpha_rows_k_columns() {
-        let (ks, alphas) = grid((10.0, 30.0, 3), (65.0, 70.0, 2));
+        let g = grid((10.0, 30.0, 3), (65.0, 70.0, 2));
         let opts = SweepOptions::new(seyfarth_start());
-        let r = sweep(
-            &NumericalStance::default().for_maps(),
-            &ks,
-            &alphas,
-            &opts,
-            None,
-        );
+        let m = StepsMeasure::default();
+        let r = sweep(NumericalStance::default(), &g, &opts, &m, &());
         assert_eq!(r.cells.len(), 6);
-        for (i, a) in alphas.iter().enumerate() {
-            for (j, k) in ks.iter().enumerate() {
+        for (i, a) in g.alpha_values.iter().enumerate() {
+            for (j, k) in g.k_values.iter().enumerate() {
                 assert_eq!((r.cell(i, j).alpha_rad, r.cell(i, j).k), (*a, *k));
             }
         }
+        let t = r.table(&m, &Body::new(80.0, 1.0));
+        assert_eq!(
+            t.columns,
+            ["K", "alpha_rad", "steps", "survived", "failure"]
+        );
+        assert_eq!(t.rows.len(), 6);
+    }
+
+    #[test]
+    fn a_sweep_cell_is_the_measure_of_its_map() {
+        let g = grid((20.0, 20.0, 1), (68.0, 68.0, 1));
+        let start = seyfarth_start();
+        let m = FixedPointsMeasure::default();
+        let r = sweep(
+            NumericalStance::default(),
+            &g,
+            &SweepOptions::new(start),
+            &m,
+            &(),
+        );
+        let leg = g.legs()[0];
+        let map = ApexMap::new(NumericalStance::default(), leg, start.energy());
+        assert_eq!(r.cells[0].output, m.compute(&map, start));
     }
 }

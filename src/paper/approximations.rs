@@ -219,7 +219,7 @@ pub fn figure4_data(stance: &NumericalStance) -> Figure4 {
                 lo.duration < eps * PI,
             ))
         },
-        None,
+        &(),
     );
     let restricted = pts.iter().flatten().filter(|p| p.1).count();
     let points: Vec<ErrorPoint> = pts.into_iter().flatten().map(|p| p.0).collect();

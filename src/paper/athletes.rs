@@ -467,7 +467,7 @@ pub fn athlete_tables(
     stance: &NumericalStance,
     file: &AthleteFile,
 ) -> Result<AthleteTables, PaperError> {
-    let rows = par_map(&file.athlete, |a| athlete_result(stance, a), None)
+    let rows = par_map(&file.athlete, |a| athlete_result(stance, a), &())
         .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
     let groups = group_results(file, &rows);

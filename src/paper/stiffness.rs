@@ -57,7 +57,7 @@ fn solve_all(stance: &NumericalStance, tds: &[Touchdown]) -> Vec<Option<(f64, f6
     par_map(
         tds,
         |td| bvp::solve(td, stance).ok().map(|s| (s.k_star, s.t_star)),
-        None,
+        &(),
     )
 }
 

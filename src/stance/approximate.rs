@@ -9,17 +9,27 @@ use std::f64::consts::{FRAC_PI_2, PI};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ApproximateStance;
 
-/// Polar state `(L, theta, L', theta')` of the closed forms at time `t` after touchdown.
+/// `theta(T) = theta_d sinh(T) - alpha cosh(T)` (18).
+pub fn theta(td: &Touchdown, t: f64) -> f64 {
+    td.theta_d() * t.sinh() - td.alpha * t.cosh()
+}
+
+/// `L(T) = 1 - L_d sin(w T) / w - (1 - cos(w T)) / w^2`, `w = sqrt(K)` (20).
+pub fn leg_length(k: f64, td: &Touchdown, t: f64) -> f64 {
+    let w = k.sqrt();
+    let (s, c) = (w * t).sin_cos();
+    1.0 - td.l_d() * s / w - (1.0 - c) / (w * w)
+}
+
+/// Polar state `(L, theta, L', theta')` of the closed forms (18), (20) at time `t` after
+/// touchdown.
 fn polar(k: f64, td: &Touchdown, t: f64) -> (f64, f64, f64, f64) {
     let w = k.sqrt();
     let (th_d, l_d, a) = (td.theta_d(), td.l_d(), td.alpha);
     let (s, c) = (w * t).sin_cos();
-    let (sh, ch) = (t.sinh(), t.cosh());
-    let l = 1.0 - l_d * s / w - (1.0 - c) / (w * w);
     let dl = -l_d * c - s / w;
-    let th = th_d * sh - a * ch;
-    let dth = th_d * ch - a * sh;
-    (l, th, dl, dth)
+    let dth = th_d * t.cosh() - a * t.sinh();
+    (leg_length(k, td, t), theta(td, t), dl, dth)
 }
 
 /// Cartesian state of the polar state `(L, theta, L', theta')` (foot at the origin).
@@ -54,7 +64,7 @@ impl StanceModel for ApproximateStance {
         "approximate"
     }
 
-    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         if !(k > 0.0 && k.is_finite()) || td.l_d() <= 0.0 {
             // No stiffness, or the leg would not be compressed at all (as the numerical model).
             return Err(Failure::NoFlight);

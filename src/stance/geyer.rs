@@ -66,7 +66,7 @@ impl StanceModel for GeyerStance {
         "geyer"
     }
 
-    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         if !(k > 0.0 && k.is_finite()) || td.l_d() <= 0.0 {
             // No stiffness, or the leg would not be compressed at all (as the numerical model).
             return Err(Failure::NoFlight);

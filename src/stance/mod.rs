@@ -10,48 +10,10 @@ pub use approximate::ApproximateStance;
 pub use geyer::GeyerStance;
 pub use numerical::NumericalStance;
 
+pub use crate::model::Failure;
+
 use crate::integrate::Stats;
 use crate::model::{State, Touchdown};
-use serde::{Deserialize, Serialize};
-use std::fmt;
-
-/// Why a step ended without reaching the next apex. A fall is a result, not an error.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Failure {
-    /// The apex is at or below touchdown height (`Y_a <= cos(alpha)`): the leg cannot be placed.
-    Stumble,
-    /// The body reaches the ground in stance (`Y <= 0`, the leg rotated past horizontal).
-    Fall,
-    /// The leg never returns to its rest length within the stance time bound.
-    NoLiftOff,
-    /// Lift-off with `Y' <= 0`: there is no flight phase.
-    NoFlight,
-    /// Lift-off with `X' <= 0`: the runner bounces backwards.
-    BounceBackwards,
-    /// The integrator could not continue (step-size underflow).
-    IntegrationFailed,
-}
-
-impl Failure {
-    /// The snake_case name used in tables, CSV and JSON.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Failure::Stumble => "stumble",
-            Failure::Fall => "fall",
-            Failure::NoLiftOff => "no_lift_off",
-            Failure::NoFlight => "no_flight",
-            Failure::BounceBackwards => "bounce_backwards",
-            Failure::IntegrationFailed => "integration_failed",
-        }
-    }
-}
-
-impl fmt::Display for Failure {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
 
 /// The end of a successful stance, in dimensionless units, foot at the origin.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,12 +31,28 @@ pub struct LiftOff {
 }
 
 /// A stance model: the contact phase at dimensionless stiffness `K`.
+///
+/// A model computes the stance until the leg regains its rest length
+/// ([`StanceModel::rest_length_return`]); the lift-off checks, sampling and map settings have
+/// defaults. Adding a model is one file with this trait and a line in [`Dynamics`] and
+/// [`Stance`]: the apex map, fixed points, sweeps and the boundary-value problem
+/// ([`crate::bvp::solve`]) then work with it.
 pub trait StanceModel: Send + Sync {
     /// Short name (`numerical`, `approximate`, `geyer`).
     fn name(&self) -> &'static str;
 
+    /// The stance from `td` until the leg regains its rest length, without the lift-off
+    /// checks of [`check_lift_off`] (the boundary-value problem needs the angle there whatever
+    /// the velocity), or the failure that prevents it.
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure>;
+
     /// The lift-off that follows `td`, or the failure that prevents it.
-    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure>;
+    #[inline]
+    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        let lo = self.rest_length_return(k, td)?;
+        check_lift_off(&lo.state)?;
+        Ok(lo)
+    }
 
     /// States at the given times since touchdown (each within `[0, duration]` of a successful
     /// stance), for trajectories and plots.
@@ -92,6 +70,15 @@ pub trait StanceModel: Send + Sync {
         let t = times(lo.duration);
         Ok((lo, self.sample(k, td, &t)))
     }
+
+    /// The configuration for apex maps, where only the lift-off state matters (a model may
+    /// skip work such as locating the largest compression precisely). The apex map applies it.
+    fn for_maps(self) -> Self
+    where
+        Self: Sized,
+    {
+        self
+    }
 }
 
 /// Lift-off checks shared by every model: forward and upward motion are needed for a flight.
@@ -105,8 +92,8 @@ pub fn check_lift_off(state: &State) -> Result<(), Failure> {
     }
 }
 
-/// The lift-off of a closed-form model: the shared lift-off checks, and the energy change
-/// from touchdown (closed forms need not conserve it).
+/// The rest-length return of a closed-form model, with the energy change from touchdown
+/// (closed forms need not conserve it).
 pub(crate) fn closed_form_lift_off(
     k: f64,
     td: &Touchdown,
@@ -114,7 +101,6 @@ pub(crate) fn closed_form_lift_off(
     state: State,
     max_compression: f64,
 ) -> Result<LiftOff, Failure> {
-    check_lift_off(&state)?;
     let e0 = td.state().energy(k);
     Ok(LiftOff {
         duration,
@@ -125,57 +111,21 @@ pub(crate) fn closed_form_lift_off(
     })
 }
 
-/// The choice of stance dynamics, as named on the command line and in scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Dynamics {
-    /// The full nonlinear equations (11), integrated numerically.
-    #[default]
-    Numerical,
-    /// The paper's linearised closed-form stance (17)-(20).
-    Approximate,
-    /// Geyer, Seyfarth & Blickhan (2005).
-    Geyer,
-}
-
-impl Dynamics {
-    pub const ALL: [Dynamics; 3] = [Dynamics::Numerical, Dynamics::Approximate, Dynamics::Geyer];
-
-    pub fn name(&self) -> &'static str {
-        match self {
-            Dynamics::Numerical => "numerical",
-            Dynamics::Approximate => "approximate",
-            Dynamics::Geyer => "geyer",
-        }
-    }
-
-    /// One line saying what the model is and when to use it.
-    pub fn describe(&self) -> &'static str {
-        match self {
-            Dynamics::Numerical => "full nonlinear stance equations (11), adaptive 8th-order integration",
-            Dynamics::Approximate => "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
-            Dynamics::Geyer => "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
-        }
+crate::choice! {
+    /// The choice of stance dynamics, as named on the command line and in scenarios.
+    pub enum Dynamics: "dynamics" {
+        /// The full nonlinear equations (11), integrated numerically.
+        Numerical = "numerical": "full nonlinear stance equations (11), adaptive 8th-order integration",
+        /// The paper's linearised closed-form stance (17)-(20).
+        Approximate = "approximate": "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
+        /// Geyer, Seyfarth & Blickhan (2005).
+        Geyer = "geyer": "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
     }
 }
 
-impl fmt::Display for Dynamics {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl std::str::FromStr for Dynamics {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "numerical" => Ok(Dynamics::Numerical),
-            "approximate" => Ok(Dynamics::Approximate),
-            "geyer" => Ok(Dynamics::Geyer),
-            other => Err(format!(
-                "unknown dynamics '{other}': expected numerical, approximate or geyer"
-            )),
-        }
+impl Default for Dynamics {
+    fn default() -> Self {
+        Dynamics::Numerical
     }
 }
 
@@ -224,11 +174,27 @@ impl StanceModel for Stance {
     }
 
     #[inline]
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        match self {
+            Stance::Numerical(s) => s.rest_length_return(k, td),
+            Stance::Approximate(s) => s.rest_length_return(k, td),
+            Stance::Geyer(s) => s.rest_length_return(k, td),
+        }
+    }
+
+    #[inline]
     fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         match self {
             Stance::Numerical(s) => s.stance(k, td),
             Stance::Approximate(s) => s.stance(k, td),
             Stance::Geyer(s) => s.stance(k, td),
+        }
+    }
+
+    fn for_maps(self) -> Self {
+        match self {
+            Stance::Numerical(s) => Stance::Numerical(s.for_maps()),
+            other => other,
         }
     }
 
@@ -261,7 +227,7 @@ mod tests {
     #[test]
     fn stance_enum_dispatches_to_each_model() {
         let td = Touchdown::new(1.60, 0.245, 0.50);
-        for d in Dynamics::ALL {
+        for &d in Dynamics::ALL {
             let s = Stance::new(d, NumericalStance::default());
             assert_eq!(s.name(), d.name());
             assert_eq!(s.dynamics(), d);

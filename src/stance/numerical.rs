@@ -210,8 +210,16 @@ impl StanceModel for NumericalStance {
         "numerical"
     }
 
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        self.to_rest_length(k, td, None)
+    }
+
     fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         self.integrate(k, td, None)
+    }
+
+    fn for_maps(self) -> Self {
+        NumericalStance::for_maps(self)
     }
 
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {

@@ -1,50 +1,25 @@
 //! `hopsim stability`: sweeps a (stiffness, angle of attack) grid at a scenario's system energy
-//! with [`crate::apex::sweep()`], for one or all stance dynamics; writes one CSV per dynamics,
+//! with [`hopsim::apex::sweep()`], for one or all stance dynamics; writes one CSV per dynamics,
 //! heat maps, a comparison of the stable regions, and prints a summary.
 
 use super::return_map::dynamics_color;
-use super::run::numerical_settings;
-use super::{prepare, write};
-use crate::apex::{self, mask_iou, SweepOptions, SweepResult};
 use crate::cli::{CliError, DynamicsChoice, StabilityArgs};
-use crate::export::{csv_bytes, fmt_f64, fmt_opt, json_bytes};
-use crate::model::{alpha0_deg_from_vertical, Body};
-use crate::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
-use crate::scenario::{
+use crate::commands::{prepare, write};
+use anyhow::anyhow;
+use hopsim::apex::measure::CriterionMeasure;
+use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
+use hopsim::export::{csv_table, json_bytes};
+use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
+use hopsim::scenario::{
     parse_range, AngleAxis, Criterion, Scenario, StabilityGrid, StiffnessAxis,
     DEFAULT_STABILITY_STEPS,
 };
-use crate::stance::{Dynamics, Stance};
-use anyhow::anyhow;
+use hopsim::setting::{self, Axes};
+use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-
-/// Columns of `stability_<dynamics>.csv`.
-pub const STABILITY_COLUMNS: [&str; 13] = [
-    "k_kn_per_m",
-    "K",
-    "alpha0_deg",
-    "alpha_rad",
-    "steps",
-    "survived",
-    "failure",
-    "fixed_points",
-    "stable_apex_height_m",
-    "stable_apex_height",
-    "slope",
-    "stable",
-    "in_stable_region",
-];
-
-/// The stable-region rule: survived for `steps`, a stable fixed point otherwise.
-pub fn stable_mask(r: &SweepResult, c: Criterion) -> Vec<bool> {
-    match c {
-        Criterion::Steps => r.steps_mask(),
-        Criterion::FixedPoints | Criterion::Both => r.fixed_point_mask(),
-    }
-}
 
 /// The grid from the command line and the scenario's `[stability]` table; every error names
 /// the flag or key concerned.
@@ -130,70 +105,6 @@ fn bad_msg(e: String) -> CliError {
     CliError::input(anyhow!(e))
 }
 
-/// The axes of a grid, in the units the grid was given in.
-struct Axes {
-    /// Stiffness values in their own unit (kN/m or K) and the dimensionless `K`.
-    k_axis: Vec<f64>,
-    k_values: Vec<f64>,
-    k_kn: Vec<f64>,
-    /// Angle values in their own unit (alpha0 deg or alpha rad) and `alpha` from vertical.
-    a_axis: Vec<f64>,
-    alpha_values: Vec<f64>,
-    alpha0_deg: Vec<f64>,
-    physical: (bool, bool),
-}
-
-impl Axes {
-    fn new(g: &StabilityGrid, body: &Body) -> Axes {
-        let k_axis = g.stiffness.range().values();
-        let k_values = g.stiffness.dimensionless_values(body);
-        let k_kn = match g.stiffness {
-            StiffnessAxis::KknPerM(_) => k_axis.clone(),
-            StiffnessAxis::K(_) => k_values
-                .iter()
-                .map(|&k| body.physical_stiffness(k) / 1000.0)
-                .collect(),
-        };
-        let a_axis = g.angle.range().values();
-        let alpha_values = g.angle.alpha_values();
-        let alpha0_deg = match g.angle {
-            AngleAxis::Alpha0Deg(_) => a_axis.clone(),
-            AngleAxis::AlphaRad(_) => alpha_values
-                .iter()
-                .map(|&a| alpha0_deg_from_vertical(a))
-                .collect(),
-        };
-        Axes {
-            k_axis,
-            k_values,
-            k_kn,
-            a_axis,
-            alpha_values,
-            alpha0_deg,
-            physical: (
-                matches!(g.stiffness, StiffnessAxis::KknPerM(_)),
-                matches!(g.angle, AngleAxis::Alpha0Deg(_)),
-            ),
-        }
-    }
-
-    fn x_label(&self) -> &'static str {
-        if self.physical.0 {
-            "leg stiffness k (kN/m)"
-        } else {
-            "dimensionless stiffness K = k l0 / (m g)"
-        }
-    }
-
-    fn y_label(&self) -> &'static str {
-        if self.physical.1 {
-            "angle of attack alpha0 (deg, from horizontal)"
-        } else {
-            "angle of attack alpha (rad, from vertical)"
-        }
-    }
-}
-
 #[derive(Serialize)]
 struct GridSummary {
     stiffness_axis: &'static str,
@@ -234,11 +145,37 @@ struct Summary {
     dynamics: BTreeMap<&'static str, DynamicsSummary>,
 }
 
-fn rule(c: Criterion) -> &'static str {
-    match c {
-        Criterion::Steps => "survived: the run from the start apex completes all steps",
-        Criterion::FixedPoints | Criterion::Both => {
-            "stable fixed point: P_e has a fixed point with |slope| < 1"
+/// What one dynamics' sweep gave.
+type Swept = SweepResult<<CriterionMeasure as Measure>::Output>;
+
+/// A progress bar on a terminal for one dynamics' sweep.
+struct Bar(Option<indicatif::ProgressBar>);
+
+impl Bar {
+    fn new(show: bool, cells: usize, d: Dynamics) -> Bar {
+        Bar(show.then(|| {
+            let b = indicatif::ProgressBar::new(cells as u64);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{prefix:>12} [{bar:40}] {pos}/{len} cells, {elapsed} (eta {eta})",
+            ) {
+                b.set_style(style.progress_chars("=> "));
+            }
+            b.set_prefix(d.name());
+            b
+        }))
+    }
+}
+
+impl Progress for Bar {
+    fn cell_done(&self) {
+        if let Some(b) = &self.0 {
+            b.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.0 {
+            b.finish_and_clear();
         }
     }
 }
@@ -250,39 +187,14 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
     let axes = Axes::new(&grid, &s.body);
-    let mut opts = SweepOptions::new(s.start_apex());
-    opts.max_steps = grid.steps;
-    opts.criterion = grid.criterion;
+    let opts = SweepOptions::new(s.start_apex());
+    let measure = CriterionMeasure::new(grid.criterion, grid.steps);
     let show = !a.quiet && std::io::stderr().is_terminal();
 
-    let mut results: Vec<(Dynamics, SweepResult)> = Vec::new();
+    let mut results: Vec<(Dynamics, Swept)> = Vec::new();
     for &d in &dynamics {
-        let model = Stance::new(d, numerical_settings(&s).for_maps());
-        let bar = show.then(|| {
-            let b = indicatif::ProgressBar::new(grid.cells() as u64);
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{prefix:>12} [{bar:40}] {pos}/{len} cells, {elapsed} (eta {eta})",
-            ) {
-                b.set_style(style.progress_chars("=> "));
-            }
-            b.set_prefix(d.name());
-            b
-        });
-        let tick = |_: usize| {
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-        };
-        let r = apex::sweep(
-            &model,
-            &axes.k_values,
-            &axes.alpha_values,
-            &opts,
-            Some(&tick),
-        );
-        if let Some(b) = bar {
-            b.finish_and_clear();
-        }
+        let bar = Bar::new(show, grid.cells(), d);
+        let r = apex::sweep(setting::stance(&s, d), &axes.grid(), &opts, &measure, &bar);
         results.push((d, r));
     }
 
@@ -291,22 +203,21 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         write(
             &dir,
             &format!("stability_{d}.csv"),
-            &csv_bytes(&STABILITY_COLUMNS, &rows(&axes, r, &s.body, grid.criterion))
-                .map_err(CliError::runtime)?,
+            &csv_table(&axes.sweep_table(r, &measure, &s.body)).map_err(CliError::runtime)?,
         )?;
         if plots {
-            let fig = heat_maps(&s, &axes, *d, r, grid.criterion);
+            let fig = heat_maps(&s, &axes, *d, r, &measure);
             plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
                 .map_err(CliError::runtime)?;
         }
     }
     if plots && results.len() > 1 {
-        let fig = compare(&s, &axes, &results, grid.criterion);
+        let fig = compare(&s, &axes, &results, &measure);
         plot::save(&Figure::Lines(fig), &dir.join("stability_compare"))
             .map_err(CliError::runtime)?;
     }
 
-    let summary = summarize(&s, &grid, &dir, &results);
+    let summary = summarize(&s, &grid, &measure, &dir, &results);
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
@@ -347,13 +258,15 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
 fn summarize(
     s: &Scenario,
     g: &StabilityGrid,
+    measure: &CriterionMeasure,
     dir: &Path,
-    results: &[(Dynamics, SweepResult)],
+    results: &[(Dynamics, Swept)],
 ) -> Summary {
     let numerical = results
         .iter()
         .find(|(d, _)| *d == Dynamics::Numerical)
-        .map(|(_, r)| stable_mask(r, g.criterion));
+        .map(|(_, r)| r.stable_mask(measure));
+    let (steps, fixed) = measure.parts();
     let start = s.start_apex();
     let v = s.body.speed_scale();
     Summary {
@@ -377,22 +290,27 @@ fn summarize(
             cells: g.cells(),
             steps: g.steps,
             criterion: g.criterion.name(),
-            stable_rule: rule(g.criterion),
+            stable_rule: measure.rule(),
         },
         out_dir: dir.to_path_buf(),
         dynamics: results
             .iter()
             .map(|(d, r)| {
-                let mask = stable_mask(r, g.criterion);
+                let mask = r.stable_mask(measure);
                 let count = |m: &[bool]| m.iter().filter(|&&x| x).count();
                 let x = DynamicsSummary {
                     cells: r.cells.len(),
                     stable_cells: count(&mask),
-                    survived_cells: r.criterion.compute_steps().then(|| count(&r.steps_mask())),
-                    fixed_point_cells: r
-                        .criterion
-                        .compute_fixed_points()
-                        .then(|| count(&r.fixed_point_mask())),
+                    survived_cells: steps.map(|m| {
+                        let o = r.cells.iter().map(|c| c.output.0.map(|o| m.stable(&o)));
+                        o.filter(|x| *x == Some(Some(true))).count()
+                    }),
+                    fixed_point_cells: fixed.map(|m| {
+                        r.cells
+                            .iter()
+                            .filter(|c| c.output.1.as_ref().and_then(|o| m.stable(o)) == Some(true))
+                            .count()
+                    }),
                     iou_with_numerical: (*d != Dynamics::Numerical)
                         .then(|| numerical.as_ref().map(|n| mask_iou(n, &mask))),
                     csv: dir.join(format!("stability_{d}.csv")),
@@ -403,48 +321,20 @@ fn summarize(
     }
 }
 
-fn rows(axes: &Axes, r: &SweepResult, body: &Body, c: Criterion) -> Vec<Vec<String>> {
-    let nk = axes.k_values.len();
-    let mask = stable_mask(r, c);
-    let l0 = body.leg_length_m;
-    let (steps, fps) = (
-        r.criterion.compute_steps(),
-        r.criterion.compute_fixed_points(),
-    );
-    let opt = |on: bool, v: String| if on { v } else { String::new() };
-    r.cells
-        .iter()
-        .enumerate()
-        .map(|(i, cell)| {
-            let (ia, ik) = (i / nk, i % nk);
-            vec![
-                fmt_f64(axes.k_kn[ik]),
-                fmt_f64(axes.k_values[ik]),
-                fmt_f64(axes.alpha0_deg[ia]),
-                fmt_f64(axes.alpha_values[ia]),
-                cell.steps.map(|n| n.to_string()).unwrap_or_default(),
-                opt(steps, (cell.steps == Some(r.max_steps)).to_string()),
-                cell.failure
-                    .map(|f| f.name().to_string())
-                    .unwrap_or_default(),
-                opt(fps, cell.fixed_points.len().to_string()),
-                fmt_opt(cell.stable_apex_height.map(|y| y * l0)),
-                fmt_opt(cell.stable_apex_height),
-                fmt_opt(cell.slope),
-                opt(fps, cell.stable_apex_height.is_some().to_string()),
-                mask[i].to_string(),
-            ]
-        })
-        .collect()
-}
-
 /// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
 /// the stable region's outline on each.
-fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &SweepResult, c: Criterion) -> Heatmaps {
-    let mask = stable_mask(r, c);
+fn heat_maps(
+    s: &Scenario,
+    axes: &Axes,
+    d: Dynamics,
+    r: &Swept,
+    measure: &CriterionMeasure,
+) -> Heatmaps {
+    let mask = r.stable_mask(measure);
+    let max_steps = measure.steps.max_steps;
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
-    let region = match c {
-        Criterion::Steps => format!("stable region (survived {} steps)", r.max_steps),
+    let region = match measure.criterion {
+        Criterion::Steps => format!("stable region (survived {max_steps} steps)"),
         _ => "stable region (stable fixed point)".to_string(),
     };
     let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
@@ -457,19 +347,27 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &SweepResult, c: Criteri
         ..Default::default()
     };
     let mut maps = Vec::new();
-    if r.criterion.compute_steps() {
+    if measure.criterion.compute_steps() {
         maps.push(HeatMap {
-            title: format!("steps survived from the start apex (of {})", r.max_steps),
-            values: r.cells.iter().map(|c| c.steps.map(|n| n as f64)).collect(),
+            title: format!("steps survived from the start apex (of {max_steps})"),
+            values: r
+                .cells
+                .iter()
+                .map(|c| c.output.0.map(|o| o.steps as f64))
+                .collect(),
             colorbar_label: "steps survived".into(),
-            value_range: Some((0.0, r.max_steps as f64)),
+            value_range: Some((0.0, max_steps as f64)),
             ..base.clone()
         });
     }
-    if r.criterion.compute_fixed_points() {
+    if measure.criterion.compute_fixed_points() {
         maps.push(HeatMap {
             title: "stable fixed point of the apex map".into(),
-            values: r.cells.iter().map(|c| c.slope.map(f64::abs)).collect(),
+            values: r
+                .cells
+                .iter()
+                .map(|c| c.output.1.as_ref().and_then(|o| o.slope).map(f64::abs))
+                .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
             ..base
@@ -490,8 +388,8 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &SweepResult, c: Criteri
 fn compare(
     s: &Scenario,
     axes: &Axes,
-    results: &[(Dynamics, SweepResult)],
-    c: Criterion,
+    results: &[(Dynamics, Swept)],
+    measure: &CriterionMeasure,
 ) -> LineChart {
     let edges = |v: &[f64]| -> (f64, f64) {
         let (a, b) = (v[0], v[v.len() - 1]);
@@ -509,7 +407,7 @@ fn compare(
         .iter()
         .enumerate()
         .map(|(i, (d, r))| {
-            let mask = stable_mask(r, c);
+            let mask = r.stable_mask(measure);
             let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
             let n = mask.iter().filter(|&&x| x).count();
             let mut line = Series::segments(format!("{d} ({n} stable cells)"), &outline)

@@ -1,47 +1,14 @@
 //! `hopsim fixed-points`: the fixed points of the apex return map `P_e` at a scenario's system
 //! energy, stiffness and angle of attack, with their slopes and stability.
 
-use super::run::{numerical_settings, resolve_stiffness};
-use crate::apex::{fixed_points, FixedPointOptions, FixedPointSearch};
 use crate::cli::{CliError, FixedPointsArgs};
-use crate::export::json_bytes;
-use crate::model::alpha0_deg_from_vertical;
-use crate::scenario::Scenario;
-use crate::stance::{Dynamics, Stance};
+use hopsim::apex::{FixedPointOptions, FixedPointSearch};
+use hopsim::export::json_bytes;
+use hopsim::model::alpha0_deg_from_vertical;
+use hopsim::scenario::Scenario;
+use hopsim::setting::MapSetting;
+use hopsim::stance::Dynamics;
 use serde::Serialize;
-
-/// The map a scenario defines: its stiffness, angle and system energy (dimensionless).
-pub struct MapSetting {
-    pub k: f64,
-    pub stiffness_source: &'static str,
-    pub alpha: f64,
-    pub energy: f64,
-}
-
-impl MapSetting {
-    /// Resolves the stiffness as `hopsim run` does (including `symmetric`).
-    pub fn of(s: &Scenario) -> Result<MapSetting, CliError> {
-        let (k, stiffness_source) = resolve_stiffness(s)?;
-        Ok(MapSetting {
-            k,
-            stiffness_source,
-            alpha: s.alpha_rad,
-            energy: s.start_apex().energy(),
-        })
-    }
-
-    /// The fixed-point search with the scenario's numerical settings and default options.
-    pub fn search(&self, s: &Scenario, d: Dynamics) -> FixedPointSearch {
-        let model = Stance::new(d, numerical_settings(s).for_maps());
-        fixed_points(
-            &model,
-            self.k,
-            self.alpha,
-            self.energy,
-            &FixedPointOptions::default(),
-        )
-    }
-}
 
 /// One fixed point, in SI and dimensionless units.
 #[derive(Debug, Clone, Serialize)]
@@ -163,8 +130,8 @@ impl FixedPointsReport {
 pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
-    let m = MapSetting::of(&s)?;
-    let r = m.search(&s, d);
+    let m = MapSetting::of(&s, d).map_err(CliError::input)?;
+    let r = m.apex_map(&s).fixed_points(&FixedPointOptions::default());
     let report = FixedPointsReport::new(&s, d, &m, &r);
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;

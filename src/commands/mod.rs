@@ -1,5 +1,5 @@
 //! The commands behind the command line: each reads its inputs, calls the library, prints and
-//! writes its results (files through [`crate::export`], figures through [`crate::plot`]).
+//! writes its results (files through [`hopsim::export`], figures through [`hopsim::plot`]).
 
 pub mod fixed_points;
 pub mod paper;
@@ -9,7 +9,7 @@ pub mod solve;
 pub mod stability;
 
 use crate::cli::CliError;
-use crate::export;
+use hopsim::export;
 use std::path::Path;
 
 /// Writes `bytes` to `dir/name` atomically, as a runtime error on failure.

@@ -1,17 +1,16 @@
 //! `hopsim return-map`: the apex return map `P_e(y)` at a scenario's energy, stiffness and
 //! angle of attack, with its fixed points and a cobweb of the scenario's run, as CSV and a chart.
 
-use super::fixed_points::{FixedPointReport, FixedPointsReport, MapSetting};
-use super::run::numerical_settings;
-use super::{prepare, write};
-use crate::apex::{admissible_range, cobweb, orbit, return_map};
+use super::fixed_points::{FixedPointReport, FixedPointsReport};
 use crate::cli::{CliError, DynamicsChoice, ReturnMapArgs};
-use crate::export::{csv_bytes, fmt_f64, json_bytes};
-use crate::plot::{self, Figure, LineChart, Marker, Scale, Series};
-use crate::scenario::Scenario;
-use crate::sim::Leg;
-use crate::stance::{Dynamics, Stance};
+use crate::commands::{prepare, write};
 use anyhow::anyhow;
+use hopsim::apex::{cobweb, FixedPointOptions};
+use hopsim::export::{csv_bytes, fmt_f64, json_bytes};
+use hopsim::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use hopsim::scenario::Scenario;
+use hopsim::setting::MapSetting;
+use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -51,9 +50,9 @@ pub fn dynamics_color(d: Dynamics) -> (u8, u8, u8) {
 struct Curve {
     dynamics: Dynamics,
     /// `(y, P_e(y) or the failure)`.
-    points: Vec<(f64, Result<f64, crate::stance::Failure>)>,
+    points: Vec<(f64, Result<f64, hopsim::stance::Failure>)>,
     fixed: FixedPointsReport,
-    orbit: crate::apex::Orbit,
+    orbit: hopsim::apex::Orbit,
 }
 
 #[derive(Serialize)]
@@ -89,14 +88,15 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
         )));
     }
     let steps = a.cobweb_steps.unwrap_or(s.steps);
-    if steps > crate::scenario::MAX_STEPS {
+    if steps > hopsim::scenario::MAX_STEPS {
         return Err(CliError::input(anyhow!(
             "--cobweb-steps: expected at most {} steps, got {steps}",
-            crate::scenario::MAX_STEPS
+            hopsim::scenario::MAX_STEPS
         )));
     }
-    let m = MapSetting::of(&s)?;
-    let Some((lo, hi)) = admissible_range(m.alpha, m.energy) else {
+    let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let m = MapSetting::of(&s, dynamics[0]).map_err(CliError::input)?;
+    let Some((lo, hi)) = m.apex_map(&s).range() else {
         return Err(CliError::input(anyhow!(
             "{}: the start apex's energy is below the touchdown height l0 cos(alpha): P_e is defined nowhere",
             s.source.display()
@@ -110,26 +110,19 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
             lo + (hi - lo) * u * u
         })
         .collect();
-    let curves: Vec<Curve> = DynamicsChoice::resolve(a.dynamics, s.dynamics)
-        .into_iter()
-        .map(|d| {
-            let model = Stance::new(d, numerical_settings(&s).for_maps());
-            let points = ys
-                .iter()
-                .map(|&y| (y, return_map(&model, m.k, m.alpha, m.energy, y)))
-                .collect();
-            let leg = Leg {
-                k: m.k,
-                alpha: m.alpha,
-            };
-            Curve {
-                dynamics: d,
-                points,
-                fixed: FixedPointsReport::new(&s, d, &m, &m.search(&s, d)),
-                orbit: orbit(&model, leg, s.start_apex(), steps),
-            }
-        })
-        .collect();
+    let mut curves: Vec<Curve> = Vec::new();
+    for d in dynamics {
+        let md = MapSetting::of(&s, d).map_err(CliError::input)?;
+        let map = md.apex_map(&s);
+        let points = ys.iter().map(|&y| (y, map.next_height(y))).collect();
+        let search = map.fixed_points(&FixedPointOptions::default());
+        curves.push(Curve {
+            dynamics: d,
+            points,
+            fixed: FixedPointsReport::new(&s, d, &md, &search),
+            orbit: map.orbit(s.start_apex(), steps),
+        });
+    }
 
     let l0 = s.body.leg_length_m;
     let v = s.body.speed_scale();
@@ -286,7 +279,7 @@ fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
             label.push_str(&format!(
                 " (k = {:.1} kN/m, alpha0 = {:.1} deg)",
                 s.body.physical_stiffness(m.k) / 1000.0,
-                crate::model::alpha0_deg_from_vertical(m.alpha)
+                hopsim::model::alpha0_deg_from_vertical(m.alpha)
             ));
         }
         series.push(Series::line(label, pts).with_color(color));

@@ -1,8 +1,8 @@
 //! `hopsim paper`: the paper's figures 2-6 (CSV, PNG, SVG), tables 4-5 and `REPORT.md`.
 
 use crate::cli::{CliError, PaperArgs};
-use crate::paper::{self, Figure as PaperFigure, Scale as PaperScale};
-use crate::plot::{self, Figure, LineChart, Panels, Scale, Series, VLine};
+use hopsim::paper::{self, Figure as PaperFigure, Scale as PaperScale};
+use hopsim::plot::{self, Figure, LineChart, Panels, Scale, Series, VLine};
 
 fn scale(s: PaperScale) -> Scale {
     match s {

@@ -1,50 +1,15 @@
 //! `hopsim run`: a scenario's consecutive hops, as a table, CSV, JSON and plots.
 
-use super::{prepare, write};
-use crate::bvp;
 use crate::cli::{CliError, RunArgs};
-use crate::export::{csv_bytes, json_bytes};
-use crate::flight::fall_time;
-use crate::plot::{self, Figure, LineChart, Marker, Series};
-use crate::report::{
-    RunSummary, SampleSi, StepSummary, SummaryContext, STEP_COLUMNS, TRAJECTORY_COLUMNS,
-};
-use crate::scenario::{Scenario, StartState, Stiffness};
-use crate::sim::{simulate, Leg, Phase, Run, RunOptions};
-use crate::stance::{NumericalStance, Stance};
-use anyhow::anyhow;
+use crate::commands::{prepare, write};
+use hopsim::export::{csv_records, json_bytes};
+use hopsim::flight::fall_time;
+use hopsim::plot::{self, Figure, LineChart, Marker, Series};
+use hopsim::report::{RunSummary, SampleSi, SummaryContext};
+use hopsim::scenario::{Scenario, StartState};
+use hopsim::setting::{self, resolve_stiffness, ResolvedStiffness};
+use hopsim::sim::{simulate, Leg, Phase, Run, RunOptions};
 use std::path::PathBuf;
-
-/// The numerical stance settings a scenario asks for.
-pub fn numerical_settings(s: &Scenario) -> NumericalStance {
-    NumericalStance {
-        tolerances: s.tolerances,
-        backend: s.integrator,
-        max_duration: s.max_stance_time,
-        locate_max_compression: true,
-    }
-}
-
-/// The dimensionless stiffness of a scenario and where it came from; `symmetric` solves the
-/// boundary-value problem for the start state.
-pub fn resolve_stiffness(s: &Scenario) -> Result<(f64, &'static str), CliError> {
-    match s.stiffness {
-        Stiffness::Physical { k_n_per_m } => {
-            Ok((s.body.dimensionless_stiffness(k_n_per_m), "given"))
-        }
-        Stiffness::Dimensionless(k) => Ok((k, "given")),
-        Stiffness::Symmetric => {
-            let td = s.touchdown();
-            let sol = bvp::solve(&td, &numerical_settings(s)).map_err(|e| {
-                CliError::input(anyhow!(
-                    "{}: leg.stiffness = \"symmetric\": {e}",
-                    s.source.display()
-                ))
-            })?;
-            Ok((sol.k_star, "symmetric (K* of the start state)"))
-        }
-    }
-}
 
 /// Everything `hopsim run` computes for a scenario.
 pub struct Outcome {
@@ -56,11 +21,12 @@ pub struct Outcome {
 /// Simulates a scenario (no I/O beyond reading it).
 pub fn simulate_scenario(
     s: Scenario,
-    dynamics: Option<crate::stance::Dynamics>,
+    dynamics: Option<hopsim::stance::Dynamics>,
 ) -> Result<Outcome, CliError> {
     let dynamics = dynamics.unwrap_or(s.dynamics);
-    let (k, source) = resolve_stiffness(&s)?;
-    let model = Stance::new(dynamics, numerical_settings(&s));
+    let ResolvedStiffness { k, source } =
+        resolve_stiffness(&s, dynamics).map_err(CliError::input)?;
+    let model = setting::stance(&s, dynamics);
     let leg = Leg {
         k,
         alpha: s.alpha_rad,
@@ -82,7 +48,7 @@ pub fn simulate_scenario(
         &SummaryContext {
             scenario: &s.name,
             dynamics: dynamics.name(),
-            integrator: if dynamics == crate::stance::Dynamics::Numerical {
+            integrator: if dynamics == hopsim::stance::Dynamics::Numerical {
                 s.integrator.name()
             } else {
                 "closed form"
@@ -154,11 +120,10 @@ pub fn table(s: &RunSummary) -> String {
 
 fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<(), CliError> {
     let s = &out.summary;
-    let rows: Vec<Vec<String>> = s.steps.iter().map(StepSummary::csv_row).collect();
     write(
         dir,
         "steps.csv",
-        &csv_bytes(&STEP_COLUMNS, &rows).map_err(CliError::runtime)?,
+        &csv_records(&s.steps).map_err(CliError::runtime)?,
     )?;
     let body = &out.scenario.body;
     let samples: Vec<SampleSi> = out
@@ -167,11 +132,10 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
         .iter()
         .map(|p| SampleSi::new(p, body))
         .collect();
-    let rows: Vec<Vec<String>> = samples.iter().map(SampleSi::csv_row).collect();
     write(
         dir,
         "trajectory.csv",
-        &csv_bytes(&TRAJECTORY_COLUMNS, &rows).map_err(CliError::runtime)?,
+        &csv_records(&samples).map_err(CliError::runtime)?,
     )?;
     write(
         dir,

@@ -1,10 +1,10 @@
 //! `hopsim solve`: the boundary-value problem (15) and its closed-form approximations.
 
-use crate::bvp;
 use crate::cli::{CliError, SolveArgs};
-use crate::model::Touchdown;
-use crate::stance::NumericalStance;
 use anyhow::anyhow;
+use hopsim::bvp;
+use hopsim::model::Touchdown;
+use hopsim::stance::NumericalStance;
 
 pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
     for (flag, v) in [("--vx", a.vx), ("--vy", a.vy), ("--alpha", a.alpha)] {
@@ -35,7 +35,7 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
     let td = Touchdown::new(a.vx, a.vy, a.alpha);
     let r = bvp::report(&td, &NumericalStance::default()).map_err(CliError::input)?;
     if a.json {
-        let bytes = crate::export::json_bytes(&r).map_err(CliError::runtime)?;
+        let bytes = hopsim::export::json_bytes(&r).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
         return Ok(());
     }

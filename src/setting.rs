@@ -1,0 +1,227 @@
+//! A scenario resolved into the model: the numerical stance settings it asks for, its
+//! stiffness (solving the boundary-value problem for `stiffness = "symmetric"` with the chosen
+//! dynamics) and the apex map it defines.
+
+use crate::apex::{ApexMap, Grid, Measure, SweepResult};
+use crate::bvp::{self, BvpError};
+use crate::model::{alpha0_deg_from_vertical, Body, Leg};
+use crate::scenario::{AngleAxis, Scenario, StabilityGrid, Stiffness, StiffnessAxis};
+use crate::stance::{Dynamics, NumericalStance, Stance};
+use crate::table::{Table, Value};
+use std::path::PathBuf;
+
+/// Why a scenario cannot be turned into a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SettingError {
+    /// `leg.stiffness = "symmetric"` and the boundary-value problem has no solution.
+    #[error("{}: leg.stiffness = \"symmetric\": {source}", file.display())]
+    Symmetric {
+        /// The scenario file.
+        file: PathBuf,
+        /// Why the boundary-value problem failed.
+        source: BvpError,
+    },
+}
+
+/// The numerical stance settings a scenario asks for (tolerances, integrator, stance bound).
+pub fn numerical_stance(s: &Scenario) -> NumericalStance {
+    NumericalStance {
+        tolerances: s.tolerances,
+        backend: s.integrator,
+        max_duration: s.max_stance_time,
+        locate_max_compression: true,
+    }
+}
+
+/// The stance model of `dynamics` with the scenario's numerical settings.
+pub fn stance(s: &Scenario, dynamics: Dynamics) -> Stance {
+    Stance::new(dynamics, numerical_stance(s))
+}
+
+/// The dimensionless stiffness of a scenario and where it came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ResolvedStiffness {
+    /// Dimensionless stiffness `K`.
+    pub k: f64,
+    /// `given`, or `symmetric (K* of the start state)`.
+    pub source: &'static str,
+}
+
+/// The scenario's stiffness; `symmetric` solves the boundary-value problem for the start
+/// state with the model of `dynamics` (each model has its own symmetric stiffness).
+pub fn resolve_stiffness(
+    s: &Scenario,
+    dynamics: Dynamics,
+) -> Result<ResolvedStiffness, SettingError> {
+    let given = |k| Ok(ResolvedStiffness { k, source: "given" });
+    match s.stiffness {
+        Stiffness::Physical { k_n_per_m } => given(s.body.dimensionless_stiffness(k_n_per_m)),
+        Stiffness::Dimensionless(k) => given(k),
+        Stiffness::Symmetric => {
+            let sol = bvp::solve(&s.touchdown(), &stance(s, dynamics)).map_err(|source| {
+                SettingError::Symmetric {
+                    file: s.source.clone(),
+                    source,
+                }
+            })?;
+            Ok(ResolvedStiffness {
+                k: sol.k_star,
+                source: "symmetric (K* of the start state)",
+            })
+        }
+    }
+}
+
+/// The apex map a scenario defines for one dynamics: its stiffness, angle and the system
+/// energy of its start apex (dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MapSetting {
+    /// The stance dynamics.
+    pub dynamics: Dynamics,
+    /// Dimensionless stiffness `K`.
+    pub k: f64,
+    /// Where `k` came from (see [`ResolvedStiffness::source`]).
+    pub stiffness_source: &'static str,
+    /// Angle of attack from the vertical, rad.
+    pub alpha: f64,
+    /// System energy `e` of the start apex.
+    pub energy: f64,
+}
+
+impl MapSetting {
+    /// Resolves the stiffness as a run does (including `symmetric`).
+    pub fn of(s: &Scenario, dynamics: Dynamics) -> Result<MapSetting, SettingError> {
+        let r = resolve_stiffness(s, dynamics)?;
+        Ok(MapSetting {
+            dynamics,
+            k: r.k,
+            stiffness_source: r.source,
+            alpha: s.alpha_rad,
+            energy: s.start_apex().energy(),
+        })
+    }
+
+    /// The leg.
+    pub fn leg(&self) -> Leg {
+        Leg {
+            k: self.k,
+            alpha: self.alpha,
+        }
+    }
+
+    /// The apex map, with the scenario's numerical settings.
+    pub fn apex_map(&self, s: &Scenario) -> ApexMap<Stance> {
+        ApexMap::new(stance(s, self.dynamics), self.leg(), self.energy)
+    }
+}
+
+/// The axes of a stability grid in the units the grid was given in, with their conversions
+/// (stiffness in kN/m and dimensionless, angle from the horizontal in degrees and from the
+/// vertical in radians).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Axes {
+    /// Stiffness values in their own unit (kN/m or K).
+    pub k_axis: Vec<f64>,
+    /// Dimensionless stiffnesses `K`.
+    pub k_values: Vec<f64>,
+    /// Stiffnesses in kN/m.
+    pub k_kn: Vec<f64>,
+    /// Angle values in their own unit (alpha0 deg or alpha rad).
+    pub a_axis: Vec<f64>,
+    /// Angles from the vertical, rad.
+    pub alpha_values: Vec<f64>,
+    /// Angles from the horizontal, deg.
+    pub alpha0_deg: Vec<f64>,
+    /// Whether the stiffness and the angle axes were given in physical units.
+    pub physical: (bool, bool),
+}
+
+impl Axes {
+    /// The axes of `g` for the runner `body`.
+    pub fn new(g: &StabilityGrid, body: &Body) -> Axes {
+        let k_axis = g.stiffness.range().values();
+        let k_values = g.stiffness.dimensionless_values(body);
+        let k_kn = match g.stiffness {
+            StiffnessAxis::KknPerM(_) => k_axis.clone(),
+            StiffnessAxis::K(_) => k_values
+                .iter()
+                .map(|&k| body.physical_stiffness(k) / 1000.0)
+                .collect(),
+        };
+        let a_axis = g.angle.range().values();
+        let alpha_values = g.angle.alpha_values();
+        let alpha0_deg = match g.angle {
+            AngleAxis::Alpha0Deg(_) => a_axis.clone(),
+            AngleAxis::AlphaRad(_) => alpha_values
+                .iter()
+                .map(|&a| alpha0_deg_from_vertical(a))
+                .collect(),
+        };
+        Axes {
+            k_axis,
+            k_values,
+            k_kn,
+            a_axis,
+            alpha_values,
+            alpha0_deg,
+            physical: (
+                matches!(g.stiffness, StiffnessAxis::KknPerM(_)),
+                matches!(g.angle, AngleAxis::Alpha0Deg(_)),
+            ),
+        }
+    }
+
+    /// The dimensionless sweep grid.
+    pub fn grid(&self) -> Grid {
+        Grid::new(self.k_values.clone(), self.alpha_values.clone())
+    }
+
+    /// The stiffness axis label.
+    pub fn x_label(&self) -> &'static str {
+        if self.physical.0 {
+            "leg stiffness k (kN/m)"
+        } else {
+            "dimensionless stiffness K = k l0 / (m g)"
+        }
+    }
+
+    /// The angle axis label.
+    pub fn y_label(&self) -> &'static str {
+        if self.physical.1 {
+            "angle of attack alpha0 (deg, from horizontal)"
+        } else {
+            "angle of attack alpha (rad, from vertical)"
+        }
+    }
+
+    /// The table of a sweep of this grid: `k_kn_per_m`, `K`, `alpha0_deg`, `alpha_rad`, the
+    /// measure's columns, and `in_stable_region` (the measure's rule).
+    pub fn sweep_table<X: Measure>(
+        &self,
+        r: &SweepResult<X::Output>,
+        measure: &X,
+        body: &Body,
+    ) -> Table {
+        let nk = self.k_values.len();
+        let mut t = Table::new(
+            ["k_kn_per_m", "K", "alpha0_deg", "alpha_rad"]
+                .into_iter()
+                .chain(measure.columns())
+                .chain(["in_stable_region"]),
+        );
+        for (i, cell) in r.cells.iter().enumerate() {
+            let (ia, ik) = (i / nk, i % nk);
+            let mut row: Vec<Value> = vec![
+                self.k_kn[ik].into(),
+                self.k_values[ik].into(),
+                self.alpha0_deg[ia].into(),
+                self.alpha_values[ia].into(),
+            ];
+            measure.values(&cell.output, body, &mut row);
+            row.push(measure.stable(&cell.output).unwrap_or(false).into());
+            t.rows.push(row);
+        }
+        t
+    }
+}
