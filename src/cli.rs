@@ -1,8 +1,12 @@
 //! Command-line types (clap) and their dispatch to the commands in [`crate::commands`].
 
 use crate::commands;
+use clap::builder::{PossibleValue, TypedValueParser};
 use clap::{Args, Parser, Subcommand};
+use hopsim::choice::{list_or, Choice};
 use hopsim::stance::Dynamics;
+use std::ffi::OsStr;
+use std::marker::PhantomData;
 use std::path::PathBuf;
 
 /// Simulate the planar spring-mass model of running and hopping, solve its symmetric
@@ -30,7 +34,65 @@ pub enum Command {
     Stability(StabilityArgs),
 }
 
-/// One stance dynamics, or all three.
+/// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
+/// argument's possible values in `--help`.
+#[derive(Clone)]
+pub struct ChoiceParser<T>(PhantomData<T>);
+
+impl<T> ChoiceParser<T> {
+    pub fn new() -> Self {
+        ChoiceParser(PhantomData)
+    }
+}
+
+impl<T: Choice + Clone> TypedValueParser for ChoiceParser<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<T, clap::Error> {
+        (|s: &str| T::parse_name(s)).parse_ref(cmd, arg, value)
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(
+            T::ALL
+                .iter()
+                .map(|v| PossibleValue::new(v.name()).help(v.describe())),
+        ))
+    }
+}
+
+/// The parser of `--dynamics D|all`: the dynamics' names, or `all`.
+fn dynamics_or_all() -> impl TypedValueParser<Value = DynamicsChoice> {
+    #[derive(Clone)]
+    struct P;
+    impl TypedValueParser for P {
+        type Value = DynamicsChoice;
+        fn parse_ref(
+            &self,
+            cmd: &clap::Command,
+            arg: Option<&clap::Arg>,
+            value: &OsStr,
+        ) -> Result<DynamicsChoice, clap::Error> {
+            (|s: &str| s.parse::<DynamicsChoice>()).parse_ref(cmd, arg, value)
+        }
+        fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+            let one = ChoiceParser::<Dynamics>::new()
+                .possible_values()?
+                .collect::<Vec<_>>();
+            Some(Box::new(one.into_iter().chain([
+                PossibleValue::new("all").help("every stance dynamics, one result each"),
+            ])))
+        }
+    }
+    P
+}
+
+/// One stance dynamics, or all of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DynamicsChoice {
     One(Dynamics),
@@ -55,7 +117,9 @@ impl std::str::FromStr for DynamicsChoice {
             return Ok(DynamicsChoice::All);
         }
         s.parse::<Dynamics>().map(DynamicsChoice::One).map_err(|_| {
-            format!("unknown dynamics '{s}': expected numerical, approximate, geyer or all")
+            let mut names = Dynamics::NAMES.to_vec();
+            names.push("all");
+            format!("unknown dynamics '{s}': expected {}", list_or(&names))
         })
     }
 }
@@ -64,9 +128,9 @@ impl std::str::FromStr for DynamicsChoice {
 pub struct FixedPointsArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Stance dynamics (numerical, approximate, geyer), overriding the scenario's
+    /// Stance dynamics, overriding the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
@@ -77,9 +141,9 @@ pub struct FixedPointsArgs {
 pub struct ReturnMapArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Stance dynamics (numerical, approximate, geyer) or `all` for one curve each; default:
+    /// Stance dynamics or `all` for one curve each; default:
     /// the scenario's `simulation.dynamics`.
-    #[arg(long, value_name = "D|all")]
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
@@ -102,9 +166,9 @@ pub struct ReturnMapArgs {
 pub struct StabilityArgs {
     /// Scenario file (TOML); its `[stability]` table gives the default grid.
     pub scenario: PathBuf,
-    /// Stance dynamics (numerical, approximate, geyer) or `all`; default: the scenario's
+    /// Stance dynamics or `all`; default: the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D|all")]
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
     #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
@@ -121,8 +185,8 @@ pub struct StabilityArgs {
     /// Steps a run must survive (default: `stability.steps`, or 24).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
-    /// What to compute: steps, fixed-points or both (default: `stability.criterion`, or both).
-    #[arg(long, value_name = "C")]
+    /// What to compute (default: `stability.criterion`, or both).
+    #[arg(long, value_name = "C", value_parser = ChoiceParser::<hopsim::scenario::Criterion>::new())]
     pub criterion: Option<hopsim::scenario::Criterion>,
     /// Write no plots (CSV only).
     #[arg(long)]
@@ -161,9 +225,9 @@ pub struct RunArgs {
     /// Print the summary as JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
-    /// Stance dynamics (numerical, approximate, geyer), overriding the scenario's
+    /// Stance dynamics, overriding the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D")]
+    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
     /// Write no plots.
     #[arg(long)]

@@ -38,12 +38,20 @@ pub const COBWEB_COLUMNS: [&str; 6] = [
 pub const MAX_POINTS: usize = 100_000;
 
 /// The colour of each dynamics in charts that compare them.
+/// (The colours of a qualitative palette, in the order the dynamics are declared.)
 pub fn dynamics_color(d: Dynamics) -> (u8, u8, u8) {
-    match d {
-        Dynamics::Numerical => (31, 119, 180),
-        Dynamics::Approximate => (255, 127, 14),
-        Dynamics::Geyer => (44, 160, 44),
-    }
+    const PALETTE: [(u8, u8, u8); 8] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+    ];
+    let i = Dynamics::ALL.iter().position(|&x| x == d).unwrap_or(0);
+    PALETTE[i % PALETTE.len()]
 }
 
 /// `P_e` and the cobweb for one dynamics (dimensionless heights).

@@ -1,6 +1,10 @@
 //! Stance models: each turns a touchdown state into a lift-off state or a named failure.
 //! `numerical` integrates the full equations (11); `approximate` is the paper's linearised
 //! closed form (17)-(20); `geyer` is Geyer, Seyfarth & Blickhan's (2005) closed form.
+//!
+//! A new model is one file implementing [`StanceModel`] (plus `Default`), its `pub mod` line
+//! and one line in the registry below: the choice of dynamics, the command line, sweeps, the
+//! apex map and the boundary-value problem then know it.
 
 pub mod approximate;
 pub mod geyer;
@@ -79,6 +83,16 @@ pub trait StanceModel: Send + Sync {
     {
         self
     }
+
+    /// The model with the integration settings `numerical` (tolerances, driver, stance time
+    /// bound); a closed form has no settings and ignores them.
+    fn configured(numerical: &NumericalStance) -> Self
+    where
+        Self: Sized + Default,
+    {
+        let _ = numerical;
+        Self::default()
+    }
 }
 
 /// Lift-off checks shared by every model: forward and upward motion are needed for a flight.
@@ -111,112 +125,109 @@ pub(crate) fn closed_form_lift_off(
     })
 }
 
-crate::choice! {
-    /// The choice of stance dynamics, as named on the command line and in scenarios.
-    pub enum Dynamics: "dynamics" {
-        /// The full nonlinear equations (11), integrated numerically.
-        Numerical = "numerical": "full nonlinear stance equations (11), adaptive 8th-order integration",
-        /// The paper's linearised closed-form stance (17)-(20).
-        Approximate = "approximate": "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
-        /// Geyer, Seyfarth & Blickhan (2005).
-        Geyer = "geyer": "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
-    }
+/// Declares the stance models: the [`Dynamics`] choice (name and description of each) and the
+/// [`Stance`] enum that holds any of them and dispatches statically.
+macro_rules! stance_models {
+    ($( $(#[$doc:meta])* $variant:ident($ty:ty) = $name:literal : $describe:literal ),+ $(,)?) => {
+        crate::choice! {
+            /// The choice of stance dynamics, as named on the command line and in scenarios.
+            pub enum Dynamics: "dynamics" {
+                $( $(#[$doc])* $variant = $name : $describe ),+
+            }
+        }
+
+        /// Any of the stance models, dispatched statically (no boxing): what the rest of the
+        /// crate holds when the dynamics is chosen at run time.
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum Stance {
+            $( $(#[$doc])* $variant($ty) ),+
+        }
+
+        impl Stance {
+            /// The model for `dynamics`; a model that integrates takes its settings from
+            /// `numerical` ([`StanceModel::configured`]).
+            pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
+                match dynamics {
+                    $( Dynamics::$variant => Stance::$variant(<$ty>::configured(&numerical)) ),+
+                }
+            }
+
+            /// Which dynamics this is.
+            pub fn dynamics(&self) -> Dynamics {
+                match self {
+                    $( Stance::$variant(_) => Dynamics::$variant ),+
+                }
+            }
+        }
+
+        $(
+            impl From<$ty> for Stance {
+                fn from(s: $ty) -> Self {
+                    Stance::$variant(s)
+                }
+            }
+        )+
+
+        impl StanceModel for Stance {
+            fn name(&self) -> &'static str {
+                match self {
+                    $( Stance::$variant(s) => s.name() ),+
+                }
+            }
+
+            #[inline]
+            fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+                match self {
+                    $( Stance::$variant(s) => s.rest_length_return(k, td) ),+
+                }
+            }
+
+            #[inline]
+            fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+                match self {
+                    $( Stance::$variant(s) => s.stance(k, td) ),+
+                }
+            }
+
+            fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
+                match self {
+                    $( Stance::$variant(s) => s.sample(k, td, times) ),+
+                }
+            }
+
+            fn stance_sampled(
+                &self,
+                k: f64,
+                td: &Touchdown,
+                times: &dyn Fn(f64) -> Vec<f64>,
+            ) -> Result<(LiftOff, Vec<State>), Failure> {
+                match self {
+                    $( Stance::$variant(s) => s.stance_sampled(k, td, times) ),+
+                }
+            }
+
+            fn for_maps(self) -> Self {
+                match self {
+                    $( Stance::$variant(s) => Stance::$variant(s.for_maps()) ),+
+                }
+            }
+        }
+    };
+}
+
+// The registry: one line per model (and its `pub mod` above).
+stance_models! {
+    /// The full nonlinear equations (11), integrated numerically.
+    Numerical(NumericalStance) = "numerical": "full nonlinear stance equations (11), adaptive 8th-order integration",
+    /// The paper's linearised closed-form stance (17)-(20).
+    Approximate(ApproximateStance) = "approximate": "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
+    /// Geyer, Seyfarth & Blickhan (2005).
+    Geyer(GeyerStance) = "geyer": "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
 }
 
 impl Default for Dynamics {
     fn default() -> Self {
         Dynamics::Numerical
-    }
-}
-
-/// Any of the stance models, dispatched statically (no boxing): what the rest of the crate
-/// holds when the dynamics is chosen at run time.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Stance {
-    Numerical(NumericalStance),
-    Approximate(ApproximateStance),
-    Geyer(GeyerStance),
-}
-
-impl Stance {
-    /// The model for `dynamics`; `numerical` holds the settings used when it is numerical.
-    pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
-        match dynamics {
-            Dynamics::Numerical => Stance::Numerical(numerical),
-            Dynamics::Approximate => Stance::Approximate(ApproximateStance),
-            Dynamics::Geyer => Stance::Geyer(GeyerStance),
-        }
-    }
-
-    /// Which dynamics this is.
-    pub fn dynamics(&self) -> Dynamics {
-        match self {
-            Stance::Numerical(_) => Dynamics::Numerical,
-            Stance::Approximate(_) => Dynamics::Approximate,
-            Stance::Geyer(_) => Dynamics::Geyer,
-        }
-    }
-}
-
-impl From<NumericalStance> for Stance {
-    fn from(s: NumericalStance) -> Self {
-        Stance::Numerical(s)
-    }
-}
-
-impl StanceModel for Stance {
-    fn name(&self) -> &'static str {
-        match self {
-            Stance::Numerical(s) => s.name(),
-            Stance::Approximate(s) => s.name(),
-            Stance::Geyer(s) => s.name(),
-        }
-    }
-
-    #[inline]
-    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
-        match self {
-            Stance::Numerical(s) => s.rest_length_return(k, td),
-            Stance::Approximate(s) => s.rest_length_return(k, td),
-            Stance::Geyer(s) => s.rest_length_return(k, td),
-        }
-    }
-
-    #[inline]
-    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
-        match self {
-            Stance::Numerical(s) => s.stance(k, td),
-            Stance::Approximate(s) => s.stance(k, td),
-            Stance::Geyer(s) => s.stance(k, td),
-        }
-    }
-
-    fn for_maps(self) -> Self {
-        match self {
-            Stance::Numerical(s) => Stance::Numerical(s.for_maps()),
-            other => other,
-        }
-    }
-
-    fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
-        match self {
-            Stance::Numerical(s) => s.sample(k, td, times),
-            Stance::Approximate(s) => s.sample(k, td, times),
-            Stance::Geyer(s) => s.sample(k, td, times),
-        }
-    }
-
-    fn stance_sampled(
-        &self,
-        k: f64,
-        td: &Touchdown,
-        times: &dyn Fn(f64) -> Vec<f64>,
-    ) -> Result<(LiftOff, Vec<State>), Failure> {
-        match self {
-            Stance::Numerical(s) => s.stance_sampled(k, td, times),
-            Stance::Approximate(s) => s.stance_sampled(k, td, times),
-            Stance::Geyer(s) => s.stance_sampled(k, td, times),
-        }
     }
 }
 

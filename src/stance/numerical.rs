@@ -222,6 +222,10 @@ impl StanceModel for NumericalStance {
         NumericalStance::for_maps(self)
     }
 
+    fn configured(numerical: &NumericalStance) -> Self {
+        *numerical
+    }
+
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
         let mut steps = Vec::new();
         if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
