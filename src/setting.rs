@@ -1,11 +1,14 @@
 //! A scenario resolved into the model: the numerical stance settings it asks for, its
 //! stiffness (solving the boundary-value problem for `stiffness = "symmetric"` with the chosen
-//! dynamics) and the apex map it defines.
+//! dynamics), its run, the apex map it defines and the axes of its stability grid.
 
 use crate::apex::{ApexMap, Grid, Measure, SweepResult};
 use crate::bvp::{self, BvpError};
+use crate::flight::fall_time;
 use crate::model::{alpha0_deg_from_vertical, Body, Leg};
-use crate::scenario::{AngleAxis, Scenario, StabilityGrid, Stiffness, StiffnessAxis};
+use crate::report::{RunSummary, SampleSi, SummaryContext};
+use crate::scenario::{AngleAxis, Scenario, StabilityGrid, StartState, Stiffness, StiffnessAxis};
+use crate::sim::{self, Run, RunOptions};
 use crate::stance::{Dynamics, NumericalStance, Stance};
 use crate::table::{Table, Value};
 use std::path::PathBuf;
@@ -71,6 +74,91 @@ pub fn resolve_stiffness(
             })
         }
     }
+}
+
+/// Everything a run of a scenario computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The run (dimensionless).
+    pub run: Run,
+    /// Its SI summary (`summary.json`; its `steps` are the rows of `steps.csv`).
+    pub summary: RunSummary,
+}
+
+impl Outcome {
+    /// The trajectory in SI units (the rows of `trajectory.csv`).
+    pub fn trajectory_si(&self) -> Vec<SampleSi> {
+        let body = &self.scenario.body;
+        self.run
+            .trajectory
+            .iter()
+            .map(|p| SampleSi::new(p, body))
+            .collect()
+    }
+}
+
+/// Simulates a scenario with its dynamics or `dynamics` (no I/O).
+///
+/// ```
+/// use hopsim::scenario::Scenario;
+/// let text = r#"
+/// [body]
+/// mass_kg = 80.0
+/// leg_length_m = 1.0
+/// [leg]
+/// k_kn_per_m = 20.0
+/// alpha0_deg = 68.0
+/// [start]
+/// apex_height_m = 1.0
+/// apex_speed_m_s = 5.0
+/// "#;
+/// let s = Scenario::from_str(text, "seyfarth.toml".as_ref()).unwrap();
+/// let out = hopsim::setting::simulate(s, None).unwrap();
+/// assert_eq!(out.summary.outcome, "completed");
+/// assert!((out.summary.steps.last().unwrap().apex_height_m - 0.9403).abs() < 1e-3);
+/// ```
+pub fn simulate(s: Scenario, dynamics: Option<Dynamics>) -> Result<Outcome, SettingError> {
+    let dynamics = dynamics.unwrap_or(s.dynamics);
+    let ResolvedStiffness { k, source } = resolve_stiffness(&s, dynamics)?;
+    let model = stance(&s, dynamics);
+    let leg = Leg {
+        k,
+        alpha: s.alpha_rad,
+    };
+    let start = s.start_apex();
+    // A touchdown start puts t = 0 at that touchdown.
+    let start_time = match s.start {
+        StartState::Apex { .. } => 0.0,
+        StartState::Touchdown { .. } => -fall_time(&start, leg.alpha).unwrap_or(0.0),
+    };
+    let opts = RunOptions {
+        steps: s.steps,
+        sample_interval: Some(1.0 / (s.sample_rate_hz * s.body.time_scale())),
+        start_time,
+    };
+    let run = sim::simulate(&model, leg, start, &opts);
+    let summary = RunSummary::new(
+        &run,
+        &SummaryContext {
+            scenario: &s.name,
+            dynamics: dynamics.name(),
+            integrator: if dynamics == Dynamics::Numerical {
+                s.integrator.name()
+            } else {
+                "closed form"
+            },
+            stiffness_source: source,
+            steps_requested: s.steps,
+            body: &s.body,
+        },
+    );
+    Ok(Outcome {
+        scenario: s,
+        run,
+        summary,
+    })
 }
 
 /// The apex map a scenario defines for one dynamics: its stiffness, angle and the system

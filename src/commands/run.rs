@@ -3,74 +3,19 @@
 use crate::cli::{CliError, RunArgs};
 use crate::commands::{prepare, write};
 use hopsim::export::{csv_records, json_bytes};
-use hopsim::flight::fall_time;
 use hopsim::plot::{self, Figure, LineChart, Marker, Series};
-use hopsim::report::{RunSummary, SampleSi, SummaryContext};
-use hopsim::scenario::{Scenario, StartState};
-use hopsim::setting::{self, resolve_stiffness, ResolvedStiffness};
-use hopsim::sim::{simulate, Leg, Phase, Run, RunOptions};
+use hopsim::report::{RunSummary, SampleSi};
+use hopsim::scenario::Scenario;
+use hopsim::setting::{self, Outcome};
+use hopsim::sim::Phase;
 use std::path::PathBuf;
-
-/// Everything `hopsim run` computes for a scenario.
-pub struct Outcome {
-    pub scenario: Scenario,
-    pub run: Run,
-    pub summary: RunSummary,
-}
-
-/// Simulates a scenario (no I/O beyond reading it).
-pub fn simulate_scenario(
-    s: Scenario,
-    dynamics: Option<hopsim::stance::Dynamics>,
-) -> Result<Outcome, CliError> {
-    let dynamics = dynamics.unwrap_or(s.dynamics);
-    let ResolvedStiffness { k, source } =
-        resolve_stiffness(&s, dynamics).map_err(CliError::input)?;
-    let model = setting::stance(&s, dynamics);
-    let leg = Leg {
-        k,
-        alpha: s.alpha_rad,
-    };
-    let start = s.start_apex();
-    // A touchdown start puts t = 0 at that touchdown.
-    let start_time = match s.start {
-        StartState::Apex { .. } => 0.0,
-        StartState::Touchdown { .. } => -fall_time(&start, leg.alpha).unwrap_or(0.0),
-    };
-    let opts = RunOptions {
-        steps: s.steps,
-        sample_interval: Some(1.0 / (s.sample_rate_hz * s.body.time_scale())),
-        start_time,
-    };
-    let run = simulate(&model, leg, start, &opts);
-    let summary = RunSummary::new(
-        &run,
-        &SummaryContext {
-            scenario: &s.name,
-            dynamics: dynamics.name(),
-            integrator: if dynamics == hopsim::stance::Dynamics::Numerical {
-                s.integrator.name()
-            } else {
-                "closed form"
-            },
-            stiffness_source: source,
-            steps_requested: s.steps,
-            body: &s.body,
-        },
-    );
-    Ok(Outcome {
-        scenario: s,
-        run,
-        summary,
-    })
-}
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
     let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let dir: PathBuf = a.out.join(&scenario.name);
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;
-    let out = simulate_scenario(scenario, a.dynamics)?;
+    let out = setting::simulate(scenario, a.dynamics).map_err(CliError::input)?;
     write_outputs(&out, &dir, plots)?;
     if a.json {
         let bytes = json_bytes(&out.summary).map_err(CliError::runtime)?;
@@ -125,13 +70,7 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
         "steps.csv",
         &csv_records(&s.steps).map_err(CliError::runtime)?,
     )?;
-    let body = &out.scenario.body;
-    let samples: Vec<SampleSi> = out
-        .run
-        .trajectory
-        .iter()
-        .map(|p| SampleSi::new(p, body))
-        .collect();
+    let samples = out.trajectory_si();
     write(
         dir,
         "trajectory.csv",
