@@ -9,7 +9,7 @@ use hopsim::model::Apex;
 use hopsim::model::Leg;
 use hopsim::reference::seyfarth2002;
 use hopsim::stance::numerical::SlipRhs;
-use hopsim::stance::{ApproximateStance, GeyerStance, NumericalStance};
+use hopsim::stance::{ApproximateStance, AsymptoticStance, GeyerStance, NumericalStance};
 use std::hint::black_box;
 
 fn setting() -> (Leg, Apex) {
@@ -48,6 +48,10 @@ fn maps(c: &mut Criterion) {
     let geyer = ApexMap::new(GeyerStance, leg, e);
     c.bench_function("map/geyer", |b| {
         b.iter(|| geyer.next_apex(black_box(&apex)).unwrap())
+    });
+    let asymptotic = ApexMap::new(AsymptoticStance, leg, e);
+    c.bench_function("map/asymptotic", |b| {
+        b.iter(|| asymptotic.next_apex(black_box(&apex)).unwrap())
     });
     for scan_points in [64, 32] {
         let opts = FixedPointOptions {

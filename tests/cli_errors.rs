@@ -306,7 +306,7 @@ fn stability_rejects_bad_grid_arguments() {
     stability_rejects(
         &s,
         &["--dynamics", "exact"],
-        &["numerical, approximate, geyer or all"],
+        &["unknown dynamics 'exact': expected numerical, approximate, geyer, asymptotic or all"],
     );
 }
 

@@ -172,8 +172,8 @@ fn return_map_with_all_dynamics() {
         .success();
     let base = dir.path().join("seyfarth2002");
     let (_, rows) = read_csv(&base.join("return_map.csv"));
-    assert_eq!(rows.len(), 150);
-    for d in ["numerical", "approximate", "geyer"] {
+    assert_eq!(rows.len(), 200);
+    for d in ["numerical", "approximate", "geyer", "asymptotic"] {
         assert_eq!(rows.iter().filter(|r| r[0] == d).count(), 50, "{d}");
     }
     assert!(base.join("return_map.png").is_file() && base.join("return_map.svg").is_file());

@@ -7,10 +7,12 @@
 //! apex map and the boundary-value problem then know it.
 
 pub mod approximate;
+pub mod asymptotic;
 pub mod geyer;
 pub mod numerical;
 
 pub use approximate::ApproximateStance;
+pub use asymptotic::AsymptoticStance;
 pub use geyer::GeyerStance;
 pub use numerical::NumericalStance;
 
@@ -223,6 +225,8 @@ stance_models! {
     Approximate(ApproximateStance) = "approximate": "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
     /// Geyer, Seyfarth & Blickhan (2005).
     Geyer(GeyerStance) = "geyer": "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
+    /// The stance expanded to second order in `eps = 1/sqrt(K)`, in closed form.
+    Asymptotic(AsymptoticStance) = "asymptotic": "second-order expansion in eps = 1/sqrt(K), closed form; energy conserved, alpha of order eps",
 }
 
 impl Default for Dynamics {
@@ -246,6 +250,7 @@ mod tests {
                 Dynamics::Numerical => NumericalStance::default().stance(15.493, &td),
                 Dynamics::Approximate => ApproximateStance.stance(15.493, &td),
                 Dynamics::Geyer => GeyerStance.stance(15.493, &td),
+                Dynamics::Asymptotic => AsymptoticStance.stance(15.493, &td),
             };
             assert_eq!(s.stance(15.493, &td), direct);
         }
