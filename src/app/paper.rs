@@ -49,13 +49,16 @@ pub fn to_plot(f: &PaperFigure) -> Figure {
             ..Default::default()
         })
         .collect();
+    // A short title; the caption (the setting) goes into the subtitle.
     if charts.len() == 1 {
         let mut c = charts.into_iter().next().unwrap_or_default();
         c.title = format!("{}: {}", f.id, c.title);
+        c.subtitle = f.caption.clone();
         Figure::Lines(c)
     } else {
         Figure::Panels(Panels {
-            title: format!("{}: {}", f.id, f.caption),
+            title: f.id.clone(),
+            subtitle: f.caption.clone(),
             columns: 2,
             panels: charts,
         })

@@ -280,15 +280,7 @@ fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
                 }
             }
         }
-        let mut label = format!("P_e, {}", c.dynamics);
-        if series.is_empty() {
-            // The setting goes into the first curve's legend label.
-            label.push_str(&format!(
-                " (k = {:.1} kN/m, alpha0 = {:.1} deg)",
-                s.body.physical_stiffness(m.k) / 1000.0,
-                crate::model::alpha0_deg_from_vertical(m.alpha)
-            ));
-        }
+        let label = format!("P_e, {}", c.dynamics);
         series.push(Series::line(label, pts).with_color(color));
         let web: Vec<(f64, f64)> = cobweb(&c.orbit.heights())
             .into_iter()
@@ -335,7 +327,13 @@ fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
     }
     series.extend(markers);
     LineChart {
-        title: format!("{}: apex return map", s.name),
+        title: "Apex return map".into(),
+        subtitle: format!(
+            "{}, k = {:.1} kN/m, alpha0 = {:.1} deg",
+            s.name,
+            s.body.physical_stiffness(m.k) / 1000.0,
+            crate::model::alpha0_deg_from_vertical(m.alpha)
+        ),
         x_label: "apex height y (m)".into(),
         y_label: "next apex height (m)".into(),
         x_scale: Scale::Linear,

@@ -213,13 +213,11 @@ fn phase_polyline(
 
 fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let s = &out.summary;
-    // Long titles wrap onto a second line in the plot layer.
-    let title = |what: &str| {
-        format!(
-            "{}: {what} ({} dynamics, K = {:.2}, alpha0 = {:.1} deg from horizontal)",
-            s.scenario, s.dynamics, s.k, s.alpha0_deg
-        )
-    };
+    // Short titles; the setting goes into the subtitle.
+    let setting = format!(
+        "{}, {} dynamics, K = {:.2}, alpha0 = {:.1} deg from horizontal",
+        s.scenario, s.dynamics, s.k, s.alpha0_deg
+    );
     let xy = |p: &SampleSi| (p.x_m, p.y_m);
     let flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy))
         .with_color((31, 119, 180));
@@ -227,14 +225,16 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
         .with_color((214, 39, 40));
     stance.width = 3;
     let trajectory = LineChart {
-        title: title("centre-of-mass path"),
+        title: "Centre-of-mass path".into(),
+        subtitle: setting.clone(),
         x_label: "forward position x (m)".into(),
         y_label: "height y (m)".into(),
         series: vec![flight, stance],
         ..Default::default()
     };
     let forces = LineChart {
-        title: title("ground reaction force"),
+        title: "Ground reaction force".into(),
+        subtitle: setting.clone(),
         x_label: "time t (s)".into(),
         y_label: "ground reaction force (N)".into(),
         series: vec![
@@ -258,7 +258,8 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let mut apex_series = Series::line("apex height", apex_pts);
     apex_series.marker = Marker::FilledCircle;
     let apex = LineChart {
-        title: title("apex height per step"),
+        title: "Apex height per step".into(),
+        subtitle: setting,
         x_label: "step (0 = start)".into(),
         y_label: "apex height (m)".into(),
         series: vec![apex_series],

@@ -438,6 +438,16 @@ fn rows(axes: &Axes, r: &SweepResult, body: &Body, c: Criterion) -> Vec<Vec<Stri
         .collect()
 }
 
+/// The setting of the stability figures, for their subtitle.
+fn setting(s: &Scenario) -> String {
+    format!(
+        "{}, start apex {:.2} m at {:.2} m/s",
+        s.name,
+        s.start_apex().height * s.body.leg_length_m,
+        s.start_apex().speed * s.body.speed_scale()
+    )
+}
+
 /// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
 /// the stable region's outline on each.
 fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &SweepResult, c: Criterion) -> Heatmaps {
@@ -476,12 +486,8 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &SweepResult, c: Criteri
         });
     }
     Heatmaps {
-        title: format!(
-            "{}: stability, {d} dynamics (apex {:.2} m at {:.2} m/s)",
-            s.name,
-            s.start_apex().height * s.body.leg_length_m,
-            s.start_apex().speed * s.body.speed_scale()
-        ),
+        title: format!("Stability, {d} dynamics"),
+        subtitle: setting(s),
         maps,
     }
 }
@@ -520,7 +526,8 @@ fn compare(
         })
         .collect();
     LineChart {
-        title: format!("{}: stable regions by dynamics", s.name),
+        title: "Stable regions by dynamics".into(),
+        subtitle: setting(s),
         x_label: axes.x_label().into(),
         y_label: axes.y_label().into(),
         x_scale: Scale::Linear,

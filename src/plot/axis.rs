@@ -1,5 +1,6 @@
-//! Axis ranges, tick positions and tick labels, plus the geometric helpers (pen-up splitting,
-//! clipping) shared by the line charts and the heat maps.
+//! Axis ranges, tick positions and tick labels (plotters' [`Ranged`] trait implemented for
+//! [`Axis`], so that plotters draws our ticks), plus what plotters does not do for us: choosing
+//! ranges, pen-up splitting and clipping of out-of-range data, shared by all figure kinds.
 
 use std::ops::Range;
 
@@ -60,6 +61,21 @@ impl Axis {
         }
     }
 
+    /// The value whose axis coordinate is `u` (inverse of [`Axis::to_u`]).
+    pub fn value_at_u(&self, u: f64) -> f64 {
+        if self.log {
+            10f64.powf(u)
+        } else {
+            u
+        }
+    }
+
+    /// Whether the admissible value `v` lies on the axis, with a tolerance of a thousandth of
+    /// its length.
+    pub fn contains(&self, v: f64) -> bool {
+        (-1e-3..=1.0 + 1e-3).contains(&self.frac_u(self.to_u(v)))
+    }
+
     /// The range in u space.
     pub fn u_range(&self) -> (f64, f64) {
         (self.to_u(self.lo), self.to_u(self.hi))
@@ -70,7 +86,7 @@ impl Axis {
         v.is_finite() && (!self.log || v > 0.0)
     }
 
-    /// Position of `v` as a fraction of the axis (0 at `lo`, 1 at `hi`), in u space.
+    /// Position of `u` as a fraction of the axis (0 at `lo`, 1 at `hi`), in u space.
     pub fn frac_u(&self, u: f64) -> f64 {
         let (a, b) = self.u_range();
         let span = b - a;
@@ -80,6 +96,7 @@ impl Axis {
         (u - a) / span
     }
 
+    /// The labelled tick positions.
     pub fn major_ticks(&self) -> &[f64] {
         &self.major
     }
@@ -155,64 +172,71 @@ impl Axis {
             self.major = vec![self.lo, self.hi];
             return;
         }
-        let k0 = ua.ceil() as i64;
-        let k1 = ub.floor() as i64;
+        let (k0, k1) = (ua.ceil() as i64, ub.floor() as i64);
+        if k1 - k0 + 1 >= 2 {
+            self.decade_ticks(k0, k1, target);
+        } else {
+            self.sub_decade_ticks(ua.floor() as i64, ub.floor() as i64, target);
+        }
+    }
+
+    /// Whether `v` lies in the range (with a relative tolerance for rounded powers of ten).
+    fn holds(&self, v: f64) -> bool {
+        v >= self.lo * (1.0 - 1e-9) && v <= self.hi * (1.0 + 1e-9)
+    }
+
+    /// Log ticks over the powers of ten `10^k0 ..= 10^k1` (at least two): every `stride`-th
+    /// power labelled, and when every power is labelled, 2..9 times each power as minor ticks.
+    fn decade_ticks(&mut self, k0: i64, k1: i64, target: usize) {
         let decades = k1 - k0 + 1;
-        let inside = |v: f64| v >= self.lo * (1.0 - 1e-9) && v <= self.hi * (1.0 + 1e-9);
-        if decades >= 2 {
-            let stride = ((decades as f64) / (target.max(2) as f64)).ceil().max(1.0) as i64;
-            let mut k = k0;
-            while k <= k1 && self.major.len() + self.minor.len() < MAX_TICKS {
-                if (k - k0) % stride == 0 {
-                    self.major.push(10f64.powi(k as i32));
-                } else {
-                    self.minor.push(10f64.powi(k as i32));
-                }
-                k += 1;
+        let stride = ((decades as f64) / (target.max(2) as f64)).ceil().max(1.0) as i64;
+        let mut k = k0;
+        while k <= k1 && self.major.len() + self.minor.len() < MAX_TICKS {
+            if (k - k0) % stride == 0 {
+                self.major.push(10f64.powi(k as i32));
+            } else {
+                self.minor.push(10f64.powi(k as i32));
             }
-            if stride == 1 {
-                for k in (k0 - 1)..=k1 {
-                    for m in 2..=9 {
-                        let v = m as f64 * 10f64.powi(k as i32);
-                        if inside(v) {
-                            self.minor.push(v);
-                        }
+            k += 1;
+        }
+        if stride == 1 {
+            for k in (k0 - 1)..=k1 {
+                for m in 2..=9 {
+                    let v = m as f64 * 10f64.powi(k as i32);
+                    if self.holds(v) {
+                        self.minor.push(v);
                     }
                 }
             }
-            return;
         }
-        // Less than two powers of ten inside: use 1-2-5 (or 1..9) multiples of powers of ten.
+    }
+
+    /// Log ticks over less than two powers of ten (decades `k0 ..= k1` touched): 1-2-5 (or
+    /// 1..9) multiples of powers of ten, or linear ticks for a very narrow range.
+    fn sub_decade_ticks(&mut self, k0: i64, k1: i64, target: usize) {
+        let multiples = |ms: &[f64]| -> Vec<f64> {
+            (k0..=k1)
+                .flat_map(|k| ms.iter().map(move |&m| m * 10f64.powi(k as i32)))
+                .filter(|&v| self.holds(v))
+                .collect()
+        };
         let mults: [&[f64]; 2] = [
             &[1.0, 2.0, 5.0],
             &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
         ];
-        for ms in mults {
-            let mut ticks = Vec::new();
-            for k in (ua.floor() as i64)..=(ub.floor() as i64) {
-                for &m in ms {
-                    let v = m * 10f64.powi(k as i32);
-                    if inside(v) {
-                        ticks.push(v);
-                    }
-                }
-            }
-            if ticks.len() >= 3 {
-                self.major = ticks;
-                break;
-            }
-        }
-        if self.major.len() < 3 {
+        if let Some(ticks) = mults.into_iter().map(multiples).find(|t| t.len() >= 3) {
+            self.major = ticks;
+        } else {
             // Very narrow range: plain linear ticks, still placed logarithmically.
             let mut lin = Axis::new(self.lo, self.hi, false, target);
             self.major = std::mem::take(&mut lin.major);
             self.decimals = lin.decimals;
             return;
         }
-        for k in (ua.floor() as i64)..=(ub.floor() as i64) {
+        for k in k0..=k1 {
             for m in 1..=9 {
                 let v = m as f64 * 10f64.powi(k as i32);
-                if inside(v) && !self.major.iter().any(|t| (t - v).abs() <= v * 1e-9) {
+                if self.holds(v) && !self.major.iter().any(|t| (t - v).abs() <= v * 1e-9) {
                     self.minor.push(v);
                 }
             }
@@ -254,6 +278,7 @@ pub(crate) fn format_compact(v: f64) -> String {
     }
 }
 
+/// A pixel coordinate from a real one: rounded, clamped far outside any figure, NaN far away.
 fn to_pixel(p: f64) -> i32 {
     if p.is_nan() {
         -1_000_000
@@ -397,6 +422,31 @@ pub(crate) fn split_pen_up(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec
         out.push(cur);
     }
     out
+}
+
+/// The drawable pieces of a series on the axes `x` and `y`, in data coordinates: split at
+/// pen-up points, points that cannot be shown dropped, clipped to the axis ranges (a piece
+/// leaving and re-entering the plot becomes several).
+pub(crate) fn visible_polylines(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<Vec<(f64, f64)>> {
+    let (bx, by) = (x.u_range(), y.u_range());
+    split_pen_up(points, x, y)
+        .iter()
+        .flat_map(|piece| clip_polyline(piece, bx, by))
+        .map(|pl| {
+            pl.into_iter()
+                .map(|(u, v)| (x.value_at_u(u), y.value_at_u(v)))
+                .collect()
+        })
+        .collect()
+}
+
+/// The points of a series that lie on the plot (for markers), in data coordinates.
+pub(crate) fn visible_points(points: &[(f64, f64)], x: &Axis, y: &Axis) -> Vec<(f64, f64)> {
+    points
+        .iter()
+        .copied()
+        .filter(|&(px, py)| x.admits(px) && y.admits(py) && x.contains(px) && y.contains(py))
+        .collect()
 }
 
 /// Clips a polyline (u space) to the rectangle `[x0, x1] × [y0, y1]`; the result may consist of

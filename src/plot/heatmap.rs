@@ -1,4 +1,6 @@
-//! Heat maps with a colour bar, and the outline of masked regions of a grid.
+//! Heat maps with a colour bar (which plotters lacks), and the outline of masked regions of a
+//! grid. The map itself is a plotters chart: cells as rectangles, overlays clipped to it, and
+//! plotters' legend box.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -6,15 +8,15 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::Axis;
 use super::draw::{
-    absolute, de, draw_axes, draw_border, draw_legend, draw_series, fit_size, font, legend_entries,
-    max_text_width, measure_plot, series_colors, text_at, title_extra_height, titled, DResult,
-    Layout, AXIS_LABEL_SIZE, OVERLAY_COLORS, SUBTITLE_SIZE, TICK_SIZE, TITLE_SIZE,
+    best_corner, build_chart, de, draw_border, draw_header, draw_legend, draw_mesh, draw_series,
+    font, header_height, legend_flags, legend_labels, legend_size, measure_plot, series_colors,
+    text_size, unit_axis, Chart, DResult, HeaderStyle, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS,
+    FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
 };
-use super::lines::FIGURE_SIDE_MARGINS;
 use super::{HeatMap, Heatmaps, Series};
 
-/// Pixel size of a single heat map figure (with a one-line title; see [`heat_size`]).
-pub(crate) const HEAT_SIZE: (u32, u32) = (1000, 760);
+/// Pixel size of a single heat map figure below its header (see [`heat_size`]).
+pub(crate) const HEAT_BODY: (u32, u32) = (1000, 716);
 /// Pixel width of one map in a [`Heatmaps`] figure.
 const HEATS_CELL_W: u32 = 900;
 
@@ -124,56 +126,75 @@ fn color_of(v: f64, (lo, hi): (f64, f64)) -> RGBColor {
     ViridisRGB.get_color(t as f32)
 }
 
-/// Draws one heat map (title, map, overlays, colour bar) into `area`.
+/// Draws one heat map (header, map with overlays and legend, colour bar) into `area`.
 pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     h: &HeatMap,
-    title_size: u32,
+    header: HeaderStyle,
 ) -> DResult {
-    let area = titled(area, &h.title, title_size)?;
+    let area = draw_header(area, &h.title, &h.subtitle, header)?;
     let (w, hgt) = area.dim_in_pixel();
-    let range = color_range(h);
-    let cb_axis = Axis::new(range.0, range.1, false, ((hgt / 80) as usize).clamp(3, 10));
-    let cb_tick_w = max_text_width(
-        &area,
-        cb_axis.major_ticks().iter().map(|&t| cb_axis.format(t)),
-        &font(TICK_SIZE),
-    );
-    let bar_w = 28;
-    let cb_label_w = if h.colorbar_label.is_empty() { 0 } else { 38 };
-    let cb_area_w = cb_tick_w + 22 + cb_label_w;
-    let cb_w = 18 + bar_w + cb_area_w + 8;
-    let no_data_w = 18
-        + bar_w
-        + 8
-        + max_text_width(&area, ["no data".to_string()].into_iter(), &font(TICK_SIZE))
-        + 8;
-    let cb_w = cb_w.max(no_data_w).min(w / 2);
-    let (main, cb) = area.split_horizontally(w - cb_w);
+    let bar = ColorBar::new(h, hgt);
+    let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
+    let (areas, any_missing) = draw_map(&main, h, bar.range)?;
+    bar.draw(&cb, &areas, any_missing)
+}
 
-    // the map
-    let xe = cell_edges(&h.x_values);
-    let ye = cell_edges(&h.y_values);
-    let span = |e: &[f64]| match (e.first(), e.last()) {
-        (Some(&a), Some(&b)) if a < b => (a, b),
-        _ => (0.0, 1.0),
-    };
-    let (xr, yr) = (span(&xe), span(&ye));
-    let (_, mh) = main.dim_in_pixel();
-    let y_pre = Axis::new(
+/// The map: cells, clipped overlays, frame and legend. Returns the label areas (for the colour
+/// bar to line up with the plot) and whether any cell has no data.
+fn draw_map<DB: DrawingBackend>(
+    main: &DrawingArea<DB, Shift>,
+    h: &HeatMap,
+    range: (f64, f64),
+) -> DResult<(LabelAreas, bool)> {
+    let (xe, ye) = (cell_edges(&h.x_values), cell_edges(&h.y_values));
+    let (xr, yr) = (edge_span(&xe), edge_span(&ye));
+    let ph_guess = f64::from(main.dim_in_pixel().1) - 80.0;
+    let y = Axis::new(
         yr.0,
         yr.1,
         false,
-        ((mh as f64 - 80.0) / 70.0).clamp(3.0, 10.0) as usize,
+        (ph_guess / 70.0).clamp(3.0, 10.0) as usize,
     );
-    let layout = Layout::new(&main, &y_pre, &h.x_label, !h.y_label.is_empty());
-    let (l, r, _, _) = measure_plot(&main, &layout)?;
-    let pw = (r - l).max(1.0);
+    let areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
+    let (pw, _) = measure_plot(main, &areas)?;
     let x = Axis::new(xr.0, xr.1, false, (pw / 120.0).clamp(3.0, 10.0) as usize);
-    let frame = draw_axes(&main, &layout, x, y_pre, &h.y_label)?;
-    let abs = absolute(&main);
+    let mut chart = build_chart(main, &areas, x, y)?;
+    draw_mesh(&mut chart, &h.x_label, &h.y_label)?;
+    let any_missing = draw_cells(&mut chart, h, &xe, &ye, range)?;
+    let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
+    let flags = legend_flags(&h.overlay);
+    for ((s, &c), &labelled) in h.overlay.iter().zip(&colors).zip(&flags) {
+        draw_series(&mut chart, s, c, labelled)?;
+    }
+    draw_border(&chart)?;
+    if flags.contains(&true) {
+        let size = legend_size(&legend_labels(&h.overlay, &[]));
+        let (corner, _) = best_corner(&chart, size, &h.overlay, &[]);
+        draw_legend(&mut chart, corner, RGBColor(200, 200, 200))?;
+    }
+    Ok((areas, any_missing))
+}
+
+/// The span of cell edges (a unit range when there are none).
+fn edge_span(e: &[f64]) -> (f64, f64) {
+    match (e.first(), e.last()) {
+        (Some(&a), Some(&b)) if a < b => (a, b),
+        _ => (0.0, 1.0),
+    }
+}
+
+/// Fills the cells (edges `xe` × `ye`) with their colours; returns whether any has no data.
+fn draw_cells<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    h: &HeatMap,
+    xe: &[f64],
+    ye: &[f64],
+    range: (f64, f64),
+) -> DResult<bool> {
     let nx = h.x_values.len();
     let mut any_missing = false;
+    let mut cells = Vec::with_capacity(h.values.len());
     for (iy, yw) in ye.windows(2).enumerate() {
         for (ix, xw) in xe.windows(2).enumerate() {
             let color = match h.values.get(iy * nx + ix).copied().flatten() {
@@ -183,116 +204,177 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
                     NO_DATA
                 }
             };
-            let a = frame.px_u((xw[0], yw[0]));
-            let b = frame.px_u((xw[1], yw[1]));
-            abs.draw(&Rectangle::new([a, b], color.filled()))
-                .map_err(de)?;
+            cells.push(Rectangle::new(
+                [(xw[0], yw[0]), (xw[1], yw[1])],
+                color.filled(),
+            ));
         }
     }
-    let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
-    for (s, &c) in h.overlay.iter().zip(&colors) {
-        draw_series(&abs, &frame, s, c)?;
-    }
-    draw_border(&abs, &frame)?;
-    let entries = legend_entries(&h.overlay, &colors);
-    draw_legend(&abs, &frame, &entries, &h.overlay, RGBColor(200, 200, 200))?;
-
-    // the colour bar, vertically aligned with the map
-    let mut chart = ChartBuilder::on(&cb)
-        .margin_top(layout.margin_top)
-        .margin_bottom(layout.margin_bottom + layout.x_area)
-        .margin_left(18)
-        .margin_right(8)
-        .right_y_label_area_size(cb_area_w)
-        .build_cartesian_2d(Axis::new(0.0, 1.0, false, 2), cb_axis.clone())
-        .map_err(de)?;
-    let mut mesh = chart.configure_mesh();
-    mesh.disable_mesh()
-        .disable_x_axis()
-        .y_labels(50)
-        .label_style(font(TICK_SIZE))
-        .axis_desc_style(font(AXIS_LABEL_SIZE))
-        .axis_style(BLACK.stroke_width(1));
-    mesh.draw().map_err(de)?;
-    let (l, b) = chart.backend_coord(&(0.0, range.0));
-    let (r, t) = chart.backend_coord(&(1.0, range.1));
-    let cb_abs = absolute(&cb);
-    for py in t..b {
-        let frac = (b - py) as f64 / (b - t).max(1) as f64;
-        let c = color_of(range.0 + frac * (range.1 - range.0), range);
-        cb_abs
-            .draw(&Rectangle::new([(l, py), (r, py + 1)], c.filled()))
-            .map_err(de)?;
-    }
-    cb_abs
-        .draw(&Rectangle::new([(l, t), (r, b)], BLACK.stroke_width(1)))
-        .map_err(de)?;
-    if !h.colorbar_label.is_empty() {
-        let (cx, _) = cb.get_base_pixel();
-        let (cw, _) = cb.dim_in_pixel();
-        // shrinks if longer than the bar
-        let size = fit_size(&h.colorbar_label, (b - t).max(1) as u32, AXIS_LABEL_SIZE);
-        let style = font(size)
-            .transform(FontTransform::Rotate270)
-            .pos(Pos::new(HPos::Center, VPos::Bottom));
-        text_at(
-            &cb_abs,
-            &h.colorbar_label,
-            &style,
-            (cx + cw as i32 - 6, (t + b) / 2),
-        )?;
-    }
-    if any_missing {
-        let y = b + 18;
-        cb_abs
-            .draw(&Rectangle::new([(l, y), (r, y + 20)], NO_DATA.filled()))
-            .map_err(de)?;
-        cb_abs
-            .draw(&Rectangle::new(
-                [(l, y), (r, y + 20)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(de)?;
-        text_at(
-            &cb_abs,
-            "no data",
-            &font(TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center)),
-            (r + 8, y + 10),
-        )?;
-    }
-    Ok(())
+    chart.draw_series(cells).map_err(de)?;
+    Ok(any_missing)
 }
 
-/// Pixel size of a single heat map: [`HEAT_SIZE`], taller by the extra lines of a title that
-/// has to be wrapped.
+/// Width of the colour bar itself, and the gap on its left.
+const BAR_W: u32 = 28;
+const BAR_GAP: u32 = 18;
+
+/// The colour bar of a map: a viridis gradient beside the map with the value axis on its
+/// right (plotters' right label area and axis description), and a "no data" key below it
+/// when some cells have no data.
+struct ColorBar<'h> {
+    range: (f64, f64),
+    axis: Axis,
+    label: &'h str,
+    /// Width of plotters' label area right of the bar.
+    label_area: u32,
+}
+
+impl<'h> ColorBar<'h> {
+    /// The bar of `h` for an area `height` pixels high.
+    fn new(h: &'h HeatMap, height: u32) -> ColorBar<'h> {
+        let range = color_range(h);
+        let axis = Axis::new(range.0, range.1, false, (height / 80).clamp(3, 10) as usize);
+        let tick_w = axis
+            .major_ticks()
+            .iter()
+            .map(|&t| text_size(&font(TICK_SIZE), &axis.format(t)).0)
+            .max()
+            .unwrap_or(0);
+        let label = h.colorbar_label.trim();
+        let label_area = tick_w + 22 + if label.is_empty() { 0 } else { 38 };
+        ColorBar {
+            range,
+            axis,
+            label,
+            label_area,
+        }
+    }
+
+    /// Width of the bar's column: the bar and its axis, or the "no data" key if wider.
+    fn width(&self) -> u32 {
+        let axis = BAR_GAP + BAR_W + self.label_area + 8;
+        let key = BAR_GAP + BAR_W + 8 + text_size(&font(TICK_SIZE), NO_DATA_TEXT).0 + 8;
+        axis.max(key)
+    }
+
+    /// Draws the bar into `cb`, its ends level with the plot of a map laid out with `areas`.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        cb: &DrawingArea<DB, Shift>,
+        areas: &LabelAreas,
+        any_missing: bool,
+    ) -> DResult {
+        let (top, _, bottom, _) = CHART_MARGINS;
+        let mut chart = ChartBuilder::on(cb)
+            .margin_top(top)
+            .margin_bottom(bottom + areas.x)
+            .margin_left(BAR_GAP)
+            .margin_right(8)
+            .right_y_label_area_size(self.label_area)
+            .build_cartesian_2d(unit_axis(), self.axis.clone())
+            .map_err(de)?;
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_mesh()
+            .disable_x_axis()
+            .y_labels(50)
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(AXIS_LABEL_SIZE))
+            .axis_style(BLACK.stroke_width(1));
+        if !self.label.is_empty() {
+            mesh.y_desc(self.label);
+        }
+        mesh.draw().map_err(de)?;
+        self.draw_gradient(&mut chart)?;
+        if any_missing {
+            draw_no_data_key(cb, &chart)?;
+        }
+        Ok(())
+    }
+
+    /// The gradient, one band per pixel row, and its frame.
+    fn draw_gradient<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> DResult {
+        let (lo, hi) = self.range;
+        let (_, rows) = chart.plotting_area().dim_in_pixel();
+        let n = rows.max(1);
+        let bands = (0..n).map(|k| {
+            let v = |k: u32| lo + f64::from(k) / f64::from(n) * (hi - lo);
+            let mid = lo + (f64::from(k) + 0.5) / f64::from(n) * (hi - lo);
+            Rectangle::new(
+                [(0.0, v(k)), (1.0, v(k + 1))],
+                color_of(mid, self.range).filled(),
+            )
+        });
+        chart.draw_series(bands).map_err(de)?;
+        draw_border(chart)
+    }
+}
+
+/// Label of the key for cells without data.
+const NO_DATA_TEXT: &str = "no data";
+
+/// The "no data" key: a swatch of the no-data colour under the bar, labelled.
+fn draw_no_data_key<'a, DB: DrawingBackend + 'a>(
+    cb: &DrawingArea<DB, Shift>,
+    bar: &Chart<'a, DB>,
+) -> DResult {
+    let (bx, by) = cb.get_base_pixel();
+    let (l, b) = bar.backend_coord(&(0.0, bar.as_coord_spec().y_spec().lo));
+    let (r, _) = bar.backend_coord(&(1.0, 0.0));
+    let (l, r, y) = (l - bx, r - bx, b - by + 18);
+    let swatch = [(l, y), (r, y + 20)];
+    cb.draw(&Rectangle::new(swatch, NO_DATA.filled()))
+        .map_err(de)?;
+    cb.draw(&Rectangle::new(swatch, BLACK.stroke_width(1)))
+        .map_err(de)?;
+    let style = font(TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
+    cb.draw_text(NO_DATA_TEXT, &style, (r + 8, y + 10))
+        .map_err(de)
+}
+
+/// Pixel size of a single heat map: [`HEAT_BODY`] below a header as high as its title and
+/// subtitle need.
 pub(crate) fn heat_size(h: &HeatMap) -> (u32, u32) {
-    let extra = title_extra_height(&h.title, HEAT_SIZE.0 - FIGURE_SIDE_MARGINS, TITLE_SIZE);
-    (HEAT_SIZE.0, HEAT_SIZE.1 + extra)
+    let (w, body) = HEAT_BODY;
+    let header = header_height(
+        &h.title,
+        &h.subtitle,
+        w - 2 * FIGURE_MARGIN.1,
+        FIGURE_HEADER,
+    );
+    (w, body + FIGURE_MARGIN.0 + header)
 }
 
-/// Pixel size of a [`Heatmaps`] figure (taller if its title has to be wrapped).
+/// Pixel size of a [`Heatmaps`] figure: the maps (each with its own header) side by side
+/// below the figure's header.
 pub(crate) fn heatmaps_size(h: &Heatmaps) -> (u32, u32) {
     let w = HEATS_CELL_W * h.maps.len().max(1) as u32;
-    let title = if h.title.trim().is_empty() {
-        0
-    } else {
-        56 + title_extra_height(&h.title, w - FIGURE_SIDE_MARGINS, TITLE_SIZE)
-    };
-    (w, HEAT_SIZE.1 + title)
+    let header = header_height(
+        &h.title,
+        &h.subtitle,
+        w - 2 * FIGURE_MARGIN.1,
+        FIGURE_HEADER,
+    );
+    let map_header = h
+        .maps
+        .iter()
+        .map(|m| header_height(&m.title, &m.subtitle, HEATS_CELL_W - 8, PANEL_HEADER))
+        .max()
+        .unwrap_or(0);
+    (w, HEAT_BODY.1 + map_header + 8 + FIGURE_MARGIN.0 + header)
 }
 
-/// Draws heat maps side by side under a common title.
+/// Draws heat maps side by side under a common header.
 pub(crate) fn draw_heatmaps<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     h: &Heatmaps,
 ) -> DResult {
-    let area = titled(area, &h.title, TITLE_SIZE)?;
+    let area = draw_header(area, &h.title, &h.subtitle, FIGURE_HEADER)?;
     if h.maps.is_empty() {
         return Ok(());
     }
     let cells = area.split_evenly((1, h.maps.len()));
     for (cell, map) in cells.iter().zip(&h.maps) {
-        draw_heatmap(&cell.margin(4, 4, 4, 4), map, SUBTITLE_SIZE)?;
+        draw_heatmap(&cell.margin(4, 4, 4, 4), map, PANEL_HEADER)?;
     }
     Ok(())
 }
@@ -386,6 +468,7 @@ mod tests {
         let outline = mask_outline(&xs, &ys, &mask);
         HeatMap {
             title: title.into(),
+            subtitle: String::new(),
             x_label: "leg angle [rad]".into(),
             y_label: "stiffness k [kN/m]".into(),
             x_values: xs,
@@ -404,13 +487,19 @@ mod tests {
     fn heat_map_writes_png_and_svg() {
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("heat");
-        let files = save(&Figure::Heat(sample_map("Return map")), &base).unwrap();
+        let mut map = sample_map("Return map");
+        map.subtitle = "seyfarth2002, 20 x 15 grid".into();
+        let size = heat_size(&map);
+        assert_eq!(size.0, HEAT_BODY.0);
+        assert!(size.1 > HEAT_BODY.1 + 60, "{size:?}");
+        let files = save(&Figure::Heat(map), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, HEAT_SIZE);
+        assert_png(&png, size);
         assert_svg_has(
             &svg,
             &[
                 "Return map",
+                "seyfarth2002, 20 x 15 grid",
                 "leg angle [rad]",
                 "stiffness k [kN/m]",
                 "eigenvalue |λ|",
@@ -424,10 +513,14 @@ mod tests {
     fn heat_maps_side_by_side() {
         let h = Heatmaps {
             title: "Two maps".into(),
+            subtitle: String::new(),
             maps: vec![sample_map("left map"), sample_map("right map")],
         };
         let size = heatmaps_size(&h);
-        assert_eq!(size, (1800, 816));
+        assert_eq!(size.0, 2 * HEATS_CELL_W);
+        // below the figure title and the maps' titles, one line each
+        let headers = size.1 - HEAT_BODY.1;
+        assert!((60..=110).contains(&headers), "{size:?}");
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("heats");
         let files = save(&Figure::Heats(h), &base).unwrap();
@@ -446,7 +539,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let map = sample_map(title);
         let size = heat_size(&map);
-        assert!(size.1 > HEAT_SIZE.1);
+        assert!(
+            size.1 > heat_size(&sample_map("short")).1,
+            "room for the wrapped title"
+        );
         let base = dir.path().join("heat-long");
         let files = save(&Figure::Heat(map.clone()), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
@@ -455,6 +551,7 @@ mod tests {
         assert_svg_has(&svg, &words);
         let h = Heatmaps {
             title: title.into(),
+            subtitle: title.into(),
             maps: vec![map.clone(), map],
         };
         let base = dir.path().join("heats-long");
@@ -495,13 +592,14 @@ mod tests {
         ];
         for (i, m) in maps.into_iter().enumerate() {
             let base = dir.path().join(format!("deg{i}"));
+            let size = heat_size(&m);
             let files = save(&Figure::Heat(m), &base).unwrap();
             let (png, _) = assert_outputs(&base, &files);
-            assert_png(&png, HEAT_SIZE);
+            assert_png(&png, size);
         }
         let empty = Heatmaps {
             title: "none".into(),
-            maps: vec![],
+            ..Default::default()
         };
         save(&Figure::Heats(empty), &dir.path().join("none")).unwrap();
     }

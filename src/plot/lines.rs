@@ -1,98 +1,74 @@
-//! Line charts (single and in a grid of panels).
+//! Line charts, single and in a grid of panels: ranges and ticks chosen from the data, then
+//! drawn through plotters' chart with a legend in the corner that covers the least data.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axis::{equalize, resolve_range, Axis};
 use super::draw::{
-    absolute, draw_axes, draw_border, draw_legend, draw_series, draw_vlines, legend_box,
-    legend_corner, legend_entries, measure_plot, series_colors, title_extra_height, titled,
-    vline_label_rows, vline_label_space, DResult, Frame, Layout, LegendBox, LegendEntry,
-    LEGEND_INSET, SUBTITLE_SIZE, TABLEAU10, TITLE_SIZE,
+    best_corner, build_chart, draw_border, draw_header, draw_legend, draw_mesh, draw_series,
+    draw_vlines, header_height, legend_flags, legend_labels, legend_size, measure_plot, plot_size,
+    series_colors, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET,
+    PANEL_HEADER, TABLEAU10,
 };
 use super::{LineChart, Panels, Scale};
 
-/// Pixel size of a single line chart (with a one-line title; see [`chart_size`]).
-pub(crate) const CHART_SIZE: (u32, u32) = (1000, 700);
-/// Horizontal margin of the figure around its content (see `output::draw_figure`).
-pub(crate) const FIGURE_SIDE_MARGINS: u32 = 8;
-
-/// Pixel size of a single line chart: [`CHART_SIZE`], taller by the extra lines of a title
-/// that has to be wrapped.
-pub(crate) fn chart_size(c: &LineChart) -> (u32, u32) {
-    let extra = title_extra_height(&c.title, CHART_SIZE.0 - FIGURE_SIDE_MARGINS, TITLE_SIZE);
-    (CHART_SIZE.0, CHART_SIZE.1 + extra)
-}
-/// Pixel size of one cell of a [`Panels`] figure.
+/// Pixel size of a single line chart below its header (see [`chart_size`]).
+pub(crate) const CHART_BODY: (u32, u32) = (1000, 650);
+/// Pixel size of one cell of a [`Panels`] figure (the panel's own title included).
 const PANEL_SIZE: (u32, u32) = (720, 540);
 
+/// Pixel size of a single line chart: [`CHART_BODY`] below a header as high as its title and
+/// subtitle need, so that the plot keeps its size.
+pub(crate) fn chart_size(c: &LineChart) -> (u32, u32) {
+    let (w, h) = CHART_BODY;
+    let header = header_height(
+        &c.title,
+        &c.subtitle,
+        w - 2 * FIGURE_MARGIN.1,
+        FIGURE_HEADER,
+    );
+    (w, h + FIGURE_MARGIN.0 + header)
+}
+
+/// A tick count for an axis `px` pixels long with about `per_tick` pixels per tick.
 fn ticks_for(px: f64, per_tick: f64) -> usize {
     ((px / per_tick) as usize).clamp(3, 10)
 }
 
-/// The axes and layout of a chart, before anything is drawn.
-struct Plan {
-    layout: Layout,
-    x: Axis,
-    y: Axis,
+/// Whether the chart shows a legend: for more than one series, or for labelled reference
+/// lines (their labels are only in the legend).
+fn has_legend(c: &LineChart) -> bool {
+    c.series.len() > 1 || c.vlines.iter().any(|v| !v.label.trim().is_empty())
 }
 
-/// Draws one chart (title included) into `area`.
+/// Draws one chart (header included) into `area`.
 pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     c: &LineChart,
-    title_size: u32,
+    header: HeaderStyle,
 ) -> DResult {
-    let area = titled(area, &c.title, title_size)?;
+    let area = draw_header(area, &c.title, &c.subtitle, header)?;
+    let legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
+    let (x, y, areas) = plan_axes(&area, c, legend)?;
+    let mut chart = build_chart(&area, &areas, x, y)?;
+    draw_mesh(&mut chart, &c.x_label, &c.y_label)?;
     let colors = series_colors(&c.series, &TABLEAU10);
-    let entries = if c.series.len() > 1 {
-        legend_entries(&c.series, &colors)
-    } else {
-        Vec::new()
-    };
-    let (ax, _) = area.get_base_pixel();
-    let bounds = (ax, ax + area.dim_in_pixel().0 as i32);
-    // close vertical lines may need more than one row of labels, which takes height from the
-    // plot and may change the axes; re-plan until the reserved rows suffice
-    let mut rows = usize::from(c.vlines.iter().any(|v| !v.label.is_empty()));
-    let mut plan = plan_chart(&area, c, &entries, rows)?;
-    for _ in 0..4 {
-        let (l, r, t, b) = measure_plot(&area, &plan.layout)?;
-        let frame = Frame {
-            x: plan.x.clone(),
-            y: plan.y.clone(),
-            left: l,
-            right: r,
-            top: t,
-            bottom: b,
-        };
-        let need = vline_label_rows(&frame, &c.vlines, bounds);
-        if need <= rows {
-            break;
-        }
-        rows = need;
-        plan = plan_chart(&area, c, &entries, rows)?;
+    for ((s, &col), labelled) in c.series.iter().zip(&colors).zip(legend_flags(&c.series)) {
+        draw_series(&mut chart, s, col, labelled)?;
     }
-
-    let frame = draw_axes(&area, &plan.layout, plan.x, plan.y, &c.y_label)?;
-    let abs = absolute(&area);
-    for (s, &col) in c.series.iter().zip(&colors) {
-        draw_series(&abs, &frame, s, col)?;
+    draw_vlines(&mut chart, &c.vlines)?;
+    draw_border(&chart)?;
+    if let Some(size) = legend {
+        let (corner, _) = best_corner(&chart, size, &c.series, &c.vlines);
+        draw_legend(&mut chart, corner, WHITE)?;
     }
-    draw_vlines(&abs, &frame, &c.vlines)?;
-    draw_border(&abs, &frame)?;
-    draw_legend(&abs, &frame, &entries, &c.series, WHITE)?;
     Ok(())
 }
 
-/// Ranges, ticks and layout of a chart whose vertical-line labels take `label_rows` rows.
-fn plan_chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    c: &LineChart,
-    entries: &[LegendEntry],
-    label_rows: usize,
-) -> DResult<Plan> {
-    let dims = area.dim_in_pixel();
+/// The data ranges of a chart: given limits, or the data (and reference lines) with a margin;
+/// with only `x_range` given the y range spans the points inside it.
+fn data_ranges(c: &LineChart) -> ((f64, f64), (f64, f64)) {
     let pts = || c.series.iter().flat_map(|s| s.points.iter().copied());
     let xr = resolve_range(
         pts().map(|p| p.0).chain(c.vlines.iter().map(|v| v.x)),
@@ -107,107 +83,99 @@ fn plan_chart<DB: DrawingBackend>(
         c.y_scale,
         c.y_range,
     );
-
-    let y_log = c.y_scale == Scale::Log;
-    let x_log = c.x_scale == Scale::Log;
-    let equal = c.equal_aspect && !x_log && !y_log;
-    let label_space = vline_label_space(label_rows);
-    let ph_guess = dims.1 as f64 - 80.0;
-    let y_pre = Axis::new(yr.0, yr.1, y_log, ticks_for(ph_guess, 70.0));
-    let mut layout = Layout::new(area, &y_pre, &c.x_label, !c.y_label.is_empty());
-    layout.margin_top += label_space;
-    if equal {
-        // tick labels of the widened range may be longer; the layout must not change after
-        // the ranges are equalised
-        layout.y_area += 12;
-    }
-    let (l, r, t, b) = measure_plot(area, &layout)?;
-    let (pw, ph) = ((r - l).max(1.0), (b - t).max(1.0));
-
-    let (x, y) = if equal {
-        let (xr, yr) = equalize(xr, yr, pw, ph);
-        (
-            Axis::new(xr.0, xr.1, false, ticks_for(pw, 120.0)),
-            Axis::new(yr.0, yr.1, false, ticks_for(ph, 70.0)),
-        )
-    } else {
-        let x = Axis::new(xr.0, xr.1, x_log, ticks_for(pw, 120.0));
-        let mut y = y_pre;
-        if c.y_range.is_none() {
-            if let Some(lb) = legend_box(area, entries)? {
-                y = make_room_for_legend(&c.series, &lb, x.clone(), y, (l, r, t, b));
-            }
-        }
-        // final layout for the final y tick labels; re-measure the plot width
-        layout.y_area = Layout::new(area, &y, "", !c.y_label.is_empty()).y_area;
-        let (l, r, _, _) = measure_plot(area, &layout)?;
-        let x = Axis::new(x.lo, x.hi, x_log, ticks_for((r - l).max(1.0), 120.0));
-        (x, y)
-    };
-    Ok(Plan { layout, x, y })
+    (xr, yr)
 }
 
-/// If the legend would cover data in every corner, raises the top of the (automatic) y range
-/// so that a band as high as the legend stays free of data at the top of the plot.
-fn make_room_for_legend(
-    series: &[super::Series],
-    lb: &LegendBox,
-    x: Axis,
-    y: Axis,
-    (left, right, top, bottom): (f64, f64, f64, f64),
-) -> Axis {
-    let ph = bottom - top;
-    let frame = Frame {
-        x,
-        y: y.clone(),
-        left,
-        right,
-        top,
-        bottom,
+/// The axes of a chart and the label areas they need, for a legend of pixel size `legend`.
+fn plan_axes<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: &LineChart,
+    legend: Option<(i32, i32)>,
+) -> DResult<(Axis, Axis, LabelAreas)> {
+    let (xr, yr) = data_ranges(c);
+    let (x_log, y_log) = (c.x_scale == Scale::Log, c.y_scale == Scale::Log);
+    let descs = (!c.x_label.trim().is_empty(), !c.y_label.trim().is_empty());
+    let ph_guess = f64::from(area.dim_in_pixel().1) - 80.0;
+    let y = Axis::new(yr.0, yr.1, y_log, ticks_for(ph_guess, 70.0));
+    let mut areas = LabelAreas::new(&y, descs.0, descs.1);
+    if c.equal_aspect && !x_log && !y_log {
+        // tick labels of the widened range may be longer; the areas stay as they are
+        areas.y += 12;
+        let (pw, ph) = measure_plot(area, &areas)?;
+        let (xr, yr) = equalize(xr, yr, pw, ph);
+        let x = Axis::new(xr.0, xr.1, false, ticks_for(pw, 120.0));
+        let y = Axis::new(yr.0, yr.1, false, ticks_for(ph, 70.0));
+        return Ok((x, y, areas));
+    }
+    let (pw, _) = measure_plot(area, &areas)?;
+    let x = Axis::new(xr.0, xr.1, x_log, ticks_for(pw, 120.0));
+    let y = match legend {
+        Some(size) if c.y_range.is_none() => make_room_for_legend(area, &areas, c, size, &x, y)?,
+        _ => y,
     };
-    let (_, covered) = legend_corner(&frame, lb, series);
-    let band = (lb.h + 2 * LEGEND_INSET) as f64;
+    // final label areas for the final y tick labels; re-measure the plot width
+    let areas = LabelAreas::new(&y, descs.0, descs.1);
+    let (pw, _) = measure_plot(area, &areas)?;
+    let x = Axis::new(x.lo, x.hi, x_log, ticks_for(pw, 120.0));
+    Ok((x, y, areas))
+}
+
+/// If a legend of pixel size `size` would cover data in every corner, raises the top of the
+/// (automatic) y range so that a band as high as the legend stays free of data at the top.
+fn make_room_for_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    areas: &LabelAreas,
+    c: &LineChart,
+    size: (i32, i32),
+    x: &Axis,
+    y: Axis,
+) -> DResult<Axis> {
+    let chart = build_chart(area, areas, x.clone(), y.clone())?;
+    let (_, covered) = best_corner(&chart, size, &c.series, &c.vlines);
+    let (_, ph) = plot_size(&chart);
+    let band = f64::from(size.1 + 2 * LEGEND_INSET);
     if covered == 0 || band > 0.4 * ph {
-        return y;
+        return Ok(y);
     }
     let (ua, ub) = y.u_range();
-    let new_ub = ub + (ub - ua) * band / (ph - band);
-    let hi = if y.log { 10f64.powf(new_ub) } else { new_ub };
+    let hi = y.value_at_u(ub + (ub - ua) * band / (ph - band));
     if !(hi.is_finite() && hi > y.hi) {
-        return y;
+        return Ok(y);
     }
-    Axis::new(y.lo, hi, y.log, ticks_for(ph, 70.0))
+    Ok(Axis::new(y.lo, hi, y.log, ticks_for(ph, 70.0)))
 }
 
+/// Rows and columns of the panel grid.
 fn grid(p: &Panels) -> (usize, usize) {
     let n = p.panels.len().max(1);
     let cols = p.columns.clamp(1, n);
     (n.div_ceil(cols), cols)
 }
 
-/// Pixel size of a [`Panels`] figure (taller if its title has to be wrapped).
+/// Pixel size of a [`Panels`] figure: the grid of cells below the figure's header.
 pub(crate) fn panels_size(p: &Panels) -> (u32, u32) {
     let (rows, cols) = grid(p);
     let w = PANEL_SIZE.0 * cols as u32;
-    let title = if p.title.trim().is_empty() {
-        0
-    } else {
-        56 + title_extra_height(&p.title, w - FIGURE_SIDE_MARGINS, TITLE_SIZE)
-    };
-    (w, PANEL_SIZE.1 * rows as u32 + title)
+    let header = header_height(
+        &p.title,
+        &p.subtitle,
+        w - 2 * FIGURE_MARGIN.1,
+        FIGURE_HEADER,
+    );
+    (w, PANEL_SIZE.1 * rows as u32 + FIGURE_MARGIN.0 + header)
 }
 
-/// Draws a grid of charts under a common title.
+/// Draws a grid of charts under a common header.
 pub(crate) fn draw_panels<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panels,
 ) -> DResult {
-    let area = titled(area, &p.title, TITLE_SIZE)?;
+    let area = draw_header(area, &p.title, &p.subtitle, FIGURE_HEADER)?;
     let (rows, cols) = grid(p);
     let cells = area.split_evenly((rows, cols));
     for (cell, chart) in cells.iter().zip(&p.panels) {
         let cell = cell.margin(4, 10, 6, 6);
-        draw_line_chart(&cell, chart, SUBTITLE_SIZE)?;
+        draw_line_chart(&cell, chart, PANEL_HEADER)?;
     }
     Ok(())
 }
@@ -216,12 +184,13 @@ pub(crate) fn draw_panels<DB: DrawingBackend>(
 mod tests {
     use super::super::testutil::{assert_outputs, assert_png, assert_svg_has};
     use super::super::*;
-    use super::CHART_SIZE;
+    use super::{chart_size, panels_size, CHART_BODY, PANEL_SIZE};
 
     fn sample_chart() -> LineChart {
         let xs: Vec<f64> = (0..=50).map(|i| i as f64 * 0.1).collect();
         LineChart {
             title: "Apex height per step".into(),
+            subtitle: "seyfarth2002, numerical dynamics".into(),
             x_label: "time t [s]".into(),
             y_label: "height y [m]".into(),
             series: vec![
@@ -244,11 +213,12 @@ mod tests {
         let base = dir.path().join("lines");
         let files = save(&Figure::Lines(sample_chart()), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, CHART_SIZE);
+        assert_png(&png, chart_size(&sample_chart()));
         let svg = assert_svg_has(
             &svg,
             &[
                 "Apex height per step",
+                "seyfarth2002, numerical dynamics",
                 "time t [s]",
                 "height y [m]",
                 "simulated",
@@ -262,7 +232,7 @@ mod tests {
         save(&Figure::Lines(sample_chart()), &base).unwrap();
     }
 
-    const FIG3: &str = "figure3: theta and L from the numerical solution at K* = 246.403 against \
+    const FIG3: &str = "theta and L from the numerical solution at K* = 246.403 against \
         (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, V_Y = 0.1; \
         T* = 0.2004, T~c = 0.2037.";
     const SEYFARTH: &str =
@@ -275,6 +245,7 @@ mod tests {
 
         let mut chart = sample_chart();
         chart.title = SEYFARTH.into();
+        chart.subtitle = FIG3.into();
         chart.vlines = vec![
             VLine {
                 x: 2.004,
@@ -285,25 +256,30 @@ mod tests {
                 label: "T~c (19)".into(),
             },
         ];
-        let size = super::chart_size(&chart);
-        assert!(size.1 > CHART_SIZE.1, "room is made for the second line");
+        let size = chart_size(&chart);
+        let short = chart_size(&sample_chart());
+        assert!(size.1 > short.1 + 40, "room is made for the wrapped lines");
         let base = dir.path().join("long");
         let files = save(&Figure::Lines(chart.clone()), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
         assert_png(&png, size);
-        let w = words(SEYFARTH);
+        let w = [words(SEYFARTH), words(FIG3)].concat();
         let svg = assert_svg_has(&svg, &w.iter().map(String::as_str).collect::<Vec<_>>());
-        assert!(svg.contains("T~c (19)"));
+        // both reference lines are in the legend, under their labels
+        for label in ["T*", "T~c (19)"] {
+            assert!(svg.lines().any(|l| l.trim() == label), "{label} not drawn");
+        }
 
         let mut panel = chart;
         panel.title = FIG3.into();
         let p = Panels {
-            title: FIG3.into(),
+            title: "figure3".into(),
+            subtitle: FIG3.into(),
             panels: vec![panel.clone(), panel],
             columns: 2,
         };
-        let size = super::panels_size(&p);
-        assert!(size.1 > 540 + 56);
+        let size = panels_size(&p);
+        assert!(size.1 > PANEL_SIZE.1 + 100, "{size:?}");
         let base = dir.path().join("long-panels");
         let files = save(&Figure::Panels(p), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
@@ -357,9 +333,12 @@ mod tests {
         ];
         for (i, c) in charts.into_iter().enumerate() {
             let base = dir.path().join(format!("odd{i}"));
+            let size = chart_size(&c);
+            assert_eq!(size.0, CHART_BODY.0);
+            assert!(size.1 >= CHART_BODY.1, "{size:?}");
             let files = save(&Figure::Lines(c), &base).unwrap();
             let (png, _) = assert_outputs(&base, &files);
-            assert_png(&png, CHART_SIZE);
+            assert_png(&png, size);
         }
     }
 
@@ -383,24 +362,21 @@ mod tests {
             )],
             ..Default::default()
         };
-        let f = super::super::draw::Frame {
-            x: super::Axis::new(1e-5, 1.0, true, 6),
-            y: super::Axis::new(1e-13, 1e-2, true, 6),
-            left: 0.0,
-            right: 500.0,
-            top: 0.0,
-            bottom: 500.0,
-        };
-        let lines = f.polylines(&chart.series[0].points);
+        let x = super::Axis::new(1e-5, 1.0, true, 6);
+        let y = super::Axis::new(1e-13, 1e-2, true, 6);
+        let lines = super::super::axis::visible_polylines(&chart.series[0].points, &x, &y);
         assert_eq!(lines.len(), 1);
         assert_eq!(lines[0].len(), 3, "the two non-positive points are dropped");
-        assert_eq!(f.marker_points(&chart.series[0].points).len(), 3);
+        assert_eq!(lines[0][1], (1e-2, 1e-6));
+        let points = super::super::axis::visible_points(&chart.series[0].points, &x, &y);
+        assert_eq!(points.len(), 3);
 
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("log");
+        let size = chart_size(&chart);
         let files = save(&Figure::Lines(chart), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, CHART_SIZE);
+        assert_png(&png, size);
         assert_svg_has(
             &svg,
             &["Convergence", "step size h [s]", "error [m]", "1e-6"],
@@ -415,19 +391,25 @@ mod tests {
         second.equal_aspect = true;
         let p = Panels {
             title: "Overview".into(),
+            subtitle: "three panels on a grid of two columns".into(),
             panels: vec![sample_chart(), second.clone(), second],
             columns: 2,
         };
-        assert_eq!(super::panels_size(&p), (1440, 1136));
+        let size = panels_size(&p);
+        assert_eq!(size.0, 2 * PANEL_SIZE.0);
+        // two rows below a header of two lines (each 30 to 50 pixels high)
+        let header = size.1 - 2 * PANEL_SIZE.1;
+        assert!((60..=100).contains(&header), "{size:?}");
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("panels");
         let files = save(&Figure::Panels(p), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, (1440, 1136));
+        assert_png(&png, size);
         assert_svg_has(
             &svg,
             &[
                 "Overview",
+                "three panels on a grid of two columns",
                 "Apex height per step",
                 "Second panel",
                 "x position [m]",
@@ -438,6 +420,7 @@ mod tests {
             title: "Nothing".into(),
             panels: vec![],
             columns: 0,
+            ..Default::default()
         };
         let base = dir.path().join("empty");
         save(&Figure::Panels(empty), &base).unwrap();

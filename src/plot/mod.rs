@@ -1,13 +1,21 @@
 //! Plotting layer: turns plain data (point series, value grids) into publication figures,
 //! each written atomically as both PNG and SVG. It knows nothing about the physics.
 //!
+//! Layout is plotters' own: titles are drawn with its caption mechanism
+//! ([`plotters::prelude::DrawingArea::titled`]), axis labels are its axis descriptions, the
+//! legend is its series-label box. This layer adds what plotters lacks: the tick engine (our
+//! axis type implements plotters' `Ranged`), range choice, clipping of out-of-range data,
+//! the legend corner that covers the least data, and the colour bar of heat maps.
+//!
 //! Conventions shared by all figure kinds:
+//! - A figure has a short `title` (bold) and an optional `subtitle` (a smaller second line,
+//!   for the setting: scenario, parameters). Both are wrapped at word boundaries when wider
+//!   than the figure, never cut, and the figure grows to keep its plots' size. They are also
+//!   written into the files' metadata: SVG `<title>` / `<desc>`, PNG `Title` / `Description`
+//!   text chunks.
 //! - Non-finite points are skipped; on a log axis non-positive values are skipped too.
 //! - A point `(f64::NAN, f64::NAN)` inside [`Series::points`] means "pen up": the line is split
 //!   there into separate polylines (in line charts and in heat-map overlays alike).
-//! - Text is never cut: titles too wide for their figure or panel are wrapped onto a second line
-//!   at a word boundary (the figure grows to make room for a wrapped figure title) and shrink
-//!   only if two lines do not fit; long axis labels are wrapped (x) or shrunk (y) likewise.
 //! - Degenerate ranges (empty data, all-equal values) are padded, never rejected; only
 //!   structurally inconsistent input (e.g. a heat-map grid whose size does not match its values)
 //!   is an error.
@@ -27,28 +35,36 @@ pub use output::save;
 /// Axis scale. `Log` needs positive values; non-positive points are dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Scale {
+    /// Evenly spaced values.
     #[default]
     Linear,
+    /// Evenly spaced decades.
     Log,
 }
 
 /// Point marker drawn at every data point of a series.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Marker {
+    /// No marker.
     #[default]
     None,
+    /// A filled disc.
     FilledCircle,
     /// Stroke only, so it stays distinguishable from [`Marker::FilledCircle`].
     HollowCircle,
+    /// A diagonal cross.
     Cross,
 }
 
 /// How the points of a series are connected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum LineStyle {
+    /// A continuous line.
     #[default]
     Solid,
+    /// A dashed line (dash length grows with the width).
     Dashed,
+    /// No line: markers only.
     None,
 }
 
@@ -56,12 +72,17 @@ pub enum LineStyle {
 /// `width` is the line width in pixels (also the stroke of hollow markers).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
+    /// Legend label; empty for none. A label is listed once even if several series carry it.
     pub label: String,
     /// Data points; `(NaN, NaN)` lifts the pen (see the module documentation).
     pub points: Vec<(f64, f64)>,
+    /// RGB colour, or `None` for the next colour of the default cycle.
     pub color: Option<(u8, u8, u8)>,
+    /// How the points are connected.
     pub line: LineStyle,
+    /// The marker drawn at every point.
     pub marker: Marker,
+    /// Line width in pixels (also the stroke of hollow markers and crosses).
     pub width: u32,
 }
 
@@ -102,12 +123,14 @@ impl Series {
     }
 }
 
-/// A vertical reference line at `x` (dashed), labelled just above the plot frame (e.g. "T*").
-/// Labels that would overlap (lines closer than a label width apart) are stacked on separate
-/// rows above the frame; the chart reserves the height they need.
+/// A vertical reference line at `x`, dashed across the plot. Each line of a chart gets its own
+/// colour, and a labelled one (e.g. "T*") is listed in the legend under its label, so that lines
+/// close together stay apart.
 #[derive(Clone, Debug, PartialEq)]
 pub struct VLine {
+    /// Position on the x axis (lines outside the x range are not drawn).
     pub x: f64,
+    /// Legend label; empty for none.
     pub label: String,
 }
 
@@ -117,29 +140,47 @@ pub struct VLine {
 /// `x_range` is given the automatic y range uses the points inside it). Data outside the limits
 /// are clipped. `equal_aspect` makes one data unit equally long on both axes by widening one
 /// range; it applies only when both axes are linear. A legend is drawn when there is more than
-/// one series; it lists the labelled series (same label listed once) and is placed in the plot
-/// corner covering the least data. If every corner covers data and `y_range` is automatic, the
-/// top of the y range is raised to leave a free band for the legend.
+/// one series or a labelled reference line; it lists the labelled series (same label listed
+/// once), then the labelled reference lines, and is placed in the plot corner covering the
+/// least data. If every corner covers data and `y_range` is automatic, the top of the y range
+/// is raised to leave a free band for the legend.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LineChart {
+    /// Short title (bold).
     pub title: String,
+    /// The setting, as a smaller line under the title; empty for none.
+    pub subtitle: String,
+    /// Description of the x axis.
     pub x_label: String,
+    /// Description of the y axis.
     pub y_label: String,
+    /// Scale of the x axis.
     pub x_scale: Scale,
+    /// Scale of the y axis.
     pub y_scale: Scale,
+    /// The data, drawn in order (later series on top).
     pub series: Vec<Series>,
+    /// Vertical reference lines.
     pub vlines: Vec<VLine>,
+    /// Fixed x limits.
     pub x_range: Option<(f64, f64)>,
+    /// Fixed y limits.
     pub y_range: Option<(f64, f64)>,
+    /// One data unit equally long on both axes.
     pub equal_aspect: bool,
 }
 
 /// Several charts in one figure, laid out row by row on a grid with `columns` columns
-/// (`0` is treated as 1). Each panel keeps its own title as a sub-caption.
+/// (`0` is treated as 1). Each panel keeps its own title (and subtitle) as a smaller caption.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Panels {
+    /// Short title of the figure (bold).
     pub title: String,
+    /// The setting, as a smaller line under the title; empty for none.
+    pub subtitle: String,
+    /// The charts, row by row.
     pub panels: Vec<LineChart>,
+    /// Number of grid columns.
     pub columns: usize,
 }
 
@@ -152,43 +193,77 @@ pub struct Panels {
 /// Overlay series are clipped to the map; a legend is drawn if any overlay has a label.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct HeatMap {
+    /// Short title (bold).
     pub title: String,
+    /// The setting, as a smaller line under the title; empty for none.
+    pub subtitle: String,
+    /// Description of the x axis.
     pub x_label: String,
+    /// Description of the y axis.
     pub y_label: String,
+    /// Cell centres along x, strictly ascending.
     pub x_values: Vec<f64>,
+    /// Cell centres along y, strictly ascending.
     pub y_values: Vec<f64>,
+    /// Cell values, row by row (`values[iy * nx + ix]`); `None` for no data.
     pub values: Vec<Option<f64>>,
+    /// Description of the colour bar's axis.
     pub colorbar_label: String,
+    /// Fixed colour-scale limits (otherwise the range of the finite values).
     pub value_range: Option<(f64, f64)>,
+    /// Series drawn over the map (clipped to it).
     pub overlay: Vec<Series>,
 }
 
 /// Several heat maps side by side, each with its own colour bar.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Heatmaps {
+    /// Short title of the figure (bold).
     pub title: String,
+    /// The setting, as a smaller line under the title; empty for none.
+    pub subtitle: String,
+    /// The maps, left to right; each keeps its title as a smaller caption.
     pub maps: Vec<HeatMap>,
 }
 
 /// Any figure that [`save`] can write.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Figure {
+    /// One line chart.
     Lines(LineChart),
+    /// A grid of line charts.
     Panels(Panels),
+    /// One heat map.
     Heat(HeatMap),
+    /// Heat maps side by side.
     Heats(Heatmaps),
 }
 
 /// Errors of the plotting layer; each names the file concerned.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
+    /// The figure's data are inconsistent (e.g. a grid whose size does not match its values).
     #[error("cannot plot {}: {message}", .path.display())]
-    InvalidData { path: PathBuf, message: String },
+    InvalidData {
+        /// The file that was to be written.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// Drawing failed.
     #[error("failed to render {}: {message}", .path.display())]
-    Render { path: PathBuf, message: String },
+    Render {
+        /// The file that was to be written.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+    /// Writing the file failed.
     #[error("failed to write {}: {source}", .path.display())]
     Io {
+        /// The file that was to be written.
         path: PathBuf,
+        /// What failed, with the OS error.
         #[source]
         source: std::io::Error,
     },
@@ -234,18 +309,24 @@ pub(crate) mod testutil {
         assert_eq!(pos, bytes.len());
     }
 
-    /// Reads the SVG and checks that every text occurs in it.
+    /// Reads the SVG and checks that every text occurs in its drawing (the metadata elements
+    /// `<title>` and `<desc>` do not count). Returns the drawing.
     pub fn assert_svg_has(path: &Path, texts: &[&str]) -> String {
         let svg = std::fs::read_to_string(path).unwrap();
         assert!(svg.starts_with("<svg"), "{}", path.display());
         assert!(svg.trim_end().ends_with("</svg>"));
+        let drawing = match svg.rfind("</desc>").or_else(|| svg.rfind("</title>")) {
+            Some(i) => svg[i..].to_string(),
+            None => svg,
+        };
         for t in texts {
-            assert!(svg.contains(t), "{} lacks {t:?}", path.display());
+            assert!(drawing.contains(t), "{} lacks {t:?}", path.display());
         }
-        svg
+        drawing
     }
 
-    /// Checks that `save` returned exactly `base.png` and `base.svg` and that no temp file is left.
+    /// Checks that `save` returned exactly `base.png` and `base.svg` and that no temporary
+    /// (hidden) file is left.
     pub fn assert_outputs(base: &Path, files: &[PathBuf]) -> (PathBuf, PathBuf) {
         let png = PathBuf::from(format!("{}.png", base.display()));
         let svg = PathBuf::from(format!("{}.svg", base.display()));
@@ -255,7 +336,7 @@ pub(crate) mod testutil {
         for e in std::fs::read_dir(dir).unwrap() {
             let name = e.unwrap().file_name();
             assert!(
-                !name.to_string_lossy().contains(".tmp-"),
+                !name.to_string_lossy().starts_with('.'),
                 "temp file left: {name:?}"
             );
         }
@@ -275,6 +356,52 @@ mod examples {
         let dir = PathBuf::from(
             std::env::var("PLOT_EXAMPLES_DIR").unwrap_or_else(|_| "/tmp/plot-examples".into()),
         );
+        let (lines, conv) = (hops(), convergence());
+        save(&Figure::Lines(lines.clone()), &dir.join("lines")).unwrap();
+        save(&Figure::Lines(conv.clone()), &dir.join("log")).unwrap();
+        let panels = Panels {
+            title: "Panel figure".into(),
+            subtitle: "three charts on a grid of two columns".into(),
+            panels: vec![lines, conv, orbit()],
+            columns: 2,
+        };
+        save(&Figure::Panels(panels), &dir.join("panels")).unwrap();
+
+        let heat = bowl();
+        save(&Figure::Heat(heat.clone()), &dir.join("heat")).unwrap();
+        let mut second = heat.clone();
+        second.title = "Second map".into();
+        second.colorbar_label = "period [s]".into();
+        second.value_range = None;
+        let heats = Heatmaps {
+            title: "Two maps side by side".into(),
+            subtitle: String::new(),
+            maps: vec![heat, second],
+        };
+        save(&Figure::Heats(heats), &dir.join("heats")).unwrap();
+
+        // a long subtitle (wrapped) and close vertical lines (told apart in the legend)
+        let fig3 = Panels {
+            title: "figure3".into(),
+            subtitle: "theta and L from the numerical solution at K* = 246.403 against \
+                       (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, \
+                       V_Y = 0.1; T* = 0.2004, T~c = 0.2037."
+                .into(),
+            panels: vec![
+                close_lines("theta at K = K* = 246.403 against (18) and (20)", 0.0),
+                close_lines("L at K = K~ = 250.1", 1.0),
+            ],
+            columns: 2,
+        };
+        save(&Figure::Panels(fig3), &dir.join("long-titles")).unwrap();
+        let mut seyfarth = close_lines("Centre-of-mass path", 0.5);
+        seyfarth.subtitle =
+            "seyfarth2002, numerical dynamics, K = 25.48, alpha0 = 68.0 deg from horizontal".into();
+        save(&Figure::Lines(seyfarth), &dir.join("long-title")).unwrap();
+    }
+
+    /// Three hops: lines (one with a pen-up gap), markers of both kinds, reference lines.
+    fn hops() -> LineChart {
         let t: Vec<f64> = (0..=200).map(|i| i as f64 * 0.005).collect();
         let hop = |phase: f64| -> Vec<(f64, f64)> {
             t.iter()
@@ -283,7 +410,11 @@ mod examples {
         };
         let mut gap = hop(0.5);
         gap.insert(100, (f64::NAN, f64::NAN));
-        let lines = LineChart {
+        let vline = |x: f64, label: &str| VLine {
+            x,
+            label: label.into(),
+        };
+        LineChart {
             title: "Centre-of-mass height over three hops".into(),
             x_label: "time t [s]".into(),
             y_label: "height y [m]".into(),
@@ -301,63 +432,50 @@ mod examples {
                     Marker::HollowCircle,
                 ),
             ],
-            vlines: vec![
-                VLine {
-                    x: 0.3,
-                    label: "T*".into(),
-                },
-                VLine {
-                    x: 0.7,
-                    label: "2 T*".into(),
-                },
-            ],
+            vlines: vec![vline(0.3, "T*"), vline(0.7, "2 T*")],
             ..Default::default()
-        };
-        save(&Figure::Lines(lines.clone()), &dir.join("lines")).unwrap();
+        }
+    }
 
+    /// A log-log chart.
+    fn convergence() -> LineChart {
         let h: Vec<f64> = (0..12).map(|i| 10f64.powf(-4.0 + i as f64 * 0.3)).collect();
-        let conv = LineChart {
+        let curve = |c: f64, p: i32| h.iter().map(|&h| (h, c * h.powi(p))).collect();
+        LineChart {
             title: "Step-size convergence".into(),
             x_label: "step size h [s]".into(),
             y_label: "apex error [m]".into(),
             x_scale: Scale::Log,
             y_scale: Scale::Log,
             series: vec![
-                Series::line("DOP853", h.iter().map(|&h| (h, 1e3 * h.powi(8))).collect()),
-                Series::dashed("h^8", h.iter().map(|&h| (h, 2e3 * h.powi(8))).collect()),
-                Series::markers(
-                    "RK4",
-                    h.iter().map(|&h| (h, 10.0 * h.powi(4))).collect(),
-                    Marker::Cross,
-                ),
+                Series::line("DOP853", curve(1e3, 8)),
+                Series::dashed("h^8", curve(2e3, 8)),
+                Series::markers("RK4", curve(10.0, 4), Marker::Cross),
             ],
             ..Default::default()
-        };
-        let theta: Vec<f64> = (0..=100)
-            .map(|i| i as f64 * std::f64::consts::TAU / 100.0)
-            .collect();
-        let orbit = LineChart {
+        }
+    }
+
+    /// An ellipse with equal aspect.
+    fn orbit() -> LineChart {
+        let theta = (0..=100).map(|i| i as f64 * std::f64::consts::TAU / 100.0);
+        LineChart {
             title: "Leg trajectory (equal aspect)".into(),
             x_label: "x [m]".into(),
             y_label: "y [m]".into(),
             series: vec![Series::line(
                 "foot",
                 theta
-                    .iter()
-                    .map(|&a| (0.3 * a.cos(), 1.0 + 0.1 * a.sin()))
+                    .map(|a| (0.3 * a.cos(), 1.0 + 0.1 * a.sin()))
                     .collect(),
             )],
             equal_aspect: true,
             ..Default::default()
-        };
-        let panels = Panels {
-            title: "Panel figure".into(),
-            panels: vec![lines, conv.clone(), orbit],
-            columns: 2,
-        };
-        save(&Figure::Panels(panels), &dir.join("panels")).unwrap();
-        save(&Figure::Lines(conv), &dir.join("log")).unwrap();
+        }
+    }
 
+    /// A heat map with missing cells, an outline and a marker.
+    fn bowl() -> HeatMap {
         let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
         let ys: Vec<f64> = (0..30).map(|i| 10.0 + i as f64).collect();
         let mut values = Vec::new();
@@ -368,8 +486,10 @@ mod examples {
             }
         }
         let mask: Vec<bool> = values.iter().map(|v| v.is_some_and(|v| v < 1.0)).collect();
-        let heat = HeatMap {
+        let outline = mask_outline(&xs, &ys, &mask);
+        HeatMap {
             title: "Return-map eigenvalue".into(),
+            subtitle: "a made-up bowl, cut off above 2.5".into(),
             x_label: "angle of attack α₀ [deg]".into(),
             y_label: "stiffness k [kN/m]".into(),
             x_values: xs,
@@ -378,81 +498,39 @@ mod examples {
             colorbar_label: "max |λ|".into(),
             value_range: Some((0.0, 2.5)),
             overlay: vec![
-                Series::segments("stable (|λ| < 1)", &mask_outline_from(&mask)),
+                Series::segments("stable (|λ| < 1)", &outline),
                 Series::markers("nominal", vec![(68.0, 25.0)], Marker::Cross)
                     .with_color((255, 255, 255)),
             ],
-        };
-        save(&Figure::Heat(heat.clone()), &dir.join("heat")).unwrap();
-        let mut second = heat.clone();
-        second.title = "Second map".into();
-        second.colorbar_label = "period [s]".into();
-        second.value_range = None;
-        let heats = Heatmaps {
-            title: "Two maps side by side".into(),
-            maps: vec![heat, second],
-        };
-        save(&Figure::Heats(heats), &dir.join("heats")).unwrap();
+        }
+    }
 
-        // long titles (wrapped onto two lines) and labels of close vertical lines (staggered)
+    /// Two curves with three vertical lines, two of them close together.
+    fn close_lines(title: &str, phase: f64) -> LineChart {
         let tt: Vec<f64> = (0..=100).map(|i| 0.18 + i as f64 * 0.0004).collect();
-        let close = |title: &str, phase: f64| LineChart {
+        let wave = |a: f64| {
+            tt.iter()
+                .map(|&t| (t, a * (60.0 * t + phase).sin()))
+                .collect()
+        };
+        let vline = |x: f64, label: &str| VLine {
+            x,
+            label: label.into(),
+        };
+        LineChart {
             title: title.into(),
             x_label: "hop period T [s]".into(),
             y_label: "leg angle θ [rad]".into(),
             series: vec![
-                Series::line(
-                    "numerical",
-                    tt.iter().map(|&t| (t, (60.0 * t + phase).sin())).collect(),
-                ),
-                Series::dashed(
-                    "(18)",
-                    tt.iter()
-                        .map(|&t| (t, 0.9 * (60.0 * t + phase).sin()))
-                        .collect(),
-                ),
+                Series::line("numerical", wave(1.0)),
+                Series::dashed("(18)", wave(0.9)),
             ],
             vlines: vec![
-                VLine {
-                    x: 0.2004,
-                    label: "T*".into(),
-                },
-                VLine {
-                    x: 0.2037,
-                    label: "T~c (19)".into(),
-                },
-                VLine {
-                    x: 0.2196,
-                    label: "edge".into(),
-                },
+                vline(0.2004, "T*"),
+                vline(0.2037, "T~c (19)"),
+                vline(0.2196, "edge"),
             ],
             ..Default::default()
-        };
-        let fig3 = Panels {
-            title: "figure3: theta and L from the numerical solution at K* = 246.403 against \
-                    (18) and (20) (at K = K* and at K = K~ = 250.1); alpha = 0.1, V_X = 1, \
-                    V_Y = 0.1; T* = 0.2004, T~c = 0.2037."
-                .into(),
-            panels: vec![
-                close("theta at K = K* = 246.403 against (18) and (20)", 0.0),
-                close("L at K = K~ = 250.1", 1.0),
-            ],
-            columns: 2,
-        };
-        save(&Figure::Panels(fig3), &dir.join("long-titles")).unwrap();
-        let mut seyfarth = close(
-            "seyfarth2002: centre-of-mass path (numerical dynamics, K = 25.48, alpha0 = 68.0 deg)",
-            0.5,
-        );
-        seyfarth.x_label = "horizontal position of the centre of mass x [m] in the world frame, \
-                            measured from the first touchdown of the leg"
-            .into();
-        save(&Figure::Lines(seyfarth), &dir.join("long-title")).unwrap();
-
-        fn mask_outline_from(mask: &[bool]) -> Vec<[(f64, f64); 2]> {
-            let xs: Vec<f64> = (0..40).map(|i| 60.0 + i as f64 * 0.5).collect();
-            let ys: Vec<f64> = (0..30).map(|i| 10.0 + i as f64).collect();
-            mask_outline(&xs, &ys, mask)
         }
     }
 }
