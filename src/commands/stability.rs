@@ -321,6 +321,16 @@ fn summarize(
     }
 }
 
+/// The setting of the stability figures, for their subtitle.
+fn setting(s: &Scenario) -> String {
+    format!(
+        "{}, start apex {:.2} m at {:.2} m/s",
+        s.name,
+        s.start_apex().height * s.body.leg_length_m,
+        s.start_apex().speed * s.body.speed_scale()
+    )
+}
+
 /// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
 /// the stable region's outline on each.
 fn heat_maps(
@@ -374,12 +384,8 @@ fn heat_maps(
         });
     }
     Heatmaps {
-        title: format!(
-            "{}: stability, {d} dynamics (apex {:.2} m at {:.2} m/s)",
-            s.name,
-            s.start_apex().height * s.body.leg_length_m,
-            s.start_apex().speed * s.body.speed_scale()
-        ),
+        title: format!("Stability, {d} dynamics"),
+        subtitle: setting(s),
         maps,
     }
 }
@@ -418,7 +424,8 @@ fn compare(
         })
         .collect();
     LineChart {
-        title: format!("{}: stable regions by dynamics", s.name),
+        title: "Stable regions by dynamics".into(),
+        subtitle: setting(s),
         x_label: axes.x_label().into(),
         y_label: axes.y_label().into(),
         x_scale: Scale::Linear,
