@@ -96,6 +96,42 @@ fn non_positive_and_non_finite_body_values() {
     );
 }
 
+/// The line (from 1) of `BASE` that starts with `start`.
+fn base_line(start: &str) -> usize {
+    BASE.lines().position(|l| l.starts_with(start)).unwrap() + 1
+}
+
+#[test]
+fn range_errors_name_line_and_column() {
+    let line = base_line("mass_kg");
+    rejects(
+        replace("mass_kg = 80.0", "mass_kg = -1"),
+        &[&format!(
+            "bad.toml: body.mass_kg: expected a positive finite number of kilograms, got -1 \
+             (line {line}, column 11)"
+        )],
+    );
+    let line = base_line("alpha0_deg");
+    rejects(
+        replace("alpha0_deg = 68.0", "alpha0_deg = 95.0"),
+        &[&format!("got 95 (line {line}, column 14)")],
+    );
+    let line = base_line("steps");
+    rejects(
+        replace("steps = 3", "steps = 0"),
+        &[&format!(
+            "simulation.steps: expected an integer number of steps in 1..=100000, got 0 \
+             (line {line}, column 9)"
+        )],
+    );
+    // A rule over several keys points at the key concerned.
+    let line = base_line("apex_height_m");
+    rejects(
+        replace("apex_height_m = 1.0", "apex_height_m = 0.9"),
+        &[&format!("got 0.9 m (line {line}, column 17)")],
+    );
+}
+
 #[test]
 fn angles_outside_0_90_degrees() {
     rejects(

@@ -11,8 +11,8 @@ use crate::export::{csv_bytes, fmt_f64, fmt_opt, json_bytes};
 use crate::model::{alpha0_deg_from_vertical, Body};
 use crate::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
 use crate::scenario::{
-    parse_range, AngleAxis, Criterion, Scenario, StabilityGrid, StiffnessAxis,
-    DEFAULT_STABILITY_STEPS,
+    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Scenario, StabilityGrid,
+    StiffnessAxis, DEFAULT_STABILITY_STEPS,
 };
 use crate::stance::{Dynamics, Stance};
 use anyhow::anyhow;
@@ -51,7 +51,6 @@ pub fn stable_mask(r: &SweepResult, c: Criterion) -> Vec<bool> {
 pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
     let file = s.source.display();
     let table = s.stability.as_ref();
-    let bad = |flag: &str, e: String| CliError::input(anyhow!("{flag}: {e}"));
     let (stiffness, k_name) = match (&a.k_kn, &a.big_k, table) {
         (Some(t), _, _) => (
             StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(bad_msg)?),
@@ -113,7 +112,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         .or(table.map(|g| g.criterion))
         .unwrap_or_default();
     StabilityGrid::new(stiffness, angle, steps, criterion).map_err(|e| {
-        let what = if e.contains("steps") {
+        let what = if matches!(e, GridError::Steps { .. }) {
             if a.steps.is_some() {
                 "--steps".to_string()
             } else {
@@ -126,8 +125,12 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     })
 }
 
-fn bad_msg(e: String) -> CliError {
-    CliError::input(anyhow!(e))
+fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
+    CliError::input(anyhow!("{flag}: {e}"))
+}
+
+fn bad_msg(e: NamedRangeError) -> CliError {
+    CliError::input(anyhow!("{e}"))
 }
 
 /// The axes of a grid, in the units the grid was given in.

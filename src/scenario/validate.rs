@@ -1,0 +1,338 @@
+//! The rules that tie several keys together: required keys, "exactly one of", start groups,
+//! the apex above the touchdown height, the name as a folder name and the size of the stability
+//! grid. Single values were checked by their types when the file was read.
+
+use super::error::{Location, Problem, ScenarioError};
+use super::file::{ScenarioFile, StabilityTable, StartTable};
+use super::grid::{Criterion, StabilityGrid};
+use super::keys;
+use super::load::Locator;
+use super::values::Positive;
+use super::{
+    Scenario, StartState, Stiffness, DEFAULT_MAX_STANCE_TIME, DEFAULT_SAMPLE_RATE_HZ,
+    DEFAULT_STABILITY_STEPS, DEFAULT_STEPS,
+};
+use crate::integrate::Tolerances;
+use crate::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
+use std::path::Path;
+
+struct Checker<'a, 'b, 'i> {
+    file: &'a Path,
+    at: &'a Locator<'b, 'i>,
+}
+
+impl Checker<'_, '_, '_> {
+    fn err(&self, key: &str, problem: Problem, at: Option<Location>) -> ScenarioError {
+        ScenarioError::Invalid {
+            file: self.file.to_path_buf(),
+            key: key.to_string(),
+            problem: Box::new(problem),
+            at,
+        }
+    }
+
+    /// The table enclosing a dotted key.
+    fn table_of(key: &str) -> &str {
+        key.rsplit_once('.').map_or("", |(t, _)| t)
+    }
+
+    fn required<T>(&self, key: &'static str, v: Option<T>) -> Result<T, ScenarioError> {
+        v.ok_or_else(|| {
+            self.err(
+                key,
+                Problem::Missing {
+                    expected: keys::expected(key),
+                },
+                self.at.at(Self::table_of(key)),
+            )
+        })
+    }
+
+    /// The one given of `options` (dotted keys of `table` and their values); `None` when none
+    /// is, an error when several are.
+    fn at_most_one<T: Copy>(
+        &self,
+        table: &str,
+        what: &'static str,
+        options: &[(&'static str, Option<T>)],
+    ) -> Result<Option<(&'static str, T)>, ScenarioError> {
+        let given: Vec<(&'static str, T)> = options
+            .iter()
+            .filter_map(|&(k, v)| v.map(|v| (k, v)))
+            .collect();
+        match given[..] {
+            [] => Ok(None),
+            [one] => Ok(Some(one)),
+            _ => {
+                let given: Vec<&'static str> = given.iter().map(|(k, _)| *k).collect();
+                Err(self.err(
+                    table,
+                    Problem::SeveralOf {
+                        what,
+                        options: options.iter().map(|(k, _)| *k).collect(),
+                        given: given.clone(),
+                    },
+                    self.at.last_of(&given),
+                ))
+            }
+        }
+    }
+
+    fn exactly_one<T: Copy>(
+        &self,
+        table: &str,
+        what: &'static str,
+        options: &[(&'static str, Option<T>)],
+    ) -> Result<(&'static str, T), ScenarioError> {
+        self.at_most_one(table, what, options)?.ok_or_else(|| {
+            self.err(
+                table,
+                Problem::NoneOf {
+                    what,
+                    options: options.iter().map(|(k, _)| *k).collect(),
+                },
+                self.at.at(table),
+            )
+        })
+    }
+}
+
+/// Applies the rules to `f`, read from `file`; `at` locates keys for the messages.
+pub(super) fn scenario(
+    f: ScenarioFile,
+    file: &Path,
+    at: &Locator<'_, '_>,
+) -> Result<Scenario, ScenarioError> {
+    let c = Checker { file, at };
+
+    // [body]
+    let b = c.required("body", f.body)?;
+    let body = Body {
+        mass_kg: c.required("body.mass_kg", b.mass_kg)?.get(),
+        leg_length_m: c.required("body.leg_length_m", b.leg_length_m)?.get(),
+        gravity_m_s2: b.gravity_m_s2.map_or(STANDARD_GRAVITY, Positive::get),
+    };
+
+    // [leg]
+    let l = c.required("leg", f.leg)?;
+    let stiffness = match c.exactly_one(
+        "leg",
+        "stiffness",
+        &[
+            ("leg.k_kn_per_m", l.k_kn_per_m.map(Some)),
+            ("leg.K", l.big_k.map(Some)),
+            ("leg.stiffness", l.stiffness.map(|_| None)),
+        ],
+    )? {
+        ("leg.k_kn_per_m", Some(k)) => Stiffness::Physical {
+            k_n_per_m: k.get() * 1000.0,
+        },
+        (_, Some(k)) => Stiffness::Dimensionless(k.get()),
+        (_, None) => Stiffness::Symmetric,
+    };
+    let (_, alpha_rad) = c.exactly_one(
+        "leg",
+        "angle of attack",
+        &[
+            ("leg.alpha_rad", l.alpha_rad.map(|a| a.get())),
+            ("leg.alpha_deg", l.alpha_deg.map(|a| a.get().to_radians())),
+            (
+                "leg.alpha0_deg",
+                l.alpha0_deg.map(|a| alpha_from_horizontal_deg(a.get())),
+            ),
+        ],
+    )?;
+
+    // [start]
+    let s = c.required("start", f.start)?;
+    let start = start_state(&c, &s, &body, alpha_rad)?;
+
+    // [simulation]
+    let sim = f.simulation.unwrap_or_default();
+    let defaults = Tolerances::default();
+    let tolerances = Tolerances {
+        rtol: sim.rtol.map_or(defaults.rtol, |t| t.get()),
+        atol: sim.atol.map_or(defaults.atol, |t| t.get()),
+    };
+
+    // [output]
+    let out = f.output.unwrap_or_default();
+
+    // [stability]
+    let stability = f.stability.map(|t| stability_grid(&c, &t)).transpose()?;
+
+    let name = match f.name {
+        Some(n) => {
+            // The name becomes a folder under the output directory: one plain path component.
+            let plain = !n.is_empty()
+                && n != "."
+                && n != ".."
+                && !n
+                    .chars()
+                    .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
+            if !plain {
+                return Err(c.err("name", Problem::NotAFolderName { name: n }, at.at("name")));
+            }
+            n
+        }
+        None => file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".to_string()),
+    };
+
+    Ok(Scenario {
+        name,
+        description: f.description,
+        source: file.to_path_buf(),
+        body,
+        stiffness,
+        alpha_rad,
+        start,
+        steps: sim.steps.map_or(DEFAULT_STEPS, |n| n.get()),
+        dynamics: sim.dynamics.unwrap_or_default(),
+        integrator: sim.integrator.unwrap_or_default(),
+        tolerances,
+        max_stance_time: sim
+            .max_stance_time
+            .map_or(DEFAULT_MAX_STANCE_TIME, Positive::get),
+        sample_rate_hz: out
+            .sample_rate_hz
+            .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get()),
+        plots: out.plots.unwrap_or(true),
+        stability,
+    })
+}
+
+/// A start group: its name and its two keys with their values.
+struct StartGroup {
+    name: &'static str,
+    keys: [(&'static str, Option<f64>); 2],
+}
+
+fn start_state(
+    c: &Checker<'_, '_, '_>,
+    s: &StartTable,
+    body: &Body,
+    alpha_rad: f64,
+) -> Result<StartState, ScenarioError> {
+    let get = |v: Option<Positive>| v.map(Positive::get);
+    let groups = [
+        StartGroup {
+            name: "apex",
+            keys: [
+                ("start.apex_height_m", s.apex_height_m),
+                ("start.apex_speed_m_s", get(s.apex_speed_m_s)),
+            ],
+        },
+        StartGroup {
+            name: "touchdown",
+            keys: [
+                ("start.touchdown_vx_m_s", get(s.touchdown_vx_m_s)),
+                ("start.touchdown_vy_m_s", get(s.touchdown_vy_m_s)),
+            ],
+        },
+        StartGroup {
+            name: "dimensionless touchdown",
+            keys: [
+                ("start.touchdown_vx_froude", get(s.touchdown_vx_froude)),
+                ("start.touchdown_vy_froude", get(s.touchdown_vy_froude)),
+            ],
+        },
+    ];
+    let present: Vec<&'static str> = groups
+        .iter()
+        .flat_map(|g| g.keys.iter().filter(|(_, v)| v.is_some()).map(|(k, _)| *k))
+        .collect();
+    let used: Vec<usize> = (0..groups.len())
+        .filter(|&i| groups[i].keys.iter().any(|(_, v)| v.is_some()))
+        .collect();
+    let index = match used[..] {
+        [] => return Err(c.err("start", Problem::NoStartGroup, c.at.at("start"))),
+        [g] => g,
+        _ => {
+            return Err(c.err(
+                "start",
+                Problem::SeveralStartGroups {
+                    given: present.clone(),
+                },
+                c.at.last_of(&present),
+            ))
+        }
+    };
+    let group = &groups[index];
+    let [(ka, a), (kb, b)] = group.keys;
+    let (a, b) = match (a, b) {
+        (Some(a), Some(b)) => (a, b),
+        (given, _) => {
+            let (key, other) = if given.is_some() { (kb, ka) } else { (ka, kb) };
+            return Err(c.err(
+                key,
+                Problem::MissingPartner {
+                    expected: keys::expected(key),
+                    group: group.name,
+                    given: other,
+                    key,
+                },
+                c.at.at("start"),
+            ));
+        }
+    };
+    Ok(match index {
+        0 => {
+            let td_height = body.leg_length_m * alpha_rad.cos();
+            if !(a.is_finite() && a > td_height) {
+                return Err(c.err(
+                    ka,
+                    Problem::ApexNotAboveTouchdown {
+                        touchdown_height_m: td_height,
+                        got_m: a,
+                    },
+                    c.at.at(ka),
+                ));
+            }
+            StartState::Apex {
+                height_m: a,
+                speed_m_s: b,
+            }
+        }
+        1 => StartState::Touchdown {
+            vx_m_s: a,
+            vy_m_s: b,
+        },
+        _ => StartState::Touchdown {
+            vx_m_s: a * body.speed_scale(),
+            vy_m_s: b * body.speed_scale(),
+        },
+    })
+}
+
+fn stability_grid(
+    c: &Checker<'_, '_, '_>,
+    t: &StabilityTable,
+) -> Result<StabilityGrid, ScenarioError> {
+    let (_, stiffness) = c.exactly_one(
+        "stability",
+        "stiffness axis",
+        &[
+            ("stability.k_kn_per_m", t.k_kn_per_m.map(|r| r.axis())),
+            ("stability.K", t.big_k.map(|r| r.axis())),
+        ],
+    )?;
+    let (_, angle) = c.exactly_one(
+        "stability",
+        "angle axis",
+        &[
+            ("stability.alpha0_deg", t.alpha0_deg.map(|r| r.axis())),
+            ("stability.alpha_rad", t.alpha_rad.map(|r| r.axis())),
+        ],
+    )?;
+    let steps = t.steps.map_or(DEFAULT_STABILITY_STEPS, |n| n.get());
+    StabilityGrid::new(
+        stiffness,
+        angle,
+        steps,
+        t.criterion.unwrap_or(Criterion::Both),
+    )
+    .map_err(|e| c.err("stability", Problem::Grid(e), c.at.at("stability")))
+}
