@@ -11,8 +11,8 @@ use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult}
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
 use hopsim::scenario::{
-    parse_range, AngleAxis, Criterion, Scenario, StabilityGrid, StiffnessAxis,
-    DEFAULT_STABILITY_STEPS,
+    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Scenario, StabilityGrid,
+    StiffnessAxis, DEFAULT_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
 use hopsim::stance::Dynamics;
@@ -26,7 +26,6 @@ use std::path::{Path, PathBuf};
 pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
     let file = s.source.display();
     let table = s.stability.as_ref();
-    let bad = |flag: &str, e: String| CliError::input(anyhow!("{flag}: {e}"));
     let (stiffness, k_name) = match (&a.k_kn, &a.big_k, table) {
         (Some(t), _, _) => (
             StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(bad_msg)?),
@@ -88,7 +87,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         .or(table.map(|g| g.criterion))
         .unwrap_or_default();
     StabilityGrid::new(stiffness, angle, steps, criterion).map_err(|e| {
-        let what = if e.contains("steps") {
+        let what = if matches!(e, GridError::Steps { .. }) {
             if a.steps.is_some() {
                 "--steps".to_string()
             } else {
@@ -101,8 +100,12 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     })
 }
 
-fn bad_msg(e: String) -> CliError {
-    CliError::input(anyhow!(e))
+fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
+    CliError::input(anyhow!("{flag}: {e}"))
+}
+
+fn bad_msg(e: NamedRangeError) -> CliError {
+    CliError::input(anyhow!("{e}"))
 }
 
 #[derive(Serialize)]
