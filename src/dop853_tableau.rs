@@ -1,5 +1,6 @@
+//! Coefficients of the Dormand–Prince 8(5,3) pair (Hairer, Nørsett & Wanner, DOP853), as
+//! printed in Hairer's `dop853.f` (more digits than an `f64` holds), for [`crate::integrate`].
 #![allow(clippy::excessive_precision)]
-//! Coefficients of the Dormand–Prince 8(5,3) pair (Hairer, Nørsett & Wanner, DOP853).
 
 /// `A[s][j]`: stage `s` (0-based, 1..=11) weight of stage `j < s`.
 pub const A: [[f64; 12]; 12] = [
@@ -159,6 +160,7 @@ pub const A: [[f64; 12]; 12] = [
         0.0,
     ],
 ];
+/// `B[i]`: weight of stage `i` in the 8th-order solution.
 pub const B: [f64; 12] = [
     5.42937341165687622380535766363E-2,
     0.0,
@@ -173,11 +175,14 @@ pub const B: [f64; 12] = [
     2.01365400804030348374776537501E-1,
     4.47106157277725905176885569043E-2,
 ];
+/// Weights of stages 0, 8 and 11 in the 3rd-order solution that the second error estimate
+/// compares with the 8th-order one.
 pub const BHH: [f64; 3] = [
     0.244094488188976377952755905512E+00,
     0.733846688281611857341361741547E+00,
     0.220588235294117647058823529412E-01,
 ];
+/// `E[i]`: weight of stage `i` in the 5th-order error estimate.
 pub const E: [f64; 12] = [
     0.1312004499419488073250102996E-01,
     0.0,

@@ -1,0 +1,284 @@
+//! Integration of autonomous 4-dimensional systems with zero-crossing events: a
+//! Dormand–Prince 8(5,3) stepper (Hairer's DOP853 coefficients, ode_solvers' step-size
+//! controller), and a driver through ode_solvers' own `Dop853`. Both locate events by Newton
+//! iteration on re-taken single steps from the start of the step that crossed the event.
+//!
+//! Its parts: `step`, one DOP853 step (stages, error estimate, first step size); `control`,
+//! the step-size controller, whose constants both drivers use; `event`, event location
+//! ([`locate`]) and the end of an integration at its event, shared by both drivers; `native`
+//! and `ode_solvers_driver`, the two drivers that [`integrate_to_event`] chooses from.
+
+mod control;
+mod event;
+mod native;
+mod ode_solvers_driver;
+mod step;
+
+pub use event::locate;
+pub use step::dop853_step;
+
+use serde::{Deserialize, Serialize};
+
+/// A state vector.
+pub type Vec4 = [f64; 4];
+
+/// An autonomous right-hand side `y' = f(y)`.
+pub trait Rhs {
+    /// `f(y)`.
+    fn rhs(&self, y: &Vec4) -> Vec4;
+
+    /// True when `y = (q0, q1, q0', q1')` and `f = (q0', q1', q0'', q1'')`: events are then
+    /// first located on a quintic Hermite interpolant of the positions.
+    const SECOND_ORDER: bool = false;
+
+    /// A first step size that suits the problem, instead of Hairer's estimate.
+    fn step_hint(&self) -> Option<f64> {
+        None
+    }
+}
+
+/// A scalar function of the state whose rising zero crossing is an event.
+pub trait Event {
+    /// `g(y)`.
+    fn value(&self, y: &Vec4) -> f64;
+    /// `dg/dt = grad g . f` at `y`, given `f = y'`.
+    fn rate(&self, y: &Vec4, f: &Vec4) -> f64;
+}
+
+/// Which integration driver takes the adaptive steps (event location is the same for both).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Backend {
+    /// The allocation-free stepper of this module (same tableau and controller as ode_solvers).
+    #[default]
+    Native,
+    /// ode_solvers' `Dop853::integrate` with `OutputType::Sparse`.
+    OdeSolvers,
+}
+
+impl Backend {
+    /// The name used in scenario files and reports: `"native"` or `"ode_solvers"`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Backend::Native => "native",
+            Backend::OdeSolvers => "ode_solvers",
+        }
+    }
+}
+
+/// Error tolerances of the adaptive step control.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Tolerances {
+    /// Relative tolerance (default 1e-10).
+    pub rtol: f64,
+    /// Absolute tolerance (default 1e-10).
+    pub atol: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-10,
+            atol: 1e-10,
+        }
+    }
+}
+
+/// Work done by one integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Stats {
+    /// Right-hand-side evaluations, event location included.
+    pub evaluations: u32,
+    /// Steps whose error estimate was accepted.
+    pub accepted_steps: u32,
+    /// Steps rejected after the first accepted one (as ode_solvers counts them).
+    pub rejected_steps: u32,
+    /// Single steps re-taken to locate events.
+    pub event_iterations: u32,
+}
+
+impl Stats {
+    /// Adds the work of another integration (or event location) to this one.
+    pub fn add(&mut self, o: &Stats) {
+        self.evaluations += o.evaluations;
+        self.accepted_steps += o.accepted_steps;
+        self.rejected_steps += o.rejected_steps;
+        self.event_iterations += o.event_iterations;
+    }
+}
+
+/// One accepted step, as seen by a step observer.
+#[derive(Debug, Clone, Copy)]
+pub struct StepView {
+    /// Time at the start of the step.
+    pub t0: f64,
+    /// State at the start of the step.
+    pub y0: Vec4,
+    /// `f(y0)`.
+    pub f0: Vec4,
+    /// Time at the end of the step.
+    pub t1: f64,
+    /// State at the end of the step.
+    pub y1: Vec4,
+    /// `f(y1)`.
+    pub f1: Vec4,
+}
+
+/// What an observer tells the driver after an accepted step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Control {
+    /// Go on stepping.
+    Continue,
+    /// Stop now; the last accepted point is the result.
+    Abort,
+}
+
+/// Why an integration ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ending {
+    /// The event was located; the result is the state at the crossing.
+    Event,
+    /// The observer asked to stop.
+    Aborted,
+    /// The time limit was reached without the event.
+    TimeLimit,
+    /// The step size underflowed or too many steps were needed.
+    Failed,
+}
+
+/// Result of an integration.
+#[derive(Debug, Clone, Copy)]
+pub struct Outcome {
+    /// Why the integration ended.
+    pub ending: Ending,
+    /// Time of the result.
+    pub t: f64,
+    /// State of the result.
+    pub y: Vec4,
+    /// Work done.
+    pub stats: Stats,
+}
+
+impl Outcome {
+    fn new(ending: Ending, t: f64, y: Vec4, stats: Stats) -> Self {
+        Self {
+            ending,
+            t,
+            y,
+            stats,
+        }
+    }
+}
+
+/// Integrates `y' = f(y)` from `(t0, y0)` until the rising zero crossing of `event`, the time
+/// `t_max`, or the observer's abort, whichever comes first.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_to_event<S, E, O>(
+    sys: &S,
+    event: &E,
+    t0: f64,
+    y0: Vec4,
+    t_max: f64,
+    tol: &Tolerances,
+    backend: Backend,
+    observer: O,
+) -> Outcome
+where
+    S: Rhs + ?Sized,
+    E: Event + ?Sized,
+    O: FnMut(&StepView) -> Control,
+{
+    match backend {
+        Backend::Native => native::integrate(sys, event, t0, y0, t_max, tol, observer),
+        Backend::OdeSolvers => {
+            ode_solvers_driver::integrate(sys, event, t0, y0, t_max, tol, observer)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Harmonic oscillator `x'' = -x` (with a second, uncoupled copy).
+    struct Osc;
+    impl Rhs for Osc {
+        fn rhs(&self, y: &Vec4) -> Vec4 {
+            [y[1], -y[0], y[3], -y[2]]
+        }
+    }
+    /// Rising zero of `x` (x = sin t crosses upward at t = 2 pi).
+    struct Up;
+    impl Event for Up {
+        fn value(&self, y: &Vec4) -> f64 {
+            y[0]
+        }
+        fn rate(&self, _y: &Vec4, f: &Vec4) -> f64 {
+            f[0]
+        }
+    }
+
+    #[test]
+    fn single_step_is_eighth_order() {
+        // Halving h divides the one-step error by about 2^9 = 512.
+        let y0 = [0.0, 1.0, 1.0, 0.0];
+        let f0 = Osc.rhs(&y0);
+        let err = |h: f64| (dop853_step(&Osc, &y0, &f0, h)[0] - h.sin()).abs();
+        let ratio = err(0.4) / err(0.2);
+        assert!(ratio > 300.0 && ratio < 900.0, "ratio {ratio}");
+    }
+
+    #[test]
+    fn event_is_located_on_the_trajectory_with_both_backends() {
+        for backend in [Backend::Native, Backend::OdeSolvers] {
+            // Start just after the downward crossing at t = pi, so the first rising zero is 2 pi.
+            let t0: f64 = 3.2;
+            let y0 = [t0.sin(), t0.cos(), 0.0, 0.0];
+            let out = integrate_to_event(
+                &Osc,
+                &Up,
+                t0,
+                y0,
+                10.0,
+                &Tolerances {
+                    rtol: 1e-13,
+                    atol: 1e-13,
+                },
+                backend,
+                |_| Control::Continue,
+            );
+            assert_eq!(out.ending, Ending::Event);
+            // The located state is on the event surface...
+            assert!(out.y[0].abs() < 1e-15, "residual {}", out.y[0]);
+            // ...and at the exact time, to the integration accuracy.
+            let want = 2.0 * std::f64::consts::PI;
+            assert!(
+                (out.t - want).abs() < 1e-12,
+                "{backend:?}: {}",
+                out.t - want
+            );
+            assert!(out.stats.event_iterations <= 4);
+        }
+    }
+
+    #[test]
+    fn time_limit_without_event() {
+        let y0 = [0.5, 0.0, 0.0, 0.0];
+        for backend in [Backend::Native, Backend::OdeSolvers] {
+            // x = 0.5 cos t has no rising zero before 3 pi / 2 = 4.71.
+            let out = integrate_to_event(
+                &Osc,
+                &Up,
+                0.0,
+                y0,
+                4.0,
+                &Tolerances::default(),
+                backend,
+                |_| Control::Continue,
+            );
+            assert_eq!(out.ending, Ending::TimeLimit);
+            assert!((out.t - 4.0).abs() < 1e-12);
+            assert!((out.y[0] - 0.5 * 4f64.cos()).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,110 @@
+//! The native driver: adaptive DOP853 steps taken by this crate's allocation-free stepper,
+//! with ode_solvers' step-size rules (first step, last step, underflow), so that it takes the
+//! same steps as the ode_solvers driver.
+
+use super::control::StepControl;
+use super::event::{finish_at_event, rises};
+use super::step::{dop853_trial, initial_step};
+use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
+
+/// [`integrate_to_event`](super::integrate_to_event) with the native stepper.
+pub(super) fn integrate<S, E, O>(
+    sys: &S,
+    event: &E,
+    t0: f64,
+    y0: Vec4,
+    t_max: f64,
+    tol: &Tolerances,
+    mut observer: O,
+) -> Outcome
+where
+    S: Rhs + ?Sized,
+    E: Event + ?Sized,
+    O: FnMut(&StepView) -> Control,
+{
+    let span = t_max - t0;
+    let mut ctl = StepControl::new(span);
+    let mut stats = Stats::default();
+    let (mut t, mut y) = (t0, y0);
+    let mut f = sys.rhs(&y);
+    stats.evaluations += 1;
+    let mut h = first_step(sys, &y, &f, tol, span, &mut stats);
+    let mut g = event.value(&y);
+    for _ in 0..StepControl::MAX_STEPS {
+        if step_underflows(h, t) {
+            return Outcome::new(Ending::Failed, t, y, stats);
+        }
+        let last = t + 1.01 * h - t_max > 0.0;
+        if last {
+            h = t_max - t;
+        }
+        let (y_new, err) = dop853_trial(sys, &y, &f, h, tol);
+        stats.evaluations += 11;
+        let (accepted, h_new) = ctl.accept(err, h);
+        if accepted {
+            stats.accepted_steps += 1;
+            let f_new = sys.rhs(&y_new);
+            stats.evaluations += 1;
+            let step = StepView {
+                t0: t,
+                y0: y,
+                f0: f,
+                t1: t + h,
+                y1: y_new,
+                f1: f_new,
+            };
+            let g_new = event.value(&y_new);
+            if rises(g, g_new) {
+                return finish_at_event(sys, event, &step, stats, &mut observer);
+            }
+            let control = observer(&step);
+            (t, y, f, g) = (t + h, y_new, f_new, g_new);
+            if let Some(ending) = ending_after_step(control, last) {
+                return Outcome::new(ending, t, y, stats);
+            }
+        } else if stats.accepted_steps >= 1 {
+            stats.rejected_steps += 1;
+        }
+        h = h_new;
+    }
+    Outcome::new(Ending::Failed, t, y, stats)
+}
+
+/// The first step size: the system's hint (capped at `span`), or Hairer's estimate, whose
+/// evaluation is counted in `stats`.
+#[inline(always)]
+fn first_step<S: Rhs + ?Sized>(
+    sys: &S,
+    y: &Vec4,
+    f: &Vec4,
+    tol: &Tolerances,
+    span: f64,
+    stats: &mut Stats,
+) -> f64 {
+    match sys.step_hint() {
+        Some(h) => h.min(span),
+        None => {
+            stats.evaluations += 1;
+            initial_step(sys, y, f, tol, span)
+        }
+    }
+}
+
+/// The step size is too small to advance from `t` (ode_solvers' underflow test).
+#[inline(always)]
+fn step_underflows(h: f64, t: f64) -> bool {
+    0.1 * h.abs() <= f64::EPSILON * t.abs()
+}
+
+/// How the integration ends after an accepted step without the event, if it does: the
+/// observer's abort, or the time limit after the `last` step.
+#[inline(always)]
+fn ending_after_step(control: Control, last: bool) -> Option<Ending> {
+    if control == Control::Abort {
+        Some(Ending::Aborted)
+    } else if last {
+        Some(Ending::TimeLimit)
+    } else {
+        None
+    }
+}

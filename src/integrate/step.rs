@@ -1,0 +1,166 @@
+//! One Dormand–Prince 8(5,3) step: the twelve stages, the 8th-order solution, DOP853's
+//! combined 5th/3rd-order error estimate, and Hairer's first step size, all written out for a
+//! 4-dimensional state so that no step allocates.
+
+use super::{Rhs, Tolerances, Vec4};
+use crate::dop853_tableau as tab;
+
+/// `y + h k`.
+#[inline(always)]
+pub(super) fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
+    [
+        y[0] + h * k[0],
+        y[1] + h * k[1],
+        y[2] + h * k[2],
+        y[3] + h * k[3],
+    ]
+}
+
+/// `y + h * sum(c_j k_j)` over the listed stages, written out so that the coefficients are
+/// constants in the generated code.
+macro_rules! lin {
+    ($y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),+) => {{
+        let mut out = [0.0; 4];
+        for d in 0..4 {
+            let mut acc = 0.0;
+            $( acc += tab::A[$s][$j] * $k[$j][d]; )+
+            out[d] = $y[d] + $h * acc;
+        }
+        out
+    }};
+}
+
+/// The twelve stages of one step of size `h` from `y0` with `f0 = f(y0)` (11 evaluations).
+#[inline(always)]
+fn stages<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> [Vec4; 12] {
+    let mut k = [[0.0; 4]; 12];
+    k[0] = *f0;
+    k[1] = sys.rhs(&lin!(y0, h, k, 1; 0));
+    k[2] = sys.rhs(&lin!(y0, h, k, 2; 0, 1));
+    k[3] = sys.rhs(&lin!(y0, h, k, 3; 0, 2));
+    k[4] = sys.rhs(&lin!(y0, h, k, 4; 0, 2, 3));
+    k[5] = sys.rhs(&lin!(y0, h, k, 5; 0, 3, 4));
+    k[6] = sys.rhs(&lin!(y0, h, k, 6; 0, 3, 4, 5));
+    k[7] = sys.rhs(&lin!(y0, h, k, 7; 0, 3, 4, 5, 6));
+    k[8] = sys.rhs(&lin!(y0, h, k, 8; 0, 3, 4, 5, 6, 7));
+    k[9] = sys.rhs(&lin!(y0, h, k, 9; 0, 3, 4, 5, 6, 7, 8));
+    k[10] = sys.rhs(&lin!(y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8, 9));
+    k[11] = sys.rhs(&lin!(y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9, 10));
+    k
+}
+
+/// The 8th-order increment `sum(b_i k_i)`.
+#[inline(always)]
+fn combine(k: &[Vec4; 12]) -> Vec4 {
+    let mut s = [0.0; 4];
+    for d in 0..4 {
+        s[d] = tab::B[0] * k[0][d]
+            + tab::B[5] * k[5][d]
+            + tab::B[6] * k[6][d]
+            + tab::B[7] * k[7][d]
+            + tab::B[8] * k[8][d]
+            + tab::B[9] * k[9][d]
+            + tab::B[10] * k[10][d]
+            + tab::B[11] * k[11][d];
+    }
+    s
+}
+
+/// The two error estimates of DOP853 (5th- and 3rd-order), per component.
+#[inline(always)]
+fn error_terms(k: &[Vec4; 12], bsum: &Vec4) -> (Vec4, Vec4) {
+    let mut e5 = [0.0; 4];
+    let mut e3 = [0.0; 4];
+    for d in 0..4 {
+        e5[d] = tab::E[0] * k[0][d]
+            + tab::E[5] * k[5][d]
+            + tab::E[6] * k[6][d]
+            + tab::E[7] * k[7][d]
+            + tab::E[8] * k[8][d]
+            + tab::E[9] * k[9][d]
+            + tab::E[10] * k[10][d]
+            + tab::E[11] * k[11][d];
+        e3[d] = bsum[d] - tab::BHH[0] * k[0][d] - tab::BHH[1] * k[8][d] - tab::BHH[2] * k[11][d];
+    }
+    (e5, e3)
+}
+
+/// The error scale `atol + size * rtol` of a component of magnitude `size`.
+#[inline(always)]
+fn scale(tol: &Tolerances, size: f64) -> f64 {
+    tol.atol + size * tol.rtol
+}
+
+/// DOP853's scaled error of a step of size `h` from `y` to `y_new` (as in ode_solvers): the
+/// 5th-order estimate, damped by the 3rd-order one; the step is acceptable when it is <= 1.
+#[inline(always)]
+fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &Tolerances) -> f64 {
+    let (mut err, mut err2) = (0.0, 0.0);
+    for i in 0..4 {
+        let sc = scale(tol, y[i].abs().max(y_new[i].abs()));
+        err += (e5[i] / sc).powi(2);
+        err2 += (e3[i] / sc).powi(2);
+    }
+    let mut deno = err + 0.01 * err2;
+    if deno <= 0.0 {
+        deno = 1.0;
+    }
+    h.abs() * err * (1.0 / (deno * 4.0)).sqrt()
+}
+
+/// One Dormand–Prince 8th-order step of size `h` (no error estimate): 11 evaluations.
+pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Vec4 {
+    let k = stages(sys, y0, f0, h);
+    axpy(y0, h, &combine(&k))
+}
+
+/// One step of size `h` with its error estimate: the new state and the scaled error
+/// (11 evaluations).
+#[inline(always)]
+pub(super) fn dop853_trial<S: Rhs + ?Sized>(
+    sys: &S,
+    y: &Vec4,
+    f: &Vec4,
+    h: f64,
+    tol: &Tolerances,
+) -> (Vec4, f64) {
+    let k = stages(sys, y, f, h);
+    let bsum = combine(&k);
+    let y_new = axpy(y, h, &bsum);
+    let err = scaled_error(y, &y_new, error_terms(&k, &bsum), h, tol);
+    (y_new, err)
+}
+
+/// Hairer's initial step-size guess (as in ode_solvers' `hinit`): 1 evaluation.
+pub(super) fn initial_step<S: Rhs + ?Sized>(
+    sys: &S,
+    y: &Vec4,
+    f0: &Vec4,
+    tol: &Tolerances,
+    h_max: f64,
+) -> f64 {
+    let (mut d0, mut d1) = (0.0, 0.0);
+    for i in 0..4 {
+        let sc = scale(tol, y[i].abs());
+        d0 += (y[i] / sc).powi(2);
+        d1 += (f0[i] / sc).powi(2);
+    }
+    let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
+        1e-6
+    } else {
+        0.01 * (d0 / d1).sqrt()
+    };
+    h0 = h0.min(h_max);
+    let f1 = sys.rhs(&axpy(y, h0, f0));
+    let mut d2 = 0.0;
+    for i in 0..4 {
+        d2 += ((f1[i] - f0[i]) / scale(tol, y[i].abs())).powi(2);
+    }
+    d2 = d2.sqrt() / h0;
+    let h1 = if d1.sqrt().max(d2.abs()) <= 1e-15 {
+        1e-6_f64.max(h0 * 1e-3)
+    } else {
+        (0.01 / d1.sqrt().max(d2)).powf(0.125)
+    };
+    (100.0 * h0).min(h1.min(h_max))
+}
