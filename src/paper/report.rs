@@ -1,11 +1,25 @@
 //! `REPORT.md`: every published number against its recomputation(s), the flagged ones with
-//! their reasons, and the figures' key checks.
+//! their reasons, and the figures' key checks. One function per section of the report.
 
 use super::checks::{close, num, rd, Check, ERR_QUANTITIES, QUANTITIES};
 use super::{PaperData, FIG2_POINTS, FIG4_K_MAX, FIG4_K_MIN, FLAG_THRESHOLD, G};
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The Markdown report: every published number against its recomputation(s), differences
+/// above 1 % flagged with the reason where it can be told, and the figures' key checks.
+pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
+    let mut o = String::new();
+    introduction(&mut o, data, athletes_path);
+    section4(&mut o, data);
+    figures(&mut o, data);
+    table4(&mut o, data);
+    table5(&mut o, data);
+    all_flagged(&mut o, data);
+    o
+}
+
+/// A relative difference in percent, **bold** when `flag`.
 fn pct(d: f64, flag: bool) -> String {
     let s = format!("{:+.2} %", 100.0 * d);
     if flag {
@@ -15,6 +29,26 @@ fn pct(d: f64, flag: bool) -> String {
     }
 }
 
+/// `v` with 2 decimals, `-` when absent.
+fn alpha_or_dash(v: Option<f64>) -> String {
+    v.map_or("-".into(), |a| format!("{a:.2}"))
+}
+
+/// A group's summary row (`"mean sprint"`, `"SD long_distance"`), not an athlete's.
+fn is_summary(c: &Check) -> bool {
+    c.item.contains(' ')
+}
+
+/// The checks of `table`'s `quantity`: the athletes' rows, or with `summaries` the groups'.
+fn rows<'a>(data: &'a PaperData, table: &str, quantity: &str, summaries: bool) -> Vec<&'a Check> {
+    data.checks
+        .iter()
+        .filter(|c| c.table == table && c.quantity == quantity && is_summary(c) == summaries)
+        .collect()
+}
+
+/// A table of checks: item, published value, each recomputation with its relative
+/// difference, status and reason.
 fn checks_table(out: &mut String, checks: &[&Check]) {
     out.push_str("| Item | Published | Recomputed (relative difference) | Status | Why |\n");
     out.push_str("|---|---:|---|---|---|\n");
@@ -43,11 +77,8 @@ fn checks_table(out: &mut String, checks: &[&Check]) {
     out.push('\n');
 }
 
-/// The Markdown report: every published number against its recomputation(s), differences
-/// above 1 % flagged with the reason where it can be told, and the figures' key checks.
-pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
-    let mut o = String::new();
-    let flagged: Vec<&Check> = data.checks.iter().filter(|c| c.flagged).collect();
+/// Title, conventions, what (a) and (b) are, and how many numbers are flagged.
+fn introduction(o: &mut String, data: &PaperData, athletes_path: &Path) {
     o.push_str("# Reproduction of the paper's published numbers\n\n");
     let _ = writeln!(
         o,
@@ -71,29 +102,38 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
     let _ = writeln!(
         o,
         "**{} of {} published numbers are flagged.**\n",
-        flagged.len(),
+        data.checks.iter().filter(|c| c.flagged).count(),
         data.checks.len()
     );
+}
 
-    // Section 4.
+/// Section 4's example.
+fn section4(o: &mut String, data: &PaperData) {
     o.push_str("## Section 4's example\n\n");
     let s4: Vec<&Check> = data
         .checks
         .iter()
         .filter(|c| c.table == "Section 4")
         .collect();
-    checks_table(&mut o, &s4);
+    checks_table(o, &s4);
+}
 
-    // Figures.
+/// The figures' key checks, one item per figure.
+fn figures(o: &mut String, data: &PaperData) {
     o.push_str("## Figures: key checks\n\n");
+    figure2(o, data);
+    figure3(o, data);
+    figure4(o, data);
+    figures56(o, data);
+}
+
+/// Figure 2: monotonicity, and the straight-line fits of panel (b).
+fn figure2(o: &mut String, data: &PaperData) {
     let f2 = &data.figure2;
-    let f3 = &data.figure3;
-    let f4 = &data.figure4;
-    let f56 = &data.figure56;
-    let missing2: usize = f2.curves.iter().map(|c| c.missing).sum();
+    let missing: usize = f2.curves.iter().map(|c| c.missing).sum();
     let _ = writeln!(
         o,
-        "- Figure 2 ({} curves of {FIG2_POINTS} points, {missing2} without a solution): K* \
+        "- Figure 2 ({} curves of {FIG2_POINTS} points, {missing} without a solution): K* \
          {} monotone (falling with alpha, rising with V_X).",
         f2.curves.len(),
         if f2.monotone { "is" } else { "is NOT" }
@@ -105,6 +145,11 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
              slope {s:.3}, R^2 = {r2:.5}"
         );
     }
+}
+
+/// Figure 3: `K*`, `T*`, `T~c` and the largest differences of the approximations.
+fn figure3(o: &mut String, data: &PaperData) {
+    let f3 = &data.figure3;
     let _ = writeln!(
         o,
         "- Figure 3 (alpha = 0.1, V_X = 1, V_Y = 0.1; L~ (20) evaluated at K = K*): K* = {:.3}, \
@@ -117,6 +162,12 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
         f3.max_err_theta,
         f3.max_err_l
     );
+}
+
+/// Figure 4: the fitted slopes, and the errors at the stiffest point.
+fn figure4(o: &mut String, data: &PaperData) {
+    let f4 = &data.figure4;
+    let at_last = |f: &dyn Fn(&super::ErrorPoint) -> f64| f4.points.last().map_or(f64::NAN, f);
     let _ = writeln!(
         o,
         "- Figure 4 (K = {FIG4_K_MIN:e}..{FIG4_K_MAX:e}, {} values; T in [0, eps pi], \
@@ -127,16 +178,17 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
         f4.restricted,
         f4.slope_theta,
         f4.slope_l,
-        f4.points.last().map_or(f64::NAN, |p| p.k),
-        f4.points.last().map_or(f64::NAN, |p| p.err_theta),
-        f4.points.last().map_or(f64::NAN, |p| p.err_l),
-        f4.points
-            .last()
-            .map_or(f64::NAN, |p| p.err_theta / (p.eps * p.eps)),
-        f4.points
-            .last()
-            .map_or(f64::NAN, |p| p.err_l / (p.eps * p.eps)),
+        at_last(&|p| p.k),
+        at_last(&|p| p.err_theta),
+        at_last(&|p| p.err_l),
+        at_last(&|p| p.err_theta / (p.eps * p.eps)),
+        at_last(&|p| p.err_l / (p.eps * p.eps)),
     );
+}
+
+/// Figures 5-6: the approximations at the smallest alpha, and where each is the better one.
+fn figures56(o: &mut String, data: &PaperData) {
+    let f56 = &data.figure56;
     if let Some(p) = f56.at(0.02) {
         let _ = writeln!(
             o,
@@ -153,25 +205,15 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
                 .map_or("-".into(), |e| format!("{:.2} %", 100.0 * e))
         );
     }
-    let crossover = f56
-        .points
-        .iter()
-        .find(|p| {
-            p.rel_err_k_tilde()
-                .is_some_and(|e| e < p.rel_err_k_tilde_star())
-        })
-        .map(|p| p.alpha);
-    let under = f56
-        .points
-        .iter()
-        .find(|p| p.k_tilde.is_some_and(|k| k < p.k_star))
-        .map(|p| p.alpha);
-    let undefined: Vec<f64> = f56
-        .points
-        .iter()
-        .filter(|p| p.k_tilde.is_none())
-        .map(|p| p.alpha)
-        .collect();
+    let first_alpha = |f: &dyn Fn(&super::StiffnessPoint) -> bool| {
+        f56.points.iter().find(|p| f(p)).map(|p| p.alpha)
+    };
+    let crossover = first_alpha(&|p| {
+        p.rel_err_k_tilde()
+            .is_some_and(|e| e < p.rel_err_k_tilde_star())
+    });
+    let under = first_alpha(&|p| p.k_tilde.is_some_and(|k| k < p.k_star));
+    let undefined = first_alpha(&|p| p.k_tilde.is_none());
     let _ = writeln!(
         o,
         "  - K~* is the closer approximation for alpha < {}; K~ approaches K* only slowly \
@@ -182,17 +224,27 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
         f56.at(0.1)
             .and_then(|p| p.rel_err_k_tilde())
             .map_or(f64::NAN, |e| 100.0 * e),
-        undefined.first().map_or("-".into(), |a| format!("{a:.2}")),
-        under.map_or("-".into(), |a| format!("{a:.2}"))
+        alpha_or_dash(undefined),
+        alpha_or_dash(under)
     );
+}
 
-    // Athletes.
+/// Section 5's Table 4: which inputs reproduce it, one table per quantity, and the groups'
+/// summary rows.
+fn table4(o: &mut String, data: &PaperData) {
     o.push_str("## Section 5: the athletes (Table 4)\n\n");
-    let k_rows: Vec<&Check> = data
-        .checks
-        .iter()
-        .filter(|c| c.table == "Table 4" && c.quantity == "K*" && !c.item.contains(' '))
-        .collect();
+    k_star_summary(o, data);
+    flight_time_summary(o, data);
+    for q in QUANTITIES {
+        let _ = writeln!(o, "### {q}\n");
+        checks_table(o, &rows(data, "Table 4", q, false));
+    }
+    table4_summaries(o, data);
+}
+
+/// How many athletes' `K*` (a) and (b) reproduce, and which are flagged.
+fn k_star_summary(o: &mut String, data: &PaperData) {
+    let k_rows = rows(data, "Table 4", "K*", false);
     let n_a = k_rows.iter().filter(|c| !c.flagged).count();
     let n_b = k_rows
         .iter()
@@ -206,12 +258,12 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
         k_rows.len(),
         data.flagged_k_star_ids().join(", ")
     );
-    let ta_rows: Vec<&Check> = data
-        .checks
-        .iter()
-        .filter(|c| c.table == "Table 4" && c.quantity == "t_a (s)" && !c.item.contains(' '))
-        .collect();
-    let by = |i: usize| -> Vec<&str> {
+}
+
+/// Which athletes' published `t_a` follow Table 2's `v_y`, and which Table 3's `V_Y`.
+fn flight_time_summary(o: &mut String, data: &PaperData) {
+    let ta_rows = rows(data, "Table 4", "t_a (s)", false);
+    let agreeing = |i: usize| -> Vec<&str> {
         ta_rows
             .iter()
             .filter(|c| c.recomputed.len() > i && c.agrees(c.recomputed[i].1))
@@ -221,46 +273,41 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
     let last = ta_rows
         .first()
         .map_or(0, |c| c.recomputed.len().saturating_sub(1));
+    let by_table2 = agreeing(0);
     let _ = writeln!(
         o,
         "The published t_a = 2 v_y / g follows Table 2's v_y for {} ({} of {}) and Table 3's \
          V_Y (t_a = 2 V_Y sqrt(l0/g)) for {}: this report uses Table 2's v_x, v_y for t_a and \
          l_s in both (a) and (b), as section 5 describes.\n",
-        by(0).join(", "),
-        by(0).len(),
+        by_table2.join(", "),
+        by_table2.len(),
         ta_rows.len(),
-        by(last).join(", ")
+        agreeing(last).join(", ")
     );
-    let rows = |table: &str, q: &str, means: bool| -> Vec<&Check> {
-        data.checks
-            .iter()
-            .filter(|c| c.table == table && c.quantity == q && c.item.contains(' ') == means)
-            .collect()
-    };
-    for q in QUANTITIES {
-        let _ = writeln!(o, "### {q}\n");
-        checks_table(&mut o, &rows("Table 4", q, false));
-    }
+}
+
+/// Table 4's EX and SD rows, in one table sorted by group and quantity.
+fn table4_summaries(o: &mut String, data: &PaperData) {
     o.push_str("### Group means and standard deviations (Table 4's EX and SD rows)\n\n");
     o.push_str(
         "Each published EX / SD value is compared with the mean / sample SD of the published \
          rows above it (and the means with ours).\n\n",
     );
-    let group_rows: Vec<&Check> = data
+    let mut labelled: Vec<Check> = data
         .checks
         .iter()
-        .filter(|c| c.table == "Table 4" && c.item.contains(' '))
-        .collect();
-    let mut labelled: Vec<Check> = group_rows
-        .iter()
+        .filter(|c| c.table == "Table 4" && is_summary(c))
         .map(|c| Check {
             item: format!("{}: {}", c.item, c.quantity),
-            ..(*c).clone()
+            ..c.clone()
         })
         .collect();
     labelled.sort_by(|a, b| a.item.cmp(&b.item));
-    checks_table(&mut o, &labelled.iter().collect::<Vec<_>>());
+    checks_table(o, &labelled.iter().collect::<Vec<_>>());
+}
 
+/// Section 5's Table 5: one table per error, the athletes' rows and then the groups'.
+fn table5(o: &mut String, data: &PaperData) {
     o.push_str("## Section 5: relative errors against the video (Table 5)\n\n");
     o.push_str(
         "Published errors against ours ((a), (b)) and against the errors recomputed from the \
@@ -268,30 +315,32 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
     );
     for q in ERR_QUANTITIES {
         let _ = writeln!(o, "### {q}\n");
-        let mut r = rows("Table 5", q, false);
-        r.extend(rows("Table 5", q, true));
-        checks_table(&mut o, &r);
+        let mut r = rows(data, "Table 5", q, false);
+        r.extend(rows(data, "Table 5", q, true));
+        checks_table(o, &r);
     }
+}
 
+/// Every flagged number, one line each, with its reason.
+fn all_flagged(o: &mut String, data: &PaperData) {
     o.push_str("## All flagged numbers\n\n");
-    for c in &flagged {
+    for c in data.checks.iter().filter(|c| c.flagged) {
+        let why = if c.why.is_empty() {
+            String::new()
+        } else {
+            format!(" - {}", c.why)
+        };
         let _ = writeln!(
             o,
-            "- {} {} {}: published {}, recomputed {} ({}){}",
+            "- {} {} {}: published {}, recomputed {} ({}){why}",
             c.table,
             c.item,
             c.quantity,
             num(c.published),
             num(c.recomputed[0].1),
             pct(c.rel_diff(0), false),
-            if c.why.is_empty() {
-                String::new()
-            } else {
-                format!(" - {}", c.why)
-            }
         );
     }
-    o
 }
 
 #[cfg(test)]
