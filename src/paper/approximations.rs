@@ -2,7 +2,7 @@
 //! against the numerical stance, and their errors as the stiffness grows (Theorem 2).
 
 use super::figures::{
-    floats, linspace, log_log_slope, logspace, panel, Figure, Marker, Scale, Series,
+    floats, linspace, log_log_slope, logspace, panel, series, Figure, Marker, Scale,
 };
 use super::{bvp_error, PaperError, FIG34_ALPHA, FIG_VX, FIG_VY};
 use crate::apex::sweep::par_map;
@@ -19,16 +19,21 @@ use std::f64::consts::PI;
 /// Figure 3's data: numerical and approximate angle and length over the stance at `K*`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure3 {
+    /// The touchdown state.
     pub td: Touchdown,
+    /// Its numerical `K*`.
     pub k_star: f64,
+    /// Its numerical `T*` (lift-off).
     pub t_star: f64,
+    /// `T~c` (19), the approximate contact time.
     pub t_c_tilde: f64,
     /// `K~` (22), the stiffness of the self-consistent approximation.
     pub k_tilde: f64,
     /// Rows `(T, theta, theta~ (18), L, L~ (20) at K = K*, L~ (20) at K = K~)`.
     pub rows: Vec<[f64; 6]>,
-    /// Largest `|theta - theta~|` and `|L - L~|` over `[0, T*]`.
+    /// Largest `|theta - theta~|` over `[0, T*]`.
     pub max_err_theta: f64,
+    /// Largest `|L - L~|` over `[0, T*]`.
     pub max_err_l: f64,
 }
 
@@ -72,64 +77,33 @@ pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
 }
 
 impl Figure3 {
+    /// Two panels, leg angle and leg length, with `T*` and `T~c` marked.
     pub fn figure(&self) -> Figure {
-        let col = |j: usize| -> Vec<(f64, f64)> {
-            self.rows
-                .iter()
-                .filter(|r| r[j].is_finite())
-                .map(|r| (r[0], r[j]))
-                .collect()
-        };
-        let markers = vec![
-            Marker {
-                label: "T*".into(),
-                x: self.t_star,
-            },
-            Marker {
-                label: "T~c (19)".into(),
-                x: self.t_c_tilde,
-            },
-        ];
-        let mut p1 = panel(
+        let mut angle = panel(
             "leg angle",
             "T",
             "theta (rad, from vertical)",
             Scale::Linear,
             Scale::Linear,
             vec![
-                Series {
-                    label: "numerical".into(),
-                    points: col(1),
-                },
-                Series {
-                    label: "theta~ (18)".into(),
-                    points: col(2),
-                },
+                series("numerical", self.column(1)),
+                series("theta~ (18)", self.column(2)),
             ],
         );
-        p1.markers = markers.clone();
-        let mut p2 = panel(
+        angle.markers = self.markers();
+        let mut length = panel(
             "leg length",
             "T",
             "L",
             Scale::Linear,
             Scale::Linear,
             vec![
-                Series {
-                    label: "numerical".into(),
-                    points: col(3),
-                },
-                Series {
-                    label: "L~ (20) at K = K*".into(),
-                    points: col(4),
-                },
-                Series {
-                    label: "L~ (20) at K = K~ (22)".into(),
-                    points: col(5),
-                },
+                series("numerical", self.column(3)),
+                series("L~ (20) at K = K*", self.column(4)),
+                series("L~ (20) at K = K~ (22)", self.column(5)),
             ],
         );
-        p2.markers = markers;
+        length.markers = self.markers();
         Figure {
             id: "figure3".into(),
             caption: format!(
@@ -138,8 +112,31 @@ impl Figure3 {
                  T* = {:.4}, T~c = {:.4}.",
                 self.k_star, self.k_tilde, self.t_star, self.t_c_tilde
             ),
-            panels: vec![p1, p2],
+            panels: vec![angle, length],
         }
+    }
+
+    /// `(T, column j)` of the rows where column `j` is defined.
+    fn column(&self, j: usize) -> Vec<(f64, f64)> {
+        self.rows
+            .iter()
+            .filter(|r| r[j].is_finite())
+            .map(|r| (r[0], r[j]))
+            .collect()
+    }
+
+    /// The numerical and approximate contact times.
+    fn markers(&self) -> Vec<Marker> {
+        vec![
+            Marker {
+                label: "T*".into(),
+                x: self.t_star,
+            },
+            Marker {
+                label: "T~c (19)".into(),
+                x: self.t_c_tilde,
+            },
+        ]
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
@@ -164,26 +161,36 @@ impl Figure3 {
 /// One stiffness of figure 4.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorPoint {
+    /// Stiffness `K`.
     pub k: f64,
+    /// `eps = 1/sqrt(K)`.
     pub eps: f64,
     /// End of the compared interval: `min(eps pi, numerical lift-off)`.
     pub t_max: f64,
+    /// Largest `|theta - theta~ (18)|` on `[0, t_max]`.
     pub err_theta: f64,
+    /// Largest `|L - L~ (20)|` on `[0, t_max]`.
     pub err_l: f64,
 }
 
 /// Figure 4's data and fitted log-log slopes (against `eps`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure4 {
+    /// The stiffnesses whose stance could be integrated, in increasing `K`.
     pub points: Vec<ErrorPoint>,
+    /// Fitted slope of `log err_theta` against `log eps`.
     pub slope_theta: f64,
+    /// Fitted slope of `log err_l` against `log eps`.
     pub slope_l: f64,
     /// Stiffnesses whose numerical stance lifted off before `eps pi`.
     pub restricted: usize,
 }
 
+/// Smallest stiffness of figure 4.
 pub const FIG4_K_MIN: f64 = 1e2;
+/// Largest stiffness of figure 4.
 pub const FIG4_K_MAX: f64 = 1e5;
+/// Stiffnesses of figure 4 (logarithmically spaced).
 pub const FIG4_POINTS: usize = 25;
 /// Samples per interval `[0, eps pi]`.
 pub const FIG4_SAMPLES: usize = 400;
@@ -192,35 +199,7 @@ pub const FIG4_SAMPLES: usize = 400;
 pub fn figure4_data(stance: &NumericalStance) -> Figure4 {
     let td = Touchdown::new(FIG_VX, FIG_VY, FIG34_ALPHA);
     let ks = logspace(FIG4_K_MIN, FIG4_K_MAX, FIG4_POINTS);
-    let pts: Vec<Option<(ErrorPoint, bool)>> = par_map(
-        &ks,
-        |&k| {
-            let eps = 1.0 / k.sqrt();
-            let lo = stance.to_rest_length(k, &td, None).ok()?;
-            let t_max = (eps * PI).min(lo.duration);
-            let times = linspace(0.0, t_max, FIG4_SAMPLES + 1);
-            let states = stance.sample(k, &td, &times);
-            if states.len() != times.len() {
-                return None;
-            }
-            let (mut et, mut el) = (0.0f64, 0.0f64);
-            for (s, &t) in states.iter().zip(&times) {
-                et = et.max((s.leg_angle() - bvp::theta_tilde(&td, t)).abs());
-                el = el.max((s.leg_length() - bvp::l_tilde(&td, k, t)).abs());
-            }
-            Some((
-                ErrorPoint {
-                    k,
-                    eps,
-                    t_max,
-                    err_theta: et,
-                    err_l: el,
-                },
-                lo.duration < eps * PI,
-            ))
-        },
-        None,
-    );
+    let pts: Vec<Option<(ErrorPoint, bool)>> = par_map(&ks, |&k| error_point(stance, &td, k), None);
     let restricted = pts.iter().flatten().filter(|p| p.1).count();
     let points: Vec<ErrorPoint> = pts.into_iter().flatten().map(|p| p.0).collect();
     let th: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_theta)).collect();
@@ -233,7 +212,34 @@ pub fn figure4_data(stance: &NumericalStance) -> Figure4 {
     }
 }
 
+/// The errors of (18) and (20) at stiffness `k` over `[0, eps pi]`, cut at an earlier
+/// lift-off (then also `true`); `None` when the stance cannot be integrated.
+fn error_point(stance: &NumericalStance, td: &Touchdown, k: f64) -> Option<(ErrorPoint, bool)> {
+    let eps = 1.0 / k.sqrt();
+    let lo = stance.to_rest_length(k, td, None).ok()?;
+    let t_max = (eps * PI).min(lo.duration);
+    let times = linspace(0.0, t_max, FIG4_SAMPLES + 1);
+    let states = stance.sample(k, td, &times);
+    if states.len() != times.len() {
+        return None;
+    }
+    let (mut et, mut el) = (0.0f64, 0.0f64);
+    for (s, &t) in states.iter().zip(&times) {
+        et = et.max((s.leg_angle() - bvp::theta_tilde(td, t)).abs());
+        el = el.max((s.leg_length() - bvp::l_tilde(td, k, t)).abs());
+    }
+    let point = ErrorPoint {
+        k,
+        eps,
+        t_max,
+        err_theta: et,
+        err_l: el,
+    };
+    Some((point, lo.duration < eps * PI))
+}
+
 impl Figure4 {
+    /// One log-log panel: both errors and `eps^2` against `eps`.
     pub fn figure(&self) -> Figure {
         let s = |f: &dyn Fn(&ErrorPoint) -> f64| -> Vec<(f64, f64)> {
             self.points.iter().map(|p| (p.eps, f(p))).collect()
@@ -253,18 +259,9 @@ impl Figure4 {
                 Scale::Log,
                 Scale::Log,
                 vec![
-                    Series {
-                        label: "|theta - theta~ (18)|".into(),
-                        points: s(&|p| p.err_theta),
-                    },
-                    Series {
-                        label: "|L - L~ (20)|".into(),
-                        points: s(&|p| p.err_l),
-                    },
-                    Series {
-                        label: "eps^2".into(),
-                        points: s(&|p| p.eps * p.eps),
-                    },
+                    series("|theta - theta~ (18)|", s(&|p| p.err_theta)),
+                    series("|L - L~ (20)|", s(&|p| p.err_l)),
+                    series("eps^2", s(&|p| p.eps * p.eps)),
                 ],
             )],
         }

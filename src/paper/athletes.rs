@@ -16,11 +16,14 @@ use std::path::Path;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Group {
+    /// Sprinters.
     Sprint,
+    /// Long-distance runners.
     LongDistance,
 }
 
 impl Group {
+    /// The name used in the athletes file, the CSVs and the report.
     pub fn name(&self) -> &'static str {
         match self {
             Group::Sprint => "sprint",
@@ -33,11 +36,17 @@ impl Group {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelValues {
+    /// Dimensionless stiffness `K*`.
     pub k_star: Option<f64>,
+    /// Dimensionless contact time `T*`.
     pub t_star: Option<f64>,
+    /// Contact time `t_c* = sqrt(l0/g) T*` (40), s.
     pub t_c_s: Option<f64>,
+    /// Aerial time `t_a`, s.
     pub t_a_s: Option<f64>,
+    /// Step time `t_s`, s.
     pub t_s_s: Option<f64>,
+    /// Step length `l_s` (41), m.
     pub l_s_m: Option<f64>,
 }
 
@@ -45,9 +54,13 @@ pub struct ModelValues {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VideoValues {
+    /// Contact time, s.
     pub t_c_s: Option<f64>,
+    /// Aerial time, s.
     pub t_a_s: Option<f64>,
+    /// Step time, s.
     pub t_s_s: Option<f64>,
+    /// Step length, m.
     pub l_s_m: Option<f64>,
 }
 
@@ -55,9 +68,13 @@ pub struct VideoValues {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Errors {
+    /// Of the contact time.
     pub t_c: Option<f64>,
+    /// Of the aerial time.
     pub t_a: Option<f64>,
+    /// Of the step time.
     pub t_s: Option<f64>,
+    /// Of the step length.
     pub l_s: Option<f64>,
 }
 
@@ -95,12 +112,19 @@ impl Errors {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Athlete {
+    /// Unique id (`"1EO"`, ...).
     pub id: String,
+    /// The athlete's group.
     pub group: Group,
+    /// Recorded, not used.
     pub sex: Option<String>,
+    /// Recorded, not used.
     pub mass_kg: Option<f64>,
+    /// Leg length `l0`, m (Table 2).
     pub l0_m: f64,
+    /// Horizontal touchdown speed, m/s (Table 2).
     pub vx_m_s: f64,
+    /// Vertical touchdown speed, m/s, downward (Table 2).
     pub vy_m_s: f64,
     /// Table 3's horizontal Froude number.
     #[serde(rename = "VX")]
@@ -108,9 +132,13 @@ pub struct Athlete {
     /// Table 3's vertical Froude number.
     #[serde(rename = "VY")]
     pub vy_froude: Option<f64>,
+    /// Leg angle at touchdown, rad from the vertical (Table 3).
     pub alpha_rad_from_vertical: f64,
+    /// Table 4's video columns.
     pub video: Option<VideoValues>,
+    /// Table 4's published model columns.
     pub published: Option<ModelValues>,
+    /// Table 5's published errors.
     pub published_errors: Option<Errors>,
 }
 
@@ -118,11 +146,17 @@ pub struct Athlete {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GroupStats {
+    /// The group these rows summarise.
     pub group: Group,
+    /// Table 4's EX row of the model columns.
     pub published_mean: Option<ModelValues>,
+    /// Table 4's SD row of the model columns.
     pub published_sd: Option<ModelValues>,
+    /// Table 4's EX row of the video columns.
     pub video_mean: Option<VideoValues>,
+    /// Table 4's SD row of the video columns.
     pub video_sd: Option<VideoValues>,
+    /// Table 5's mean errors.
     pub published_mean_errors: Option<Errors>,
 }
 
@@ -130,8 +164,10 @@ pub struct GroupStats {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AthleteFile {
+    /// The `[[athlete]]` tables, in file order.
     #[serde(default)]
     pub athlete: Vec<Athlete>,
+    /// The `[[group]]` tables.
     #[serde(default)]
     pub group: Vec<GroupStats>,
 }
@@ -152,33 +188,8 @@ impl AthleteFile {
             if !seen.insert(a.id.clone()) {
                 return Err(err(format!("athlete id {:?} appears twice", a.id)));
             }
-            let pos = |key: &str, v: f64| {
-                if v.is_finite() && v > 0.0 {
-                    Ok(())
-                } else {
-                    Err(err(format!(
-                        "athlete {:?}: {key} must be a positive number, got {v}",
-                        a.id
-                    )))
-                }
-            };
-            pos("l0_m", a.l0_m)?;
-            pos("vx_m_s", a.vx_m_s)?;
-            pos("vy_m_s", a.vy_m_s)?;
-            if let Some(v) = a.vx_froude {
-                pos("VX", v)?;
-            }
-            if let Some(v) = a.vy_froude {
-                pos("VY", v)?;
-            }
-            let al = a.alpha_rad_from_vertical;
-            if !(al > 0.0 && al < PI / 2.0) {
-                return Err(err(format!(
-                    "athlete {:?}: alpha_rad_from_vertical must be in (0, pi/2), got {al} \
-                     (is it in degrees, or measured from the horizontal?)",
-                    a.id
-                )));
-            }
+            a.check()
+                .map_err(|m| err(format!("athlete {:?}: {m}", a.id)))?;
         }
         Ok(file)
     }
@@ -193,13 +204,48 @@ impl AthleteFile {
     }
 }
 
+impl Athlete {
+    /// Checks the values a file cannot be used without; the error names the key.
+    fn check(&self) -> Result<(), String> {
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{key} must be a positive number, got {v}"))
+            }
+        };
+        positive("l0_m", self.l0_m)?;
+        positive("vx_m_s", self.vx_m_s)?;
+        positive("vy_m_s", self.vy_m_s)?;
+        if let Some(v) = self.vx_froude {
+            positive("VX", v)?;
+        }
+        if let Some(v) = self.vy_froude {
+            positive("VY", v)?;
+        }
+        let al = self.alpha_rad_from_vertical;
+        if !(al > 0.0 && al < PI / 2.0) {
+            return Err(format!(
+                "alpha_rad_from_vertical must be in (0, pi/2), got {al} (is it in degrees, or \
+                 measured from the horizontal?)"
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The model's values for one athlete (one set of inputs).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ModelResult {
+    /// The `V_X` used.
     pub vx_froude: f64,
+    /// The `V_Y` used.
     pub vy_froude: f64,
+    /// The alpha used, rad from the vertical.
     pub alpha: f64,
+    /// Dimensionless stiffness `K*` of the symmetric stance.
     pub k_star: f64,
+    /// Its dimensionless contact time `T*`.
     pub t_star: f64,
     /// `t_c* = sqrt(l0/g) T*` (40), s.
     pub t_c_s: f64,
@@ -272,12 +318,15 @@ pub fn athlete_model(
 /// Everything computed for one athlete.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AthleteResult {
+    /// The athlete's inputs and published values.
     pub athlete: Athlete,
     /// (a) from Table 3's `V_X`, `V_Y`, alpha (the paper's way); flight times from Table 2.
     pub from_table3: Option<ModelResult>,
     /// (b) from Table 2: `V_X = v_x/sqrt(g l0)`, `V_Y = v_y/sqrt(g l0)`, alpha from Table 3.
     pub from_table2: ModelResult,
+    /// Errors (42) of (a) against the video.
     pub errors_a: Option<Errors>,
+    /// Errors (42) of (b) against the video.
     pub errors_b: Option<Errors>,
     /// Errors (42) recomputed from the published model and video columns of Table 4.
     pub errors_from_published: Option<Errors>,
@@ -294,21 +343,31 @@ pub struct AthleteResult {
 /// Group means (and sample standard deviations of the published rows).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct GroupResult {
+    /// The group.
     pub group: Group,
+    /// Its athletes, in file order.
     pub ids: Vec<String>,
+    /// Mean of (a)'s Table 4 columns (None unless every athlete has (a)).
     pub mean_a: Option<[f64; 6]>,
+    /// Mean of (b)'s Table 4 columns.
     pub mean_b: [f64; 6],
-    /// Mean and sample SD of the published per-athlete values (None where some are absent).
+    /// Mean of the published per-athlete model values (None where some are absent).
     pub mean_of_published: [Option<f64>; 6],
+    /// Sample SD of the published per-athlete model values (None where some are absent).
     pub sd_of_published: [Option<f64>; 6],
+    /// Mean of the per-athlete video values (None where some are absent).
     pub mean_of_video: [Option<f64>; 4],
+    /// Sample SD of the per-athlete video values (None where some are absent).
     pub sd_of_video: [Option<f64>; 4],
-    /// Mean errors (42) of (a), (b), of the published per-athlete errors, and recomputed
-    /// from the published Table 4 columns.
+    /// Mean errors (42) of (a).
     pub mean_errors_a: [Option<f64>; 4],
+    /// Mean errors (42) of (b).
     pub mean_errors_b: [Option<f64>; 4],
+    /// Mean of the published per-athlete errors.
     pub mean_of_published_errors: [Option<f64>; 4],
+    /// Mean of the errors recomputed from the published Table 4 columns.
     pub mean_errors_from_published: [Option<f64>; 4],
+    /// The group's published summary rows, if the file has them.
     pub published: Option<GroupStats>,
 }
 
@@ -407,57 +466,60 @@ fn athlete_result(stance: &NumericalStance, a: &Athlete) -> Result<AthleteResult
     })
 }
 
+/// Every group's means, in [`Group`] order, with its published rows from `file`.
 fn group_results(file: &AthleteFile, rows: &[AthleteResult]) -> Vec<GroupResult> {
     let groups: BTreeSet<Group> = rows.iter().map(|r| r.athlete.group).collect();
     groups
         .into_iter()
-        .map(|g| {
-            let rs: Vec<&AthleteResult> = rows.iter().filter(|r| r.athlete.group == g).collect();
-            let col6 = |f: &dyn Fn(&AthleteResult) -> Option<f64>| -> (Option<f64>, Option<f64>) {
-                mean_sd(&rs.iter().map(|r| f(r)).collect::<Vec<_>>())
-            };
-            let mean_a = if rs.iter().all(|r| r.from_table3.is_some()) {
-                Some(std::array::from_fn(|i| {
-                    col6(&|r| r.from_table3.map(|m| m.get(i)))
-                        .0
-                        .unwrap_or(f64::NAN)
-                }))
-            } else {
-                None
-            };
-            let mean_b = std::array::from_fn(|i| {
-                col6(&|r| Some(r.from_table2.get(i))).0.unwrap_or(f64::NAN)
-            });
-            let pubm: [(Option<f64>, Option<f64>); 6] =
-                std::array::from_fn(|i| col6(&|r| r.athlete.published.and_then(|p| p.get(i))));
-            let vid: [(Option<f64>, Option<f64>); 4] =
-                std::array::from_fn(|i| col6(&|r| r.athlete.video.and_then(|v| v.get(i))));
-            let mean_errors = |f: &dyn Fn(&AthleteResult) -> Option<Errors>| -> [Option<f64>; 4] {
-                std::array::from_fn(|i| col6(&|r| f(r).and_then(|e| e.get(i))).0)
-            };
-            GroupResult {
-                group: g,
-                ids: rs.iter().map(|r| r.athlete.id.clone()).collect(),
-                mean_a,
-                mean_b,
-                mean_of_published: pubm.map(|p| p.0),
-                sd_of_published: pubm.map(|p| p.1),
-                mean_of_video: vid.map(|p| p.0),
-                sd_of_video: vid.map(|p| p.1),
-                mean_errors_a: mean_errors(&|r| r.errors_a),
-                mean_errors_b: mean_errors(&|r| r.errors_b),
-                mean_of_published_errors: mean_errors(&|r| r.athlete.published_errors),
-                mean_errors_from_published: mean_errors(&|r| r.errors_from_published),
-                published: file.group.iter().find(|s| s.group == g).cloned(),
-            }
-        })
+        .map(|g| group_result(file, rows, g))
         .collect()
+}
+
+/// Group `g`'s means (and sample SDs of the published and video rows).
+fn group_result(file: &AthleteFile, rows: &[AthleteResult], g: Group) -> GroupResult {
+    let rs: Vec<&AthleteResult> = rows.iter().filter(|r| r.athlete.group == g).collect();
+    let col = |f: &dyn Fn(&AthleteResult) -> Option<f64>| -> (Option<f64>, Option<f64>) {
+        mean_sd(&rs.iter().map(|r| f(r)).collect::<Vec<_>>())
+    };
+    let mean_a = rs.iter().all(|r| r.from_table3.is_some()).then(|| {
+        std::array::from_fn(|i| {
+            col(&|r| r.from_table3.map(|m| m.get(i)))
+                .0
+                .unwrap_or(f64::NAN)
+        })
+    });
+    let mean_b =
+        std::array::from_fn(|i| col(&|r| Some(r.from_table2.get(i))).0.unwrap_or(f64::NAN));
+    let published: [(Option<f64>, Option<f64>); 6] =
+        std::array::from_fn(|i| col(&|r| r.athlete.published.and_then(|p| p.get(i))));
+    let video: [(Option<f64>, Option<f64>); 4] =
+        std::array::from_fn(|i| col(&|r| r.athlete.video.and_then(|v| v.get(i))));
+    let mean_errors = |f: &dyn Fn(&AthleteResult) -> Option<Errors>| -> [Option<f64>; 4] {
+        std::array::from_fn(|i| col(&|r| f(r).and_then(|e| e.get(i))).0)
+    };
+    GroupResult {
+        group: g,
+        ids: rs.iter().map(|r| r.athlete.id.clone()).collect(),
+        mean_a,
+        mean_b,
+        mean_of_published: published.map(|p| p.0),
+        sd_of_published: published.map(|p| p.1),
+        mean_of_video: video.map(|p| p.0),
+        sd_of_video: video.map(|p| p.1),
+        mean_errors_a: mean_errors(&|r| r.errors_a),
+        mean_errors_b: mean_errors(&|r| r.errors_b),
+        mean_of_published_errors: mean_errors(&|r| r.athlete.published_errors),
+        mean_errors_from_published: mean_errors(&|r| r.errors_from_published),
+        published: file.group.iter().find(|s| s.group == g).cloned(),
+    }
 }
 
 /// Section 5 recomputed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AthleteTables {
+    /// One result per athlete, in file order.
     pub rows: Vec<AthleteResult>,
+    /// One result per group present, in [`Group`] order.
     pub groups: Vec<GroupResult>,
 }
 
@@ -474,90 +536,48 @@ pub fn athlete_tables(
     Ok(AthleteTables { rows, groups })
 }
 
+// The `source` column of Tables 4-5's CSVs.
+const PUBLISHED: &str = "published";
+const MODEL_A: &str = "model_a_table3_inputs";
+const MODEL_B: &str = "model_b_table2_inputs";
+const VIDEO: &str = "video";
+const FROM_PUBLISHED: &str = "from_published_table4";
+
+/// The `id` of a group's rows.
+const GROUP_ID: &str = "mean";
+
+/// A row of Tables 4-5's CSVs: `id`, `group`, `source`, then the values (empty where absent).
+fn csv_row(
+    id: &str,
+    group: Group,
+    source: &str,
+    values: impl IntoIterator<Item = Option<f64>>,
+) -> Vec<String> {
+    let mut r = vec![id.to_string(), group.name().into(), source.into()];
+    r.extend(values.into_iter().map(fmt_opt));
+    r
+}
+
+/// A row of Table 4: the inputs `(V_X, V_Y, alpha)`, then the six model columns.
+fn table4_row(
+    id: &str,
+    group: Group,
+    source: &str,
+    inputs: [Option<f64>; 3],
+    values: [Option<f64>; 6],
+) -> Vec<String> {
+    csv_row(id, group, source, inputs.into_iter().chain(values))
+}
+
+/// The video's `t_c`, `t_a`, `t_s`, `l_s` in Table 4's model columns (no `K*`, `T*`).
+fn video_columns(v: [Option<f64>; 4]) -> [Option<f64>; 6] {
+    [None, None, v[0], v[1], v[2], v[3]]
+}
+
 /// Table 4 as CSV: per athlete the published, (a), (b) and video rows; per group the means.
 pub(super) fn table4_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
-    let mut rows: Vec<Vec<String>> = Vec::new();
-    let mut row = |id: &str,
-                   group: Group,
-                   source: &str,
-                   inputs: [Option<f64>; 3],
-                   values: [Option<f64>; 6]| {
-        let mut r = vec![id.to_string(), group.name().into(), source.into()];
-        r.extend(inputs.map(fmt_opt));
-        r.extend(values.map(fmt_opt));
-        rows.push(r);
-    };
-    for r in &t.rows {
-        let a = &r.athlete;
-        let al = Some(a.alpha_rad_from_vertical);
-        if let Some(p) = a.published {
-            row(
-                &a.id,
-                a.group,
-                "published",
-                [a.vx_froude, a.vy_froude, al],
-                std::array::from_fn(|i| p.get(i)),
-            );
-        }
-        for (src, m) in [
-            ("model_a_table3_inputs", r.from_table3),
-            ("model_b_table2_inputs", Some(r.from_table2)),
-        ] {
-            if let Some(m) = m {
-                row(
-                    &a.id,
-                    a.group,
-                    src,
-                    [m.vx_froude, m.vy_froude, m.alpha].map(Some),
-                    std::array::from_fn(|i| Some(m.get(i))),
-                );
-            }
-        }
-        if let Some(v) = a.video {
-            row(
-                &a.id,
-                a.group,
-                "video",
-                [None; 3],
-                [None, None, v.t_c_s, v.t_a_s, v.t_s_s, v.l_s_m],
-            );
-        }
-    }
-    for g in &t.groups {
-        if let Some(m) = g.published.as_ref().and_then(|p| p.published_mean) {
-            row(
-                "mean",
-                g.group,
-                "published",
-                [None; 3],
-                std::array::from_fn(|i| m.get(i)),
-            );
-        }
-        if let Some(m) = g.mean_a {
-            row(
-                "mean",
-                g.group,
-                "model_a_table3_inputs",
-                [None; 3],
-                m.map(Some),
-            );
-        }
-        row(
-            "mean",
-            g.group,
-            "model_b_table2_inputs",
-            [None; 3],
-            g.mean_b.map(Some),
-        );
-        let v = g.mean_of_video;
-        row(
-            "mean",
-            g.group,
-            "video",
-            [None; 3],
-            [None, None, v[0], v[1], v[2], v[3]],
-        );
-    }
+    let mut rows: Vec<Vec<String>> = t.rows.iter().flat_map(table4_athlete_rows).collect();
+    rows.extend(t.groups.iter().flat_map(table4_group_rows));
     csv_bytes(
         &[
             "id",
@@ -577,45 +597,70 @@ pub(super) fn table4_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
     )
 }
 
+/// One athlete's rows of Table 4: published, (a), (b), video (each where present).
+fn table4_athlete_rows(r: &AthleteResult) -> Vec<Vec<String>> {
+    let a = &r.athlete;
+    let row = |source: &str, inputs, values| table4_row(&a.id, a.group, source, inputs, values);
+    let mut rows = Vec::new();
+    if let Some(p) = a.published {
+        let inputs = [a.vx_froude, a.vy_froude, Some(a.alpha_rad_from_vertical)];
+        rows.push(row(PUBLISHED, inputs, std::array::from_fn(|i| p.get(i))));
+    }
+    for (source, m) in [(MODEL_A, r.from_table3), (MODEL_B, Some(r.from_table2))] {
+        if let Some(m) = m {
+            let inputs = [m.vx_froude, m.vy_froude, m.alpha].map(Some);
+            rows.push(row(source, inputs, std::array::from_fn(|i| Some(m.get(i)))));
+        }
+    }
+    if let Some(v) = a.video {
+        rows.push(row(
+            VIDEO,
+            [None; 3],
+            video_columns([0, 1, 2, 3].map(|i| v.get(i))),
+        ));
+    }
+    rows
+}
+
+/// One group's mean rows of Table 4: published, (a), (b), video.
+fn table4_group_rows(g: &GroupResult) -> Vec<Vec<String>> {
+    let row = |source: &str, values| table4_row(GROUP_ID, g.group, source, [None; 3], values);
+    let mut rows = Vec::new();
+    if let Some(m) = g.published.as_ref().and_then(|p| p.published_mean) {
+        rows.push(row(PUBLISHED, std::array::from_fn(|i| m.get(i))));
+    }
+    if let Some(m) = g.mean_a {
+        rows.push(row(MODEL_A, m.map(Some)));
+    }
+    rows.push(row(MODEL_B, g.mean_b.map(Some)));
+    rows.push(row(VIDEO, video_columns(g.mean_of_video)));
+    rows
+}
+
 /// Table 5 as CSV: per athlete and per group the published, (a), (b) and recomputed-from-
 /// Table-4 errors.
 pub(super) fn table5_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
+    let cols = |e: Errors| -> [Option<f64>; 4] { std::array::from_fn(|i| e.get(i)) };
     let mut rows: Vec<Vec<String>> = Vec::new();
-    let mut row = |id: &str, group: Group, source: &str, errors: [Option<f64>; 4]| {
-        let mut r = vec![id.to_string(), group.name().into(), source.into()];
-        r.extend(errors.map(fmt_opt));
-        rows.push(r);
-    };
-    let cols = |e: Errors| std::array::from_fn(|i| e.get(i));
     for r in &t.rows {
         let a = &r.athlete;
-        for (src, e) in [
-            ("published", a.published_errors),
-            ("model_a_table3_inputs", r.errors_a),
-            ("model_b_table2_inputs", r.errors_b),
-            ("from_published_table4", r.errors_from_published),
-        ] {
-            if let Some(e) = e {
-                row(&a.id, a.group, src, cols(e));
-            }
-        }
+        let errors = [
+            (PUBLISHED, a.published_errors.map(cols)),
+            (MODEL_A, r.errors_a.map(cols)),
+            (MODEL_B, r.errors_b.map(cols)),
+            (FROM_PUBLISHED, r.errors_from_published.map(cols)),
+        ];
+        rows.extend(table5_rows(&a.id, a.group, errors));
     }
     for g in &t.groups {
-        let published = g
-            .published
-            .as_ref()
-            .and_then(|p| p.published_mean_errors)
-            .map(cols);
-        for (src, e) in [
-            ("published", published),
-            ("model_a_table3_inputs", Some(g.mean_errors_a)),
-            ("model_b_table2_inputs", Some(g.mean_errors_b)),
-            ("from_published_table4", Some(g.mean_errors_from_published)),
-        ] {
-            if let Some(e) = e {
-                row("mean", g.group, src, e);
-            }
-        }
+        let published = g.published.as_ref().and_then(|p| p.published_mean_errors);
+        let errors = [
+            (PUBLISHED, published.map(cols)),
+            (MODEL_A, Some(g.mean_errors_a)),
+            (MODEL_B, Some(g.mean_errors_b)),
+            (FROM_PUBLISHED, Some(g.mean_errors_from_published)),
+        ];
+        rows.extend(table5_rows(GROUP_ID, g.group, errors));
     }
     csv_bytes(
         &[
@@ -623,6 +668,18 @@ pub(super) fn table5_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
         ],
         &rows,
     )
+}
+
+/// The rows of Table 5 for one athlete or group: one per source whose errors are present.
+fn table5_rows(
+    id: &str,
+    group: Group,
+    errors: [(&str, Option<[Option<f64>; 4]>); 4],
+) -> Vec<Vec<String>> {
+    errors
+        .into_iter()
+        .filter_map(|(source, e)| e.map(|e| csv_row(id, group, source, e)))
+        .collect()
 }
 
 #[cfg(test)]

@@ -9,44 +9,61 @@ use serde::Serialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Scale {
+    /// Linear.
     Linear,
+    /// Logarithmic.
     Log,
 }
 
 /// One curve: `(x, y)` points in drawing order.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Series {
+    /// Legend entry.
     pub label: String,
+    /// The points.
     pub points: Vec<(f64, f64)>,
 }
 
 /// A marked value on the x axis (drawn as a vertical line).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Marker {
+    /// What the value is.
     pub label: String,
+    /// Where it is on the x axis.
     pub x: f64,
 }
 
 /// One set of axes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Panel {
+    /// Title above the axes.
     pub title: String,
+    /// Label of the x axis.
     pub x_label: String,
+    /// Label of the y axis.
     pub y_label: String,
+    /// Scale of the x axis.
     pub x_scale: Scale,
+    /// Scale of the y axis.
     pub y_scale: Scale,
+    /// The curves.
     pub series: Vec<Series>,
+    /// Marked x values.
     pub markers: Vec<Marker>,
 }
 
 /// A figure: its file stem (`figure2`, ...), caption and panels.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure {
+    /// File stem: `figure2`, ...
     pub id: String,
+    /// What the figure shows, with its key numbers.
     pub caption: String,
+    /// The sets of axes.
     pub panels: Vec<Panel>,
 }
 
+/// A panel without markers.
 pub(super) fn panel(
     title: &str,
     x: &str,
@@ -63,6 +80,14 @@ pub(super) fn panel(
         y_scale: ys,
         series,
         markers: Vec::new(),
+    }
+}
+
+/// A series labelled `label`.
+pub(super) fn series(label: &str, points: Vec<(f64, f64)>) -> Series {
+    Series {
+        label: label.into(),
+        points,
     }
 }
 

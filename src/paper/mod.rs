@@ -39,37 +39,62 @@ pub const FLAG_THRESHOLD: f64 = 0.01;
 /// Where the paper's athlete data lives, relative to the crate root.
 pub const DEFAULT_ATHLETES_PATH: &str = "scenarios/athletes.toml";
 
-/// Section 4's example (McMahon & Cheng's runner): inputs and published results.
+/// Section 4's example (McMahon & Cheng's runner): touchdown `V_X`.
 pub const EXAMPLE_VX: f64 = crate::reference::MCMAHON_CHENG.vx;
+/// Section 4's example: touchdown `V_Y`.
 pub const EXAMPLE_VY: f64 = crate::reference::MCMAHON_CHENG.vy;
+/// Section 4's example: touchdown alpha, rad from the vertical.
 pub const EXAMPLE_ALPHA: f64 = crate::reference::MCMAHON_CHENG.alpha;
+/// Section 4's example: the published `K*`.
 pub const EXAMPLE_K_STAR: f64 = crate::reference::MCMAHON_CHENG_K_STAR;
+/// Section 4's example: the published `T*`.
 pub const EXAMPLE_T_STAR: f64 = crate::reference::MCMAHON_CHENG_T_STAR;
 
-/// Touchdown state of figures 3-6: `alpha = 0.1` for figures 3-4, `V_X = 1`, `V_Y = 0.1`.
+/// Touchdown `V_X` of figures 3-6.
 pub const FIG_VX: f64 = 1.0;
+/// Touchdown `V_Y` of figures 3-6.
 pub const FIG_VY: f64 = 0.1;
+/// Touchdown alpha of figures 3-4, rad from the vertical.
 pub const FIG34_ALPHA: f64 = 0.1;
 
 /// Everything that can go wrong.
 #[derive(Debug, thiserror::Error)]
 pub enum PaperError {
+    /// The athletes file is invalid.
     #[error("{path}: {message}")]
-    Athletes { path: PathBuf, message: String },
+    Athletes {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the key.
+        message: String,
+    },
+    /// A boundary-value problem has no solution.
     #[error("{context}: {source}")]
     Bvp {
+        /// What was being solved.
         context: String,
+        /// Why it failed.
         #[source]
         source: BvpError,
     },
+    /// A file or folder could not be read or created.
     #[error("{path}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// The system's error.
         #[source]
         source: std::io::Error,
     },
+    /// A CSV could not be formatted.
     #[error("writing {name}: {message}")]
-    Csv { name: String, message: String },
+    Csv {
+        /// The CSV's file name.
+        name: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// An output file could not be written.
     #[error(transparent)]
     Export(crate::export::ExportError),
 }
@@ -83,13 +108,19 @@ fn bvp_error(context: impl Into<String>) -> impl FnOnce(BvpError) -> PaperError 
 /// All the paper's reproduced data.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PaperData {
+    /// Figure 2's `K*` sweeps.
     pub figure2: Figure2,
+    /// Figure 3's stance against its approximations.
     pub figure3: Figure3,
+    /// Figure 4's errors of the approximations.
     pub figure4: Figure4,
+    /// Figures 5-6's `K*` against `K~` and `K~*`.
     pub figure56: Figure56,
     /// Section 4's example recomputed: `(K*, T*)`.
     pub example: (f64, f64),
+    /// Tables 4-5 recomputed.
     pub tables: AthleteTables,
+    /// Every published number against its recomputations.
     pub checks: Vec<Check>,
 }
 
@@ -141,6 +172,7 @@ pub fn compute(athletes: &AthleteFile) -> Result<PaperData, PaperError> {
     })
 }
 
+/// Writes `bytes` to `path` through a temporary file.
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PaperError> {
     crate::export::write_atomic(path, bytes).map_err(PaperError::Export)
 }
@@ -148,7 +180,9 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), PaperError> {
 /// What [`generate`] produced.
 #[derive(Debug, Clone)]
 pub struct PaperOutputs {
+    /// Everything computed.
     pub data: PaperData,
+    /// `REPORT.md`'s text.
     pub report: String,
     /// Files written, in order.
     pub files: Vec<PathBuf>,

@@ -1,7 +1,7 @@
 //! The `K*` sweeps of figure 2 (against alpha and `V_X`) and figures 5-6 (`K*` against its
 //! approximations `K~` (22) and `K~*` (24), and their relative errors).
 
-use super::figures::{floats, linear_fit, linspace, panel, Figure, Scale, Series};
+use super::figures::{floats, linear_fit, linspace, panel, series, Figure, Panel, Scale};
 use super::{FIG_VX, FIG_VY};
 use crate::apex::sweep::par_map;
 use crate::bvp;
@@ -16,21 +16,28 @@ use serde::Serialize;
 /// One `K*` sweep point.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct KStarPoint {
+    /// Touchdown `V_X`.
     pub vx: f64,
+    /// Touchdown `V_Y`.
     pub vy: f64,
+    /// Touchdown alpha, rad from the vertical.
     pub alpha: f64,
+    /// Stiffness `K*` of the symmetric stance.
     pub k_star: f64,
+    /// Its contact time `T*`.
     pub t_star: f64,
 }
 
 /// A curve of figure 2: `K*` along alpha (fixed `V_X`) or along `V_X` (fixed alpha).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct KStarCurve {
+    /// Touchdown `V_Y` of the whole curve.
     pub vy: f64,
     /// `"alpha"` (sweep over alpha at fixed `V_X`) or `"vx"` (over `V_X` at fixed alpha).
     pub sweep: &'static str,
     /// The fixed parameter's value.
     pub fixed: f64,
+    /// The solved grid points, in sweep order.
     pub points: Vec<KStarPoint>,
     /// Grid points where the problem has no solution (left out of `points`).
     pub missing: usize,
@@ -39,6 +46,7 @@ pub struct KStarCurve {
 /// Figure 2's data and checks.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure2 {
+    /// Ten curves per `V_Y` (0.1, then 0.2): along alpha, then along `V_X`.
     pub curves: Vec<KStarCurve>,
     /// Every curve is monotone (K* falls with alpha, rises with V_X).
     pub monotone: bool,
@@ -47,8 +55,11 @@ pub struct Figure2 {
     pub linear_fits_vy02: Vec<(f64, f64, f64)>,
 }
 
+/// The `V_X` of figure 2's sweeps along alpha.
 pub const FIG2_VX_VALUES: [f64; 5] = [0.8, 1.5, 2.2, 3.0, 3.8];
+/// The alphas of figure 2's sweeps along `V_X`.
 pub const FIG2_ALPHA_VALUES: [f64; 5] = [0.1, 0.2, 0.3, 0.5, 0.8];
+/// Grid points per curve of figure 2.
 pub const FIG2_POINTS: usize = 40;
 
 /// `(K*, T*)` at each touchdown state (`None` where the problem has no solution), in parallel,
@@ -64,71 +75,16 @@ fn solve_all(stance: &NumericalStance, tds: &[Touchdown]) -> Vec<Option<(f64, f6
 /// Computes figure 2: `K*` for alpha in `[0.1, 0.8]` at several `V_X`, and for `V_X` in
 /// `[0.8, 3.8]` (`V_Y = 0.1`) or `[0.8, 4.0]` (`V_Y = 0.2`) at several alpha.
 pub fn figure2_data(stance: &NumericalStance) -> Figure2 {
-    let mut specs: Vec<(f64, &'static str, f64, Vec<Touchdown>)> = Vec::new();
-    for vy in [0.1, 0.2] {
-        for vx in FIG2_VX_VALUES {
-            let tds = linspace(0.1, 0.8, FIG2_POINTS)
-                .into_iter()
-                .map(|a| Touchdown::new(vx, vy, a))
-                .collect();
-            specs.push((vy, "alpha", vx, tds));
-        }
-        let vx_max = if vy == 0.1 { 3.8 } else { 4.0 };
-        for a in FIG2_ALPHA_VALUES {
-            let tds = linspace(0.8, vx_max, FIG2_POINTS)
-                .into_iter()
-                .map(|vx| Touchdown::new(vx, vy, a))
-                .collect();
-            specs.push((vy, "vx", a, tds));
-        }
-    }
-    let all: Vec<Touchdown> = specs.iter().flat_map(|s| s.3.iter().copied()).collect();
-    let solved = solve_all(stance, &all);
-    let mut it = solved.into_iter();
-    let mut curves = Vec::new();
-    for (vy, kind, fixed, tds) in specs {
-        let mut points = Vec::new();
-        let mut missing = 0;
-        for td in tds {
-            match it.next().flatten() {
-                Some((k_star, t_star)) => points.push(KStarPoint {
-                    vx: td.vx,
-                    vy: td.vy,
-                    alpha: td.alpha,
-                    k_star,
-                    t_star,
-                }),
-                None => missing += 1,
-            }
-        }
-        curves.push(KStarCurve {
-            vy,
-            sweep: kind,
-            fixed,
-            points,
-            missing,
-        });
-    }
-    let monotone = curves.iter().all(|c| {
-        c.points.windows(2).all(|w| {
-            if c.sweep == "alpha" {
-                w[1].k_star < w[0].k_star
-            } else {
-                w[1].k_star > w[0].k_star
-            }
-        })
-    });
+    let grids = figure2_grids();
+    let all: Vec<Touchdown> = grids.iter().flat_map(|g| g.tds.iter().copied()).collect();
+    let mut solved = solve_all(stance, &all).into_iter();
+    let curves: Vec<KStarCurve> = grids.into_iter().map(|g| g.curve(&mut solved)).collect();
+    let monotone = curves.iter().all(KStarCurve::is_monotone);
     let linear_fits_vy02 = curves
         .iter()
         .filter(|c| c.vy == 0.2 && c.sweep == "vx")
         .map(|c| {
-            let pts: Vec<(f64, f64)> = c
-                .points
-                .iter()
-                .filter(|p| p.vx >= 1.6 - 1e-12)
-                .map(|p| (p.vx, p.k_star))
-                .collect();
-            let (s, _, r2) = linear_fit(&pts);
+            let (s, _, r2) = c.linear_fit_from_vx(1.6);
             (c.fixed, s, r2)
         })
         .collect();
@@ -139,42 +95,105 @@ pub fn figure2_data(stance: &NumericalStance) -> Figure2 {
     }
 }
 
+/// One curve of figure 2 before it is solved: what it sweeps, and its touchdown states.
+struct CurveGrid {
+    vy: f64,
+    sweep: &'static str,
+    fixed: f64,
+    tds: Vec<Touchdown>,
+}
+
+/// Figure 2's curves, in order: per `V_Y`, the sweeps along alpha, then along `V_X`.
+fn figure2_grids() -> Vec<CurveGrid> {
+    let mut grids = Vec::new();
+    for vy in [0.1, 0.2] {
+        for vx in FIG2_VX_VALUES {
+            let tds = linspace(0.1, 0.8, FIG2_POINTS)
+                .into_iter()
+                .map(|a| Touchdown::new(vx, vy, a))
+                .collect();
+            grids.push(CurveGrid {
+                vy,
+                sweep: "alpha",
+                fixed: vx,
+                tds,
+            });
+        }
+        let vx_max = if vy == 0.1 { 3.8 } else { 4.0 };
+        for a in FIG2_ALPHA_VALUES {
+            let tds = linspace(0.8, vx_max, FIG2_POINTS)
+                .into_iter()
+                .map(|vx| Touchdown::new(vx, vy, a))
+                .collect();
+            grids.push(CurveGrid {
+                vy,
+                sweep: "vx",
+                fixed: a,
+                tds,
+            });
+        }
+    }
+    grids
+}
+
+impl CurveGrid {
+    /// The curve, its `(K*, T*)` taken in order from `solved` (`None`: no solution there).
+    fn curve(self, solved: &mut impl Iterator<Item = Option<(f64, f64)>>) -> KStarCurve {
+        let mut points = Vec::new();
+        let mut missing = 0;
+        for td in self.tds {
+            match solved.next().flatten() {
+                Some((k_star, t_star)) => points.push(KStarPoint {
+                    vx: td.vx,
+                    vy: td.vy,
+                    alpha: td.alpha,
+                    k_star,
+                    t_star,
+                }),
+                None => missing += 1,
+            }
+        }
+        KStarCurve {
+            vy: self.vy,
+            sweep: self.sweep,
+            fixed: self.fixed,
+            points,
+            missing,
+        }
+    }
+}
+
+impl KStarCurve {
+    /// `K*` falls along an alpha sweep, rises along a `V_X` sweep.
+    fn is_monotone(&self) -> bool {
+        self.points.windows(2).all(|w| {
+            if self.sweep == "alpha" {
+                w[1].k_star < w[0].k_star
+            } else {
+                w[1].k_star > w[0].k_star
+            }
+        })
+    }
+
+    /// [`linear_fit`] of `K*` against `V_X` over the points from `vx_min` on.
+    fn linear_fit_from_vx(&self, vx_min: f64) -> (f64, f64, f64) {
+        let pts: Vec<(f64, f64)> = self
+            .points
+            .iter()
+            .filter(|p| p.vx >= vx_min - 1e-12)
+            .map(|p| (p.vx, p.k_star))
+            .collect();
+        linear_fit(&pts)
+    }
+}
+
 impl Figure2 {
     /// The four panels: (a) `V_Y = 0.1`, (b) `V_Y = 0.2`; left against alpha, right against `V_X`.
     pub fn figure(&self) -> Figure {
         let mut panels = Vec::new();
         for (tag, vy) in [("a", 0.1), ("b", 0.2)] {
-            for kind in ["alpha", "vx"] {
-                let series = self
-                    .curves
-                    .iter()
-                    .filter(|c| c.vy == vy && c.sweep == kind)
-                    .map(|c| Series {
-                        label: if kind == "alpha" {
-                            format!("V_X = {}", c.fixed)
-                        } else {
-                            format!("alpha = {} rad", c.fixed)
-                        },
-                        points: c
-                            .points
-                            .iter()
-                            .map(|p| (if kind == "alpha" { p.alpha } else { p.vx }, p.k_star))
-                            .collect(),
-                    })
-                    .collect();
-                let x = if kind == "alpha" {
-                    "alpha (rad, from vertical)"
-                } else {
-                    "V_X"
-                };
-                panels.push(panel(
-                    &format!("({tag}) V_Y = {vy}"),
-                    x,
-                    "K*",
-                    Scale::Linear,
-                    Scale::Log,
-                    series,
-                ));
+            for sweep in ["alpha", "vx"] {
+                panels.push(self.panel(tag, vy, sweep));
             }
         }
         Figure {
@@ -184,6 +203,42 @@ impl Figure2 {
                 .into(),
             panels,
         }
+    }
+
+    /// The panel of the curves at `vy` along `sweep`.
+    fn panel(&self, tag: &str, vy: f64, sweep: &str) -> Panel {
+        let along_alpha = sweep == "alpha";
+        let curves = self
+            .curves
+            .iter()
+            .filter(|c| c.vy == vy && c.sweep == sweep)
+            .map(|c| {
+                let label = if along_alpha {
+                    format!("V_X = {}", c.fixed)
+                } else {
+                    format!("alpha = {} rad", c.fixed)
+                };
+                let points = c
+                    .points
+                    .iter()
+                    .map(|p| (if along_alpha { p.alpha } else { p.vx }, p.k_star))
+                    .collect();
+                series(&label, points)
+            })
+            .collect();
+        let x = if along_alpha {
+            "alpha (rad, from vertical)"
+        } else {
+            "V_X"
+        };
+        panel(
+            &format!("({tag}) V_Y = {vy}"),
+            x,
+            "K*",
+            Scale::Linear,
+            Scale::Log,
+            curves,
+        )
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
@@ -218,17 +273,23 @@ impl Figure2 {
 /// One alpha of figures 5-6.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct StiffnessPoint {
+    /// Touchdown alpha, rad from the vertical.
     pub alpha: f64,
+    /// The numerical `K*`.
     pub k_star: f64,
-    /// `None` where (19) is undefined (`theta_d <= alpha`).
+    /// `K~` (22); `None` where (19) is undefined (`theta_d <= alpha`).
     pub k_tilde: Option<f64>,
+    /// `K~*` (24).
     pub k_tilde_star: f64,
 }
 
 impl StiffnessPoint {
+    /// `|K~ - K*| / K*`, where `K~` is defined.
     pub fn rel_err_k_tilde(&self) -> Option<f64> {
         self.k_tilde.map(|k| (k - self.k_star).abs() / self.k_star)
     }
+
+    /// `|K~* - K*| / K*`.
     pub fn rel_err_k_tilde_star(&self) -> f64 {
         (self.k_tilde_star - self.k_star).abs() / self.k_star
     }
@@ -237,6 +298,7 @@ impl StiffnessPoint {
 /// Figures 5-6's data.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure56 {
+    /// The alphas where `K*` exists, in order.
     pub points: Vec<StiffnessPoint>,
     /// Alphas where `K*` does not exist.
     pub missing: Vec<f64>,
@@ -273,13 +335,14 @@ pub fn figure56_data(stance: &NumericalStance) -> Figure56 {
 
 impl Figure56 {
     /// `(alpha, f(point))` for the points where `f` is defined.
-    fn series(&self, f: &dyn Fn(&StiffnessPoint) -> Option<f64>) -> Vec<(f64, f64)> {
+    fn points_of(&self, f: &dyn Fn(&StiffnessPoint) -> Option<f64>) -> Vec<(f64, f64)> {
         self.points
             .iter()
             .filter_map(|p| f(p).map(|y| (p.alpha, y)))
             .collect()
     }
 
+    /// Figure 5: `K*`, `K~` and `K~*` against alpha.
     pub fn figure5(&self) -> Figure {
         Figure {
             id: "figure5".into(),
@@ -292,23 +355,15 @@ impl Figure56 {
                 Scale::Linear,
                 Scale::Log,
                 vec![
-                    Series {
-                        label: "K* (numerical)".into(),
-                        points: self.series(&|p| Some(p.k_star)),
-                    },
-                    Series {
-                        label: "K~ (22)".into(),
-                        points: self.series(&|p| p.k_tilde),
-                    },
-                    Series {
-                        label: "K~* (24)".into(),
-                        points: self.series(&|p| Some(p.k_tilde_star)),
-                    },
+                    series("K* (numerical)", self.points_of(&|p| Some(p.k_star))),
+                    series("K~ (22)", self.points_of(&|p| p.k_tilde)),
+                    series("K~* (24)", self.points_of(&|p| Some(p.k_tilde_star))),
                 ],
             )],
         }
     }
 
+    /// Figure 6: the relative errors of `K~` and `K~*` against alpha.
     pub fn figure6(&self) -> Figure {
         Figure {
             id: "figure6".into(),
@@ -320,14 +375,14 @@ impl Figure56 {
                 Scale::Linear,
                 Scale::Log,
                 vec![
-                    Series {
-                        label: "|K~ (22) - K*| / K*".into(),
-                        points: self.series(&|p| p.rel_err_k_tilde()),
-                    },
-                    Series {
-                        label: "|K~* (24) - K*| / K*".into(),
-                        points: self.series(&|p| Some(p.rel_err_k_tilde_star())),
-                    },
+                    series(
+                        "|K~ (22) - K*| / K*",
+                        self.points_of(&|p| p.rel_err_k_tilde()),
+                    ),
+                    series(
+                        "|K~* (24) - K*| / K*",
+                        self.points_of(&|p| Some(p.rel_err_k_tilde_star())),
+                    ),
                 ],
             )],
         }

@@ -77,7 +77,7 @@ pub(super) const QUANTITIES: [&str; 6] = ["K*", "T*", "t_c* (s)", "t_a (s)", "t_
 /// Table 5's error columns, as the checks name them.
 pub(super) const ERR_QUANTITIES: [&str; 4] = ["error t_c", "error t_a", "error t_s", "error l_s"];
 
-/// How a recomputation was made, as the report names it.
+// How a recomputation was made, as the report names it.
 const BY_TABLE3: &str = "(a) Table 3 inputs";
 const BY_TABLE2: &str = "(b) Table 2 inputs";
 const FROM_PUBLISHED_COLUMNS: &str = "from the published Table 4 columns";
