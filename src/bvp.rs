@@ -12,21 +12,31 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum BvpError {
+    /// The touchdown state is not one the problem is posed for (the text says which value).
     #[error("invalid touchdown state: {0}")]
     InvalidInput(String),
+    /// No stiffness gives a symmetric stance.
     #[error(
         "no symmetric stance exists for V_X = {vx}, V_Y = {vy}, alpha = {alpha} rad: {reason}"
     )]
     NoSolution {
+        /// Forward Froude number at touchdown.
         vx: f64,
+        /// Downward Froude number at touchdown.
         vy: f64,
+        /// Angle of attack from the vertical, rad.
         alpha: f64,
+        /// What the shooting found.
         reason: String,
     },
+    /// The shooting did not converge.
     #[error("shooting did not converge in {iterations} iterations (last K = {k}, residual {residual:e})")]
     NotConverged {
+        /// Stance integrations used.
         iterations: usize,
+        /// The last stiffness tried.
         k: f64,
+        /// Its residual `theta(T) - alpha`.
         residual: f64,
     },
 }
@@ -233,18 +243,29 @@ pub fn l_tilde(td: &Touchdown, k: f64, t: f64) -> f64 {
 /// Everything `hopsim solve` reports.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BvpReport {
+    /// Forward Froude number at touchdown `V_X`.
     pub vx: f64,
+    /// Downward Froude number at touchdown `V_Y`.
     pub vy: f64,
+    /// Angle of attack from the vertical (rad).
     pub alpha_rad: f64,
+    /// Stiffness K* of the symmetric stance.
     pub k_star: f64,
+    /// Contact time T* of the symmetric stance.
     pub t_star: f64,
+    /// Approximation K~ of (22) (null where T~c is undefined).
     pub k_tilde: Option<f64>,
+    /// Approximation K~* of (24).
     pub k_tilde_star: f64,
+    /// Approximation T~c of (19) (null unless theta_d > alpha).
     pub t_c_tilde: Option<f64>,
-    /// Lift-off velocity at `K*` (equals the touchdown's, mirrored, for a symmetric stance).
+    /// Forward lift-off velocity at `K*` (equals `V_X` for a symmetric stance).
     pub lift_off_vx: f64,
+    /// Vertical lift-off velocity at `K*`, positive upward (equals `V_Y` for a symmetric stance).
     pub lift_off_vy: f64,
+    /// Largest compression `1 - L_min` at `K*`.
     pub max_compression: f64,
+    /// Stance integrations used.
     pub iterations: usize,
 }
 

@@ -18,19 +18,27 @@ pub enum ExportError {
     /// A file-system operation on `path` failed.
     #[error("{}: {action}: {source}", path.display())]
     Io {
+        /// The file or directory.
         path: PathBuf,
         /// What was being done, e.g. "cannot create directory".
         action: &'static str,
+        /// The OS error.
         source: io::Error,
     },
     /// The output directory exists but is not a directory.
     #[error("{}: cannot use as output directory: it exists and is not a directory", path.display())]
-    NotADirectory { path: PathBuf },
+    NotADirectory {
+        /// The path given as the output directory.
+        path: PathBuf,
+    },
     /// A CSV row does not have as many fields as the header.
     #[error("CSV row {row} has {got} fields, the header has {expected}")]
     CsvShape {
+        /// The row, 1-based.
         row: usize,
+        /// Its number of fields.
         got: usize,
+        /// The header's.
         expected: usize,
     },
     /// The CSV encoder failed.

@@ -28,6 +28,7 @@
 //! assert!((run.steps[4].apex_height - td.apex().height).abs() < 1e-8);
 //! ```
 
+#![warn(missing_docs)]
 // `!(x > 0.0)` is used on purpose: it rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

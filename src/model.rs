@@ -85,9 +85,13 @@ pub fn alpha0_deg_from_vertical(alpha_rad: f64) -> f64 {
 /// the last foot point (in flight), and velocity. `y` is the height above the ground.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct State {
+    /// Forward position.
     pub x: f64,
+    /// Height.
     pub y: f64,
+    /// Forward velocity.
     pub vx: f64,
+    /// Vertical velocity, positive upward.
     pub vy: f64,
 }
 
@@ -129,12 +133,16 @@ impl State {
 /// Froude number `V_Y` (positive when falling) and the angle of attack `alpha` from the vertical.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Touchdown {
+    /// Forward Froude number `V_X`.
     pub vx: f64,
+    /// Downward Froude number `V_Y` (positive when falling).
     pub vy: f64,
+    /// Angle of attack from the vertical, rad.
     pub alpha: f64,
 }
 
 impl Touchdown {
+    /// The touchdown `(V_X, V_Y, alpha)`.
     pub fn new(vx: f64, vy: f64, alpha: f64) -> Self {
         Self { vx, vy, alpha }
     }
@@ -171,7 +179,9 @@ impl Touchdown {
 /// Dimensionless apex state: height `Y_a` and forward speed `V_X` (vertical speed is zero).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Apex {
+    /// Height `Y_a` (units of `l0`).
     pub height: f64,
+    /// Forward speed `V_X` (Froude number).
     pub speed: f64,
 }
 

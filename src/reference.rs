@@ -7,8 +7,11 @@ use crate::sim::Leg;
 /// A runner, a leg and a start apex (dimensionless leg and apex).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Setting {
+    /// The runner.
     pub body: Body,
+    /// The leg (dimensionless).
     pub leg: Leg,
+    /// The start apex (dimensionless).
     pub start: Apex,
 }
 
@@ -47,6 +50,7 @@ pub const MCMAHON_CHENG: Touchdown = Touchdown {
 
 /// The published solution of [`MCMAHON_CHENG`]: `K* = 15.493`, `T* = 0.622`.
 pub const MCMAHON_CHENG_K_STAR: f64 = 15.493;
+/// The published `T*` of [`MCMAHON_CHENG`].
 pub const MCMAHON_CHENG_T_STAR: f64 = 0.622;
 
 #[cfg(test)]

@@ -13,6 +13,7 @@ pub struct StepSummary {
     pub step: usize,
     /// Apex reached by the step: height above ground (m) and forward speed (m/s).
     pub apex_height_m: f64,
+    /// Apex speed (m/s).
     pub apex_speed_m_s: f64,
     /// Ground contact time (s).
     pub contact_time_s: f64,
@@ -20,18 +21,23 @@ pub struct StepSummary {
     pub aerial_time_s: Option<f64>,
     /// Foot-to-foot distance to the next touchdown (m); null as for the aerial time.
     pub step_length_m: Option<f64>,
+    /// Touchdown time (s).
     pub touchdown_time_s: f64,
+    /// Lift-off time (s).
     pub lift_off_time_s: f64,
+    /// Apex time (s).
     pub apex_time_s: f64,
     /// Foot position of the stance (m).
     pub foot_x_m: f64,
     /// Touchdown velocity: forward and downward (m/s).
     pub touchdown_vx_m_s: f64,
+    /// Touchdown downward velocity (m/s).
     pub touchdown_vy_m_s: f64,
     /// Leg angle at lift-off, from the vertical (rad; positive past the foot).
     pub lift_off_angle_rad: f64,
     /// Peak leg (ground reaction) force (N) and in body weights.
     pub peak_force_n: f64,
+    /// Peak force (body weights).
     pub peak_force_bw: f64,
     /// Largest leg compression (m).
     pub max_compression_m: f64,
@@ -40,6 +46,7 @@ pub struct StepSummary {
 }
 
 impl StepSummary {
+    /// The step record `s` in SI units.
     pub fn new(s: &StepRecord, body: &Body) -> Self {
         let (l, t, v) = (body.leg_length_m, body.time_scale(), body.speed_scale());
         Self {
@@ -67,22 +74,32 @@ impl StepSummary {
 /// What was run and how it ended, in SI units (the `summary.json` of `hopsim run`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunSummary {
+    /// Scenario.
     pub scenario: String,
+    /// Dynamics.
     pub dynamics: String,
+    /// Integrator.
     pub integrator: String,
+    /// Mass (kg).
     pub mass_kg: f64,
+    /// Leg length (m).
     pub leg_length_m: f64,
+    /// Gravity (m/s^2).
     pub gravity_m_s2: f64,
     /// Dimensionless stiffness `K = k l0 / (m g)`.
     #[serde(rename = "K")]
     pub k: f64,
+    /// Physical stiffness (kN/m).
     pub k_kn_per_m: f64,
     /// Whether K was given or solved as the symmetric `K*` of the start state.
     pub stiffness_source: String,
     /// Angle of attack from the vertical (rad) and from the horizontal (deg).
     pub alpha_rad: f64,
+    /// Angle of attack from the horizontal (deg).
     pub alpha0_deg: f64,
+    /// Start apex height (m).
     pub start_apex_height_m: f64,
+    /// Start apex speed (m/s).
     pub start_apex_speed_m_s: f64,
     /// Mechanical energy of the start apex (J).
     pub system_energy_j: f64,
@@ -90,26 +107,36 @@ pub struct RunSummary {
     pub outcome: String,
     /// The step that failed (1-based), if any.
     pub failed_step: Option<usize>,
+    /// Steps requested.
     pub steps_requested: usize,
+    /// Steps completed.
     pub steps_completed: usize,
     /// Largest relative change of the apex energy from the start over the run.
     pub max_energy_drift: f64,
     /// Integration work over all stances.
     pub integration: Stats,
+    /// One record per completed step (the rows of `steps.csv`).
     pub steps: Vec<StepSummary>,
 }
 
 /// Inputs of a summary that the run itself does not carry.
 pub struct SummaryContext<'a> {
+    /// Name of the scenario.
     pub scenario: &'a str,
+    /// Name of the stance dynamics.
     pub dynamics: &'a str,
+    /// Name of the integrator, or `closed form`.
     pub integrator: &'a str,
+    /// Where the stiffness came from.
     pub stiffness_source: &'a str,
+    /// Steps the run was asked for.
     pub steps_requested: usize,
+    /// The runner, for the SI scales.
     pub body: &'a Body,
 }
 
 impl RunSummary {
+    /// The summary of `run`.
     pub fn new(run: &Run, ctx: &SummaryContext<'_>) -> Self {
         let body = ctx.body;
         let (outcome, failed_step) = match run.outcome {

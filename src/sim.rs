@@ -18,14 +18,17 @@ pub use crate::apex::Hop;
 pub struct StepRecord {
     /// 1-based step number.
     pub index: usize,
-    /// Times of touchdown, lift-off and the apex that ends the step.
+    /// Time of the touchdown.
     pub touchdown_time: f64,
+    /// Time of the lift-off.
     pub lift_off_time: f64,
+    /// Time of the apex that ends the step.
     pub apex_time: f64,
     /// Foot position of this stance.
     pub foot_x: f64,
-    /// Touchdown Froude numbers.
+    /// Forward Froude number at touchdown.
     pub touchdown_vx: f64,
+    /// Downward Froude number at touchdown (positive when falling).
     pub touchdown_vy: f64,
     /// Contact time `T_c`.
     pub contact_time: f64,
@@ -34,15 +37,19 @@ pub struct StepRecord {
     pub aerial_time: Option<f64>,
     /// Foot-to-foot distance to the next touchdown (`None` as for `aerial_time`).
     pub step_length: Option<f64>,
-    /// The apex reached by this step.
+    /// Height of the apex reached by this step.
     pub apex_height: f64,
+    /// Forward speed at that apex.
     pub apex_speed: f64,
-    /// Leg angle from vertical at lift-off (rad) and the lift-off velocity.
+    /// Leg angle from vertical at lift-off (rad).
     pub lift_off_angle: f64,
+    /// Forward velocity at lift-off.
     pub lift_off_vx: f64,
+    /// Vertical velocity at lift-off, positive upward.
     pub lift_off_vy: f64,
-    /// Largest compression `1 - L_min` and leg force `K (1 - L_min)` (in body weights).
+    /// Largest compression `1 - L_min`.
     pub max_compression: f64,
+    /// Largest leg force `K (1 - L_min)`, in body weights.
     pub peak_force: f64,
     /// Relative energy change over the stance.
     pub energy_drift: f64,
@@ -55,7 +62,12 @@ pub enum RunOutcome {
     /// All requested steps were completed.
     Completed,
     /// Step `step` (1-based) failed.
-    Failed { failure: Failure, step: usize },
+    Failed {
+        /// Why.
+        failure: Failure,
+        /// The step that failed, 1-based.
+        step: usize,
+    },
 }
 
 impl RunOutcome {
@@ -83,15 +95,25 @@ crate::choice! {
 /// weights.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
+    /// Time.
     pub t: f64,
+    /// Forward position.
     pub x: f64,
+    /// Height.
     pub y: f64,
+    /// Forward velocity.
     pub vx: f64,
+    /// Vertical velocity, positive upward.
     pub vy: f64,
+    /// Leg length (1 in flight).
     pub leg_length: f64,
+    /// Leg force, body weights.
     pub leg_force: f64,
+    /// Horizontal ground reaction force on the body (positive forward), body weights.
     pub force_x: f64,
+    /// Vertical ground reaction force on the body, body weights.
     pub force_y: f64,
+    /// Flight or stance.
     pub phase: Phase,
 }
 
@@ -110,10 +132,15 @@ pub struct RunOptions {
 /// The result of a multi-step run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// The leg.
     pub leg: Leg,
+    /// The start apex.
     pub start: Apex,
+    /// One record per completed step.
     pub steps: Vec<StepRecord>,
+    /// How the run ended.
     pub outcome: RunOutcome,
+    /// The samples at the fixed rate (empty when none were asked for).
     pub trajectory: Vec<Sample>,
     /// Integration work over all stances.
     pub stats: Stats,

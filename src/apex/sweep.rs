@@ -22,6 +22,8 @@ crate::choice! {
     }
 }
 
+// (A choice! enum cannot derive Default.)
+#[allow(clippy::derivable_impls)]
 impl Default for Criterion {
     fn default() -> Self {
         Criterion::Steps

@@ -6,33 +6,13 @@ use crate::cli::{CliError, DynamicsChoice, ReturnMapArgs};
 use crate::commands::{prepare, write};
 use anyhow::anyhow;
 use hopsim::apex::{cobweb, FixedPointOptions};
-use hopsim::export::{csv_bytes, fmt_f64, json_bytes};
+use hopsim::export::{csv_records, json_bytes};
 use hopsim::plot::{self, Figure, LineChart, Marker, Scale, Series};
 use hopsim::scenario::Scenario;
 use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::path::PathBuf;
-
-/// Columns of `return_map.csv`.
-pub const RETURN_MAP_COLUMNS: [&str; 6] = [
-    "dynamics",
-    "apex_height_m",
-    "apex_height",
-    "next_apex_height_m",
-    "next_apex_height",
-    "failure",
-];
-
-/// Columns of `cobweb.csv`.
-pub const COBWEB_COLUMNS: [&str; 6] = [
-    "dynamics",
-    "step",
-    "apex_height_m",
-    "apex_height",
-    "apex_speed_m_s",
-    "failure",
-];
 
 /// Largest `--points`.
 pub const MAX_POINTS: usize = 100_000;
@@ -87,8 +67,30 @@ struct Summary {
     results: Vec<DynamicsSummary>,
 }
 
-pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+/// A row of `return_map.csv`.
+#[derive(Serialize, Default)]
+struct MapRow {
+    dynamics: &'static str,
+    apex_height_m: f64,
+    apex_height: f64,
+    next_apex_height_m: Option<f64>,
+    next_apex_height: Option<f64>,
+    failure: Option<&'static str>,
+}
+
+/// A row of `cobweb.csv`: an apex of the run, or the failure that ended it.
+#[derive(Serialize, Default)]
+struct CobwebRow {
+    dynamics: &'static str,
+    step: usize,
+    apex_height_m: Option<f64>,
+    apex_height: Option<f64>,
+    apex_speed_m_s: Option<f64>,
+    failure: Option<&'static str>,
+}
+
+/// Checks the arguments: the number of points and the cobweb's steps.
+fn check_args(a: &ReturnMapArgs, s: &Scenario) -> Result<usize, CliError> {
     if !(2..=MAX_POINTS).contains(&a.points) {
         return Err(CliError::input(anyhow!(
             "--points: expected a number of points in 2..={MAX_POINTS}, got {}",
@@ -102,6 +104,75 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
             hopsim::scenario::MAX_STEPS
         )));
     }
+    Ok(steps)
+}
+
+/// `n` apex heights on `(lo, hi)`, evenly spaced in the touchdown's vertical speed.
+fn map_points(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let u = (i as f64 + 0.5) / n as f64;
+            lo + (hi - lo) * u * u
+        })
+        .collect()
+}
+
+/// `P_e` at `ys`, the fixed points and the cobweb of one dynamics.
+fn curve(s: &Scenario, d: Dynamics, ys: &[f64], steps: usize) -> Result<Curve, CliError> {
+    let md = MapSetting::of(s, d).map_err(CliError::input)?;
+    let map = md.apex_map(s);
+    let search = map.fixed_points(&FixedPointOptions::default());
+    Ok(Curve {
+        dynamics: d,
+        points: ys.iter().map(|&y| (y, map.next_height(y))).collect(),
+        fixed: FixedPointsReport::new(s, d, &md, &search),
+        orbit: map.orbit(s.start_apex(), steps),
+    })
+}
+
+/// The rows of `return_map.csv` and `cobweb.csv`.
+fn rows(s: &Scenario, curves: &[Curve]) -> (Vec<MapRow>, Vec<CobwebRow>) {
+    let l0 = s.body.leg_length_m;
+    let v = s.body.speed_scale();
+    let mut map = Vec::new();
+    let mut web = Vec::new();
+    for c in curves {
+        let dynamics = c.dynamics.name();
+        for (y, p) in &c.points {
+            map.push(MapRow {
+                dynamics,
+                apex_height_m: y * l0,
+                apex_height: *y,
+                next_apex_height_m: p.as_ref().ok().map(|n| n * l0),
+                next_apex_height: p.as_ref().ok().copied(),
+                failure: p.as_ref().err().map(|f| f.name()),
+            });
+        }
+        for (step, ap) in c.orbit.apexes.iter().enumerate() {
+            web.push(CobwebRow {
+                dynamics,
+                step,
+                apex_height_m: Some(ap.height * l0),
+                apex_height: Some(ap.height),
+                apex_speed_m_s: Some(ap.speed * v),
+                failure: None,
+            });
+        }
+        if let Some(f) = c.orbit.failure {
+            web.push(CobwebRow {
+                dynamics,
+                step: c.orbit.apexes.len(),
+                failure: Some(f.name()),
+                ..Default::default()
+            });
+        }
+    }
+    (map, web)
+}
+
+pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let steps = check_args(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let m = MapSetting::of(&s, dynamics[0]).map_err(CliError::input)?;
     let Some((lo, hi)) = m.apex_map(&s).range() else {
@@ -112,89 +183,46 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
     };
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
-    let ys: Vec<f64> = (0..a.points)
-        .map(|i| {
-            let u = (i as f64 + 0.5) / a.points as f64;
-            lo + (hi - lo) * u * u
-        })
-        .collect();
-    let mut curves: Vec<Curve> = Vec::new();
-    for d in dynamics {
-        let md = MapSetting::of(&s, d).map_err(CliError::input)?;
-        let map = md.apex_map(&s);
-        let points = ys.iter().map(|&y| (y, map.next_height(y))).collect();
-        let search = map.fixed_points(&FixedPointOptions::default());
-        curves.push(Curve {
-            dynamics: d,
-            points,
-            fixed: FixedPointsReport::new(&s, d, &md, &search),
-            orbit: map.orbit(s.start_apex(), steps),
-        });
-    }
-
-    let l0 = s.body.leg_length_m;
-    let v = s.body.speed_scale();
-    let mut rows = Vec::new();
-    let mut web = Vec::new();
-    for c in &curves {
-        for (y, p) in &c.points {
-            let (next_m, next, failure) = match p {
-                Ok(n) => (fmt_f64(n * l0), fmt_f64(*n), String::new()),
-                Err(f) => (String::new(), String::new(), f.name().to_string()),
-            };
-            rows.push(vec![
-                c.dynamics.name().to_string(),
-                fmt_f64(y * l0),
-                fmt_f64(*y),
-                next_m,
-                next,
-                failure,
-            ]);
-        }
-        for (i, ap) in c.orbit.apexes.iter().enumerate() {
-            web.push(vec![
-                c.dynamics.name().to_string(),
-                i.to_string(),
-                fmt_f64(ap.height * l0),
-                fmt_f64(ap.height),
-                fmt_f64(ap.speed * v),
-                String::new(),
-            ]);
-        }
-        if let Some(f) = c.orbit.failure {
-            web.push(vec![
-                c.dynamics.name().to_string(),
-                c.orbit.apexes.len().to_string(),
-                String::new(),
-                String::new(),
-                String::new(),
-                f.name().to_string(),
-            ]);
-        }
-    }
-    write(
-        &dir,
-        "return_map.csv",
-        &csv_bytes(&RETURN_MAP_COLUMNS, &rows).map_err(CliError::runtime)?,
-    )?;
-    write(
-        &dir,
-        "cobweb.csv",
-        &csv_bytes(&COBWEB_COLUMNS, &web).map_err(CliError::runtime)?,
-    )?;
+    let ys = map_points(lo, hi, a.points);
+    let curves = dynamics
+        .into_iter()
+        .map(|d| curve(&s, d, &ys, steps))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (map_rows, web_rows) = rows(&s, &curves);
+    let csv = |rows: Result<Vec<u8>, _>| rows.map_err(CliError::runtime);
+    write(&dir, "return_map.csv", &csv(csv_records(&map_rows))?)?;
+    write(&dir, "cobweb.csv", &csv(csv_records(&web_rows))?)?;
     if s.plots && !a.no_plots {
         let fig = chart(&s, &m, &curves);
         plot::save(&Figure::Lines(fig), &dir.join("return_map")).map_err(CliError::runtime)?;
     }
+    let summary = summarize(&s, &m, a.points, steps, &dir, &curves);
+    if a.json {
+        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        print!("{}", table(&summary, (lo, hi), s.body.leg_length_m));
+    }
+    Ok(())
+}
 
-    let summary = Summary {
+fn summarize(
+    s: &Scenario,
+    m: &MapSetting,
+    points: usize,
+    cobweb_steps: usize,
+    dir: &std::path::Path,
+    curves: &[Curve],
+) -> Summary {
+    let l0 = s.body.leg_length_m;
+    Summary {
         scenario: s.name.clone(),
         k: m.k,
         alpha_rad: m.alpha,
         energy: m.energy,
-        points: a.points,
-        cobweb_steps: steps,
-        out_dir: dir.clone(),
+        points,
+        cobweb_steps,
+        out_dir: dir.to_path_buf(),
         results: curves
             .iter()
             .map(|c| DynamicsSummary {
@@ -205,53 +233,52 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
                 cobweb_failure: c.orbit.failure.map(|f| f.name()),
             })
             .collect(),
-    };
-    if a.json {
-        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
-        print!("{}", String::from_utf8_lossy(&bytes));
-    } else {
-        println!(
-            "{}: P_e at K = {:.4}, alpha = {:.4} rad from vertical, energy e = {:.6}; {} points on ({:.5}, {:.5}) m",
-            s.name,
-            m.k,
-            m.alpha,
-            m.energy,
-            a.points,
-            lo * l0,
-            hi * l0
-        );
-        for r in &summary.results {
-            let fps: Vec<String> = r
-                .fixed_points
-                .iter()
-                .map(|p| {
-                    format!(
-                        "{:.5} m (slope {:.4}, {})",
-                        p.apex_height_m,
-                        p.slope,
-                        if p.stable { "stable" } else { "unstable" }
-                    )
-                })
-                .collect();
-            println!(
-                "  {}: P_e defined at {} of {} points; fixed points: {}; cobweb: {}{}",
-                r.dynamics,
-                r.defined_points,
-                a.points,
-                if fps.is_empty() {
-                    "none".to_string()
-                } else {
-                    fps.join(", ")
-                },
-                plural(r.cobweb_apex_heights_m.len() - 1, "step"),
-                r.cobweb_failure
-                    .map(|f| format!(", then {f}"))
-                    .unwrap_or_default()
-            );
-        }
-        println!("results in {}", dir.display());
     }
-    Ok(())
+}
+
+/// The text printed without `--json`.
+fn table(summary: &Summary, (lo, hi): (f64, f64), l0: f64) -> String {
+    let mut t = format!(
+        "{}: P_e at K = {:.4}, alpha = {:.4} rad from vertical, energy e = {:.6}; {} points on ({:.5}, {:.5}) m\n",
+        summary.scenario,
+        summary.k,
+        summary.alpha_rad,
+        summary.energy,
+        summary.points,
+        lo * l0,
+        hi * l0
+    );
+    for r in &summary.results {
+        let fps: Vec<String> = r
+            .fixed_points
+            .iter()
+            .map(|p| {
+                format!(
+                    "{:.5} m (slope {:.4}, {})",
+                    p.apex_height_m,
+                    p.slope,
+                    if p.stable { "stable" } else { "unstable" }
+                )
+            })
+            .collect();
+        t.push_str(&format!(
+            "  {}: P_e defined at {} of {} points; fixed points: {}; cobweb: {}{}\n",
+            r.dynamics,
+            r.defined_points,
+            summary.points,
+            if fps.is_empty() {
+                "none".to_string()
+            } else {
+                fps.join(", ")
+            },
+            plural(r.cobweb_apex_heights_m.len() - 1, "step"),
+            r.cobweb_failure
+                .map(|f| format!(", then {f}"))
+                .unwrap_or_default()
+        ));
+    }
+    t.push_str(&format!("results in {}\n", summary.out_dir.display()));
+    t
 }
 
 /// `P_e(y)` against `y` (m) with the diagonal, the fixed points and the cobweb.

@@ -45,24 +45,21 @@ pub trait Event {
     fn rate(&self, y: &Vec4, f: &Vec4) -> f64;
 }
 
-/// Which integration driver takes the adaptive steps (event location is the same for both).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Backend {
-    /// The allocation-free stepper of this module (same tableau and controller as ode_solvers).
-    #[default]
-    Native,
-    /// ode_solvers' `Dop853::integrate` with `OutputType::Sparse`.
-    OdeSolvers,
+crate::choice! {
+    /// Which integration driver takes the adaptive steps (event location is the same for both).
+    pub enum Backend: "integrator" {
+        /// The allocation-free stepper of this module (same tableau and controller as ode_solvers).
+        Native = "native": "the allocation-free DOP853 stepper of hopsim",
+        /// ode_solvers' `Dop853::integrate` with `OutputType::Sparse`.
+        OdeSolvers = "ode_solvers": "ode_solvers' Dop853 driver (same tableau and controller)",
+    }
 }
 
-impl Backend {
-    /// The name used in scenario files and reports: `"native"` or `"ode_solvers"`.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Backend::Native => "native",
-            Backend::OdeSolvers => "ode_solvers",
-        }
+// (A choice! enum cannot derive Default.)
+#[allow(clippy::derivable_impls)]
+impl Default for Backend {
+    fn default() -> Self {
+        Backend::Native
     }
 }
 

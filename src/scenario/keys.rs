@@ -393,6 +393,7 @@ mod tests {
         }
         check::<crate::stance::Dynamics>("simulation.dynamics");
         check::<crate::apex::Criterion>("stability.criterion");
+        check::<crate::integrate::Backend>("simulation.integrator");
     }
 
     #[test]

@@ -24,6 +24,7 @@ pub struct GeyerCoefficients {
 }
 
 impl GeyerCoefficients {
+    /// The coefficients of the stance from `td` at stiffness `k`.
     pub fn new(k: f64, td: &Touchdown) -> Self {
         let w = td.theta_d();
         let wh = (k + 3.0 * w * w).sqrt();

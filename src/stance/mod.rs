@@ -229,6 +229,8 @@ stance_models! {
     Asymptotic(AsymptoticStance) = "asymptotic": "second-order expansion in eps = 1/sqrt(K), closed form; energy conserved, alpha of order eps",
 }
 
+// (A choice! enum cannot derive Default.)
+#[allow(clippy::derivable_impls)]
 impl Default for Dynamics {
     fn default() -> Self {
         Dynamics::Numerical

@@ -12,6 +12,7 @@ use crate::model::{State, Touchdown};
 /// Stance equations (6) at stiffness `K`: `X'' = K (1/L - 1) X`, `Y'' = K (1/L - 1) Y - 1`.
 #[derive(Debug, Clone, Copy)]
 pub struct SlipRhs {
+    /// Dimensionless stiffness `K`.
     pub k: f64,
 }
 
