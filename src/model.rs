@@ -64,9 +64,11 @@ impl Body {
 
     /// Dimensionless energy `e = E / (m g l0)` of an apex at `height_m` with forward speed `speed_m_s`.
     pub fn apex_energy(&self, height_m: f64, speed_m_s: f64) -> f64 {
-        let y = height_m / self.leg_length_m;
-        let v = self.froude(speed_m_s);
-        y + 0.5 * v * v
+        Apex {
+            height: height_m / self.leg_length_m,
+            speed: self.froude(speed_m_s),
+        }
+        .energy()
     }
 }
 

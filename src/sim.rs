@@ -153,8 +153,11 @@ impl Run {
         self.steps
             .iter()
             .map(|s| {
-                let e = s.apex_height + 0.5 * s.apex_speed * s.apex_speed;
-                ((e - e0) / e0).abs()
+                let apex = Apex {
+                    height: s.apex_height,
+                    speed: s.apex_speed,
+                };
+                ((apex.energy() - e0) / e0).abs()
             })
             .fold(0.0, f64::max)
     }
