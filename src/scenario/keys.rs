@@ -2,7 +2,12 @@
 //! name, meaning, unit and admissible values, default, and the "expected ..." phrase that error
 //! messages use. The README's key table is rendered from it ([`markdown_table`]).
 
+use crate::apex::Criterion;
+use crate::choice::{list_or, Choice};
+use crate::integrate::Backend;
+use crate::stance::Dynamics;
 use std::fmt::Write as _;
+use std::sync::LazyLock;
 
 /// What a key is when the file does not give it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -226,16 +231,16 @@ pub static KEYS: &[Key] = &[
     Key {
         name: "simulation.dynamics",
         meaning: "stance model",
-        values: "`\"numerical\"`, `\"approximate\"`, `\"geyer\"` or `\"asymptotic\"`",
+        values: CHOICE,
         default: KeyDefault::Value("\"numerical\""),
-        expected: "one of \"numerical\", \"approximate\", \"geyer\", \"asymptotic\"",
+        expected: CHOICE,
     },
     Key {
         name: "simulation.integrator",
         meaning: "driver of the numerical stance's adaptive steps",
-        values: "`\"native\"` or `\"ode_solvers\"`",
+        values: CHOICE,
         default: KeyDefault::Value("\"native\""),
-        expected: "one of \"native\", \"ode_solvers\"",
+        expected: CHOICE,
     },
     Key {
         name: "simulation.rtol",
@@ -324,11 +329,57 @@ pub static KEYS: &[Key] = &[
     Key {
         name: "stability.criterion",
         meaning: "what each cell of the grid computes",
-        values: "`\"steps\"`, `\"fixed-points\"` or `\"both\"`",
+        values: CHOICE,
         default: KeyDefault::Value("\"both\""),
-        expected: "one of \"steps\", \"fixed-points\", \"both\"",
+        expected: CHOICE,
     },
 ];
+
+/// The `values` and `expected` of a key whose value is a named choice: written from the
+/// choice's own names (see [`choice_texts`]).
+const CHOICE: &str = "";
+
+/// The texts of a key whose value is one of a [`Choice`]'s names.
+struct ChoiceTexts {
+    values: String,
+    expected: String,
+}
+
+impl ChoiceTexts {
+    fn of<T: Choice>() -> ChoiceTexts {
+        let quoted: Vec<String> = T::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
+        let ticked: Vec<String> = quoted.iter().map(|q| format!("`{q}`")).collect();
+        ChoiceTexts {
+            values: list_or(&ticked.iter().map(String::as_str).collect::<Vec<_>>()),
+            expected: format!("one of {}", quoted.join(", ")),
+        }
+    }
+}
+
+/// The texts of the keys whose values are choices, from the choices' definitions.
+fn choice_texts(name: &str) -> Option<&'static ChoiceTexts> {
+    static DYNAMICS: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Dynamics>);
+    static INTEGRATOR: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Backend>);
+    static CRITERION: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Criterion>);
+    match name {
+        "simulation.dynamics" => Some(&DYNAMICS),
+        "simulation.integrator" => Some(&INTEGRATOR),
+        "stability.criterion" => Some(&CRITERION),
+        _ => None,
+    }
+}
+
+impl Key {
+    /// Its unit and admissible values (for a choice, its names).
+    pub fn values(&self) -> &'static str {
+        choice_texts(self.name).map_or(self.values, |t| t.values.as_str())
+    }
+
+    /// What it must hold, as error messages say it (for a choice, its names).
+    pub fn expected(&self) -> &'static str {
+        choice_texts(self.name).map_or(self.expected, |t| t.expected.as_str())
+    }
+}
 
 /// The entry of the dotted `name`, if it is a key of scenario files.
 pub fn key(name: &str) -> Option<&'static Key> {
@@ -338,7 +389,7 @@ pub fn key(name: &str) -> Option<&'static Key> {
 /// The "expected ..." phrase of the dotted `name` (`"a valid value"` for a name that is not
 /// in [`KEYS`]).
 pub fn expected(name: &str) -> &'static str {
-    key(name).map_or("a valid value", |k| k.expected)
+    key(name).map_or("a valid value", Key::expected)
 }
 
 /// The keys directly inside the table `parent` (`""` for the top level), in file order.
@@ -361,7 +412,7 @@ pub fn markdown_table() -> String {
             out,
             "| {name} | {} | {} | {} |",
             k.meaning,
-            k.values,
+            k.values(),
             k.default.describe()
         );
     }
@@ -371,29 +422,27 @@ pub fn markdown_table() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::choice::Choice;
 
-    /// The keys whose values are a choice list exactly the choice's names, in order.
+    /// The keys whose values are a choice are written from the choice's names.
     #[test]
     fn choice_keys_list_the_choices() {
-        fn check<T: Choice>(key_name: &str) {
-            let k = key(key_name).unwrap();
-            let quoted: Vec<String> = T::NAMES.iter().map(|n| format!("\"{n}\"")).collect();
-            assert_eq!(
-                k.expected,
-                format!("one of {}", quoted.join(", ")),
-                "{key_name}"
-            );
-            let ticked: Vec<String> = quoted.iter().map(|q| format!("`{q}`")).collect();
-            assert_eq!(
-                k.values,
-                crate::choice::list_or(&ticked.iter().map(String::as_str).collect::<Vec<_>>()),
-                "{key_name}"
-            );
-        }
-        check::<crate::stance::Dynamics>("simulation.dynamics");
-        check::<crate::apex::Criterion>("stability.criterion");
-        check::<crate::integrate::Backend>("simulation.integrator");
+        let k = key("simulation.dynamics").unwrap();
+        assert_eq!(
+            k.expected(),
+            "one of \"numerical\", \"approximate\", \"geyer\", \"asymptotic\""
+        );
+        assert_eq!(
+            k.values(),
+            "`\"numerical\"`, `\"approximate\"`, `\"geyer\"` or `\"asymptotic\"`"
+        );
+        assert_eq!(
+            expected("simulation.integrator"),
+            "one of \"native\", \"ode_solvers\""
+        );
+        assert_eq!(
+            key("stability.criterion").unwrap().values(),
+            "`\"steps\"`, `\"fixed-points\"` or `\"both\"`"
+        );
     }
 
     #[test]
@@ -413,9 +462,9 @@ mod tests {
                     k.name
                 );
             }
-            assert!(!k.meaning.is_empty() && !k.values.is_empty() && !k.expected.is_empty());
+            assert!(!k.meaning.is_empty() && !k.values().is_empty() && !k.expected().is_empty());
             assert!(
-                !k.meaning.contains('|') && !k.values.contains('|'),
+                !k.meaning.contains('|') && !k.values().contains('|'),
                 "{}: a '|' would break the Markdown table",
                 k.name
             );
@@ -458,14 +507,14 @@ mod tests {
         let has = |name: &str, text: &str| {
             let k = key(name).unwrap();
             assert!(
-                k.values.contains(text),
+                k.values().contains(text),
                 "{name}: {:?} lacks {text}",
-                k.values
+                k.values()
             );
             assert!(
-                k.expected.contains(text),
+                k.expected().contains(text),
                 "{name}: {:?} lacks {text}",
-                k.expected
+                k.expected()
             );
         };
         has("simulation.steps", &format!("1..={MAX_STEPS}"));
