@@ -165,7 +165,10 @@ pub fn csv_table(t: &Table) -> Result<Vec<u8>, ExportError> {
         .from_writer(Vec::new());
     w.write_record(t.columns.iter().map(|c| c.as_bytes()))?;
     for r in &t.rows {
-        w.write_record(r.iter().map(|v| v.to_field().into_owned()))?;
+        for v in r {
+            w.write_field(v.to_field().as_bytes())?;
+        }
+        w.write_record(None::<&[u8]>)?;
     }
     w.into_inner()
         .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
