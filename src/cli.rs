@@ -245,6 +245,9 @@ pub struct SolveArgs {
     /// Angle of attack from the VERTICAL, in radians (the paper's alpha).
     #[arg(long, value_name = "ALPHA", allow_negative_numbers = true)]
     pub alpha: f64,
+    /// Stance model whose symmetric stiffness is solved for (default numerical).
+    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
+    pub dynamics: Option<Dynamics>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,

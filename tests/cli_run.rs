@@ -173,3 +173,50 @@ fn run_with_closed_form_dynamics_reports_them() {
         assert_eq!(written["dynamics"], d);
     }
 }
+
+#[test]
+fn solve_with_another_dynamics_uses_that_models_symmetric_stiffness() {
+    // The paper's linearised stance is symmetric exactly at K~ of (22), which the same output
+    // reports from its own closed form: shooting with that model must land on it.
+    let json = |d: &str| -> Value {
+        let o = stdout_of(&[
+            "solve",
+            "--vx",
+            "1.60",
+            "--vy",
+            "0.245",
+            "--alpha",
+            "0.50",
+            "--dynamics",
+            d,
+            "--json",
+        ]);
+        serde_json::from_slice(&o).unwrap()
+    };
+    let v = json("approximate");
+    let (k_star, k_tilde) = (
+        v["k_star"].as_f64().unwrap(),
+        v["k_tilde"].as_f64().unwrap(),
+    );
+    assert!(
+        (k_star - k_tilde).abs() < 1e-9 * k_tilde,
+        "{k_star} vs {k_tilde}"
+    );
+    // The default is the numerical model's K* = 15.4936.
+    let n = json("numerical");
+    assert!((n["k_star"].as_f64().unwrap() - 15.4936).abs() < 1e-4);
+    hopsim()
+        .args([
+            "solve",
+            "--vx",
+            "1.6",
+            "--vy",
+            "0.245",
+            "--alpha",
+            "0.5",
+            "--dynamics",
+            "x",
+        ])
+        .assert()
+        .code(2);
+}

@@ -4,7 +4,7 @@ use crate::cli::{CliError, SolveArgs};
 use anyhow::anyhow;
 use hopsim::bvp;
 use hopsim::model::Touchdown;
-use hopsim::stance::NumericalStance;
+use hopsim::stance::{Dynamics, NumericalStance, Stance};
 
 pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
     for (flag, v) in [("--vx", a.vx), ("--vy", a.vy), ("--alpha", a.alpha)] {
@@ -33,7 +33,8 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
         )));
     }
     let td = Touchdown::new(a.vx, a.vy, a.alpha);
-    let r = bvp::report(&td, &NumericalStance::default()).map_err(CliError::input)?;
+    let model = Stance::new(a.dynamics.unwrap_or_default(), NumericalStance::default());
+    let r = bvp::report(&td, &model).map_err(CliError::input)?;
     if a.json {
         let bytes = hopsim::export::json_bytes(&r).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
@@ -48,8 +49,12 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
         "touchdown: V_X = {}, V_Y = {}, alpha = {} rad from vertical",
         a.vx, a.vy, a.alpha
     );
+    let shooting = match model.dynamics() {
+        Dynamics::Numerical => "shooting".to_string(),
+        d => format!("shooting, {d} stance"),
+    };
     println!(
-        "K*   = {:.6}   stiffness of the symmetric stance (shooting)",
+        "K*   = {:.6}   stiffness of the symmetric stance ({shooting})",
         r.k_star
     );
     println!("T*   = {:.6}   its contact time", r.t_star);
