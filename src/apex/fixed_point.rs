@@ -214,68 +214,13 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
             defined_points: 0,
         };
     };
-    let (lo, hi) = range;
     let mut p = |y: f64| {
         evaluations += 1;
         map.next_height(y).ok()
     };
-    let n = opts.scan_points.max(2);
-    // Uniform in u = sqrt((y - lo) / (hi - lo)), i.e. in the touchdown's vertical speed: dense
-    // near the touchdown height, where running gaits (small V_Y) have their fixed points.
-    let to_y = |u: f64| lo + (hi - lo) * u * u;
-    let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
-    let ys: Vec<f64> = us.iter().map(|&u| to_y(u)).collect();
-    let gs: Vec<Option<f64>> = ys.iter().map(|&y| p(y).map(|v| v - y)).collect();
-    let defined_points = gs.iter().filter(|g| g.is_some()).count();
-
-    // Brackets [a, b] with g(a), g(b) of opposite signs (or an exact zero at a).
-    let mut brackets: Vec<(f64, f64, f64, f64)> = Vec::new();
-    let mut roots: Vec<(f64, f64)> = Vec::new();
-    for i in 0..n {
-        let Some(gi) = gs[i] else { continue };
-        if gi == 0.0 {
-            roots.push((ys[i], 0.0));
-            continue;
-        }
-        let Some(Some(gj)) = gs.get(i + 1).copied() else {
-            continue;
-        };
-        if gj != 0.0 && (gi > 0.0) != (gj > 0.0) {
-            brackets.push((ys[i], ys[i + 1], gi, gj));
-        } else if opts.refine_near_misses && i > 0 && gj != 0.0 {
-            // Three defined points of one sign with |g| smallest in the middle: the vertex of
-            // the parabola through them may dip through zero.
-            let Some(gh) = gs[i - 1] else { continue };
-            let same = (gh > 0.0) == (gi > 0.0) && (gi > 0.0) == (gj > 0.0);
-            if !(same && gi.abs() < gh.abs() && gi.abs() < gj.abs()) {
-                continue;
-            }
-            // The parabola in u, where the scan points are evenly spaced.
-            let du = us[i] - us[i - 1];
-            let curv = gh - 2.0 * gi + gj;
-            let v_off = 0.5 * du * (gh - gj) / curv;
-            let g_vertex = gi - (gh - gj).powi(2) / (8.0 * curv);
-            // Only worth an evaluation if the parabola reaches at least near zero.
-            if !(g_vertex.abs() < 0.5 * gi.abs() || (g_vertex > 0.0) != (gi > 0.0)) {
-                continue;
-            }
-            let yv = to_y(us[i] + v_off.clamp(-0.9 * du, 0.9 * du));
-            let Some(gv) = p(yv).map(|v| v - yv) else {
-                continue;
-            };
-            if gv == 0.0 {
-                roots.push((yv, 0.0));
-            } else if (gv > 0.0) != (gi > 0.0) {
-                let (a, ga, b, gb) = if yv < ys[i] {
-                    (ys[i - 1], gh, ys[i], gi)
-                } else {
-                    (ys[i], gi, ys[i + 1], gj)
-                };
-                brackets.push((a, yv, ga, gv));
-                brackets.push((yv, b, gv, gb));
-            }
-        }
-    }
+    let scan = Scan::new(range, opts.scan_points.max(2), &mut p);
+    let defined_points = scan.gs.iter().filter(|g| g.is_some()).count();
+    let (brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
     for (a, b, ga, gb) in brackets {
         let mut g = |y: f64| p(y).map(|v| v - y);
         if let Some(r) = brent(&mut g, a, b, ga, gb, opts.tolerance) {
@@ -305,6 +250,116 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
         fixed_points,
         evaluations,
         defined_points,
+    }
+}
+
+/// A bracket `(a, b, g(a), g(b))` of `g(y) = P_e(y) - y` with a sign change.
+type Bracket = (f64, f64, f64, f64);
+
+/// The scan of `g(y) = P_e(y) - y` over the admissible range.
+struct Scan {
+    range: (f64, f64),
+    /// Scan coordinates `u = sqrt((y - lo) / (hi - lo))`, at cell midpoints.
+    us: Vec<f64>,
+    ys: Vec<f64>,
+    /// `g` at the scan points, `None` where `P_e` is undefined.
+    gs: Vec<Option<f64>>,
+}
+
+impl Scan {
+    /// `n` points uniform in `u`, i.e. in the touchdown's vertical speed: dense near the
+    /// touchdown height, where running gaits (small `V_Y`) have their fixed points.
+    fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(f64) -> Option<f64>) -> Scan {
+        let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+        let mut scan = Scan {
+            range,
+            ys: Vec::with_capacity(n),
+            gs: Vec::with_capacity(n),
+            us,
+        };
+        for i in 0..n {
+            let y = scan.to_y(scan.us[i]);
+            scan.ys.push(y);
+            scan.gs.push(p(y).map(|v| v - y));
+        }
+        scan
+    }
+
+    fn to_y(&self, u: f64) -> f64 {
+        let (lo, hi) = self.range;
+        lo + (hi - lo) * u * u
+    }
+
+    /// Brackets between consecutive defined points with a sign change, and exact zeros; with
+    /// `near_misses`, also the brackets found by [`Scan::near_miss`].
+    fn brackets(
+        &self,
+        near_misses: bool,
+        p: &mut impl FnMut(f64) -> Option<f64>,
+    ) -> (Vec<Bracket>, Vec<(f64, f64)>) {
+        let (ys, gs) = (&self.ys, &self.gs);
+        let mut brackets = Vec::new();
+        let mut roots = Vec::new();
+        for i in 0..ys.len() {
+            let Some(gi) = gs[i] else { continue };
+            if gi == 0.0 {
+                roots.push((ys[i], 0.0));
+                continue;
+            }
+            let Some(Some(gj)) = gs.get(i + 1).copied() else {
+                continue;
+            };
+            if gj != 0.0 && (gi > 0.0) != (gj > 0.0) {
+                brackets.push((ys[i], ys[i + 1], gi, gj));
+            } else if near_misses && i > 0 && gj != 0.0 {
+                self.near_miss(i, p, &mut brackets, &mut roots);
+            }
+        }
+        (brackets, roots)
+    }
+
+    /// Three defined points of one sign around `i` with `|g|` smallest in the middle: the
+    /// vertex of the parabola through them may dip through zero; one evaluation there splits
+    /// the pair of roots into two brackets.
+    fn near_miss(
+        &self,
+        i: usize,
+        p: &mut impl FnMut(f64) -> Option<f64>,
+        brackets: &mut Vec<Bracket>,
+        roots: &mut Vec<(f64, f64)>,
+    ) {
+        let (us, ys) = (&self.us, &self.ys);
+        let (Some(gh), Some(gi), Some(gj)) = (self.gs[i - 1], self.gs[i], self.gs[i + 1]) else {
+            return;
+        };
+        let same = (gh > 0.0) == (gi > 0.0) && (gi > 0.0) == (gj > 0.0);
+        if !(same && gi.abs() < gh.abs() && gi.abs() < gj.abs()) {
+            return;
+        }
+        // The parabola in u, where the scan points are evenly spaced.
+        let du = us[i] - us[i - 1];
+        let curv = gh - 2.0 * gi + gj;
+        let v_off = 0.5 * du * (gh - gj) / curv;
+        let g_vertex = gi - (gh - gj).powi(2) / (8.0 * curv);
+        // Only worth an evaluation if the parabola reaches at least near zero.
+        if !(g_vertex.abs() < 0.5 * gi.abs() || (g_vertex > 0.0) != (gi > 0.0)) {
+            return;
+        }
+        let yv = self.to_y(us[i] + v_off.clamp(-0.9 * du, 0.9 * du));
+        let Some(gv) = p(yv).map(|v| v - yv) else {
+            return;
+        };
+        if gv == 0.0 {
+            roots.push((yv, 0.0));
+        } else if (gv > 0.0) != (gi > 0.0) {
+            let (a, ga, b, gb) = if yv < ys[i] {
+                (ys[i - 1], gh, ys[i], gi)
+            } else {
+                (ys[i], gi, ys[i + 1], gj)
+            };
+            brackets.push((a, yv, ga, gv));
+            brackets.push((yv, b, gv, gb));
+        }
     }
 }
 
