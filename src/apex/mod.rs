@@ -6,6 +6,7 @@ pub mod fixed_point;
 pub mod map;
 pub mod measure;
 pub mod sweep;
+pub mod validity;
 
 pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
