@@ -32,6 +32,8 @@ pub enum Command {
     ReturnMap(ReturnMapArgs),
     /// Stability region over a (stiffness, angle of attack) grid: CSV, heat maps and a summary.
     Stability(StabilityArgs),
+    /// Where each approximate stance model's apex map agrees with the numerical one, per grid cell.
+    Validity(ValidityArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -203,6 +205,39 @@ pub struct StabilityArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct ValidityArgs {
+    /// Scenario file (TOML); its `[stability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// Approximate stance dynamics or `all` (every one but numerical, the reference); default: all.
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
+    /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
+    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    pub k_kn: Option<String>,
+    /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
+    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    pub alpha0_deg: Option<String>,
+    /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
+    #[arg(long = "K", value_name = "A:B:N")]
+    pub big_k: Option<String>,
+    /// Angle axis A:B:N, alpha in radians from the VERTICAL.
+    #[arg(long = "alpha", value_name = "A:B:N")]
+    pub alpha: Option<String>,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write no plots (CSV only).
+    #[arg(long)]
+    pub no_plots: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
 pub struct PaperArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "output/paper")]
@@ -294,6 +329,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::FixedPoints(a) => commands::fixed_points::execute(&a),
         Command::ReturnMap(a) => commands::return_map::execute(&a),
         Command::Stability(a) => commands::stability::execute(&a),
+        Command::Validity(a) => commands::validity::execute(&a),
     }
 }
 

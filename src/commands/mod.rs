@@ -7,6 +7,7 @@ pub mod return_map;
 pub mod run;
 pub mod solve;
 pub mod stability;
+pub mod validity;
 
 use crate::cli::CliError;
 use hopsim::export;

@@ -21,12 +21,47 @@ use std::collections::BTreeMap;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-/// The grid from the command line and the scenario's `[stability]` table; every error names
+/// The axis flags of a grid command (`--k-kn`, `--K`, `--alpha0-deg`, `--alpha`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct AxisFlags<'a> {
+    pub k_kn: Option<&'a str>,
+    pub big_k: Option<&'a str>,
+    pub alpha0_deg: Option<&'a str>,
+    pub alpha: Option<&'a str>,
+}
+
+/// A grid's two axes, each with the flag or key it came from (for error messages).
+#[derive(Debug, Clone)]
+pub(crate) struct ResolvedAxes {
+    pub stiffness: StiffnessAxis,
+    pub k_name: String,
+    pub angle: AngleAxis,
+    pub a_name: String,
+}
+
+/// The scenario keys of a grid's axes: (`k_kn_per_m` or `K`, `alpha0_deg` or `alpha_rad`).
+pub(crate) fn axis_keys(
+    stiffness: &StiffnessAxis,
+    angle: &AngleAxis,
+) -> (&'static str, &'static str) {
+    (
+        match stiffness {
+            StiffnessAxis::KknPerM(_) => "k_kn_per_m",
+            StiffnessAxis::K(_) => "K",
+        },
+        match angle {
+            AngleAxis::Alpha0Deg(_) => "alpha0_deg",
+            AngleAxis::AlphaRad(_) => "alpha_rad",
+        },
+    )
+}
+
+/// The axes from the command line and the scenario's `[stability]` table; every error names
 /// the flag or key concerned.
-pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
+pub(crate) fn resolve_axes(f: AxisFlags, s: &Scenario) -> Result<ResolvedAxes, CliError> {
     let file = s.source.display();
     let table = s.stability.as_ref();
-    let (stiffness, k_name) = match (&a.k_kn, &a.big_k, table) {
+    let (stiffness, k_name) = match (f.k_kn, f.big_k, table) {
         (Some(t), _, _) => (
             StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(bad_msg)?),
             "--k-kn".to_string(),
@@ -37,13 +72,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         ),
         (None, None, Some(g)) => (
             g.stiffness,
-            format!(
-                "stability.{}",
-                match g.stiffness {
-                    StiffnessAxis::KknPerM(_) => "k_kn_per_m",
-                    StiffnessAxis::K(_) => "K",
-                }
-            ),
+            format!("stability.{}", axis_keys(&g.stiffness, &g.angle).0),
         ),
         (None, None, None) => {
             return Err(CliError::input(anyhow!(
@@ -52,7 +81,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         }
     };
     stiffness.validate().map_err(|e| bad(&k_name, e))?;
-    let (angle, a_name) = match (&a.alpha0_deg, &a.alpha, table) {
+    let (angle, a_name) = match (f.alpha0_deg, f.alpha, table) {
         (Some(t), _, _) => (
             AngleAxis::Alpha0Deg(parse_range("--alpha0-deg", t).map_err(bad_msg)?),
             "--alpha0-deg".to_string(),
@@ -63,13 +92,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         ),
         (None, None, Some(g)) => (
             g.angle,
-            format!(
-                "stability.{}",
-                match g.angle {
-                    AngleAxis::Alpha0Deg(_) => "alpha0_deg",
-                    AngleAxis::AlphaRad(_) => "alpha_rad",
-                }
-            ),
+            format!("stability.{}", axis_keys(&g.stiffness, &g.angle).1),
         ),
         (None, None, None) => {
             return Err(CliError::input(anyhow!(
@@ -78,6 +101,31 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         }
     };
     angle.validate().map_err(|e| bad(&a_name, e))?;
+    Ok(ResolvedAxes {
+        stiffness,
+        k_name,
+        angle,
+        a_name,
+    })
+}
+
+/// The grid from the command line and the scenario's `[stability]` table; every error names
+/// the flag or key concerned.
+pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
+    let flags = AxisFlags {
+        k_kn: a.k_kn.as_deref(),
+        big_k: a.big_k.as_deref(),
+        alpha0_deg: a.alpha0_deg.as_deref(),
+        alpha: a.alpha.as_deref(),
+    };
+    let ResolvedAxes {
+        stiffness,
+        k_name,
+        angle,
+        a_name,
+    } = resolve_axes(flags, s)?;
+    let file = s.source.display();
+    let table = s.stability.as_ref();
     let steps = a
         .steps
         .or(table.map(|g| g.steps))
@@ -100,7 +148,7 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     })
 }
 
-fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
+pub(crate) fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
     CliError::input(anyhow!("{flag}: {e}"))
 }
 
@@ -152,10 +200,10 @@ struct Summary {
 type Swept = SweepResult<<CriterionMeasure as Measure>::Output>;
 
 /// A progress bar on a terminal for one dynamics' sweep.
-struct Bar(Option<indicatif::ProgressBar>);
+pub(crate) struct Bar(Option<indicatif::ProgressBar>);
 
 impl Bar {
-    fn new(show: bool, cells: usize, d: Dynamics) -> Bar {
+    pub(crate) fn new(show: bool, cells: usize, d: Dynamics) -> Bar {
         Bar(show.then(|| {
             let b = indicatif::ProgressBar::new(cells as u64);
             if let Ok(style) = indicatif::ProgressStyle::with_template(
@@ -278,15 +326,9 @@ fn summarize(
         start_apex_height_m: start.height * s.body.leg_length_m,
         start_apex_speed_m_s: start.speed * v,
         grid: GridSummary {
-            stiffness_axis: match g.stiffness {
-                StiffnessAxis::KknPerM(_) => "k_kn_per_m",
-                StiffnessAxis::K(_) => "K",
-            },
+            stiffness_axis: axis_keys(&g.stiffness, &g.angle).0,
             stiffness: g.stiffness.range().to_string(),
-            angle_axis: match g.angle {
-                AngleAxis::Alpha0Deg(_) => "alpha0_deg",
-                AngleAxis::AlphaRad(_) => "alpha_rad",
-            },
+            angle_axis: axis_keys(&g.stiffness, &g.angle).1,
             angle: g.angle.range().to_string(),
             k_values: g.stiffness.range().count,
             angle_values: g.angle.range().count,

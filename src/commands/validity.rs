@@ -1,0 +1,413 @@
+//! `hopsim validity`: validity maps of the approximate stance models. Sweeps a (stiffness,
+//! angle of attack) grid at a scenario's system energy with
+//! [`hopsim::apex::validity::ValidityMeasure`] (each approximate model against the numerical
+//! map); writes one CSV and one figure of heat maps per model, and prints a summary.
+
+use super::return_map::dynamics_color;
+use super::stability::{axis_keys, bad, resolve_axes, AxisFlags, Bar, ResolvedAxes};
+use crate::cli::{CliError, DynamicsChoice, ValidityArgs};
+use crate::commands::{prepare, write};
+use hopsim::apex::validity::{
+    paper_33_boundary, paper_34_crossings, ValidityMeasure, ValidityOutput, ValiditySummary,
+    DEFAULT_MAP_POINTS,
+};
+use hopsim::apex::{self, SweepOptions, SweepResult};
+use hopsim::choice::list_or;
+use hopsim::export::{csv_table, json_bytes};
+use hopsim::model::{alpha_from_horizontal_deg, Apex};
+use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, Series};
+use hopsim::scenario::{Criterion, Scenario, StabilityGrid, DEFAULT_STABILITY_STEPS};
+use hopsim::setting::{self, Axes};
+use hopsim::stance::{Dynamics, Stance};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// The approximate dynamics: every one but the numerical reference.
+fn approximate_dynamics() -> Vec<Dynamics> {
+    Dynamics::ALL
+        .iter()
+        .copied()
+        .filter(|&d| d != Dynamics::Numerical)
+        .collect()
+}
+
+/// The dynamics asked for (default: all approximate ones); the numerical one is the reference.
+fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, CliError> {
+    match choice {
+        None | Some(DynamicsChoice::All) => Ok(approximate_dynamics()),
+        Some(DynamicsChoice::One(Dynamics::Numerical)) => {
+            let mut names: Vec<&str> = approximate_dynamics().iter().map(|d| d.name()).collect();
+            names.push("all");
+            Err(bad(
+                "--dynamics",
+                format!(
+                    "numerical is the reference of the validity maps; expected {}",
+                    list_or(&names)
+                ),
+            ))
+        }
+        Some(DynamicsChoice::One(d)) => Ok(vec![d]),
+    }
+}
+
+/// The grid from the command line and the scenario's `[stability]` table.
+fn resolve_grid(a: &ValidityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
+    let flags = AxisFlags {
+        k_kn: a.k_kn.as_deref(),
+        big_k: a.big_k.as_deref(),
+        alpha0_deg: a.alpha0_deg.as_deref(),
+        alpha: a.alpha.as_deref(),
+    };
+    let ResolvedAxes {
+        stiffness,
+        k_name,
+        angle,
+        a_name,
+    } = resolve_axes(flags, s)?;
+    StabilityGrid::new(
+        stiffness,
+        angle,
+        DEFAULT_STABILITY_STEPS,
+        Criterion::FixedPoints,
+    )
+    .map_err(|e| bad(&format!("{k_name} x {a_name}"), e))
+}
+
+#[derive(Serialize)]
+struct GridSummary {
+    stiffness_axis: &'static str,
+    stiffness: String,
+    angle_axis: &'static str,
+    angle: String,
+    k_values: usize,
+    angle_values: usize,
+    cells: usize,
+}
+
+#[derive(Serialize)]
+struct DynamicsSummary {
+    cells: usize,
+    numerical_stable_cells: usize,
+    stable_cells: usize,
+    stability_disagree_cells: usize,
+    iou_with_numerical: f64,
+    max_rel_err_map: Option<f64>,
+    max_rel_err_map_in_numerical_stable_region: Option<f64>,
+    max_abs_fixed_point_err_m: Option<f64>,
+    max_abs_slope_err: Option<f64>,
+    paper_33_cells: usize,
+    max_rel_err_map_where_paper_33_holds: Option<f64>,
+    paper_34_cells: usize,
+    csv: PathBuf,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    scenario: String,
+    /// System energy of the start apex (units of `m g l0`).
+    energy: f64,
+    start_apex_height_m: f64,
+    start_apex_speed_m_s: f64,
+    reference: &'static str,
+    map_points: usize,
+    fixed_point_scan_points: usize,
+    grid: GridSummary,
+    out_dir: PathBuf,
+    dynamics: BTreeMap<&'static str, DynamicsSummary>,
+}
+
+/// What one dynamics' sweep gave.
+type Swept = SweepResult<ValidityOutput>;
+
+pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
+    let dynamics = resolve_dynamics(a.dynamics)?;
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let grid = resolve_grid(a, &s)?;
+    let dir = a.out.join(&s.name);
+    prepare(&dir)?;
+    let axes = Axes::new(&grid, &s.body);
+    let opts = SweepOptions::new(s.start_apex());
+    let reference = setting::numerical_stance(&s);
+    let show = !a.quiet && std::io::stderr().is_terminal();
+
+    let mut results: Vec<(Dynamics, ValidityMeasure<Stance>, Swept)> = Vec::new();
+    for &d in &dynamics {
+        let measure = ValidityMeasure::new(setting::stance(&s, d));
+        let bar = Bar::new(show, grid.cells(), d);
+        let r = apex::sweep(reference, &axes.grid(), &opts, &measure, &bar);
+        results.push((d, measure, r));
+    }
+
+    let plots = s.plots && !a.no_plots;
+    for (d, measure, r) in &results {
+        write(
+            &dir,
+            &format!("validity_{d}.csv"),
+            &csv_table(&axes.sweep_table(r, measure, &s.body)).map_err(CliError::runtime)?,
+        )?;
+        if plots {
+            let fig = heat_maps(&s, &axes, *d, r);
+            plot::save(&Figure::Heats(fig), &dir.join(format!("validity_{d}")))
+                .map_err(CliError::runtime)?;
+        }
+    }
+
+    let summary = summarize(&s, &grid, &dir, &results);
+    if a.json {
+        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        print_summary(&s, &summary);
+    }
+    Ok(())
+}
+
+/// A relative error in percent, `-` when absent.
+fn pct(v: Option<f64>) -> String {
+    v.map_or("-".into(), |e| format!("{:.3} %", 100.0 * e))
+}
+
+fn print_summary(s: &Scenario, summary: &Summary) {
+    let g = &summary.grid;
+    let numerical = summary
+        .dynamics
+        .values()
+        .next()
+        .map_or(0, |x| x.numerical_stable_cells);
+    println!(
+        "{}: {} x {} = {} cells ({} {}, {} {}), P_e compared at {} heights per cell; \
+         numerical stable region (stable fixed point): {} cells",
+        s.name,
+        g.k_values,
+        g.angle_values,
+        g.cells,
+        g.stiffness_axis,
+        g.stiffness,
+        g.angle_axis,
+        g.angle,
+        summary.map_points,
+        numerical
+    );
+    for (d, x) in &summary.dynamics {
+        println!(
+            "  {d}: {} stable cells, IoU with numerical {:.3}, {} cells disagree on stability; \
+             largest map error {} ({} in the numerical stable region); stable fixed point \
+             within {} m, slope within {}; paper (33) holds in {} cells (largest map error \
+             there {}), (34) in {}",
+            x.stable_cells,
+            x.iou_with_numerical,
+            x.stability_disagree_cells,
+            pct(x.max_rel_err_map),
+            pct(x.max_rel_err_map_in_numerical_stable_region),
+            x.max_abs_fixed_point_err_m
+                .map_or("-".into(), |e| format!("{e:.4}")),
+            x.max_abs_slope_err
+                .map_or("-".into(), |e| format!("{e:.3}")),
+            x.paper_33_cells,
+            pct(x.max_rel_err_map_where_paper_33_holds),
+            x.paper_34_cells
+        );
+    }
+    println!("results in {}", summary.out_dir.display());
+}
+
+fn summarize(
+    s: &Scenario,
+    g: &StabilityGrid,
+    dir: &Path,
+    results: &[(Dynamics, ValidityMeasure<Stance>, Swept)],
+) -> Summary {
+    let start = s.start_apex();
+    let l0 = s.body.leg_length_m;
+    let (k_key, a_key) = axis_keys(&g.stiffness, &g.angle);
+    Summary {
+        scenario: s.name.clone(),
+        energy: start.energy(),
+        start_apex_height_m: start.height * l0,
+        start_apex_speed_m_s: start.speed * s.body.speed_scale(),
+        reference: Dynamics::Numerical.name(),
+        map_points: DEFAULT_MAP_POINTS,
+        fixed_point_scan_points: results
+            .first()
+            .map_or(0, |(_, m, _)| m.fixed_points.options.scan_points),
+        grid: GridSummary {
+            stiffness_axis: k_key,
+            stiffness: g.stiffness.range().to_string(),
+            angle_axis: a_key,
+            angle: g.angle.range().to_string(),
+            k_values: g.stiffness.range().count,
+            angle_values: g.angle.range().count,
+            cells: g.cells(),
+        },
+        out_dir: dir.to_path_buf(),
+        dynamics: results
+            .iter()
+            .map(|(d, _, r)| {
+                let v = ValiditySummary::of(r);
+                let x = DynamicsSummary {
+                    cells: v.cells,
+                    numerical_stable_cells: v.numerical_stable_cells,
+                    stable_cells: v.stable_cells,
+                    stability_disagree_cells: v.stability_disagree_cells,
+                    iou_with_numerical: v.iou_with_numerical,
+                    max_rel_err_map: v.max_rel_err_map,
+                    max_rel_err_map_in_numerical_stable_region: v
+                        .max_rel_err_map_in_numerical_stable_region,
+                    max_abs_fixed_point_err_m: v.max_abs_fixed_point_err.map(|e| e * l0),
+                    max_abs_slope_err: v.max_abs_slope_err,
+                    paper_33_cells: v.paper_33_cells,
+                    max_rel_err_map_where_paper_33_holds: v.max_rel_err_map_where_paper_33_holds,
+                    paper_34_cells: v.paper_34_cells,
+                    csv: dir.join(format!("validity_{d}.csv")),
+                };
+                (d.name(), x)
+            })
+            .collect(),
+    }
+}
+
+/// The setting of the figures, for their subtitle.
+fn setting_line(s: &Scenario) -> String {
+    format!(
+        "{}, start apex {:.2} m at {:.2} m/s; against the numerical stance",
+        s.name,
+        s.start_apex().height * s.body.leg_length_m,
+        s.start_apex().speed * s.body.speed_scale()
+    )
+}
+
+/// Colour of the paper's validity lines.
+const PAPER_LINE: (u8, u8, u8) = (255, 0, 255);
+
+/// Angle-axis values (in the axis's unit) to angles from the vertical, rad.
+fn alpha_of(axes: &Axes, a: f64) -> f64 {
+    if axes.physical.1 {
+        alpha_from_horizontal_deg(a)
+    } else {
+        a
+    }
+}
+
+/// The paper's conditions as lines on the map: (33)'s boundary stiffness along the angle
+/// axis, and (34)'s boundaries (horizontal lines) where they cross the angle range.
+fn paper_lines(s: &Scenario, axes: &Axes, start: Apex) -> Vec<Series> {
+    let (a_lo, a_hi) = (axes.a_axis[0], axes.a_axis[axes.a_axis.len() - 1]);
+    let n = 400;
+    let a_values: Vec<f64> = (0..n)
+        .map(|i| a_lo + (a_hi - a_lo) * i as f64 / (n - 1) as f64)
+        .collect();
+    let alphas: Vec<f64> = a_values.iter().map(|&a| alpha_of(axes, a)).collect();
+    let to_x = |k: f64| {
+        if axes.physical.0 {
+            s.body.physical_stiffness(k) / 1000.0
+        } else {
+            k
+        }
+    };
+    let points = paper_33_boundary(start, &alphas)
+        .into_iter()
+        .zip(&a_values)
+        .map(|(k, &a)| k.map_or((f64::NAN, f64::NAN), |k| (to_x(k), a)))
+        .collect();
+    let mut lines = vec![Series::dashed(
+        "paper (33): V_Y = V_X^2 / sqrt(K) (holds to the right)",
+        points,
+    )
+    .with_color(PAPER_LINE)];
+    let (al0, al1) = (alphas[0].min(alphas[n - 1]), alphas[0].max(alphas[n - 1]));
+    let (x0, x1) = (axes.k_axis[0], axes.k_axis[axes.k_axis.len() - 1]);
+    let mut crossing = Vec::new();
+    for alpha in paper_34_crossings(start, (al0, al1), 400) {
+        let a = if axes.physical.1 {
+            hopsim::model::alpha0_deg_from_vertical(alpha)
+        } else {
+            alpha
+        };
+        if !crossing.is_empty() {
+            crossing.push((f64::NAN, f64::NAN));
+        }
+        crossing.extend([(2.0 * x0 - x1, a), (2.0 * x1 - x0, a)]);
+    }
+    if !crossing.is_empty() {
+        lines.push(Series::dashed("paper (34) boundary", crossing).with_color((255, 255, 0)));
+    }
+    lines
+}
+
+/// The errors of one dynamics' map as heat maps (log10), with the numerical and the model's
+/// stable regions outlined and the paper's conditions drawn.
+fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
+    let numerical: Vec<bool> = r
+        .cells
+        .iter()
+        .map(|c| c.output.numerical.is_some())
+        .collect();
+    let model: Vec<bool> = r.cells.iter().map(|c| c.output.model.is_some()).collect();
+    let mut overlay = vec![
+        Series::segments(
+            "numerical stable region",
+            &mask_outline(&axes.k_axis, &axes.a_axis, &numerical),
+        )
+        .with_color((255, 255, 255)),
+        {
+            let mut o = Series::segments(
+                format!("{d} stable region"),
+                &mask_outline(&axes.k_axis, &axes.a_axis, &model),
+            )
+            .with_color(dynamics_color(d));
+            o.width = 2;
+            o
+        },
+    ];
+    overlay.extend(paper_lines(s, axes, s.start_apex()));
+    let base = HeatMap {
+        x_label: axes.x_label().into(),
+        y_label: axes.y_label().into(),
+        x_values: axes.k_axis.clone(),
+        y_values: axes.a_axis.clone(),
+        overlay,
+        ..Default::default()
+    };
+    let log = |f: &dyn Fn(&ValidityOutput) -> Option<f64>| -> Vec<Option<f64>> {
+        r.cells
+            .iter()
+            .map(|c| f(&c.output).map(|v| v.abs().log10()))
+            .collect()
+    };
+    let l0 = s.body.leg_length_m;
+    let both = r.cells.iter().any(|c| c.output.fixed_point_err().is_some());
+    let fp_title = |what: &str| {
+        if both {
+            format!("stable fixed point: {what} error")
+        } else {
+            format!("stable fixed point: {what} error (no cell where both have one)")
+        }
+    };
+    let maps = vec![
+        HeatMap {
+            title: "largest relative error of P_e over the admissible range".into(),
+            values: log(&|o| o.map.max_rel_err),
+            colorbar_label: "log10 max |P~(y) - P(y)| / P(y)".into(),
+            ..base.clone()
+        },
+        HeatMap {
+            title: fp_title("height"),
+            values: log(&|o| o.fixed_point_err().map(|e| e * l0)),
+            colorbar_label: "log10 |y~* - y*| (m)".into(),
+            ..base.clone()
+        },
+        HeatMap {
+            title: fp_title("slope"),
+            values: log(&|o| o.slope_err()),
+            colorbar_label: "log10 |P~'(y~*) - P'(y*)|".into(),
+            ..base
+        },
+    ];
+    Heatmaps {
+        title: format!("Validity of the {d} stance's apex map"),
+        subtitle: setting_line(s),
+        maps,
+    }
+}
