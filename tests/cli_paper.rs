@@ -6,7 +6,14 @@ use common::{hopsim, repo, write_scenario};
 use predicates::prelude::*;
 use std::path::Path;
 
-const FIGURES: [&str; 5] = ["figure2", "figure3", "figure4", "figure5", "figure6"];
+const FIGURES: [&str; 6] = [
+    "figure2",
+    "figure3",
+    "figure4",
+    "figure5",
+    "figure6",
+    "figure_asymptotic",
+];
 
 /// Runs `hopsim paper --out DIR` (from the crate root, so that the default athletes file is
 /// found) with the extra arguments and returns its standard output.
@@ -55,8 +62,8 @@ fn paper_writes_every_figure_table_and_the_report() {
             .len();
         assert!(len > 0, "{name} is empty");
     }
-    assert_eq!(files_with_extension(d, "png").len(), 5);
-    assert_eq!(files_with_extension(d, "svg").len(), 5);
+    assert_eq!(files_with_extension(d, "png").len(), FIGURES.len());
+    assert_eq!(files_with_extension(d, "svg").len(), FIGURES.len());
     let png = std::fs::read(d.join("figure2.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let svg = std::fs::read_to_string(d.join("figure5.svg")).unwrap();
@@ -85,9 +92,9 @@ fn no_plots_writes_the_data_but_no_images() {
     let stdout = paper(dir.path(), &["--no-plots"]);
     assert!(files_with_extension(dir.path(), "png").is_empty());
     assert!(files_with_extension(dir.path(), "svg").is_empty());
-    assert_eq!(files_with_extension(dir.path(), "csv").len(), 7);
+    assert_eq!(files_with_extension(dir.path(), "csv").len(), 8);
     assert!(dir.path().join("REPORT.md").is_file());
-    assert!(stdout.contains("wrote 8 files"), "{stdout}");
+    assert!(stdout.contains("wrote 9 files"), "{stdout}");
 }
 
 /// Two athletes with only the required keys: no Froude numbers, video or published columns.

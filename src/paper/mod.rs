@@ -1,7 +1,9 @@
 //! Reproduction of the paper's figures 2-6 (as plain data series), its Tables 4-5 for the
-//! athletes of section 5, and a Markdown report comparing every published number with ours.
+//! athletes of section 5, and a Markdown report comparing every published number with ours;
+//! plus the asymptotic stance's error orders (`figure_asymptotic`).
 
 mod approximations;
+mod asymptotic;
 mod athletes;
 mod checks;
 mod figures;
@@ -11,6 +13,10 @@ mod stiffness;
 pub use approximations::{
     figure3_data, figure4_data, ErrorPoint, Figure3, Figure4, FIG4_K_MAX, FIG4_K_MIN, FIG4_POINTS,
     FIG4_SAMPLES,
+};
+pub use asymptotic::{
+    figure_asymptotic_data, AsymptoticErrorPoint, FigureAsymptotic, FIG_ASYMPTOTIC_ALPHA_PER_EPS,
+    FIG_ASYMPTOTIC_TOLERANCE, FIG_ASYMPTOTIC_VX, FIG_ASYMPTOTIC_VY,
 };
 pub use athletes::{
     athlete_model, athlete_tables, Athlete, AthleteFile, AthleteResult, AthleteTables, Errors,
@@ -114,8 +120,10 @@ pub struct PaperData {
     pub figure3: Figure3,
     /// Figure 4's errors of the approximations.
     pub figure4: Figure4,
-    /// Figures 5-6's `K*` against `K~` and `K~*`.
+    /// Figures 5-6's `K*` against `K~`, `K~*` and the asymptotic stance's.
     pub figure56: Figure56,
+    /// The asymptotic stance's lift-off errors against `eps`.
+    pub figure_asymptotic: FigureAsymptotic,
     /// Section 4's example recomputed: `(K*, T*)`.
     pub example: (f64, f64),
     /// Tables 4-5 recomputed.
@@ -125,7 +133,7 @@ pub struct PaperData {
 }
 
 impl PaperData {
-    /// Figures 2-6 as plain series.
+    /// Figures 2-6 and the asymptotic stance's figure as plain series.
     pub fn figures(&self) -> Vec<Figure> {
         vec![
             self.figure2.figure(),
@@ -133,6 +141,7 @@ impl PaperData {
             self.figure4.figure(),
             self.figure56.figure5(),
             self.figure56.figure6(),
+            self.figure_asymptotic.figure(),
         ]
     }
 
@@ -159,6 +168,7 @@ pub fn compute(athletes: &AthleteFile) -> Result<PaperData, PaperError> {
     let figure3 = figure3_data(&stance)?;
     let figure4 = figure4_data(&stance);
     let figure56 = figure56_data(&stance);
+    let figure_asymptotic = figure_asymptotic_data(&stance);
     let tables = athlete_tables(&stance, athletes)?;
     let checks = checks(&ex, &tables);
     Ok(PaperData {
@@ -166,6 +176,7 @@ pub fn compute(athletes: &AthleteFile) -> Result<PaperData, PaperError> {
         figure3,
         figure4,
         figure56,
+        figure_asymptotic,
         example: (ex.k_star, ex.t_star),
         tables,
         checks,
@@ -188,8 +199,8 @@ pub struct PaperOutputs {
     pub files: Vec<PathBuf>,
 }
 
-/// Computes everything and writes `figure2.csv` ... `figure6.csv`, `table4.csv`, `table5.csv`
-/// and `REPORT.md` into `out_dir` (created if needed).
+/// Computes everything and writes `figure2.csv` ... `figure6.csv`, `figure_asymptotic.csv`,
+/// `table4.csv`, `table5.csv` and `REPORT.md` into `out_dir` (created if needed).
 pub fn generate(out_dir: &Path, athletes_path: &Path) -> Result<PaperOutputs, PaperError> {
     generate_for(out_dir, &AthleteFile::load(athletes_path)?, athletes_path)
 }
@@ -212,6 +223,7 @@ pub fn generate_for(
         ("figure4.csv", data.figure4.csv()),
         ("figure5.csv", data.figure56.csv5()),
         ("figure6.csv", data.figure56.csv6()),
+        ("figure_asymptotic.csv", data.figure_asymptotic.csv()),
         ("table4.csv", athletes::table4_csv(&data.tables)),
         ("table5.csv", athletes::table5_csv(&data.tables)),
     ];
@@ -261,8 +273,9 @@ mod tests {
             ("figure2.csv", "vy_froude,sweep,vx_froude,alpha_rad_from_vertical,k_star,t_star"),
             ("figure3.csv", "t_dimensionless,theta_numerical_rad_from_vertical,theta_tilde_18_rad_from_vertical,l_numerical,l_tilde_20_at_k_star,l_tilde_20_at_k_tilde"),
             ("figure4.csv", "k,eps,t_max_dimensionless,max_err_theta_rad,max_err_l,eps_squared"),
-            ("figure5.csv", "alpha_rad_from_vertical,k_star,k_tilde_22,k_tilde_star_24"),
-            ("figure6.csv", "alpha_rad_from_vertical,rel_err_k_tilde_22,rel_err_k_tilde_star_24"),
+            ("figure5.csv", "alpha_rad_from_vertical,k_star,k_tilde_22,k_tilde_star_24,k_star_asymptotic"),
+            ("figure6.csv", "alpha_rad_from_vertical,rel_err_k_tilde_22,rel_err_k_tilde_star_24,rel_err_k_star_asymptotic"),
+            ("figure_asymptotic.csv", "k,eps,alpha_rad_from_vertical,t_c_numerical,theta_lo_numerical_rad_from_vertical,err_t_c_second_order,err_theta_lo_second_order_rad,err_t_c_first_order,err_theta_lo_first_order_rad"),
             ("table4.csv", "id,group,source,vx_froude,vy_froude,alpha_rad_from_vertical,k_star,t_star,t_c_s,t_a_s,t_s_s,l_s_m"),
             ("table5.csv", "id,group,source,err_t_c,err_t_a,err_t_s,err_l_s"),
         ];

@@ -125,6 +125,9 @@ fn figures(o: &mut String, data: &PaperData) {
     figure3(o, data);
     figure4(o, data);
     figures56(o, data);
+    figures56_asymptotic(o, data);
+    figure_asymptotic(o, data);
+    o.push('\n');
 }
 
 /// Figure 2: monotonicity, and the straight-line fits of panel (b).
@@ -219,13 +222,69 @@ fn figures56(o: &mut String, data: &PaperData) {
         "  - K~* is the closer approximation for alpha < {}; K~ approaches K* only slowly \
          (relative error {:.1} % at alpha = 0.1) and is undefined (theta_d <= alpha in (19)) \
          for alpha >= {}. K~ overestimates K* below alpha = {} and underestimates it from \
-         there on; K~* underestimates K* throughout.\n",
+         there on; K~* underestimates K* throughout.",
         crossover.map_or("all alpha".into(), |a| format!("{a:.2}")),
         f56.at(0.1)
             .and_then(|p| p.rel_err_k_tilde())
             .map_or(f64::NAN, |e| 100.0 * e),
         alpha_or_dash(undefined),
         alpha_or_dash(under)
+    );
+}
+
+/// Figures 5-6: the asymptotic stance's own symmetric stiffness against `K~*` (24) as alpha
+/// falls.
+fn figures56_asymptotic(o: &mut String, data: &PaperData) {
+    let f56 = &data.figure56;
+    let small: Vec<(f64, f64)> = f56
+        .points
+        .iter()
+        .filter(|p| p.alpha <= 0.1 + 1e-12)
+        .filter_map(|p| p.rel_err_k_star_asymptotic().map(|e| (p.alpha, e)))
+        .collect();
+    let small24: Vec<(f64, f64)> = f56
+        .points
+        .iter()
+        .filter(|p| p.alpha <= 0.1 + 1e-12)
+        .map(|p| (p.alpha, p.rel_err_k_tilde_star()))
+        .collect();
+    let Some(p) = f56.at(0.02) else { return };
+    let _ = writeln!(
+        o,
+        "  - The second-order asymptotic stance's own symmetric stiffness: relative error {} \
+         at alpha = {:.2} (K~* (24): {:.2} %); on alpha = 0.02..0.10 its error falls as \
+         alpha^{:.2}, that of K~* as alpha^{:.2}.",
+        p.rel_err_k_star_asymptotic()
+            .map_or("-".into(), |e| format!("{:.3} %", 100.0 * e)),
+        p.alpha,
+        100.0 * p.rel_err_k_tilde_star(),
+        super::log_log_slope(&small),
+        super::log_log_slope(&small24)
+    );
+}
+
+/// The asymptotic stance's figure: the fitted orders of its lift-off errors.
+fn figure_asymptotic(o: &mut String, data: &PaperData) {
+    let f = &data.figure_asymptotic;
+    let last = f.points.last();
+    let _ = writeln!(
+        o,
+        "- figure_asymptotic (the second-order asymptotic stance; V_X = {}, V_Y = {}, alpha = \
+         {} eps, K = {FIG4_K_MIN:e}..{FIG4_K_MAX:e}, {} values): fitted log-log slopes of the \
+         lift-off errors against eps: angle {:.3}, contact time {:.3} (expected 3); first \
+         order {:.3} and {:.3} (expected 2; the first-order angle error changes sign inside \
+         the range). At K = {:.0}: angle error {:.2e} rad (first order {:.2e}).",
+        super::FIG_ASYMPTOTIC_VX,
+        super::FIG_ASYMPTOTIC_VY,
+        super::FIG_ASYMPTOTIC_ALPHA_PER_EPS,
+        f.points.len(),
+        f.slope_theta,
+        f.slope_t_c,
+        f.slope_theta_first,
+        f.slope_t_c_first,
+        last.map_or(f64::NAN, |p| p.k),
+        last.map_or(f64::NAN, |p| p.err_theta),
+        last.map_or(f64::NAN, |p| p.err_theta_first),
     );
 }
 

@@ -7,6 +7,7 @@ use crate::apex::sweep::par_map;
 use crate::bvp;
 use crate::export::{csv_bytes, fmt_f64, fmt_opt, ExportError};
 use crate::model::Touchdown;
+use crate::stance::asymptotic::symmetric_stiffness;
 use crate::stance::NumericalStance;
 use serde::Serialize;
 
@@ -281,6 +282,9 @@ pub struct StiffnessPoint {
     pub k_tilde: Option<f64>,
     /// `K~*` (24).
     pub k_tilde_star: f64,
+    /// The second-order asymptotic stance's own symmetric stiffness
+    /// ([`symmetric_stiffness`]); `None` where it has none.
+    pub k_star_asymptotic: Option<f64>,
 }
 
 impl StiffnessPoint {
@@ -292,6 +296,12 @@ impl StiffnessPoint {
     /// `|K~* - K*| / K*`.
     pub fn rel_err_k_tilde_star(&self) -> f64 {
         (self.k_tilde_star - self.k_star).abs() / self.k_star
+    }
+
+    /// `|K*_asymptotic - K*| / K*`, where the asymptotic stance has a symmetric stiffness.
+    pub fn rel_err_k_star_asymptotic(&self) -> Option<f64> {
+        self.k_star_asymptotic
+            .map(|k| (k - self.k_star).abs() / self.k_star)
     }
 }
 
@@ -326,6 +336,7 @@ pub fn figure56_data(stance: &NumericalStance) -> Figure56 {
                 k_star,
                 k_tilde: bvp::k_tilde(td),
                 k_tilde_star: bvp::k_tilde_star(td),
+                k_star_asymptotic: symmetric_stiffness(td),
             }),
             None => missing.push(td.alpha),
         }
@@ -342,11 +353,13 @@ impl Figure56 {
             .collect()
     }
 
-    /// Figure 5: `K*`, `K~` and `K~*` against alpha.
+    /// Figure 5: `K*`, `K~`, `K~*` and the asymptotic stance's symmetric stiffness against
+    /// alpha.
     pub fn figure5(&self) -> Figure {
         Figure {
             id: "figure5".into(),
-            caption: "K* against its approximations K~ (22) and K~* (24); V_X = 1, V_Y = 0.1."
+            caption: "K* against its approximations K~ (22) and K~* (24), and the symmetric \
+                      stiffness of the second-order asymptotic stance; V_X = 1, V_Y = 0.1."
                 .into(),
             panels: vec![panel(
                 "stiffness",
@@ -358,16 +371,23 @@ impl Figure56 {
                     series("K* (numerical)", self.points_of(&|p| Some(p.k_star))),
                     series("K~ (22)", self.points_of(&|p| p.k_tilde)),
                     series("K~* (24)", self.points_of(&|p| Some(p.k_tilde_star))),
+                    series(
+                        "K* of the asymptotic stance",
+                        self.points_of(&|p| p.k_star_asymptotic),
+                    ),
                 ],
             )],
         }
     }
 
-    /// Figure 6: the relative errors of `K~` and `K~*` against alpha.
+    /// Figure 6: the relative errors of `K~`, `K~*` and the asymptotic stance's symmetric
+    /// stiffness against alpha.
     pub fn figure6(&self) -> Figure {
         Figure {
             id: "figure6".into(),
-            caption: "Relative errors |K~ - K*|/K* and |K~* - K*|/K*; V_X = 1, V_Y = 0.1.".into(),
+            caption: "Relative errors |K~ - K*|/K*, |K~* - K*|/K* and that of the asymptotic \
+                      stance's symmetric stiffness; V_X = 1, V_Y = 0.1."
+                .into(),
             panels: vec![panel(
                 "relative error",
                 "alpha (rad, from vertical)",
@@ -382,6 +402,10 @@ impl Figure56 {
                     series(
                         "|K~* (24) - K*| / K*",
                         self.points_of(&|p| Some(p.rel_err_k_tilde_star())),
+                    ),
+                    series(
+                        "asymptotic stance: |K*_a - K*| / K*",
+                        self.points_of(&|p| p.rel_err_k_star_asymptotic()),
                     ),
                 ],
             )],
@@ -405,6 +429,7 @@ impl Figure56 {
                     fmt_f64(p.k_star),
                     fmt_opt(p.k_tilde),
                     fmt_f64(p.k_tilde_star),
+                    fmt_opt(p.k_star_asymptotic),
                 ]
             })
             .collect();
@@ -414,6 +439,7 @@ impl Figure56 {
                 "k_star",
                 "k_tilde_22",
                 "k_tilde_star_24",
+                "k_star_asymptotic",
             ],
             &rows,
         )
@@ -428,6 +454,7 @@ impl Figure56 {
                     fmt_f64(p.alpha),
                     fmt_opt(p.rel_err_k_tilde()),
                     fmt_f64(p.rel_err_k_tilde_star()),
+                    fmt_opt(p.rel_err_k_star_asymptotic()),
                 ]
             })
             .collect();
@@ -436,6 +463,7 @@ impl Figure56 {
                 "alpha_rad_from_vertical",
                 "rel_err_k_tilde_22",
                 "rel_err_k_tilde_star_24",
+                "rel_err_k_star_asymptotic",
             ],
             &rows,
         )
@@ -472,6 +500,54 @@ mod tests {
             .points
             .windows(2)
             .all(|w| w[0].rel_err_k_tilde_star() < w[1].rel_err_k_tilde_star()));
+    }
+
+    #[test]
+    fn the_asymptotic_symmetric_stiffness_converges_at_least_as_fast_as_k_tilde_star() {
+        let f = &outputs().1.data.figure56;
+        let small: Vec<&StiffnessPoint> =
+            f.points.iter().filter(|p| p.alpha <= 0.1 + 1e-12).collect();
+        assert_eq!(small.len(), 5);
+        for p in &small {
+            // The closed form is the root of the model's own boundary-value problem.
+            let td = Touchdown::new(FIG_VX, FIG_VY, p.alpha);
+            let k_bvp = bvp::solve(&td, &crate::stance::AsymptoticStance)
+                .unwrap()
+                .k_star;
+            let k = p.k_star_asymptotic.unwrap();
+            assert!(
+                (k_bvp - k).abs() < 1e-8 * k,
+                "alpha {}: {k_bvp} vs {k}",
+                p.alpha
+            );
+        }
+        // Fitted orders in alpha of the two relative errors on alpha = 0.02..0.10.
+        let order = |f: &dyn Fn(&StiffnessPoint) -> f64| {
+            let pts: Vec<(f64, f64)> = small.iter().map(|p| (p.alpha, f(p))).collect();
+            super::super::figures::log_log_slope(&pts)
+        };
+        let asym = order(&|p| p.rel_err_k_star_asymptotic().unwrap());
+        let k24 = order(&|p| p.rel_err_k_tilde_star());
+        println!("orders in alpha: asymptotic {asym:.3}, K~* (24) {k24:.3}");
+        assert!(asym >= k24 - 0.05, "asymptotic {asym} vs K~* {k24}");
+        // And halving alpha from 0.04 to 0.02 shrinks it at least as much.
+        let (a, b) = (f.at(0.04).unwrap(), f.at(0.02).unwrap());
+        let r_asym =
+            a.rel_err_k_star_asymptotic().unwrap() / b.rel_err_k_star_asymptotic().unwrap();
+        let r_24 = a.rel_err_k_tilde_star() / b.rel_err_k_tilde_star();
+        println!("error ratios alpha 0.04 / 0.02: asymptotic {r_asym:.3}, K~* (24) {r_24:.3}");
+        // Measured: orders 1.90 (asymptotic, second order: alpha^2 expected) and 1.25 (K~*);
+        // ratios 3.81 and 2.27; relative errors 7.0e-4 and 3.8e-3 at alpha = 0.02.
+        assert!(asym > 1.7, "{asym}");
+        // Closer to K* than K~* at every alpha of the figure (0.02 to 0.80).
+        assert_eq!(f.points.len(), 40);
+        for p in &f.points {
+            assert!(
+                p.rel_err_k_star_asymptotic().unwrap() < p.rel_err_k_tilde_star(),
+                "{p:?}"
+            );
+        }
+        assert!(r_asym >= 0.97 * r_24, "{r_asym} vs {r_24}");
     }
 
     #[test]
