@@ -25,6 +25,7 @@ for s in scenarios/*.toml; do
 done
 "$bin" stability scenarios/seyfarth2002.toml --dynamics all --out "$out/stability" --no-plots --quiet --json > "$out/seyfarth2002.stability.json"
 "$bin" stability scenarios/seyfarth2002.toml --criterion steps --k-kn 10:40:7 --alpha0-deg 60:76:9 --out "$out/stability-steps" --no-plots --quiet --json > "$out/seyfarth2002.stability-steps.json"
+"$bin" validity scenarios/seyfarth2002.toml --k-kn 10:40:7 --alpha0-deg 60:76:9 --out "$out/validity" --no-plots --quiet --json > "$out/seyfarth2002.validity.json"
 "$bin" solve --vx 1.60 --vy 0.245 --alpha 0.50 > "$out/solve.txt"
 "$bin" solve --vx 1.60 --vy 0.245 --alpha 0.50 --json > "$out/solve.json"
 "$bin" paper --out "$out/paper" --no-plots > "$out/paper.txt"
