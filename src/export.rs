@@ -179,13 +179,10 @@ pub fn csv_records<T: Serialize + Default>(rows: &[T]) -> Result<Vec<u8>, Export
     csv_table(&Table::from_records(rows)?)
 }
 
-/// CSV bytes from a header and rows of already formatted text fields.
-pub fn csv_bytes(header: &[&str], rows: &[Vec<String>]) -> Result<Vec<u8>, ExportError> {
+/// CSV bytes from a header and rows of typed values.
+pub fn csv_bytes(header: &[&str], rows: &[Vec<Value>]) -> Result<Vec<u8>, ExportError> {
     let mut t = Table::new(header.iter().map(|h| h.to_string()));
-    t.rows = rows
-        .iter()
-        .map(|r| r.iter().map(|f| Value::from(f.clone())).collect())
-        .collect();
+    t.rows = rows.to_vec();
     csv_table(&t)
 }
 
@@ -195,11 +192,6 @@ pub fn json_bytes<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, Ex
     let mut bytes = serde_json::to_vec_pretty(value)?;
     bytes.push(b'\n');
     Ok(bytes)
-}
-
-/// [`fmt_f64`] of an optional float; `None` is an empty field.
-pub fn fmt_opt(v: Option<f64>) -> String {
-    v.map(fmt_f64).unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -288,8 +280,8 @@ mod tests {
     #[test]
     fn csv_quotes_fields_and_checks_row_lengths() {
         let rows = vec![
-            vec!["1".to_string(), "a,b".to_string()],
-            vec![fmt_f64(f64::NAN), "say \"hi\"".to_string()],
+            vec![Value::Int(1), Value::from("a,b")],
+            vec![Value::Float(f64::NAN), Value::from("say \"hi\"")],
         ];
         let bytes = csv_bytes(&["step", "note"], &rows).unwrap();
         assert_eq!(
@@ -299,7 +291,7 @@ mod tests {
         assert_eq!(csv_bytes(&["x"], &[]).unwrap(), b"x\n");
         let e = csv_bytes(
             &["a", "b"],
-            &[vec!["1".into(), "2".into()], vec!["1".into()]],
+            &[vec![Value::Int(1), Value::Int(2)], vec![Value::Int(1)]],
         )
         .unwrap_err();
         assert_eq!(e.to_string(), "CSV row 2 has 1 fields, the header has 2");
@@ -335,9 +327,9 @@ mod tests {
         assert_eq!(fmt_f64(f64::NAN), "");
         assert_eq!(fmt_f64(f64::INFINITY), "");
         assert_eq!(fmt_f64(f64::NEG_INFINITY), "");
-        assert_eq!(fmt_opt(None), "");
-        assert_eq!(fmt_opt(Some(0.25)), "0.25");
-        assert_eq!(fmt_opt(Some(f64::NAN)), "");
+        assert_eq!(Value::from(None::<f64>).to_field(), "");
+        assert_eq!(Value::from(Some(0.25)).to_field(), "0.25");
+        assert_eq!(Value::from(Some(f64::NAN)).to_field(), "");
         let mut x = 0.1f64;
         for v in [
             0.1 + 0.2,

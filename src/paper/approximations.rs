@@ -10,6 +10,7 @@ use crate::bvp;
 use crate::export::{csv_bytes, ExportError};
 use crate::model::Touchdown;
 use crate::stance::{NumericalStance, StanceModel};
+use crate::table::Value;
 use serde::Serialize;
 use std::f64::consts::PI;
 
@@ -140,7 +141,7 @@ impl Figure3 {
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self.rows.iter().map(|r| floats(*r)).collect();
+        let rows: Vec<Vec<Value>> = self.rows.iter().map(|r| floats(*r)).collect();
         csv_bytes(
             &[
                 "t_dimensionless",
@@ -268,7 +269,7 @@ impl Figure4 {
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self
+        let rows: Vec<Vec<Value>> = self
             .points
             .iter()
             .map(|p| floats([p.k, p.eps, p.t_max, p.err_theta, p.err_l, p.eps * p.eps]))

@@ -10,6 +10,7 @@ use crate::integrate::Tolerances;
 use crate::model::Touchdown;
 use crate::stance::asymptotic::{first_order_lift_off, second_order_lift_off};
 use crate::stance::{NumericalStance, StanceModel};
+use crate::table::Value;
 use serde::Serialize;
 
 /// Touchdown `V_X` of the figure.
@@ -151,7 +152,7 @@ impl FigureAsymptotic {
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self
+        let rows: Vec<Vec<Value>> = self
             .points
             .iter()
             .map(|p| {

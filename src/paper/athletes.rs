@@ -4,9 +4,10 @@
 use super::{bvp_error, PaperError, G};
 use crate::apex::sweep::par_map;
 use crate::bvp::{self, BvpError};
-use crate::export::{csv_bytes, fmt_opt, ExportError};
+use crate::export::{csv_bytes, ExportError};
 use crate::model::Touchdown;
 use crate::stance::NumericalStance;
+use crate::table::Value;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::f64::consts::PI;
@@ -552,9 +553,13 @@ fn csv_row(
     group: Group,
     source: &str,
     values: impl IntoIterator<Item = Option<f64>>,
-) -> Vec<String> {
-    let mut r = vec![id.to_string(), group.name().into(), source.into()];
-    r.extend(values.into_iter().map(fmt_opt));
+) -> Vec<Value> {
+    let mut r = vec![
+        Value::from(id.to_string()),
+        Value::from(group.name()),
+        Value::from(source.to_string()),
+    ];
+    r.extend(values.into_iter().map(Value::from));
     r
 }
 
@@ -565,7 +570,7 @@ fn table4_row(
     source: &str,
     inputs: [Option<f64>; 3],
     values: [Option<f64>; 6],
-) -> Vec<String> {
+) -> Vec<Value> {
     csv_row(id, group, source, inputs.into_iter().chain(values))
 }
 
@@ -576,7 +581,7 @@ fn video_columns(v: [Option<f64>; 4]) -> [Option<f64>; 6] {
 
 /// Table 4 as CSV: per athlete the published, (a), (b) and video rows; per group the means.
 pub(super) fn table4_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
-    let mut rows: Vec<Vec<String>> = t.rows.iter().flat_map(table4_athlete_rows).collect();
+    let mut rows: Vec<Vec<Value>> = t.rows.iter().flat_map(table4_athlete_rows).collect();
     rows.extend(t.groups.iter().flat_map(table4_group_rows));
     csv_bytes(
         &[
@@ -598,7 +603,7 @@ pub(super) fn table4_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
 }
 
 /// One athlete's rows of Table 4: published, (a), (b), video (each where present).
-fn table4_athlete_rows(r: &AthleteResult) -> Vec<Vec<String>> {
+fn table4_athlete_rows(r: &AthleteResult) -> Vec<Vec<Value>> {
     let a = &r.athlete;
     let row = |source: &str, inputs, values| table4_row(&a.id, a.group, source, inputs, values);
     let mut rows = Vec::new();
@@ -623,7 +628,7 @@ fn table4_athlete_rows(r: &AthleteResult) -> Vec<Vec<String>> {
 }
 
 /// One group's mean rows of Table 4: published, (a), (b), video.
-fn table4_group_rows(g: &GroupResult) -> Vec<Vec<String>> {
+fn table4_group_rows(g: &GroupResult) -> Vec<Vec<Value>> {
     let row = |source: &str, values| table4_row(GROUP_ID, g.group, source, [None; 3], values);
     let mut rows = Vec::new();
     if let Some(m) = g.published.as_ref().and_then(|p| p.published_mean) {
@@ -641,7 +646,7 @@ fn table4_group_rows(g: &GroupResult) -> Vec<Vec<String>> {
 /// Table-4 errors.
 pub(super) fn table5_csv(t: &AthleteTables) -> Result<Vec<u8>, ExportError> {
     let cols = |e: Errors| -> [Option<f64>; 4] { std::array::from_fn(|i| e.get(i)) };
-    let mut rows: Vec<Vec<String>> = Vec::new();
+    let mut rows: Vec<Vec<Value>> = Vec::new();
     for r in &t.rows {
         let a = &r.athlete;
         let errors = [
@@ -675,7 +680,7 @@ fn table5_rows(
     id: &str,
     group: Group,
     errors: [(&str, Option<[Option<f64>; 4]>); 4],
-) -> Vec<Vec<String>> {
+) -> Vec<Vec<Value>> {
     errors
         .into_iter()
         .filter_map(|(source, e)| e.map(|e| csv_row(id, group, source, e)))

@@ -2,7 +2,7 @@
 //! plotting layer, and the helpers the figures share: grids, fits and CSV rows.
 
 pub(super) use crate::apex::sweep::linspace;
-use crate::export::fmt_f64;
+use crate::table::Value;
 use serde::Serialize;
 
 /// Axis scale.
@@ -122,7 +122,7 @@ pub fn log_log_slope(pts: &[(f64, f64)]) -> f64 {
     linear_fit(&l).0
 }
 
-/// A CSV row of floats (see [`fmt_f64`]: shortest round-trip form, non-finite values empty).
-pub(super) fn floats(values: impl IntoIterator<Item = f64>) -> Vec<String> {
-    values.into_iter().map(fmt_f64).collect()
+/// A CSV row of floats (typed values; their text is [`crate::table::fmt_f64`]'s).
+pub(super) fn floats(values: impl IntoIterator<Item = f64>) -> Vec<Value> {
+    values.into_iter().map(Value::Float).collect()
 }

@@ -5,10 +5,11 @@ use super::figures::{floats, linear_fit, linspace, panel, series, Figure, Panel,
 use super::{FIG_VX, FIG_VY};
 use crate::apex::sweep::par_map;
 use crate::bvp;
-use crate::export::{csv_bytes, fmt_f64, fmt_opt, ExportError};
+use crate::export::{csv_bytes, ExportError};
 use crate::model::Touchdown;
 use crate::stance::asymptotic::symmetric_stiffness;
 use crate::stance::NumericalStance;
+use crate::table::Value;
 use serde::Serialize;
 
 // ---------------------------------------------------------------------------------------------
@@ -243,12 +244,12 @@ impl Figure2 {
     }
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self
+        let rows: Vec<Vec<Value>> = self
             .curves
             .iter()
             .flat_map(|c| {
                 c.points.iter().map(move |p| {
-                    let mut row = vec![fmt_f64(c.vy), c.sweep.to_string()];
+                    let mut row = vec![Value::from(c.vy), Value::from(c.sweep.to_string())];
                     row.extend(floats([p.vx, p.alpha, p.k_star, p.t_star]));
                     row
                 })
@@ -420,16 +421,16 @@ impl Figure56 {
     }
 
     pub(super) fn csv5(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self
+        let rows: Vec<Vec<Value>> = self
             .points
             .iter()
             .map(|p| {
                 vec![
-                    fmt_f64(p.alpha),
-                    fmt_f64(p.k_star),
-                    fmt_opt(p.k_tilde),
-                    fmt_f64(p.k_tilde_star),
-                    fmt_opt(p.k_star_asymptotic),
+                    Value::from(p.alpha),
+                    Value::from(p.k_star),
+                    Value::from(p.k_tilde),
+                    Value::from(p.k_tilde_star),
+                    Value::from(p.k_star_asymptotic),
                 ]
             })
             .collect();
@@ -446,15 +447,15 @@ impl Figure56 {
     }
 
     pub(super) fn csv6(&self) -> Result<Vec<u8>, ExportError> {
-        let rows: Vec<Vec<String>> = self
+        let rows: Vec<Vec<Value>> = self
             .points
             .iter()
             .map(|p| {
                 vec![
-                    fmt_f64(p.alpha),
-                    fmt_opt(p.rel_err_k_tilde()),
-                    fmt_f64(p.rel_err_k_tilde_star()),
-                    fmt_opt(p.rel_err_k_star_asymptotic()),
+                    Value::from(p.alpha),
+                    Value::from(p.rel_err_k_tilde()),
+                    Value::from(p.rel_err_k_tilde_star()),
+                    Value::from(p.rel_err_k_star_asymptotic()),
                 ]
             })
             .collect();
