@@ -110,7 +110,7 @@ impl FixedPointSearch {
 /// Brent's bracketing root finder on `[a, b]` with `f(a) fa`, `f(b) fb` of opposite signs.
 /// Returns the last iterate and its value once the bracket is narrower than `tol`, or `None`
 /// when `f` is undefined at an iterate.
-fn brent(
+pub(crate) fn brent(
     f: &mut impl FnMut(f64) -> Option<f64>,
     mut a: f64,
     mut b: f64,

@@ -2,11 +2,15 @@
 //! `P_e` at fixed system energy, the full-state map, hops and orbits), its fixed points and
 //! slopes, and sweeps of per-cell measures over a grid.
 
+pub mod basin;
 pub mod fixed_point;
 pub mod map;
 pub mod measure;
 pub mod sweep;
 
+pub use basin::{
+    Basin, BasinBound, BasinOptions, BoundKind, ChartCell, ChartOptions, StartOutcome,
+};
 pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
 pub use measure::{CriterionMeasure, FixedPointsMeasure, Measure, StepsMeasure};
