@@ -2,6 +2,7 @@
 //! output, its table columns and its notion of "stable". Measures compose: `(A, B)` computes
 //! both, `Option<A>` computes `A` or nothing (with the same columns, left empty).
 
+use super::basin::{BasinBound, BasinOptions};
 use super::fixed_point::{FixedPoint, FixedPointOptions};
 use super::map::ApexMap;
 use super::sweep::Criterion;
@@ -223,6 +224,8 @@ pub struct CriterionMeasure {
     pub steps: StepsMeasure,
     /// Settings of the fixed-point measure.
     pub fixed_points: FixedPointsMeasure,
+    /// Settings of the basin measure (with `basin`; its fixed points are those above).
+    pub basin: BasinMeasure,
 }
 
 impl CriterionMeasure {
@@ -232,6 +235,7 @@ impl CriterionMeasure {
             criterion,
             steps: StepsMeasure { max_steps },
             fixed_points: FixedPointsMeasure::default(),
+            basin: BasinMeasure::default(),
         }
     }
 
@@ -252,29 +256,66 @@ impl CriterionMeasure {
             Criterion::FixedPoints | Criterion::Both => {
                 "stable fixed point: P_e has a fixed point with |slope| < 1"
             }
+            Criterion::Basin => BasinMeasure::RULE,
         }
     }
 }
 
 impl Measure for CriterionMeasure {
-    type Output = (Option<StepsOutput>, Option<FixedPointsOutput>);
+    type Output = (
+        Option<StepsOutput>,
+        Option<FixedPointsOutput>,
+        Option<BasinOutput>,
+    );
 
     fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
-        self.parts().compute(map, start)
+        let (steps, fixed) = self.parts().compute(map, start);
+        let basin = match (&self.criterion, &fixed) {
+            (Criterion::Basin, Some(f)) => Some(self.basin.of(map, start, &f.fixed_points)),
+            _ => None,
+        };
+        (steps, fixed, basin)
     }
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {
-        self.parts().stable(out)
+        if self.criterion == Criterion::Basin {
+            return out.2.as_ref().and_then(|o| self.basin.stable(o));
+        }
+        let (steps, fixed) = self.parts();
+        fixed.stable(&out.1).or_else(|| steps.stable(&out.0))
     }
 
     fn columns(&self) -> Vec<&'static str> {
         let mut c = self.steps.columns();
         c.extend(self.fixed_points.columns());
+        if self.criterion == Criterion::Basin {
+            c.extend(self.basin.columns());
+        }
         c
     }
 
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
-        let (steps, fixed) = out;
+        if self.criterion == Criterion::Basin {
+            match &out.2 {
+                Some(o) => {
+                    self.values_of_parts(out, body, row);
+                    self.basin.values(o, body, row);
+                }
+                None => {
+                    self.values_of_parts(out, body, row);
+                    row.extend(self.basin.columns().iter().map(|_| Value::Empty));
+                }
+            }
+        } else {
+            self.values_of_parts(out, body, row);
+        }
+    }
+}
+
+impl CriterionMeasure {
+    /// The values of the steps and fixed-point columns.
+    fn values_of_parts(&self, out: &<Self as Measure>::Output, body: &Body, row: &mut Vec<Value>) {
+        let (steps, fixed, _) = out;
         match steps {
             Some(o) => self.steps.values(o, body, row),
             None => row.extend(self.steps.columns().iter().map(|_| Value::Empty)),
@@ -283,6 +324,126 @@ impl Measure for CriterionMeasure {
             Some(o) => self.fixed_points.values(o, body, row),
             None => row.extend(self.fixed_points.columns().iter().map(|_| Value::Empty)),
         }
+    }
+}
+
+/// The basin of attraction of the stable fixed point of `P_e` nearest the start apex height
+/// (see [`super::basin`]); stable when the start apex lies in it: on its energy level, the
+/// run from it converges to that gait.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BasinMeasure {
+    /// Settings of the fixed-point search (when the measure searches on its own).
+    pub fixed_points: FixedPointsMeasure,
+    /// Settings of each basin.
+    pub options: BasinOptions,
+}
+
+impl BasinMeasure {
+    /// The stable rule in words.
+    pub const RULE: &'static str = "in basin: the start apex height lies in the basin of attraction of the stable fixed point of P_e nearest it";
+
+    /// The basin of the stable one of `fixed_points` (of the map's `P_e`) nearest the start
+    /// apex height.
+    pub fn of<M: StanceModel>(
+        &self,
+        map: &ApexMap<M>,
+        start: Apex,
+        fixed_points: &[FixedPoint],
+    ) -> BasinOutput {
+        let nearest = fixed_points.iter().filter(|p| p.stable).min_by(|a, b| {
+            (a.apex_height - start.height)
+                .abs()
+                .total_cmp(&(b.apex_height - start.height).abs())
+        });
+        let basin = nearest.and_then(|p| map.basin(fixed_points, p.apex_height, &self.options));
+        BasinOutput {
+            range: map.range(),
+            fixed_point: basin.map(|b| b.fixed_point),
+            low: basin.map(|b| b.low),
+            high: basin.map(|b| b.high),
+            start_in_basin: basin.is_some_and(|b| b.contains(start.height)),
+            evaluations: basin.map_or(0, |b| b.evaluations),
+        }
+    }
+}
+
+impl Default for BasinMeasure {
+    /// A sweep's settings: 32 scan points for the fixed points and for the basin, 16 more on
+    /// each side of the fixed point.
+    fn default() -> Self {
+        BasinMeasure {
+            fixed_points: FixedPointsMeasure::default(),
+            options: BasinOptions {
+                scan_points: 32,
+                local_points: 16,
+                ..BasinOptions::default()
+            },
+        }
+    }
+}
+
+/// What [`BasinMeasure`] gives.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BasinOutput {
+    /// The admissible range of apex heights (dimensionless).
+    pub range: Option<(f64, f64)>,
+    /// The stable fixed point whose basin this is (none without a stable fixed point).
+    pub fixed_point: Option<f64>,
+    /// The lower end of the basin.
+    pub low: Option<BasinBound>,
+    /// The upper end.
+    pub high: Option<BasinBound>,
+    /// Whether the start apex height lies in the basin.
+    pub start_in_basin: bool,
+    /// Evaluations of `P_e` for the basin.
+    pub evaluations: usize,
+}
+
+impl BasinOutput {
+    /// The basin's width (dimensionless; 0 without a stable fixed point).
+    pub fn width(&self) -> f64 {
+        match (self.low, self.high) {
+            (Some(a), Some(b)) => b.height - a.height,
+            _ => 0.0,
+        }
+    }
+
+    /// The width over that of the admissible range (0 without a stable fixed point).
+    pub fn fraction(&self) -> f64 {
+        match self.range {
+            Some((lo, hi)) => self.width() / (hi - lo),
+            None => 0.0,
+        }
+    }
+}
+
+impl Measure for BasinMeasure {
+    type Output = BasinOutput;
+
+    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> BasinOutput {
+        let search = map.fixed_points(&self.fixed_points.options);
+        self.of(map, start, &search.fixed_points)
+    }
+
+    fn stable(&self, out: &BasinOutput) -> Option<bool> {
+        Some(out.start_in_basin)
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        vec![
+            "basin_low_m",
+            "basin_high_m",
+            "basin_width_m",
+            "basin_fraction",
+        ]
+    }
+
+    fn values(&self, out: &BasinOutput, body: &Body, row: &mut Vec<Value>) {
+        let l0 = body.leg_length_m;
+        row.push(out.low.map(|b| b.height * l0).into());
+        row.push(out.high.map(|b| b.height * l0).into());
+        row.push((out.width() * l0).into());
+        row.push(out.fraction().into());
     }
 }
 
@@ -324,6 +485,41 @@ mod tests {
     }
 
     #[test]
+    fn basin_measure_judges_by_the_start_apex() {
+        let (map, start) = seyfarth_map();
+        let body = Body::new(80.0, 1.0);
+        let m = BasinMeasure::default();
+        let out = m.compute(&map, start);
+        // The basin (0.927184, 1.337686) holds the start apex at 1 m.
+        let (lo, hi) = map.range().unwrap();
+        assert_eq!(out.low.unwrap().height, lo);
+        assert!((out.high.unwrap().height - 1.337686).abs() < 1e-6);
+        assert!(out.start_in_basin);
+        assert_eq!(m.stable(&out), Some(true));
+        assert!((out.fraction() - out.width() / (hi - lo)).abs() < 1e-15);
+        let mut row = Vec::new();
+        m.values(&out, &body, &mut row);
+        assert_eq!(row.len(), m.columns().len());
+        assert_eq!(row[2], Value::Float(out.width()));
+        // A start above the unstable fixed point, on the same energy level: outside.
+        let high = Apex::at_energy(1.5, start.energy()).unwrap();
+        let out = m.compute(&map, high);
+        assert_eq!(
+            out.high.unwrap().height,
+            m.compute(&map, start).high.unwrap().height
+        );
+        assert_eq!(m.stable(&out), Some(false));
+        // No stable fixed point (a leg too soft to run on): no basin, width 0.
+        let soft = map.with_leg(crate::model::Leg {
+            k: 2.0,
+            alpha: map.leg().alpha,
+        });
+        let out = m.compute(&soft, start);
+        assert_eq!((out.low, out.width(), out.fraction()), (None, 0.0, 0.0));
+        assert_eq!(m.stable(&out), Some(false));
+    }
+
+    #[test]
     fn criterion_measure_keeps_every_column() {
         let (map, start) = seyfarth_map();
         let body = Body::new(80.0, 1.0);
@@ -332,7 +528,10 @@ mod tests {
             let out = m.compute(&map, start);
             let mut row = Vec::new();
             m.values(&out, &body, &mut row);
-            assert_eq!(row.len(), 8, "{c}");
+            assert_eq!(row.len(), m.columns().len(), "{c}");
+            let extra = if c == Criterion::Basin { 4 } else { 0 };
+            assert_eq!(row.len(), 8 + extra, "{c}");
+            assert_eq!(out.2.is_some(), c == Criterion::Basin);
             assert_eq!(out.0.is_some(), c.compute_steps());
             assert_eq!(out.1.is_some(), c.compute_fixed_points());
             assert_eq!(m.stable(&out), Some(true));

@@ -13,7 +13,7 @@ pub use basin::{
 };
 pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
-pub use measure::{CriterionMeasure, FixedPointsMeasure, Measure, StepsMeasure};
+pub use measure::{BasinMeasure, CriterionMeasure, FixedPointsMeasure, Measure, StepsMeasure};
 pub use sweep::{
     linspace, mask_iou, par_map, sweep, Criterion, Grid, Progress, SweepOptions, SweepResult,
 };

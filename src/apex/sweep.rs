@@ -19,6 +19,8 @@ crate::choice! {
         FixedPoints = "fixed-points": "fixed points of the apex map P_e and their stability",
         /// Both.
         Both = "both": "both; the stable region is the fixed-point rule",
+        /// The basin of attraction of the stable fixed point nearest the start apex height.
+        Basin = "basin": "basin of attraction of the stable fixed point of P_e; stable: the start apex in it",
     }
 }
 
@@ -36,7 +38,10 @@ impl Criterion {
 
     /// Whether the fixed points are computed.
     pub fn compute_fixed_points(&self) -> bool {
-        matches!(self, Criterion::FixedPoints | Criterion::Both)
+        matches!(
+            self,
+            Criterion::FixedPoints | Criterion::Both | Criterion::Basin
+        )
     }
 
     /// The criterion that computes what the two flags ask for (`None` when neither).
@@ -324,10 +329,12 @@ mod tests {
                 serde_json::to_string(&c).unwrap(),
                 format!("\"{}\"", c.name())
             );
-            assert_eq!(
-                Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
-                Some(c)
-            );
+            if c != Criterion::Basin {
+                assert_eq!(
+                    Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
+                    Some(c)
+                );
+            }
         }
         assert!("stable".parse::<Criterion>().is_err());
     }

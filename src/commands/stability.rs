@@ -348,6 +348,7 @@ fn heat_maps(
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
     let region = match measure.criterion {
         Criterion::Steps => format!("stable region (survived {max_steps} steps)"),
+        Criterion::Basin => "stable region (start apex in the basin)".to_string(),
         _ => "stable region (stable fixed point)".to_string(),
     };
     let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
@@ -382,6 +383,24 @@ fn heat_maps(
                 .map(|c| c.output.1.as_ref().and_then(|o| o.slope).map(f64::abs))
                 .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
+            value_range: Some((0.0, 1.0)),
+            ..base.clone()
+        });
+    }
+    if measure.criterion == Criterion::Basin {
+        maps.push(HeatMap {
+            title: "basin of attraction of the stable fixed point".into(),
+            values: r
+                .cells
+                .iter()
+                .map(|c| {
+                    c.output
+                        .2
+                        .as_ref()
+                        .and_then(|o| o.fixed_point.map(|_| o.fraction()))
+                })
+                .collect(),
+            colorbar_label: "basin width / admissible range of apex heights".into(),
             value_range: Some((0.0, 1.0)),
             ..base
         });

@@ -355,7 +355,7 @@ fn criterion_names_round_trip() {
     let e = "fixed_points".parse::<Criterion>().unwrap_err();
     assert!(
         e.to_string()
-            .contains("expected steps, fixed-points or both"),
+            .contains("expected steps, fixed-points, both or basin"),
         "{e}"
     );
 }
