@@ -2,7 +2,8 @@
 //! energy, stiffness and angle of attack, with their slopes and stability.
 
 use crate::cli::{CliError, FixedPointsArgs};
-use hopsim::apex::{FixedPointOptions, FixedPointSearch};
+use hopsim::apex::basin::{basins, Basin};
+use hopsim::apex::{BasinOptions, FixedPointOptions, FixedPointSearch};
 use hopsim::export::json_bytes;
 use hopsim::model::alpha0_deg_from_vertical;
 use hopsim::scenario::Scenario;
@@ -23,6 +24,12 @@ pub struct FixedPointReport {
     pub stable: bool,
     pub loss_of_stability: Option<&'static str>,
     pub residual: f64,
+    /// The lower end of the basin of attraction, in m (stable fixed points of `fixed-points`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basin_low_m: Option<f64>,
+    /// The upper end of the basin of attraction, in m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basin_high_m: Option<f64>,
 }
 
 /// What `hopsim fixed-points --json` prints.
@@ -73,9 +80,21 @@ impl FixedPointsReport {
                     stable: p.stable,
                     loss_of_stability: p.loss_of_stability(),
                     residual: p.residual,
+                    basin_low_m: None,
+                    basin_high_m: None,
                 })
                 .collect(),
         }
+    }
+
+    /// The report with the basins of attraction (one per fixed point, `None` for unstable
+    /// ones) of a runner with leg length `l0` m.
+    pub fn with_basins(mut self, basins: &[Option<Basin>], l0: f64) -> Self {
+        for (p, b) in self.fixed_points.iter_mut().zip(basins) {
+            p.basin_low_m = b.map(|b| b.low.height * l0);
+            p.basin_high_m = b.map(|b| b.high.height * l0);
+        }
+        self
     }
 
     /// The table printed without `--json`.
@@ -131,8 +150,10 @@ pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
-    let r = m.apex_map(&s).fixed_points(&FixedPointOptions::default());
-    let report = FixedPointsReport::new(&s, d, &m, &r);
+    let map = m.apex_map(&s);
+    let r = map.fixed_points(&FixedPointOptions::default());
+    let b = basins(&map, &r, &BasinOptions::default());
+    let report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
