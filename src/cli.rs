@@ -32,6 +32,8 @@ pub enum Command {
     ReturnMap(ReturnMapArgs),
     /// Stability region over a (stiffness, angle of attack) grid: CSV, heat maps and a summary.
     Stability(StabilityArgs),
+    /// What runs from a grid of start apexes do (converge, survive, fail), with the exact basin of attraction.
+    Basin(commands::basin::BasinArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -294,6 +296,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::FixedPoints(a) => commands::fixed_points::execute(&a),
         Command::ReturnMap(a) => commands::return_map::execute(&a),
         Command::Stability(a) => commands::stability::execute(&a),
+        Command::Basin(a) => commands::basin::execute(&a),
     }
 }
 

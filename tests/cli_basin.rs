@@ -3,7 +3,7 @@
 //! against runs of the apex map from just inside and just outside the reported ends.
 
 mod common;
-use common::{repo, stdout_of};
+use common::{hopsim, repo, stdout_of};
 use hopsim::apex::ApexMap;
 use hopsim::model::Apex;
 use hopsim::scenario::Scenario;
@@ -118,4 +118,110 @@ fn fixed_points_json_has_the_basin_of_each_stable_fixed_point() {
     // The table is unchanged by the basins.
     let t = String::from_utf8(stdout_of(&["fixed-points", &seyfarth()])).unwrap();
     assert!(!t.contains("basin"), "{t}");
+}
+
+#[test]
+fn basin_chart_agrees_with_the_exact_basin_on_the_energy_level() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let s = seyfarth();
+    let summary = |extra: &[&str]| -> Value {
+        let mut args = vec!["basin", s.as_str(), "--out", out, "--json", "--no-plots"];
+        args.extend(extra);
+        serde_json::from_slice(&stdout_of(&args)).unwrap()
+    };
+    let v = summary(&[
+        "--heights",
+        "0.95:1.45:11",
+        "--speeds",
+        "3:6:7",
+        "--steps",
+        "60",
+    ]);
+    assert_eq!(v["cells"], 77);
+    assert_eq!(
+        v["converged"].as_u64().unwrap()
+            + v["survived"].as_u64().unwrap()
+            + v["failed"].as_u64().unwrap(),
+        77
+    );
+    let fails: u64 = v["failures"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|n| n.as_u64().unwrap())
+        .sum();
+    assert_eq!(fails, v["failed"].as_u64().unwrap());
+    // The exact basin on the start apex's energy level is that of fixed-points --json.
+    let fp: Value = serde_json::from_slice(&stdout_of(&["fixed-points", &s, "--json"])).unwrap();
+    let (low, high) = (
+        v["basin_low_m"].as_f64().unwrap(),
+        v["basin_high_m"].as_f64().unwrap(),
+    );
+    assert_eq!(low, fp["fixed_points"][0]["basin_low_m"].as_f64().unwrap());
+    assert_eq!(
+        high,
+        fp["fixed_points"][0]["basin_high_m"].as_f64().unwrap()
+    );
+    assert_eq!(v["basin_high_bound"], "fixed_point");
+    assert_eq!(v["start_in_basin"], true);
+
+    // The CSV: one row per start, speed-major.
+    let csv = std::fs::read_to_string(format!("{out}/seyfarth2002/basin_numerical.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next(),
+        Some("apex_height_m,apex_speed_m_s,outcome,steps,failure")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 77);
+    assert_eq!((rows[0][0], rows[0][1]), ("0.95", "3"));
+    assert_eq!((rows[1][0], rows[1][1]), ("1", "3"));
+    assert!((rows[11][1].parse::<f64>().unwrap() - 3.5).abs() < 1e-12);
+    for r in &rows {
+        let steps: usize = r[3].parse().unwrap();
+        match r[2] {
+            "converged" => assert!(r[4].is_empty() && steps <= 60),
+            "survived" => assert!(r[4].is_empty() && steps == 60),
+            "failed" => assert!(!r[4].is_empty() && steps < 60),
+            o => panic!("outcome {o}"),
+        }
+    }
+
+    // Single starts on the energy level (e = 1 + 25 / (2 g) in m at l0 = 1 m): just inside
+    // the upper end the run converges, just outside it fails.
+    let e = 1.0 + 0.5 * 25.0 / 9.81;
+    let at = |h: f64| {
+        let v = (2.0 * 9.81 * (e - h)).sqrt();
+        let (hs, vs) = (format!("{h}:{h}:1"), format!("{v}:{v}:1"));
+        let r = summary(&["--heights", &hs, "--speeds", &vs, "--steps", "200"]);
+        (
+            r["converged"].as_u64().unwrap(),
+            r["failed"].as_u64().unwrap(),
+        )
+    };
+    assert_eq!(at(high - 1e-4), (1, 0));
+    assert_eq!(at(high + 1e-4), (0, 1));
+    assert_eq!(at(low + 1e-4), (1, 0));
+}
+
+#[test]
+fn basin_input_errors_name_the_flag() {
+    let s = seyfarth();
+    for (args, says) in [
+        (vec!["--steps", "0"], "--steps"),
+        (vec!["--heights", "0:1:3"], "--heights"),
+        (vec!["--speeds", "5:4:3"], "--speeds"),
+        (vec!["--heights", "1:2"], "--heights"),
+        (
+            vec!["--heights", "0.9:1.5:2000", "--speeds", "1:5:2000"],
+            "at most",
+        ),
+    ] {
+        let mut all = vec!["basin", s.as_str(), "--no-plots"];
+        all.extend(&args);
+        let out = hopsim().args(&all).assert().code(2).get_output().clone();
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
 }

@@ -801,7 +801,7 @@ mod tests {
         // y -> c - 0.8 (y - c), c = 1.5, defined below 1.8 only: the upper end is that edge,
         // the lower one its preimage 1.5 - 0.3 / 0.8 = 1.125.
         fn f(y: f64) -> Option<f64> {
-            (y < 1.8).then(|| 1.5 - 0.8 * (y - 1.5))
+            (y < 1.8).then_some(1.5 - 0.8 * (y - 1.5))
         }
         let map = synthetic(f, 0.5, 3.0);
         let b = map

@@ -126,6 +126,13 @@ fn color_of(v: f64, (lo, hi): (f64, f64)) -> RGBColor {
     ViridisRGB.get_color(t as f32)
 }
 
+/// The colour of a heat-map cell of value `v` on the colour scale `lo..hi` (viridis,
+/// saturating outside it), e.g. for legend entries of a map of category codes.
+pub fn heat_color(v: f64, range: (f64, f64)) -> (u8, u8, u8) {
+    let c = color_of(v, range);
+    (c.0, c.1, c.2)
+}
+
 /// Draws one heat map (header, map with overlays and legend, colour bar) into `area`.
 pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,

@@ -29,7 +29,7 @@ mod output;
 
 use std::path::{Path, PathBuf};
 
-pub use heatmap::mask_outline;
+pub use heatmap::{heat_color, mask_outline};
 pub use output::save;
 
 /// Axis scale. `Log` needs positive values; non-positive points are dropped.
