@@ -7,6 +7,7 @@ pub mod fixed_point;
 pub mod map;
 pub mod measure;
 pub mod sweep;
+pub mod viability;
 
 pub use basin::{
     Basin, BasinBound, BasinOptions, BoundKind, ChartCell, ChartOptions, StartOutcome,
