@@ -31,6 +31,12 @@ crate::choice! {
     }
 }
 
+impl Default for FailureSet {
+    fn default() -> Self {
+        FailureSet::Hopsim
+    }
+}
+
 crate::choice! {
     /// The failures of vibly's SLIP model.
     pub enum ViblyFailure: "vibly failure" {

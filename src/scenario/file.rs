@@ -6,10 +6,13 @@
 //! Every field is optional in the type, required ones included, so that a missing key is
 //! reported with what it should hold rather than as a bare deserialisation error.
 
-use super::grid::{Alpha0DegRange, AlphaRadRange, Criterion, KRange, KnPerMRange};
+use super::grid::{
+    Alpha0DegRange, AlphaRadRange, Criterion, KRange, KnPerMRange, SRange, SignedAlphaDegRange,
+};
 use super::values::{
     AngleDeg, AngleRad, Positive, SampleRate, StabilitySteps, Steps, Symmetric, Tolerance,
 };
+use crate::apex::viability::FailureSet;
 use crate::integrate::Backend;
 use crate::stance::Dynamics;
 use serde::Deserialize;
@@ -34,6 +37,8 @@ pub struct ScenarioFile {
     pub output: Option<OutputTable>,
     /// `[stability]`.
     pub stability: Option<StabilityTable>,
+    /// `[viability]`.
+    pub viability: Option<ViabilityTable>,
 }
 
 /// `[body]`: the runner.
@@ -130,4 +135,16 @@ pub struct StabilityTable {
     pub steps: Option<StabilitySteps>,
     /// `stability.criterion`.
     pub criterion: Option<Criterion>,
+}
+
+/// `[viability]`: the grid of `hopsim viability`, both axes required.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViabilityTable {
+    /// `viability.s`.
+    pub s: Option<SRange>,
+    /// `viability.alpha_deg`.
+    pub alpha_deg: Option<SignedAlphaDegRange>,
+    /// `viability.failure_set`.
+    pub failure_set: Option<FailureSet>,
 }

@@ -218,6 +218,22 @@ pub enum AxisError {
         /// The last value.
         to: f64,
     },
+    /// A normalised apex height axis `s` not inside (0, 1).
+    #[error("expected normalised apex heights s = y / e in (0, 1), got {from}..{to}")]
+    NormalisedHeight {
+        /// The first value.
+        from: f64,
+        /// The last value.
+        to: f64,
+    },
+    /// A signed angle axis (degrees from the vertical) not inside (-90, 90).
+    #[error("expected angles of attack from the vertical in (-90, 90) degrees, got {from}..{to}")]
+    SignedAlphaDeg {
+        /// The first value.
+        from: f64,
+        /// The last value.
+        to: f64,
+    },
 }
 
 /// The stiffness axis of a stability grid.
@@ -310,6 +326,39 @@ impl AngleAxis {
     }
 }
 
+/// An axis of a viability grid.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViabilityAxis {
+    /// Normalised apex heights `s = y / e`, in (0, 1).
+    S(Range),
+    /// Angles of attack from the vertical in degrees, in (-90, 90) (negative: foot behind).
+    AlphaDeg(Range),
+}
+
+impl ViabilityAxis {
+    /// The range as given.
+    pub fn range(&self) -> &Range {
+        match self {
+            ViabilityAxis::S(r) | ViabilityAxis::AlphaDeg(r) => r,
+        }
+    }
+
+    /// Checks that the values lie inside the axis's open interval.
+    pub fn validate(&self) -> Result<(), AxisError> {
+        let &Range { from, to, .. } = self.range();
+        match self {
+            ViabilityAxis::S(_) if !(from > 0.0 && to < 1.0) => {
+                Err(AxisError::NormalisedHeight { from, to })
+            }
+            ViabilityAxis::AlphaDeg(_) if !(from > -90.0 && to < 90.0) => {
+                Err(AxisError::SignedAlphaDeg { from, to })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 macro_rules! axis_range {
     ($(#[$doc:meta])* $name:ident => $axis:ident :: $variant:ident) => {
         $(#[$doc])*
@@ -362,6 +411,15 @@ axis_range!(
 axis_range!(
     /// An angle axis from the vertical in radians (`stability.alpha_rad`): in (0, pi/2).
     AlphaRadRange => AngleAxis::AlphaRad
+);
+
+axis_range!(
+    /// A normalised apex height axis (`viability.s`): in (0, 1).
+    SRange => ViabilityAxis::S
+);
+axis_range!(
+    /// A signed angle axis from the vertical in degrees (`viability.alpha_deg`): in (-90, 90).
+    SignedAlphaDegRange => ViabilityAxis::AlphaDeg
 );
 
 /// Why a stability grid is not admissible.
@@ -439,5 +497,44 @@ impl StabilityGrid {
             .range()
             .count
             .saturating_mul(self.angle.range().count)
+    }
+}
+
+/// The grid and failure rules of a viability computation (`[viability]`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ViabilitySpec {
+    /// Normalised apex heights `s = y / e`.
+    pub s: Range,
+    /// Angles of attack from the vertical, degrees.
+    pub alpha_deg: Range,
+    /// Which failure rules.
+    pub failure_set: crate::apex::viability::FailureSet,
+}
+
+impl ViabilitySpec {
+    /// A validated grid: `s` in (0, 1), angles in (-90, 90) degrees, at most
+    /// [`MAX_GRID_CELLS`] pairs.
+    pub fn new(
+        s: Range,
+        alpha_deg: Range,
+        failure_set: crate::apex::viability::FailureSet,
+    ) -> Result<Self, GridError> {
+        ViabilityAxis::S(s).validate().map_err(GridError::Axis)?;
+        ViabilityAxis::AlphaDeg(alpha_deg)
+            .validate()
+            .map_err(GridError::Axis)?;
+        let cells = s.count.saturating_mul(alpha_deg.count);
+        if cells > MAX_GRID_CELLS {
+            return Err(GridError::Cells {
+                stiffnesses: s.count,
+                angles: alpha_deg.count,
+                cells,
+            });
+        }
+        Ok(ViabilitySpec {
+            s,
+            alpha_deg,
+            failure_set,
+        })
     }
 }

@@ -328,6 +328,34 @@ pub static KEYS: &[Key] = &[
         default: KeyDefault::Value("\"both\""),
         expected: "one of \"steps\", \"fixed-points\", \"both\", \"basin\"",
     },
+    Key {
+        name: "viability",
+        meaning: "default grid of `hopsim viability`: normalised apex heights by angles of attack",
+        values: "table",
+        default: KeyDefault::Rule("optional (else the axes are flags)"),
+        expected: "a table [viability] with s and alpha_deg",
+    },
+    Key {
+        name: "viability.s",
+        meaning: "state axis: normalised apex height `s = y / e` at the start apex's energy `e`",
+        values: "range `\"A:B:N\"`, in (0, 1)",
+        default: KeyDefault::Required,
+        expected: "a range \"A:B:N\" of normalised apex heights in (0, 1)",
+    },
+    Key {
+        name: "viability.alpha_deg",
+        meaning: "action axis: angle of attack from the VERTICAL, chosen anew at each apex (negative: foot behind the hip)",
+        values: "range `\"A:B:N\"`, degrees, in (-90, 90)",
+        default: KeyDefault::Required,
+        expected: "a range \"A:B:N\" of angles from the vertical in degrees, in (-90, 90)",
+    },
+    Key {
+        name: "viability.failure_set",
+        meaning: "the failure rules",
+        values: "`\"hopsim\"` or `\"vibly\"`",
+        default: KeyDefault::Value("\"hopsim\""),
+        expected: "one of \"hopsim\", \"vibly\"",
+    },
 ];
 
 /// The entry of the dotted `name`, if it is a key of scenario files.
@@ -393,6 +421,7 @@ mod tests {
         }
         check::<crate::stance::Dynamics>("simulation.dynamics");
         check::<crate::apex::Criterion>("stability.criterion");
+        check::<crate::apex::viability::FailureSet>("viability.failure_set");
     }
 
     #[test]
@@ -444,7 +473,8 @@ mod tests {
                 "start",
                 "simulation",
                 "output",
-                "stability"
+                "stability",
+                "viability"
             ]
         );
         let out: Vec<&str> = children("output").map(|k| k.leaf()).collect();

@@ -184,6 +184,7 @@ mod tests {
             ("simulation", serde_message::<SimulationTable>("zzz = 1")),
             ("output", serde_message::<OutputTable>("zzz = 1")),
             ("stability", serde_message::<StabilityTable>("zzz = 1")),
+            ("viability", serde_message::<ViabilityTable>("zzz = 1")),
         ];
         for (table, serde) in cases {
             let ours = Problem::UnknownKey {
@@ -205,7 +206,15 @@ mod tests {
             .collect();
         assert_eq!(
             tables,
-            ["body", "leg", "start", "simulation", "output", "stability"]
+            [
+                "body",
+                "leg",
+                "start",
+                "simulation",
+                "output",
+                "stability",
+                "viability"
+            ]
         );
     }
 

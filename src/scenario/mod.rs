@@ -26,6 +26,11 @@
 //! [stability]                # optional: the default grid of `hopsim stability`
 //! k_kn_per_m = "5:50:46"     # or K = "A:B:N"
 //! alpha0_deg = "50:80:31"    # or alpha_rad = "A:B:N"
+//!
+//! [viability]                # optional: the default grid of `hopsim viability`
+//! s = "0.1:0.995:180"        # normalised apex heights y / e
+//! alpha_deg = "-10:70:161"   # angles of attack from the vertical, negative allowed
+//! failure_set = "vibly"      # optional, or "hopsim"
 //! ```
 //!
 //! What every key means, its unit, admissible values and default are in one table, [`KEYS`]
@@ -75,10 +80,12 @@ mod values;
 pub use error::{Location, Problem, ScenarioError};
 pub use file::{
     BodyTable, LegTable, OutputTable, ScenarioFile, SimulationTable, StabilityTable, StartTable,
+    ViabilityTable,
 };
 pub use grid::{
     parse_range, Alpha0DegRange, AlphaRadRange, AngleAxis, AxisError, Criterion, GridError, KRange,
-    KnPerMRange, NamedRangeError, Range, RangeError, StabilityGrid, StiffnessAxis,
+    KnPerMRange, NamedRangeError, Range, RangeError, SRange, SignedAlphaDegRange, StabilityGrid,
+    StiffnessAxis, ViabilityAxis, ViabilitySpec,
 };
 pub use keys::{Key, KeyDefault, KEYS};
 pub use values::{
@@ -195,6 +202,8 @@ pub struct Scenario {
     pub plots: bool,
     /// The default stability grid, if the file has a `[stability]` table.
     pub stability: Option<StabilityGrid>,
+    /// The default viability grid, if the file has a `[viability]` table.
+    pub viability: Option<ViabilitySpec>,
 }
 
 impl Scenario {

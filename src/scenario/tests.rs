@@ -1069,6 +1069,10 @@ sample_rate_hz = 1000.0
 k_kn_per_m = \"5:50:4\"
 alpha0_deg = \"50:80:3\"
 steps = 24
+[viability]
+s = \"0.1:0.9:5\"
+alpha_deg = \"-10:70:5\"
+failure_set = \"vibly\"
 ";
 
 /// `FULL` with the line starting `old` (the first one) replaced by `new`.
@@ -1356,7 +1360,7 @@ fn table_defaults_are_the_defaults() {
             assert_ne!(given, plain, "{}", k.name);
         }
     }
-    assert_eq!(checked, 11);
+    assert_eq!(checked, 12);
 }
 
 #[test]
@@ -1412,4 +1416,62 @@ fn a_file_built_in_code_becomes_a_scenario() {
             physical: false
         })
     );
+}
+
+#[test]
+fn viability_table_is_read_and_checked() {
+    use crate::apex::viability::FailureSet;
+    let v = parse(FULL).unwrap().viability.unwrap();
+    assert_eq!((v.s.from, v.s.to, v.s.count), (0.1, 0.9, 5));
+    assert_eq!((v.alpha_deg.from, v.alpha_deg.count), (-10.0, 5));
+    assert_eq!(v.failure_set, FailureSet::Vibly);
+    let base = FULL.split("[viability]").next().unwrap().to_string();
+    assert_eq!(parse(&base).unwrap().viability, None);
+    let with = |t: &str| parse(&format!("{base}[viability]\n{t}\n"));
+    let v = with("s = \"0.2:0.8:7\"\nalpha_deg = \"0:60:4\"").unwrap();
+    assert_eq!(v.viability.unwrap().failure_set, FailureSet::Hopsim);
+    for (text, key, says) in [
+        (
+            "s = \"0:0.8:7\"\nalpha_deg = \"0:60:4\"",
+            "viability.s",
+            "in (0, 1)",
+        ),
+        (
+            "s = \"0.2:1:7\"\nalpha_deg = \"0:60:4\"",
+            "viability.s",
+            "in (0, 1)",
+        ),
+        (
+            "s = \"0.2:0.8:7\"\nalpha_deg = \"-90:60:4\"",
+            "viability.alpha_deg",
+            "(-90, 90)",
+        ),
+        (
+            "s = \"0.2:0.8\"\nalpha_deg = \"0:60:4\"",
+            "viability.s",
+            "A:B:N",
+        ),
+        ("alpha_deg = \"0:60:4\"", "viability.s", "missing"),
+        ("s = \"0.2:0.8:7\"", "viability.alpha_deg", "missing"),
+        (
+            "s = \"0.2:0.8:7\"\nalpha_deg = \"0:60:4\"\nfailure_set = \"both\"",
+            "viability.failure_set",
+            "one of \"hopsim\", \"vibly\"",
+        ),
+        (
+            "s = \"0.1:0.9:2000\"\nalpha_deg = \"0:60:1000\"",
+            "viability",
+            "at most",
+        ),
+        (
+            "s = \"0.2:0.8:7\"\nalpha_deg = \"0:60:4\"\nbeta = 1",
+            "viability.beta",
+            "unknown",
+        ),
+    ] {
+        let e = with(text).unwrap_err();
+        assert_eq!(e.key(), Some(key), "{text}: {e}");
+        assert!(e.to_string().contains(says), "{text}: {e}");
+        assert!(e.location().is_some(), "{text}: {e}");
+    }
 }

@@ -3,8 +3,8 @@
 //! grid. Single values were checked by their types when the file was read.
 
 use super::error::{Location, Problem, ScenarioError};
-use super::file::{ScenarioFile, StabilityTable, StartTable};
-use super::grid::{Criterion, StabilityGrid};
+use super::file::{ScenarioFile, StabilityTable, StartTable, ViabilityTable};
+use super::grid::{Criterion, StabilityGrid, ViabilitySpec};
 use super::keys;
 use super::load::Locator;
 use super::values::Positive;
@@ -161,6 +161,9 @@ pub(super) fn scenario(
     // [stability]
     let stability = f.stability.map(|t| stability_grid(&c, &t)).transpose()?;
 
+    // [viability]
+    let viability = f.viability.map(|t| viability_grid(&c, &t)).transpose()?;
+
     let name = match f.name {
         Some(n) => {
             // The name becomes a folder under the output directory: one plain path component.
@@ -201,6 +204,7 @@ pub(super) fn scenario(
             .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get()),
         plots: out.plots.unwrap_or(true),
         stability,
+        viability,
     })
 }
 
@@ -335,4 +339,14 @@ fn stability_grid(
         t.criterion.unwrap_or(Criterion::Both),
     )
     .map_err(|e| c.err("stability", Problem::Grid(e), c.at.at("stability")))
+}
+
+fn viability_grid(
+    c: &Checker<'_, '_, '_>,
+    t: &ViabilityTable,
+) -> Result<ViabilitySpec, ScenarioError> {
+    let s = c.required("viability.s", t.s)?.range();
+    let alpha = c.required("viability.alpha_deg", t.alpha_deg)?.range();
+    ViabilitySpec::new(s, alpha, t.failure_set.unwrap_or_default())
+        .map_err(|e| c.err("viability", Problem::Grid(e), c.at.at("viability")))
 }
