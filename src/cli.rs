@@ -34,6 +34,8 @@ pub enum Command {
     Stability(StabilityArgs),
     /// What runs from a grid of start apexes do (converge, survive, fail), with the exact basin of attraction.
     Basin(commands::basin::BasinArgs),
+    /// Viability kernel over normalised apex height x angle of attack at the scenario's energy.
+    Viability(commands::viability::ViabilityArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -297,6 +299,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::ReturnMap(a) => commands::return_map::execute(&a),
         Command::Stability(a) => commands::stability::execute(&a),
         Command::Basin(a) => commands::basin::execute(&a),
+        Command::Viability(a) => commands::viability::execute(&a),
     }
 }
 

@@ -8,6 +8,7 @@ pub mod return_map;
 pub mod run;
 pub mod solve;
 pub mod stability;
+pub mod viability;
 
 use crate::cli::CliError;
 use hopsim::export;

@@ -1,0 +1,305 @@
+//! `hopsim viability`: the viability kernel of the apex map at a scenario's energy over a grid
+//! of normalised apex heights and angles of attack (chosen anew at each apex), with hopsim's or
+//! vibly's failure set; CSV, a figure of the state-action space and a summary.
+
+use crate::cli::{ChoiceParser, CliError};
+use crate::commands::{prepare, write};
+use anyhow::anyhow;
+use clap::Args;
+use hopsim::apex::viability::{viability, FailureSet, Viability, ViabilityGrid};
+use hopsim::apex::ApexMap;
+use hopsim::export::{csv_table, json_bytes};
+use hopsim::plot::{self, heat_color, Figure, HeatMap, Marker, Series};
+use hopsim::scenario::{parse_range, Range, Scenario, ViabilitySpec};
+use hopsim::setting::{self, MapSetting};
+use hopsim::table::Table;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+/// Arguments of `hopsim viability`.
+#[derive(Debug, Args)]
+pub struct ViabilityArgs {
+    /// Scenario file (TOML): body, leg stiffness, dynamics and the start apex, whose energy the
+    /// grid is at; its `[viability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
+    #[arg(long, value_name = "A:B:N")]
+    pub states: Option<String>,
+    /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
+    /// (negative: the foot lands behind the hip).
+    #[arg(long = "alpha-deg", value_name = "A:B:N", allow_hyphen_values = true)]
+    pub alpha_deg: Option<String>,
+    /// The failure rules (default: `viability.failure_set`, or hopsim).
+    #[arg(long = "failure-set", value_name = "SET", value_parser = ChoiceParser::<FailureSet>::new())]
+    pub failure_set: Option<FailureSet>,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Write no plots (CSV only).
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    scenario: String,
+    dynamics: &'static str,
+    #[serde(rename = "K")]
+    k: f64,
+    /// System energy of the start apex (units of `m g l0`).
+    energy: f64,
+    failure_set: &'static str,
+    states: usize,
+    angles: usize,
+    pairs: usize,
+    failed_pairs: usize,
+    viable_pairs: usize,
+    viable_states: usize,
+    measure_max: f64,
+    /// Pruning passes.
+    iterations: usize,
+    /// Failed pairs per failure.
+    failures: BTreeMap<&'static str, usize>,
+    start_s: f64,
+    start_measure: f64,
+    start_viable_alpha_deg: Option<[f64; 2]>,
+    csv: PathBuf,
+    out_dir: PathBuf,
+}
+
+/// The grid from the flags and the scenario's `[viability]` table; errors name the flag or key.
+fn resolve(a: &ViabilityArgs, s: &Scenario) -> Result<ViabilitySpec, CliError> {
+    let file = s.source.display();
+    let table = s.viability.as_ref();
+    let range = |flag: &str, text: &Option<String>, from_table: Option<Range>, key: &str| match (
+        text, from_table,
+    ) {
+        (Some(t), _) => parse_range(flag, t).map_err(|e| CliError::input(anyhow!("{e}"))),
+        (None, Some(r)) => Ok(r),
+        (None, None) => Err(CliError::input(anyhow!(
+            "no {key} axis: give {flag} A:B:N, or set viability.{key} in {file}"
+        ))),
+    };
+    let states = range("--states", &a.states, table.map(|t| t.s), "s")?;
+    let alpha = range(
+        "--alpha-deg",
+        &a.alpha_deg,
+        table.map(|t| t.alpha_deg),
+        "alpha_deg",
+    )?;
+    let set = a
+        .failure_set
+        .or(table.map(|t| t.failure_set))
+        .unwrap_or_default();
+    ViabilitySpec::new(states, alpha, set).map_err(|e| {
+        let what = match (&e, a.states.is_some(), a.alpha_deg.is_some()) {
+            (hopsim::scenario::GridError::Axis(x), st, al) => {
+                let on_s = matches!(x, hopsim::scenario::AxisError::NormalisedHeight { .. });
+                match (on_s, st, al) {
+                    (true, true, _) => "--states".to_string(),
+                    (true, false, _) => format!("{file}: viability.s"),
+                    (false, _, true) => "--alpha-deg".to_string(),
+                    (false, _, false) => format!("{file}: viability.alpha_deg"),
+                }
+            }
+            _ => "--states x --alpha-deg".to_string(),
+        };
+        CliError::input(anyhow!("{what}: {e}"))
+    })
+}
+
+pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let spec = resolve(a, &s)?;
+    let d = s.dynamics;
+    let m = MapSetting::of(&s, d).map_err(CliError::input)?;
+    let dir = a.out.join(&s.name);
+    prepare(&dir)?;
+    let alpha_deg = spec.alpha_deg.values();
+    let grid = ViabilityGrid {
+        s: spec.s.values(),
+        alpha: alpha_deg.iter().map(|x| x.to_radians()).collect(),
+    };
+    let map = ApexMap::new(setting::stance(&s, d), m.leg(), m.energy);
+    let v = viability(&map, &grid, spec.failure_set, &());
+
+    // The start state's own row (it is generally off the grid).
+    let start = s.start_apex();
+    let start_s = start.height / start.energy();
+    let row = v.row(&map, start_s);
+    let viable_at_start: Vec<f64> = row
+        .iter()
+        .zip(&alpha_deg)
+        .filter(|((_, ok), _)| *ok)
+        .map(|(_, &a)| a)
+        .collect();
+    let start_measure = viable_at_start.len() as f64 / alpha_deg.len() as f64;
+    let start_range = match (viable_at_start.first(), viable_at_start.last()) {
+        (Some(&lo), Some(&hi)) => Some([lo, hi]),
+        _ => None,
+    };
+
+    write(
+        &dir,
+        "viability.csv",
+        &csv_table(&table(&v, &alpha_deg)).map_err(CliError::runtime)?,
+    )?;
+    if s.plots && !a.no_plots {
+        let fig = figure(&s, &m, &v, &alpha_deg, start_s);
+        plot::save(&Figure::Heat(fig), &dir.join("viability")).map_err(CliError::runtime)?;
+    }
+
+    let k = &v.kernel;
+    let mut failures = BTreeMap::new();
+    for t in &v.transitions {
+        if let Some(f) = t.failure {
+            *failures.entry(f.name()).or_insert(0) += 1;
+        }
+    }
+    let summary = Summary {
+        scenario: s.name.clone(),
+        dynamics: d.name(),
+        k: m.k,
+        energy: m.energy,
+        failure_set: spec.failure_set.name(),
+        states: grid.s.len(),
+        angles: grid.alpha.len(),
+        pairs: grid.pairs(),
+        failed_pairs: v.transitions.iter().filter(|t| t.failure.is_some()).count(),
+        viable_pairs: k.viable_pairs.iter().filter(|&&p| p).count(),
+        viable_states: k.viable_states.iter().filter(|&&p| p).count(),
+        measure_max: k.measure.iter().copied().fold(0.0, f64::max),
+        iterations: k.iterations,
+        failures,
+        start_s,
+        start_measure,
+        start_viable_alpha_deg: start_range,
+        csv: dir.join("viability.csv"),
+        out_dir: dir.clone(),
+    };
+    if a.json {
+        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        println!(
+            "{}: {} dynamics, K = {:.4}, energy e = {:.6}, {} failure set: {} states x {} angles = {} pairs",
+            s.name, d, m.k, m.energy, summary.failure_set, summary.states, summary.angles, summary.pairs
+        );
+        println!(
+            "  {} failed, {} viable pairs; {} viable states; largest measure {:.4} ({} pruning passes)",
+            summary.failed_pairs,
+            summary.viable_pairs,
+            summary.viable_states,
+            summary.measure_max,
+            summary.iterations
+        );
+        match start_range {
+            Some([lo, hi]) => println!(
+                "  start state s = {start_s:.4}: measure {start_measure:.4}, viable angles {lo} to {hi} deg from vertical"
+            ),
+            None => println!("  start state s = {start_s:.4}: not viable"),
+        }
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}
+
+/// The CSV: one row per pair, state-major (the angles of the first state, then the next).
+fn table(v: &Viability, alpha_deg: &[f64]) -> Table {
+    let mut t = Table::new(["s", "alpha_deg", "failed", "next_s", "viable"]);
+    let na = alpha_deg.len();
+    for (i, tr) in v.transitions.iter().enumerate() {
+        t.rows.push(vec![
+            v.grid.s[i / na].into(),
+            alpha_deg[i % na].into(),
+            tr.failure.is_some().into(),
+            tr.next_s.into(),
+            v.kernel.viable_pairs[i].into(),
+        ]);
+    }
+    t
+}
+
+/// The state-action space: each pair coloured by its category (failed, by failure; survives a
+/// step but leaves the viable set; viable), with the measure of each state and the start state.
+fn figure(s: &Scenario, m: &MapSetting, v: &Viability, alpha_deg: &[f64], start_s: f64) -> HeatMap {
+    // Categories: the failures that occur (sorted by name), then not viable, then viable.
+    let mut names: Vec<&'static str> = v
+        .transitions
+        .iter()
+        .filter_map(|t| t.failure.map(|f| f.name()))
+        .collect();
+    names.sort_unstable();
+    names.dedup();
+    let category = |i: usize| -> usize {
+        match v.transitions[i].failure {
+            Some(f) => names.iter().position(|n| *n == f.name()).unwrap_or(0),
+            None if v.kernel.viable_pairs[i] => names.len() + 1,
+            None => names.len(),
+        }
+    };
+    let top = names.len() + 1;
+    let range = (0.0, top.max(1) as f64);
+    let label = |k: usize| -> String {
+        if k < names.len() {
+            format!("{k}: failed: {}", names[k])
+        } else if k == names.len() {
+            format!("{k}: not viable (leaves the viable set)")
+        } else {
+            format!("{k}: viable")
+        }
+    };
+    let mut overlay: Vec<Series> = (0..=top)
+        .rev()
+        .map(|k| {
+            Series::markers(label(k), Vec::new(), Marker::FilledCircle)
+                .with_color(heat_color(k as f64, range))
+        })
+        .collect();
+    let (a0, a1) = (alpha_deg[0], alpha_deg[alpha_deg.len() - 1]);
+    let span = if a1 > a0 { a1 - a0 } else { 1.0 };
+    let measure: Vec<(f64, f64)> = v
+        .grid
+        .s
+        .iter()
+        .zip(&v.kernel.measure)
+        .map(|(&x, &q)| (x, a0 + q * span))
+        .collect();
+    overlay.push(
+        Series::line(
+            "measure per state (viable fraction: 0 at the bottom, 1 at the top)",
+            measure,
+        )
+        .with_color((255, 255, 255)),
+    );
+    overlay.push(
+        Series::dashed(
+            format!("start state s = {start_s:.3}"),
+            vec![(start_s, a0), (start_s, a1)],
+        )
+        .with_color((255, 0, 0)),
+    );
+    HeatMap {
+        title: format!("Viable set, {} failure set", v.failure_set),
+        subtitle: format!(
+            "{}, {} dynamics, K = {:.2}, energy e = {:.4} (m g l0)",
+            s.name, m.dynamics, m.k, m.energy
+        ),
+        x_label: "normalised apex height s = y / e".into(),
+        y_label: "angle of attack (deg, from vertical)".into(),
+        x_values: v.grid.s.clone(),
+        y_values: alpha_deg.to_vec(),
+        // values[iy * nx + ix]: rows by angle, columns by state.
+        values: (0..alpha_deg.len())
+            .flat_map(|j| (0..v.grid.s.len()).map(move |i| (i, j)))
+            .map(|(i, j)| Some(category(i * alpha_deg.len() + j) as f64))
+            .collect(),
+        colorbar_label: "category (see the legend)".into(),
+        value_range: Some(range),
+        overlay,
+    }
+}
