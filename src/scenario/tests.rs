@@ -142,8 +142,37 @@ fn every_shipped_scenario_parses() {
     names.sort();
     assert_eq!(
         names,
-        ["long_distance", "mcmahon_cheng", "seyfarth2002", "sprinter"]
+        [
+            "long_distance",
+            "mcmahon_cheng",
+            "seyfarth2002",
+            "sprinter",
+            "vibly_slip"
+        ]
     );
+}
+
+#[test]
+fn vibly_slip_values() {
+    // vibly's SLIP demo: its grid is s = linspace(0.1, 1, 181)[:-1] by alpha from -10 to 70
+    // degrees in 161 values.
+    let s = load("vibly_slip.toml");
+    assert!((s.dimensionless_stiffness().unwrap() - 8200.0 / (80.0 * 9.81)).abs() < 1e-12);
+    assert!((s.alpha_rad - 36f64.to_radians()).abs() < 1e-15);
+    let v = s.viability.unwrap();
+    let states = v.s.values();
+    assert_eq!(states.len(), 180);
+    for (i, x) in states.iter().enumerate() {
+        assert!(
+            (x - (0.1 + 0.9 * i as f64 / 180.0)).abs() < 1e-12,
+            "{i}: {x}"
+        );
+    }
+    assert_eq!(
+        (v.alpha_deg.from, v.alpha_deg.to, v.alpha_deg.count),
+        (-10.0, 70.0, 161)
+    );
+    assert_eq!(v.failure_set, crate::apex::viability::FailureSet::Vibly);
 }
 
 #[test]
