@@ -21,19 +21,15 @@ use crate::stance::StanceModel;
 use serde::{Serialize, Serializer};
 
 crate::choice! {
-    /// Which rules define the failure set.
+    /// Which rules define the failure set (default: hopsim's).
+    #[derive(Default)]
     pub enum FailureSet: "failure set" {
         /// hopsim's named failures (`stumble`, `fall`, `no_flight`, `bounce_backwards`, ...).
+        #[default]
         Hopsim = "hopsim": "hopsim's named failures (stumble, fall, no_flight, bounce_backwards, ...)",
         /// vibly's rules: the body reaches the ground, the forward speed reverses, the foot
         /// would be below the ground at the apex.
         Vibly = "vibly": "vibly's rules: the body reaches the ground, the forward speed reverses, the foot is below the ground at the apex",
-    }
-}
-
-impl Default for FailureSet {
-    fn default() -> Self {
-        FailureSet::Hopsim
     }
 }
 
