@@ -2,6 +2,7 @@
 //! name, meaning, unit and admissible values, default, and the "expected ..." phrase that error
 //! messages use. The README's key table is rendered from it ([`markdown_table`]).
 
+use crate::apex::viability::FailureSet;
 use crate::apex::Criterion;
 use crate::choice::{list_or, Choice};
 use crate::integrate::Backend;
@@ -333,6 +334,34 @@ pub static KEYS: &[Key] = &[
         default: KeyDefault::Value("\"both\""),
         expected: CHOICE,
     },
+    Key {
+        name: "viability",
+        meaning: "default grid of `hopsim viability`: normalised apex heights by angles of attack",
+        values: "table",
+        default: KeyDefault::Rule("optional (else the axes are flags)"),
+        expected: "a table [viability] with s and alpha_deg",
+    },
+    Key {
+        name: "viability.s",
+        meaning: "state axis: normalised apex height `s = y / e` at the start apex's energy `e`",
+        values: "range `\"A:B:N\"`, in (0, 1)",
+        default: KeyDefault::Required,
+        expected: "a range \"A:B:N\" of normalised apex heights in (0, 1)",
+    },
+    Key {
+        name: "viability.alpha_deg",
+        meaning: "action axis: angle of attack from the VERTICAL, chosen anew at each apex (negative: foot behind the hip)",
+        values: "range `\"A:B:N\"`, degrees, in (-90, 90)",
+        default: KeyDefault::Required,
+        expected: "a range \"A:B:N\" of angles from the vertical in degrees, in (-90, 90)",
+    },
+    Key {
+        name: "viability.failure_set",
+        meaning: "the failure rules",
+        values: CHOICE,
+        default: KeyDefault::Value("\"hopsim\""),
+        expected: CHOICE,
+    },
 ];
 
 /// The `values` and `expected` of a key whose value is a named choice: written from the
@@ -361,10 +390,12 @@ fn choice_texts(name: &str) -> Option<&'static ChoiceTexts> {
     static DYNAMICS: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Dynamics>);
     static INTEGRATOR: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Backend>);
     static CRITERION: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Criterion>);
+    static FAILURE_SET: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<FailureSet>);
     match name {
         "simulation.dynamics" => Some(&DYNAMICS),
         "simulation.integrator" => Some(&INTEGRATOR),
         "stability.criterion" => Some(&CRITERION),
+        "viability.failure_set" => Some(&FAILURE_SET),
         _ => None,
     }
 }
@@ -441,7 +472,7 @@ mod tests {
         );
         assert_eq!(
             key("stability.criterion").unwrap().values(),
-            "`\"steps\"`, `\"fixed-points\"` or `\"both\"`"
+            "`\"steps\"`, `\"fixed-points\"`, `\"both\"` or `\"basin\"`"
         );
     }
 
@@ -494,7 +525,8 @@ mod tests {
                 "start",
                 "simulation",
                 "output",
-                "stability"
+                "stability",
+                "viability"
             ]
         );
         let out: Vec<&str> = children("output").map(|k| k.leaf()).collect();
