@@ -2,7 +2,9 @@
 //! output, its table columns and its notion of "stable". Measures compose: `(A, B)` computes
 //! both, `Option<A>` computes `A` or nothing (with the same columns, left empty).
 
+use super::continuation::{continuation, ContinuationOptions, Family};
 use super::fixed_point::{FixedPoint, FixedPointOptions};
+use super::full_state::{self, FullStateFixedPoint, FullStateOptions};
 use super::map::ApexMap;
 use super::sweep::Criterion;
 use crate::model::{Apex, Body, Failure};
@@ -18,7 +20,7 @@ pub trait Measure: Sync {
 
     /// The measure of the map `map` from the start apex `start` (the map's energy is the
     /// start apex's).
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output;
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output;
 
     /// Whether the cell is in the stable region by this measure's rule; `None` when the
     /// measure has no such rule (or was not computed).
@@ -59,7 +61,7 @@ pub struct StepsOutput {
 impl Measure for StepsMeasure {
     type Output = StepsOutput;
 
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> StepsOutput {
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> StepsOutput {
         let (steps, failure) = map.survived_steps(start, self.max_steps);
         StepsOutput {
             steps,
@@ -123,7 +125,7 @@ pub struct FixedPointsOutput {
 impl Measure for FixedPointsMeasure {
     type Output = FixedPointsOutput;
 
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> FixedPointsOutput {
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> FixedPointsOutput {
         let r = map.fixed_points(&self.options);
         let nearest = r.stable_nearest(start.height).copied();
         FixedPointsOutput {
@@ -161,7 +163,7 @@ impl Measure for FixedPointsMeasure {
 impl<A: Measure> Measure for Option<A> {
     type Output = Option<A::Output>;
 
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         self.as_ref().map(|a| a.compute(map, start))
     }
 
@@ -193,7 +195,7 @@ impl<A: Measure> Measure for Option<A> {
 impl<A: Measure, B: Measure> Measure for (A, B) {
     type Output = (A::Output, B::Output);
 
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         (self.0.compute(map, start), self.1.compute(map, start))
     }
 
@@ -213,8 +215,9 @@ impl<A: Measure, B: Measure> Measure for (A, B) {
     }
 }
 
-/// The measure a [`Criterion`] names: steps, fixed points, or both, always with the columns
-/// of both (those not computed left empty), as `hopsim stability` writes them.
+/// The measure a [`Criterion`] names, as `hopsim stability` writes it: the columns of the
+/// steps and fixed-point measures always (those not computed left empty), and those of
+/// [`MinSpeedMeasure`] or [`FullStateMeasure`] only for the criteria that compute them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct CriterionMeasure {
     /// The criterion.
@@ -223,25 +226,39 @@ pub struct CriterionMeasure {
     pub steps: StepsMeasure,
     /// Settings of the fixed-point measure.
     pub fixed_points: FixedPointsMeasure,
+    /// Settings of the minimum-speed measure (criterion `min-speed`).
+    pub min_speed: MinSpeedMeasure,
+    /// Settings of the full-state measure (criterion `full-state`).
+    pub full_state: FullStateMeasure,
 }
 
 impl CriterionMeasure {
-    /// The criterion's measure with `max_steps` and default fixed-point settings.
+    /// The criterion's measure with `max_steps` and default settings otherwise.
     pub fn new(criterion: Criterion, max_steps: usize) -> Self {
         CriterionMeasure {
             criterion,
             steps: StepsMeasure { max_steps },
             fixed_points: FixedPointsMeasure::default(),
+            min_speed: MinSpeedMeasure::default(),
+            full_state: FullStateMeasure::default(),
         }
     }
 
-    /// The two measures, each present when the criterion computes it.
+    /// The steps and fixed-point measures, each present when the criterion computes it.
     pub fn parts(&self) -> (Option<StepsMeasure>, Option<FixedPointsMeasure>) {
         (
             self.criterion.compute_steps().then_some(self.steps),
             self.criterion
                 .compute_fixed_points()
                 .then_some(self.fixed_points),
+        )
+    }
+
+    /// The minimum-speed and full-state measures, each present when the criterion computes it.
+    pub fn new_parts(&self) -> (Option<MinSpeedMeasure>, Option<FullStateMeasure>) {
+        (
+            (self.criterion == Criterion::MinSpeed).then_some(self.min_speed),
+            (self.criterion == Criterion::FullState).then_some(self.full_state),
         )
     }
 
@@ -252,29 +269,53 @@ impl CriterionMeasure {
             Criterion::FixedPoints | Criterion::Both => {
                 "stable fixed point: P_e has a fixed point with |slope| < 1"
             }
+            Criterion::MinSpeed => {
+                "stable speed: P_e has a stable fixed point at some start apex speed of the range"
+            }
+            Criterion::FullState => {
+                "stable full-state fixed point: every eigenvalue but a neutral one has |lambda| < 1"
+            }
         }
     }
 }
 
-impl Measure for CriterionMeasure {
-    type Output = (Option<StepsOutput>, Option<FixedPointsOutput>);
+/// What [`CriterionMeasure`] gives: each part when its criterion computes it.
+pub type CriterionOutput = (
+    Option<StepsOutput>,
+    Option<FixedPointsOutput>,
+    Option<MinSpeedOutput>,
+    Option<FullStateOutput>,
+);
 
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
-        self.parts().compute(map, start)
+impl Measure for CriterionMeasure {
+    type Output = CriterionOutput;
+
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
+        let (steps, fixed) = self.parts().compute(map, start);
+        let (min_speed, full) = self.new_parts().compute(map, start);
+        (steps, fixed, min_speed, full)
     }
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {
-        self.parts().stable(out)
+        let (min_speed, full) = self.new_parts();
+        match self.criterion {
+            Criterion::MinSpeed => min_speed.stable(&out.2),
+            Criterion::FullState => full.stable(&out.3),
+            _ => self.parts().stable(&(out.0, out.1.clone())),
+        }
     }
 
     fn columns(&self) -> Vec<&'static str> {
         let mut c = self.steps.columns();
         c.extend(self.fixed_points.columns());
+        let (min_speed, full) = self.new_parts();
+        c.extend(min_speed.columns());
+        c.extend(full.columns());
         c
     }
 
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
-        let (steps, fixed) = out;
+        let (steps, fixed, min_speed, full) = out;
         match steps {
             Some(o) => self.steps.values(o, body, row),
             None => row.extend(self.steps.columns().iter().map(|_| Value::Empty)),
@@ -283,6 +324,183 @@ impl Measure for CriterionMeasure {
             Some(o) => self.fixed_points.values(o, body, row),
             None => row.extend(self.fixed_points.columns().iter().map(|_| Value::Empty)),
         }
+        let (m, f) = self.new_parts();
+        m.values(min_speed, body, row);
+        f.values(full, body, row);
+    }
+}
+
+/// The lowest and highest start apex speed (at the start apex height) at which `P_e` has a
+/// stable fixed point, from a continuation of its fixed points in the speed
+/// ([`continuation`]): the ends of the stable stretches of its branches are located events
+/// (fold, flip, boundary) or the ends of the range. Stable when there is such a speed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MinSpeedMeasure {
+    /// The speeds, dimensionless (Froude numbers `v / sqrt(g l0)`), from `.0` to `.1`.
+    pub speed_range: (f64, f64),
+    /// Settings of the continuation.
+    pub options: ContinuationOptions,
+}
+
+impl MinSpeedMeasure {
+    /// The default range of `hopsim stability --criterion min-speed`, in m/s.
+    pub const DEFAULT_SPEED_RANGE_M_S: (f64, f64) = (1.0, 15.0);
+
+    /// The measure over `speed_range_m_s` (m/s) for the runner `body`.
+    pub fn new(body: &Body, speed_range_m_s: (f64, f64)) -> Self {
+        MinSpeedMeasure {
+            speed_range: (
+                body.froude(speed_range_m_s.0),
+                body.froude(speed_range_m_s.1),
+            ),
+            ..Self::default()
+        }
+    }
+
+    /// The continuation settings of a sweep: coarser than a single continuation's (seeds at
+    /// the ends and two values between, 32-point searches, longer steps, branches followed up
+    /// to `|slope| = 1000`).
+    pub fn sweep_options() -> ContinuationOptions {
+        let d = ContinuationOptions::default();
+        ContinuationOptions {
+            interior_seeds: 2,
+            seed_search: FixedPointOptions {
+                scan_points: FixedPointsMeasure::DEFAULT_SCAN_POINTS,
+                ..d.seed_search
+            },
+            max_step: 0.2,
+            max_turn: 0.4,
+            max_slope: 1e3,
+            event_tolerance: 1e-7,
+            ..d
+        }
+    }
+}
+
+impl Default for MinSpeedMeasure {
+    /// 1 to 15 m/s for a leg of 1 m at standard gravity (use [`MinSpeedMeasure::new`] for
+    /// another runner), with [`MinSpeedMeasure::sweep_options`].
+    fn default() -> Self {
+        let body = Body::new(1.0, 1.0);
+        let (a, b) = Self::DEFAULT_SPEED_RANGE_M_S;
+        MinSpeedMeasure {
+            speed_range: (body.froude(a), body.froude(b)),
+            options: Self::sweep_options(),
+        }
+    }
+}
+
+/// What [`MinSpeedMeasure`] gives.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MinSpeedOutput {
+    /// The lowest start apex speed with a stable fixed point (dimensionless), if any.
+    pub min_stable_speed: Option<f64>,
+    /// The highest one.
+    pub max_stable_speed: Option<f64>,
+    /// Branches followed.
+    pub branches: usize,
+    /// Evaluations of `P_e`.
+    pub evaluations: usize,
+}
+
+impl Measure for MinSpeedMeasure {
+    type Output = MinSpeedOutput;
+
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> MinSpeedOutput {
+        let family = Family::apex_speed_froude(*map, start.height);
+        let c = continuation(&family, self.speed_range, &self.options);
+        let range = c.stable_param_range();
+        MinSpeedOutput {
+            min_stable_speed: range.map(|r| r.0),
+            max_stable_speed: range.map(|r| r.1),
+            branches: c.branches.len(),
+            evaluations: c.evaluations,
+        }
+    }
+
+    fn stable(&self, out: &MinSpeedOutput) -> Option<bool> {
+        Some(out.min_stable_speed.is_some())
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        vec!["min_stable_speed_m_s", "max_stable_speed_m_s"]
+    }
+
+    fn values(&self, out: &MinSpeedOutput, body: &Body, row: &mut Vec<Value>) {
+        let v = body.speed_scale();
+        row.push(out.min_stable_speed.map(|s| s * v).into());
+        row.push(out.max_stable_speed.map(|s| s * v).into());
+    }
+}
+
+/// The fixed points of the full-state map (height and speed) reached by Newton's method from
+/// those of `P_e` at the start apex's energy ([`full_state::search`]), and the stable one
+/// closest to the start apex (stable when there is one).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FullStateMeasure {
+    /// Settings of each cell's search.
+    pub options: FullStateOptions,
+}
+
+impl Default for FullStateMeasure {
+    /// 1-D searches of [`FixedPointsMeasure::DEFAULT_SCAN_POINTS`] points.
+    fn default() -> Self {
+        let d = FullStateOptions::default();
+        FullStateMeasure {
+            options: FullStateOptions {
+                seed_search: FixedPointOptions {
+                    scan_points: FixedPointsMeasure::DEFAULT_SCAN_POINTS,
+                    ..d.seed_search
+                },
+                ..d
+            },
+        }
+    }
+}
+
+/// What [`FullStateMeasure`] gives.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FullStateOutput {
+    /// Full-state fixed points found.
+    pub fixed_points: usize,
+    /// The stable one closest to the start apex, if any.
+    pub stable: Option<FullStateFixedPoint>,
+    /// Evaluations of the map.
+    pub evaluations: usize,
+}
+
+impl Measure for FullStateMeasure {
+    type Output = FullStateOutput;
+
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> FullStateOutput {
+        let r = full_state::search(map, &self.options);
+        FullStateOutput {
+            fixed_points: r.fixed_points.len(),
+            stable: r.stable_nearest(&start).copied(),
+            evaluations: r.evaluations,
+        }
+    }
+
+    fn stable(&self, out: &FullStateOutput) -> Option<bool> {
+        Some(out.stable.is_some())
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        vec![
+            "full_state_fixed_points",
+            "full_state_apex_height_m",
+            "full_state_apex_speed_m_s",
+            "full_state_spectral_radius",
+            "full_state_stable",
+        ]
+    }
+
+    fn values(&self, out: &FullStateOutput, body: &Body, row: &mut Vec<Value>) {
+        row.push(out.fixed_points.into());
+        row.push(out.stable.map(|p| p.apex.height * body.leg_length_m).into());
+        row.push(out.stable.map(|p| p.apex.speed * body.speed_scale()).into());
+        row.push(out.stable.map(|p| p.spectral_radius).into());
+        row.push(out.stable.is_some().into());
     }
 }
 
@@ -332,10 +550,48 @@ mod tests {
             let out = m.compute(&map, start);
             let mut row = Vec::new();
             m.values(&out, &body, &mut row);
-            assert_eq!(row.len(), 8, "{c}");
+            // The steps and fixed-point columns always; the new criteria add theirs.
+            let extra = match c {
+                Criterion::MinSpeed => 2,
+                Criterion::FullState => 5,
+                _ => 0,
+            };
+            assert_eq!(row.len(), 8 + extra, "{c}");
+            assert_eq!(m.columns().len(), row.len(), "{c}");
             assert_eq!(out.0.is_some(), c.compute_steps());
             assert_eq!(out.1.is_some(), c.compute_fixed_points());
+            assert_eq!(out.2.is_some(), c == Criterion::MinSpeed);
+            assert_eq!(out.3.is_some(), c == Criterion::FullState);
             assert_eq!(m.stable(&out), Some(true));
         }
+    }
+
+    #[test]
+    fn min_speed_agrees_with_the_continuation() {
+        // The measure's band is the stable range of a continuation with its settings, and
+        // the default continuation finds the same ends to 1e-6 m/s.
+        let (map, start) = seyfarth_map();
+        let body = Body::new(80.0, 1.0);
+        let m = MinSpeedMeasure::new(&body, (3.0, 8.0));
+        let out = m.compute(&map, start);
+        let family = Family::new(
+            map,
+            super::super::continuation::Param::ApexSpeed,
+            &body,
+            1.0,
+        );
+        let c = continuation(&family, (3.0, 8.0), &ContinuationOptions::default());
+        let (lo, hi) = c.stable_param_range().unwrap();
+        let v = body.speed_scale();
+        let (a, b) = (
+            out.min_stable_speed.unwrap() * v,
+            out.max_stable_speed.unwrap() * v,
+        );
+        eprintln!("measure {a} .. {b}, continuation {lo} .. {hi}");
+        assert!((a - lo).abs() < 1e-6 && (b - hi).abs() < 1e-6);
+        assert!(a < 5.0 && 5.0 < b);
+        let mut row = Vec::new();
+        m.values(&out, &body, &mut row);
+        assert_eq!(row, vec![Value::Float(a), Value::Float(b)]);
     }
 }

@@ -2,14 +2,18 @@
 //! `P_e` at fixed system energy, the full-state map, hops and orbits), its fixed points and
 //! slopes, and sweeps of per-cell measures over a grid.
 
+pub mod continuation;
 pub mod fixed_point;
+pub mod full_state;
 pub mod map;
 pub mod measure;
 pub mod sweep;
 
 pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
-pub use measure::{CriterionMeasure, FixedPointsMeasure, Measure, StepsMeasure};
+pub use measure::{
+    CriterionMeasure, FixedPointsMeasure, FullStateMeasure, Measure, MinSpeedMeasure, StepsMeasure,
+};
 pub use sweep::{
     linspace, mask_iou, par_map, sweep, Criterion, Grid, Progress, SweepOptions, SweepResult,
 };

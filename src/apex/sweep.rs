@@ -19,6 +19,10 @@ crate::choice! {
         FixedPoints = "fixed-points": "fixed points of the apex map P_e and their stability",
         /// Both.
         Both = "both": "both; the stable region is the fixed-point rule",
+        /// The lowest and highest start apex speed with a stable fixed point (continuation).
+        MinSpeed = "min-speed": "lowest and highest start apex speed (at the start apex height) with a stable fixed point, by continuation",
+        /// Fixed points of the full-state map (height, speed) and their eigenvalues.
+        FullState = "full-state": "fixed points of the full-state apex map (height, speed) and the eigenvalues of its Jacobian",
     }
 }
 
@@ -324,10 +328,13 @@ mod tests {
                 serde_json::to_string(&c).unwrap(),
                 format!("\"{}\"", c.name())
             );
-            assert_eq!(
-                Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
-                Some(c)
-            );
+            // The flags describe the criteria made of steps and fixed points.
+            if c.compute_steps() || c.compute_fixed_points() {
+                assert_eq!(
+                    Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
+                    Some(c)
+                );
+            }
         }
         assert!("stable".parse::<Criterion>().is_err());
     }

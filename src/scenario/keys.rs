@@ -324,9 +324,9 @@ pub static KEYS: &[Key] = &[
     Key {
         name: "stability.criterion",
         meaning: "what each cell of the grid computes",
-        values: "`\"steps\"`, `\"fixed-points\"` or `\"both\"`",
+        values: "`\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"min-speed\"` or `\"full-state\"`",
         default: KeyDefault::Value("\"both\""),
-        expected: "one of \"steps\", \"fixed-points\", \"both\"",
+        expected: "one of \"steps\", \"fixed-points\", \"both\", \"min-speed\", \"full-state\"",
     },
 ];
 

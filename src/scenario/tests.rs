@@ -355,7 +355,7 @@ fn criterion_names_round_trip() {
     let e = "fixed_points".parse::<Criterion>().unwrap_err();
     assert!(
         e.to_string()
-            .contains("expected steps, fixed-points or both"),
+            .contains("expected steps, fixed-points, both, min-speed or full-state"),
         "{e}"
     );
 }
@@ -621,7 +621,10 @@ fn wrong_types_name_key_and_expectation() {
             "[stability]\nK = \"1:2:2\"\nalpha_rad = \"0.1:0.2:2\"\ncriterion = \"all\"\n",
         ),
         "stability.criterion:",
-        &["\"steps\", \"fixed-points\", \"both\"", "got \"all\""],
+        &[
+            "\"steps\", \"fixed-points\", \"both\", \"min-speed\", \"full-state\"",
+            "got \"all\"",
+        ],
     );
 }
 
