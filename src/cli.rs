@@ -32,6 +32,8 @@ pub enum Command {
     ReturnMap(ReturnMapArgs),
     /// Stability region over a (stiffness, angle of attack) grid: CSV, heat maps and a summary.
     Stability(StabilityArgs),
+    /// Branches of fixed points of the apex map followed in a parameter, with their events.
+    Continuation(commands::continuation::ContinuationArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -67,7 +69,7 @@ impl<T: Choice + Clone> TypedValueParser for ChoiceParser<T> {
 }
 
 /// The parser of `--dynamics D|all`: the dynamics' names, or `all`.
-fn dynamics_or_all() -> impl TypedValueParser<Value = DynamicsChoice> {
+pub(crate) fn dynamics_or_all() -> impl TypedValueParser<Value = DynamicsChoice> {
     #[derive(Clone)]
     struct P;
     impl TypedValueParser for P {
@@ -135,6 +137,9 @@ pub struct FixedPointsArgs {
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also the fixed points of the full-state map (height, speed) and their eigenvalues.
+    #[arg(long)]
+    pub full_state: bool,
 }
 
 #[derive(Debug, Args)]
@@ -188,6 +193,9 @@ pub struct StabilityArgs {
     /// What to compute (default: `stability.criterion`, or both).
     #[arg(long, value_name = "C", value_parser = ChoiceParser::<hopsim::scenario::Criterion>::new())]
     pub criterion: Option<hopsim::scenario::Criterion>,
+    /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
+    #[arg(long, value_name = "A:B")]
+    pub speed_range: Option<String>,
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
@@ -294,6 +302,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::FixedPoints(a) => commands::fixed_points::execute(&a),
         Command::ReturnMap(a) => commands::return_map::execute(&a),
         Command::Stability(a) => commands::stability::execute(&a),
+        Command::Continuation(a) => commands::continuation::execute(&a),
     }
 }
 

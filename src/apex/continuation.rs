@@ -128,15 +128,16 @@ impl<M: StanceModel + Copy> Family<M> {
         }
     }
 
-    /// The family of `base` in the dimensionless start apex speed (Froude number) at the
-    /// dimensionless start apex height `start_height`.
-    pub fn apex_speed_froude(base: ApexMap<M>, start_height: f64) -> Self {
+    /// The family of `base` in the start apex speed, in units of `speed_unit` times the
+    /// speed unit `sqrt(g l0)` (1 for Froude numbers; `sqrt(g l0)` in m/s for speeds in m/s), at
+    /// the dimensionless start apex height `start_height`.
+    pub fn apex_speed(base: ApexMap<M>, start_height: f64, speed_unit: f64) -> Self {
         Family {
             base,
             axis: Axis::ApexSpeed {
                 height: start_height,
             },
-            scale: 1.0,
+            scale: 1.0 / speed_unit,
             offset: 0.0,
         }
     }
@@ -186,8 +187,8 @@ pub struct ContinuationOptions {
     /// Smallest step: a branch ends when a step this short fails; also the resolution of a
     /// boundary (default 1e-8).
     pub min_step: f64,
-    /// Where the map is undefined at the corrector's iterates, the step is halved down to
-    /// this length before the boundary is located by bisection (default 1e-4).
+    /// A failed step is halved down to this length; then the farthest step that succeeds is
+    /// found by bisection (default 1e-4).
     pub boundary_step: f64,
     /// Largest angle between the tangents of two consecutive points, rad (default 0.3); a step
     /// that turns more is retaken shorter.
@@ -564,38 +565,37 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
             if at_end && !inside(cur.u[1] + h * t[1]) {
                 return (out, End::Interval);
             }
-            let (u, its) = match self.correct(cur.u + h * t, t, &cur.jet) {
-                Ok(ok) => ok,
-                Err(Fail::Undefined) if h > opts.boundary_step => {
-                    // Probably a long step into a failure region next to the branch: shorter.
+            let step = |tr: &mut Self, h: f64| -> Option<(Node, usize)> {
+                let (u, its) = tr.correct(cur.u + h * t, t, &cur.jet).ok()?;
+                Some((tr.node(u, false)?, its))
+            };
+            let (n, its) = match step(self, h) {
+                Some(ok) => ok,
+                None if h > opts.boundary_step => {
+                    // A long step into a failure region next to the branch, or one the
+                    // corrector cannot follow: shorter.
                     h *= 0.5;
                     failed_before = true;
                     continue;
                 }
-                Err(Fail::Undefined) => {
-                    // Bisect the step for the last point where the branch is defined.
+                None => {
+                    // Bisect the step for the farthest point the corrector reaches.
                     let (mut lo, mut hi) = (0.0, h);
-                    let mut best: Option<Vector2<f64>> = None;
-                    let mut hi_undefined = true;
+                    let mut best: Option<Node> = None;
                     while hi - lo > opts.min_step {
                         let mid = 0.5 * (lo + hi);
-                        match self.correct(cur.u + mid * t, t, &cur.jet) {
-                            Ok((u, _)) => {
+                        match step(self, mid) {
+                            Some((n, _)) => {
                                 lo = mid;
-                                best = Some(u);
+                                best = Some(n);
                             }
-                            Err(f) => {
-                                hi = mid;
-                                hi_undefined = f == Fail::Undefined;
-                            }
+                            None => hi = mid,
                         }
                     }
-                    let next = best
-                        .filter(|_| lo >= 2.0 * opts.min_step)
-                        .and_then(|u| self.node(u, false));
-                    let Some(n) = next else {
-                        // Nothing defined a step beyond the current point: it is the boundary.
-                        if !hi_undefined {
+                    let Some(n) = best.filter(|_| lo >= 2.0 * opts.min_step) else {
+                        // No step beyond the current point: a boundary when the map is
+                        // undefined right ahead.
+                        if !self.undefined_ahead(&cur, t) {
                             return (out, End::Stall);
                         }
                         match out.last_mut() {
@@ -617,22 +617,6 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
                     failed_before = true;
                     continue;
                 }
-                Err(Fail::NoConvergence) => {
-                    h *= 0.5;
-                    failed_before = true;
-                    if h < opts.min_step {
-                        return (out, End::Stall);
-                    }
-                    continue;
-                }
-            };
-            let Some(n) = self.node(u, false) else {
-                h *= 0.5;
-                failed_before = true;
-                if h < opts.min_step {
-                    return (out, End::Stall);
-                }
-                continue;
             };
             let tn = oriented(n.jet.tangent(), t);
             if tn.dot(&t) < opts.max_turn.cos() && h > 4.0 * opts.min_step {
@@ -664,6 +648,13 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
             }
             failed_before = false;
         }
+    }
+
+    /// Whether the map is undefined a few `min_step` ahead of `cur` along `t`.
+    fn undefined_ahead(&mut self, cur: &Node, t: Vector2<f64>) -> bool {
+        [16.0, 256.0]
+            .iter()
+            .any(|k| self.g(&(cur.u + k * self.opts.min_step * t)).is_none())
     }
 
     /// The last step left the interval: the point at the end it crossed.

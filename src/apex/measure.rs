@@ -336,8 +336,10 @@ impl Measure for CriterionMeasure {
 /// (fold, flip, boundary) or the ends of the range. Stable when there is such a speed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MinSpeedMeasure {
-    /// The speeds, dimensionless (Froude numbers `v / sqrt(g l0)`), from `.0` to `.1`.
-    pub speed_range: (f64, f64),
+    /// The start apex speeds, m/s, from `.0` to `.1`.
+    pub speed_range_m_s: (f64, f64),
+    /// The speed unit `sqrt(g l0)` of the runner, m/s.
+    pub speed_scale: f64,
     /// Settings of the continuation.
     pub options: ContinuationOptions,
 }
@@ -349,11 +351,9 @@ impl MinSpeedMeasure {
     /// The measure over `speed_range_m_s` (m/s) for the runner `body`.
     pub fn new(body: &Body, speed_range_m_s: (f64, f64)) -> Self {
         MinSpeedMeasure {
-            speed_range: (
-                body.froude(speed_range_m_s.0),
-                body.froude(speed_range_m_s.1),
-            ),
-            ..Self::default()
+            speed_range_m_s,
+            speed_scale: body.speed_scale(),
+            options: Self::sweep_options(),
         }
     }
 
@@ -381,22 +381,17 @@ impl Default for MinSpeedMeasure {
     /// 1 to 15 m/s for a leg of 1 m at standard gravity (use [`MinSpeedMeasure::new`] for
     /// another runner), with [`MinSpeedMeasure::sweep_options`].
     fn default() -> Self {
-        let body = Body::new(1.0, 1.0);
-        let (a, b) = Self::DEFAULT_SPEED_RANGE_M_S;
-        MinSpeedMeasure {
-            speed_range: (body.froude(a), body.froude(b)),
-            options: Self::sweep_options(),
-        }
+        Self::new(&Body::new(1.0, 1.0), Self::DEFAULT_SPEED_RANGE_M_S)
     }
 }
 
 /// What [`MinSpeedMeasure`] gives.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct MinSpeedOutput {
-    /// The lowest start apex speed with a stable fixed point (dimensionless), if any.
-    pub min_stable_speed: Option<f64>,
-    /// The highest one.
-    pub max_stable_speed: Option<f64>,
+    /// The lowest start apex speed with a stable fixed point, m/s, if any.
+    pub min_stable_speed_m_s: Option<f64>,
+    /// The highest one, m/s.
+    pub max_stable_speed_m_s: Option<f64>,
     /// Branches followed.
     pub branches: usize,
     /// Evaluations of `P_e`.
@@ -407,29 +402,28 @@ impl Measure for MinSpeedMeasure {
     type Output = MinSpeedOutput;
 
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> MinSpeedOutput {
-        let family = Family::apex_speed_froude(*map, start.height);
-        let c = continuation(&family, self.speed_range, &self.options);
+        let family = Family::apex_speed(*map, start.height, self.speed_scale);
+        let c = continuation(&family, self.speed_range_m_s, &self.options);
         let range = c.stable_param_range();
         MinSpeedOutput {
-            min_stable_speed: range.map(|r| r.0),
-            max_stable_speed: range.map(|r| r.1),
+            min_stable_speed_m_s: range.map(|r| r.0),
+            max_stable_speed_m_s: range.map(|r| r.1),
             branches: c.branches.len(),
             evaluations: c.evaluations,
         }
     }
 
     fn stable(&self, out: &MinSpeedOutput) -> Option<bool> {
-        Some(out.min_stable_speed.is_some())
+        Some(out.min_stable_speed_m_s.is_some())
     }
 
     fn columns(&self) -> Vec<&'static str> {
         vec!["min_stable_speed_m_s", "max_stable_speed_m_s"]
     }
 
-    fn values(&self, out: &MinSpeedOutput, body: &Body, row: &mut Vec<Value>) {
-        let v = body.speed_scale();
-        row.push(out.min_stable_speed.map(|s| s * v).into());
-        row.push(out.max_stable_speed.map(|s| s * v).into());
+    fn values(&self, out: &MinSpeedOutput, _: &Body, row: &mut Vec<Value>) {
+        row.push(out.min_stable_speed_m_s.into());
+        row.push(out.max_stable_speed_m_s.into());
     }
 }
 
@@ -582,10 +576,9 @@ mod tests {
         );
         let c = continuation(&family, (3.0, 8.0), &ContinuationOptions::default());
         let (lo, hi) = c.stable_param_range().unwrap();
-        let v = body.speed_scale();
         let (a, b) = (
-            out.min_stable_speed.unwrap() * v,
-            out.max_stable_speed.unwrap() * v,
+            out.min_stable_speed_m_s.unwrap(),
+            out.max_stable_speed_m_s.unwrap(),
         );
         eprintln!("measure {a} .. {b}, continuation {lo} .. {hi}");
         assert!((a - lo).abs() < 1e-6 && (b - hi).abs() < 1e-6);

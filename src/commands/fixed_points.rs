@@ -2,6 +2,7 @@
 //! energy, stiffness and angle of attack, with their slopes and stability.
 
 use crate::cli::{CliError, FixedPointsArgs};
+use hopsim::apex::full_state::{self, FullStateOptions, FullStateSearch};
 use hopsim::apex::{FixedPointOptions, FixedPointSearch};
 use hopsim::export::json_bytes;
 use hopsim::model::alpha0_deg_from_vertical;
@@ -25,6 +26,39 @@ pub struct FixedPointReport {
     pub residual: f64,
 }
 
+/// A fixed point of the full-state map (`--full-state`).
+#[derive(Debug, Clone, Serialize)]
+pub struct FullStateReport {
+    pub apex_height_m: f64,
+    pub apex_speed_m_s: f64,
+    /// `[re, im]`, largest modulus first.
+    pub eigenvalues: [[f64; 2]; 2],
+    /// Error estimate of the Jacobian's entries.
+    pub jacobian_error: f64,
+    /// Index of the eigenvalue within its tolerance of 1 (`null` when none is).
+    pub neutral_eigenvalue: Option<usize>,
+    pub stable: bool,
+    pub residual: f64,
+}
+
+impl FullStateReport {
+    /// The fixed points of `r` in SI units.
+    pub fn list(s: &Scenario, r: &FullStateSearch) -> Vec<FullStateReport> {
+        r.fixed_points
+            .iter()
+            .map(|p| FullStateReport {
+                apex_height_m: p.apex.height * s.body.leg_length_m,
+                apex_speed_m_s: p.apex.speed * s.body.speed_scale(),
+                eigenvalues: p.eigenvalues,
+                jacobian_error: p.jacobian_error,
+                neutral_eigenvalue: p.neutral,
+                stable: p.stable,
+                residual: p.residual,
+            })
+            .collect()
+    }
+}
+
 /// What `hopsim fixed-points --json` prints.
 #[derive(Debug, Clone, Serialize)]
 pub struct FixedPointsReport {
@@ -43,6 +77,9 @@ pub struct FixedPointsReport {
     pub admissible_range_m: Option<(f64, f64)>,
     pub evaluations: usize,
     pub fixed_points: Vec<FixedPointReport>,
+    /// With `--full-state`: the fixed points of the full-state map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full_state_fixed_points: Option<Vec<FullStateReport>>,
 }
 
 impl FixedPointsReport {
@@ -75,6 +112,7 @@ impl FixedPointsReport {
                     residual: p.residual,
                 })
                 .collect(),
+            full_state_fixed_points: None,
         }
     }
 
@@ -103,6 +141,7 @@ impl FixedPointsReport {
         }
         if self.fixed_points.is_empty() {
             t.push_str("no fixed points found\n");
+            t.push_str(&self.full_state_table());
             return t;
         }
         t.push_str(
@@ -123,6 +162,47 @@ impl FixedPointsReport {
                 }
             ));
         }
+        t.push_str(&self.full_state_table());
+        t
+    }
+
+    /// The full-state fixed points as a table (empty without `--full-state`).
+    fn full_state_table(&self) -> String {
+        let Some(fps) = &self.full_state_fixed_points else {
+            return String::new();
+        };
+        if fps.is_empty() {
+            return "full-state map: no fixed points found\n".to_string();
+        }
+        let mut t = String::from(
+            "full-state map:\n apex height (m)  apex speed (m/s)  eigenvalues                            stability\n",
+        );
+        for p in fps {
+            let ev: Vec<String> = p
+                .eigenvalues
+                .iter()
+                .enumerate()
+                .map(|(i, [re, im])| {
+                    let mark = if p.neutral_eigenvalue == Some(i) {
+                        " (neutral)"
+                    } else {
+                        ""
+                    };
+                    if *im == 0.0 {
+                        format!("{re:.5}{mark}")
+                    } else {
+                        format!("{re:.5}{im:+.5}i{mark}")
+                    }
+                })
+                .collect();
+            t.push_str(&format!(
+                "{:>16.6}  {:>16.5}  {:<37}  {}\n",
+                p.apex_height_m,
+                p.apex_speed_m_s,
+                ev.join(", "),
+                if p.stable { "stable" } else { "unstable" }
+            ));
+        }
         t
     }
 }
@@ -131,8 +211,13 @@ pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
-    let r = m.apex_map(&s).fixed_points(&FixedPointOptions::default());
-    let report = FixedPointsReport::new(&s, d, &m, &r);
+    let map = m.apex_map(&s);
+    let r = map.fixed_points(&FixedPointOptions::default());
+    let mut report = FixedPointsReport::new(&s, d, &m, &r);
+    if a.full_state {
+        let fs = full_state::search(&map, &FullStateOptions::default());
+        report.full_state_fixed_points = Some(FullStateReport::list(&s, &fs));
+    }
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));

@@ -1,6 +1,7 @@
 //! The commands behind the command line: each reads its inputs, calls the library, prints and
 //! writes its results (files through [`hopsim::export`], figures through [`hopsim::plot`]).
 
+pub mod continuation;
 pub mod fixed_points;
 pub mod paper;
 pub mod return_map;

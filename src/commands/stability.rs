@@ -6,7 +6,7 @@ use super::return_map::dynamics_color;
 use crate::cli::{CliError, DynamicsChoice, StabilityArgs};
 use crate::commands::{prepare, write};
 use anyhow::anyhow;
-use hopsim::apex::measure::CriterionMeasure;
+use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
@@ -100,6 +100,26 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
     })
 }
 
+/// `--speed-range A:B` (m/s, `0 < A < B`), only with the `min-speed` criterion.
+fn speed_range(a: &StabilityArgs, criterion: Criterion) -> Result<(f64, f64), CliError> {
+    let Some(text) = &a.speed_range else {
+        return Ok(MinSpeedMeasure::DEFAULT_SPEED_RANGE_M_S);
+    };
+    if criterion != Criterion::MinSpeed {
+        return Err(CliError::input(anyhow!(
+            "--speed-range: applies only to --criterion min-speed (the criterion is {criterion})"
+        )));
+    }
+    let parts: Vec<&str> = text.split(':').collect();
+    let nums: Option<Vec<f64>> = parts.iter().map(|p| p.trim().parse::<f64>().ok()).collect();
+    match nums.as_deref() {
+        Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
+        _ => Err(CliError::input(anyhow!(
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+        ))),
+    }
+}
+
 fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
     CliError::input(anyhow!("{flag}: {e}"))
 }
@@ -120,6 +140,9 @@ struct GridSummary {
     steps: usize,
     criterion: &'static str,
     stable_rule: &'static str,
+    /// Criterion `min-speed`: the start apex speeds, m/s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    speed_range_m_s: Option<(f64, f64)>,
 }
 
 #[derive(Serialize)]
@@ -130,10 +153,24 @@ struct DynamicsSummary {
     survived_cells: Option<usize>,
     /// `null` when fixed points were not computed.
     fixed_point_cells: Option<usize>,
+    /// Criterion `min-speed`: cells with a stable speed in the range, and the lowest and
+    /// highest such speed over the grid (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_speed: Option<SpeedSummary>,
+    /// Criterion `full-state`: cells with a stable full-state fixed point.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    full_state_cells: Option<usize>,
     /// Only for non-numerical dynamics; `null` when the numerical one was not swept.
     #[serde(skip_serializing_if = "Option::is_none")]
     iou_with_numerical: Option<Option<f64>>,
     csv: PathBuf,
+}
+
+#[derive(Serialize)]
+struct SpeedSummary {
+    cells: usize,
+    min_stable_speed_m_s: Option<f64>,
+    max_stable_speed_m_s: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -191,7 +228,9 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     prepare(&dir)?;
     let axes = Axes::new(&grid, &s.body);
     let opts = SweepOptions::new(s.start_apex());
-    let measure = CriterionMeasure::new(grid.criterion, grid.steps);
+    let speeds = speed_range(a, grid.criterion)?;
+    let mut measure = CriterionMeasure::new(grid.criterion, grid.steps);
+    measure.min_speed = MinSpeedMeasure::new(&s.body, speeds);
     let show = !a.quiet && std::io::stderr().is_terminal();
 
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
@@ -248,6 +287,14 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
             if let Some(n) = x.fixed_point_cells {
                 line.push_str(&format!(", {n} with a stable fixed point"));
             }
+            if let Some(m) = &x.min_speed {
+                if let (Some(lo), Some(hi)) = (m.min_stable_speed_m_s, m.max_stable_speed_m_s) {
+                    line.push_str(&format!(", stable from {lo:.3} to {hi:.3} m/s"));
+                }
+            }
+            if let Some(n) = x.full_state_cells {
+                line.push_str(&format!(", {n} with a stable full-state fixed point"));
+            }
             if let Some(Some(iou)) = x.iou_with_numerical {
                 line.push_str(&format!("; IoU with numerical {iou:.3}"));
             }
@@ -270,6 +317,7 @@ fn summarize(
         .find(|(d, _)| *d == Dynamics::Numerical)
         .map(|(_, r)| r.stable_mask(measure));
     let (steps, fixed) = measure.parts();
+    let (min_speed, full) = measure.new_parts();
     let start = s.start_apex();
     let v = s.body.speed_scale();
     Summary {
@@ -294,6 +342,8 @@ fn summarize(
             steps: g.steps,
             criterion: g.criterion.name(),
             stable_rule: measure.rule(),
+            speed_range_m_s: (g.criterion == Criterion::MinSpeed)
+                .then_some(measure.min_speed.speed_range_m_s),
         },
         out_dir: dir.to_path_buf(),
         dynamics: results
@@ -313,6 +363,20 @@ fn summarize(
                             .iter()
                             .filter(|c| c.output.1.as_ref().and_then(|o| m.stable(o)) == Some(true))
                             .count()
+                    }),
+                    min_speed: min_speed.map(|_| {
+                        let outs = r.cells.iter().filter_map(|c| c.output.2.as_ref());
+                        let lows = outs.clone().filter_map(|o| o.min_stable_speed_m_s);
+                        let highs = outs.clone().filter_map(|o| o.max_stable_speed_m_s);
+                        SpeedSummary {
+                            cells: outs.filter(|o| o.min_stable_speed_m_s.is_some()).count(),
+                            min_stable_speed_m_s: lows.reduce(f64::min),
+                            max_stable_speed_m_s: highs.reduce(f64::max),
+                        }
+                    }),
+                    full_state_cells: full.map(|_| {
+                        let outs = r.cells.iter().filter_map(|c| c.output.3.as_ref());
+                        outs.filter(|o| o.stable.is_some()).count()
                     }),
                     iou_with_numerical: (*d != Dynamics::Numerical)
                         .then(|| numerical.as_ref().map(|n| mask_iou(n, &mask))),
@@ -348,6 +412,8 @@ fn heat_maps(
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
     let region = match measure.criterion {
         Criterion::Steps => format!("stable region (survived {max_steps} steps)"),
+        Criterion::MinSpeed => "stable region (a stable speed in the range)".to_string(),
+        Criterion::FullState => "stable region (stable full-state fixed point)".to_string(),
         _ => "stable region (stable fixed point)".to_string(),
     };
     let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
@@ -383,7 +449,55 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
-            ..base
+            ..base.clone()
+        });
+    }
+    if measure.criterion == Criterion::MinSpeed {
+        let (lo, hi) = measure.min_speed.speed_range_m_s;
+        let speeds = |f: fn(&hopsim::apex::measure::MinSpeedOutput) -> Option<f64>| {
+            r.cells
+                .iter()
+                .map(|c| c.output.2.as_ref().and_then(f))
+                .collect()
+        };
+        for (title, values, label) in [
+            (
+                "lowest self-stable start apex speed",
+                speeds(|o| o.min_stable_speed_m_s),
+                "lowest stable speed (m/s)",
+            ),
+            (
+                "highest self-stable start apex speed",
+                speeds(|o| o.max_stable_speed_m_s),
+                "highest stable speed (m/s)",
+            ),
+        ] {
+            maps.push(HeatMap {
+                title: title.into(),
+                values,
+                colorbar_label: label.into(),
+                value_range: Some((lo, hi)),
+                ..base.clone()
+            });
+        }
+    }
+    if measure.criterion == Criterion::FullState {
+        maps.push(HeatMap {
+            title: "stable fixed point of the full-state map".into(),
+            values: r
+                .cells
+                .iter()
+                .map(|c| {
+                    c.output
+                        .3
+                        .as_ref()
+                        .and_then(|o| o.stable)
+                        .map(|p| p.spectral_radius)
+                })
+                .collect(),
+            colorbar_label: "largest |eigenvalue| (the neutral one aside)".into(),
+            value_range: Some((0.0, 1.0)),
+            ..base.clone()
         });
     }
     Heatmaps {

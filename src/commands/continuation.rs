@@ -1,0 +1,439 @@
+//! `hopsim continuation`: the branches of fixed points of the apex map `P_e` followed in a
+//! parameter (start apex speed, angle of attack, stiffness) with
+//! [`hopsim::apex::continuation::continuation`], for one or all stance dynamics; writes one CSV
+//! per dynamics and the bifurcation diagram, and prints the events.
+
+use super::return_map::dynamics_color;
+use crate::cli::{dynamics_or_all, ChoiceParser, CliError, DynamicsChoice};
+use crate::commands::{prepare, write};
+use anyhow::anyhow;
+use clap::Args;
+use hopsim::apex::continuation::{
+    continuation, Continuation, ContinuationOptions, EventKind, Family, Param,
+};
+use hopsim::apex::par_map;
+use hopsim::export::{csv_table, json_bytes};
+use hopsim::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use hopsim::scenario::Scenario;
+use hopsim::setting::MapSetting;
+use hopsim::stance::Dynamics;
+use hopsim::table::Table;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+#[derive(Debug, Args)]
+pub struct ContinuationArgs {
+    /// Scenario file (TOML): the runner, the leg and the start apex the other parameters keep.
+    pub scenario: PathBuf,
+    /// The parameter to follow the fixed points in.
+    #[arg(long, value_name = "P", value_parser = ChoiceParser::<Param>::new())]
+    pub param: Param,
+    /// First value of the parameter (in its unit: m/s, deg, rad, kN/m or dimensionless).
+    #[arg(long, value_name = "A", allow_negative_numbers = true)]
+    pub from: f64,
+    /// Last value of the parameter (greater than --from).
+    #[arg(long, value_name = "B", allow_negative_numbers = true)]
+    pub to: f64,
+    /// Stance dynamics or `all` for one set of branches each; default: the scenario's
+    /// `simulation.dynamics`.
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Print the branches and events as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Write no plots (CSV only).
+    #[arg(long)]
+    pub no_plots: bool,
+}
+
+/// Columns of `continuation_<dynamics>.csv`.
+pub const CONTINUATION_COLUMNS: [&str; 7] = [
+    "branch",
+    "param",
+    "apex_height_m",
+    "apex_height",
+    "slope",
+    "stable",
+    "event",
+];
+
+#[derive(Serialize)]
+struct PointReport {
+    param: f64,
+    apex_height_m: f64,
+    /// `null` where the slope cannot be told (at the edge of the admissible range).
+    slope: Option<f64>,
+    stable: bool,
+}
+
+#[derive(Serialize)]
+struct BranchReport {
+    points: Vec<PointReport>,
+    closed: bool,
+}
+
+#[derive(Serialize)]
+struct EventReport {
+    kind: EventKind,
+    param: f64,
+    apex_height_m: f64,
+    slope: Option<f64>,
+    branch: usize,
+    /// For `apex-speed`: the system energy there (units of `m g l0`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    energy: Option<f64>,
+    /// For `apex-speed`: the system energy there, in J.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    energy_j: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct DynamicsReport {
+    branches: Vec<BranchReport>,
+    events: Vec<EventReport>,
+    /// The lowest and highest parameter value with a stable fixed point.
+    stable_param_range: Option<(f64, f64)>,
+    evaluations: usize,
+    csv: PathBuf,
+}
+
+#[derive(Serialize)]
+struct Report {
+    scenario: String,
+    param: Param,
+    param_label: &'static str,
+    from: f64,
+    to: f64,
+    start_apex_height_m: f64,
+    out_dir: PathBuf,
+    dynamics: BTreeMap<&'static str, DynamicsReport>,
+}
+
+/// The parameter interval, checked against the parameter's domain; errors name the flag.
+fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
+    let (lo, hi) = a.param.domain();
+    let unit = a.param.label();
+    for (flag, v) in [("--from", a.from), ("--to", a.to)] {
+        if !v.is_finite() || v <= lo || v >= hi {
+            let domain = if hi.is_finite() {
+                format!("in ({lo}, {hi})")
+            } else {
+                format!("above {lo}")
+            };
+            return Err(CliError::input(anyhow!(
+                "{flag}: expected a value of the {} {domain} ({unit}), got {v}",
+                a.param
+            )));
+        }
+    }
+    if a.from >= a.to {
+        return Err(CliError::input(anyhow!(
+            "--to: expected a value above --from ({}), got {}",
+            a.from,
+            a.to
+        )));
+    }
+    Ok(())
+}
+
+pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
+    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    check_range(a)?;
+    let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let settings = dynamics
+        .iter()
+        .map(|&d| MapSetting::of(&s, d).map(|m| (d, m)))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(CliError::input)?;
+    let dir = a.out.join(&s.name);
+    prepare(&dir)?;
+    let start_height = s.start_apex().height;
+    let opts = ContinuationOptions::default();
+    let results: Vec<(Dynamics, Continuation)> = par_map(
+        &settings,
+        |(d, m)| {
+            let family = Family::new(m.apex_map(&s), a.param, &s.body, start_height);
+            (*d, continuation(&family, (a.from, a.to), &opts))
+        },
+        &(),
+    );
+
+    let l0 = s.body.leg_length_m;
+    let mut report = Report {
+        scenario: s.name.clone(),
+        param: a.param,
+        param_label: a.param.label(),
+        from: a.from,
+        to: a.to,
+        start_apex_height_m: start_height * l0,
+        out_dir: dir.clone(),
+        dynamics: BTreeMap::new(),
+    };
+    for (d, c) in &results {
+        let name = format!("continuation_{d}.csv");
+        write(
+            &dir,
+            &name,
+            &csv_table(&table(c, l0)).map_err(CliError::runtime)?,
+        )?;
+        let family = Family::new(
+            settings
+                .iter()
+                .find(|x| x.0 == *d)
+                .map(|x| x.1)
+                .unwrap()
+                .apex_map(&s),
+            a.param,
+            &s.body,
+            start_height,
+        );
+        let finite = |v: f64| v.is_finite().then_some(v);
+        let x = DynamicsReport {
+            branches: c
+                .branches
+                .iter()
+                .map(|b| BranchReport {
+                    points: b
+                        .points
+                        .iter()
+                        .map(|p| PointReport {
+                            param: p.param,
+                            apex_height_m: p.apex_height * l0,
+                            slope: finite(p.slope),
+                            stable: p.stable,
+                        })
+                        .collect(),
+                    closed: b.closed,
+                })
+                .collect(),
+            events: c
+                .events
+                .iter()
+                .map(|e| {
+                    let energy = (a.param == Param::ApexSpeed).then(|| family.energy_at(e.param));
+                    EventReport {
+                        kind: e.kind,
+                        param: e.param,
+                        apex_height_m: e.apex_height * l0,
+                        slope: finite(e.slope),
+                        branch: e.branch,
+                        energy,
+                        energy_j: energy.map(|x| x * s.body.energy_scale()),
+                    }
+                })
+                .collect(),
+            stable_param_range: c.stable_param_range(),
+            evaluations: c.evaluations,
+            csv: dir.join(name),
+        };
+        report.dynamics.insert(d.name(), x);
+    }
+    if s.plots && !a.no_plots {
+        let fig = chart(&s, a, &results);
+        plot::save(&Figure::Lines(fig), &dir.join("continuation")).map_err(CliError::runtime)?;
+    }
+    if a.json {
+        let bytes = json_bytes(&report).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        print!("{}", summary(&report));
+    }
+    Ok(())
+}
+
+/// The rows of `continuation_<dynamics>.csv`: every point of every branch, in order.
+fn table(c: &Continuation, l0: f64) -> Table {
+    let mut t = Table::new(CONTINUATION_COLUMNS);
+    for (i, b) in c.branches.iter().enumerate() {
+        for p in &b.points {
+            t.rows.push(vec![
+                i.into(),
+                p.param.into(),
+                (p.apex_height * l0).into(),
+                p.apex_height.into(),
+                p.slope.into(),
+                p.stable.into(),
+                p.event.map(|e| e.name()).into(),
+            ]);
+        }
+    }
+    t
+}
+
+/// The printed summary: per dynamics its branches, stable range and events.
+fn summary(r: &Report) -> String {
+    let mut out = format!(
+        "{}: fixed points of P_e followed in {} from {} to {} ({})\n",
+        r.scenario, r.param, r.from, r.to, r.param_label
+    );
+    for (d, x) in &r.dynamics {
+        let points: usize = x.branches.iter().map(|b| b.points.len()).sum();
+        out.push_str(&format!(
+            "  {d}: {} branch{} ({points} points, {} evaluations of P_e); stable for {}\n",
+            x.branches.len(),
+            if x.branches.len() == 1 { "" } else { "es" },
+            x.evaluations,
+            match x.stable_param_range {
+                Some((lo, hi)) => format!("{} = {lo:.6} to {hi:.6}", r.param),
+                None => "no value".to_string(),
+            }
+        ));
+        for e in &x.events {
+            let energy = e
+                .energy_j
+                .map(|j| format!(", energy {j:.1} J"))
+                .unwrap_or_default();
+            out.push_str(&format!(
+                "    {:<8} at {} = {:.6}, apex height {:.6} m{energy}\n",
+                e.kind.name(),
+                r.param,
+                e.param,
+                e.apex_height_m
+            ));
+        }
+    }
+    out.push_str(&format!("results in {}\n", r.out_dir.display()));
+    out
+}
+
+/// The bifurcation diagram: apex height of the fixed points against the parameter, stable
+/// stretches solid and unstable ones dashed, events marked, one colour per dynamics.
+fn chart(s: &Scenario, a: &ContinuationArgs, results: &[(Dynamics, Continuation)]) -> LineChart {
+    let l0 = s.body.leg_length_m;
+    let mut lines = Vec::new();
+    let mut markers = Vec::new();
+    for (d, c) in results {
+        let color = dynamics_color(*d);
+        for b in &c.branches {
+            let pts = &b.points;
+            // Stretches of one stability; an event point belongs to both sides.
+            let mut run: Vec<(f64, f64)> = Vec::new();
+            let mut run_stable = None;
+            for w in pts.windows(2) {
+                let stable = if w[0].event.is_some() {
+                    w[1].stable
+                } else {
+                    w[0].stable
+                };
+                if run_stable.is_some_and(|s| s != stable) {
+                    lines.push(stretch(*d, run_stable == Some(true), &run, color));
+                    run = vec![*run.last().unwrap()];
+                }
+                if run.is_empty() {
+                    run.push((w[0].param, w[0].apex_height * l0));
+                }
+                run.push((w[1].param, w[1].apex_height * l0));
+                run_stable = Some(stable);
+            }
+            if run.len() > 1 {
+                lines.push(stretch(*d, run_stable == Some(true), &run, color));
+            } else if let [p] = pts.as_slice() {
+                let marker = if p.stable {
+                    Marker::FilledCircle
+                } else {
+                    Marker::HollowCircle
+                };
+                markers.push(
+                    Series::markers(
+                        format!("{d} fixed point"),
+                        vec![(p.param, p.apex_height * l0)],
+                        marker,
+                    )
+                    .with_color(color),
+                );
+            }
+        }
+        for (kind, marker, label) in [
+            (EventKind::Fold, Marker::HollowCircle, "fold (slope +1)"),
+            (EventKind::Flip, Marker::Cross, "flip (slope -1)"),
+            (
+                EventKind::Boundary,
+                Marker::FilledCircle,
+                "boundary (map undefined)",
+            ),
+        ] {
+            let pts: Vec<(f64, f64)> = c
+                .events
+                .iter()
+                .filter(|e| e.kind == kind)
+                .map(|e| (e.param, e.apex_height * l0))
+                .collect();
+            if !pts.is_empty() {
+                let mut m = Series::markers(label, pts, marker).with_color(color);
+                m.width = 3;
+                markers.push(m);
+            }
+        }
+    }
+    lines.extend(markers);
+    let start = s.start_apex();
+    LineChart {
+        title: "Fixed points of the apex map".into(),
+        subtitle: format!(
+            "{}, in {}; start apex height {:.2} m",
+            s.name,
+            a.param.label(),
+            start.height * l0
+        ),
+        x_label: a.param.label().into(),
+        y_label: "apex height of the fixed point (m)".into(),
+        x_scale: Scale::Linear,
+        y_scale: Scale::Linear,
+        series: lines,
+        vlines: Vec::new(),
+        x_range: Some((a.from, a.to)),
+        y_range: None,
+        equal_aspect: false,
+    }
+}
+
+/// One stretch of a branch: solid when stable, dashed when not.
+fn stretch(d: Dynamics, stable: bool, pts: &[(f64, f64)], color: (u8, u8, u8)) -> Series {
+    let s = if stable {
+        Series::line(format!("{d}, stable"), pts.to_vec())
+    } else {
+        Series::dashed(format!("{d}, unstable"), pts.to_vec())
+    };
+    s.with_color(color)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use hopsim::table::Value;
+
+    #[test]
+    fn table_rows_follow_the_branches() {
+        use hopsim::apex::continuation::{Branch, BranchPoint};
+        let p = |param: f64, y: f64, slope: f64, event| BranchPoint {
+            param,
+            apex_height: y,
+            slope,
+            stable: slope.abs() < 1.0,
+            event,
+        };
+        let c = Continuation {
+            param_range: (0.0, 1.0),
+            branches: vec![Branch {
+                points: vec![
+                    p(0.0, 1.0, 0.5, None),
+                    p(0.5, 1.1, 1.0, Some(EventKind::Fold)),
+                    p(0.2, 1.2, f64::NAN, None),
+                ],
+                closed: false,
+            }],
+            events: Vec::new(),
+            evaluations: 0,
+        };
+        let t = table(&c, 2.0);
+        assert_eq!(t.columns, CONTINUATION_COLUMNS);
+        assert_eq!(t.rows.len(), 3);
+        assert_eq!(t.rows[1][2], Value::Float(2.2));
+        assert_eq!(t.rows[1][6], Value::from("fold"));
+        assert_eq!(t.rows[2][4].to_field(), "");
+    }
+}
