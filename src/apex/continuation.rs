@@ -195,11 +195,13 @@ pub struct ContinuationOptions {
     pub max_turn: f64,
     /// Largest number of points of one branch (default 20000).
     pub max_points: usize,
-    /// A branch is followed while `|slope| <= max_slope` (default 1e4): beyond, its fixed
-    /// points are violently unstable, and `P_e` is so steep (near a singular edge of the map,
-    /// where the body comes close to the foot or the ground) that the corrector needs very
-    /// short steps.
-    pub max_slope: f64,
+    /// A branch is followed while the steepness `|P_e'(y) - 1| sqrt(y - cos(alpha))` (half the
+    /// derivative of `g` in the touchdown's vertical speed over `sqrt(2)`) stays below
+    /// `max_steepness` (default 1e4). Beyond, its fixed points are violently unstable and
+    /// `P_e` is so steep (near a singular edge of the map, where the body comes close to the
+    /// foot or the ground) that the corrector needs very short steps. A slope that diverges
+    /// only because the touchdown grazes (`y -> cos(alpha)`) keeps a finite steepness.
+    pub max_steepness: f64,
     /// The corrector stops when `|g| <= tolerance` (default 1e-10).
     pub tolerance: f64,
     /// Width of the final bracket of an event in the scaled arclength (default 1e-9).
@@ -219,7 +221,7 @@ impl Default for ContinuationOptions {
             boundary_step: 1e-4,
             max_turn: 0.3,
             max_points: 20_000,
-            max_slope: 1e4,
+            max_steepness: 1e4,
             tolerance: 1e-10,
             event_tolerance: 1e-9,
             param_step: 1e-4,
@@ -357,8 +359,8 @@ enum End {
     Boundary,
     /// The map becomes undefined right beyond the start: the start is the boundary.
     StartBoundary,
-    /// Steps down to `min_step` fail with the map defined, too many points, or the slope
-    /// beyond `max_slope`.
+    /// Steps down to `min_step` fail with the map defined, too many points, or the branch
+    /// steeper than `max_steepness`.
     Stall,
 }
 
@@ -638,7 +640,7 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
                 return (out, End::Closed);
             }
             out.push(n);
-            if n.jet.slope.abs() > opts.max_slope {
+            if 0.5 * n.jet.gw.abs() > opts.max_steepness {
                 return (out, End::Stall);
             }
             cur = n;
@@ -676,7 +678,8 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
             out.push(*n);
             let Some(m) = nodes.get(i + 1) else { break };
             let (sa, sb) = (n.jet.slope, m.jet.slope);
-            if !(sa.is_finite() && sb.is_finite()) {
+            if !(n.jet.reliable() && m.jet.reliable()) {
+                // Next to a grazing touchdown the slope diverges: no event to tell.
                 continue;
             }
             let mut found = Vec::new();
@@ -760,7 +763,9 @@ impl<M: StanceModel + Copy> Tracer<'_, M> {
                 side = 1;
             }
         }
-        best.map(|(s, node, _)| (s, node))
+        // A located event has its slope at the level, and known well.
+        best.filter(|b| b.2.abs() < 1e-6 && b.1.jet.reliable())
+            .map(|(s, node, _)| (s, node))
     }
 }
 

@@ -359,7 +359,7 @@ impl MinSpeedMeasure {
 
     /// The continuation settings of a sweep: coarser than a single continuation's (seeds at
     /// the ends and two values between, 32-point searches, longer steps, branches followed up
-    /// to `|slope| = 1000`).
+    /// to a steepness of 1000).
     pub fn sweep_options() -> ContinuationOptions {
         let d = ContinuationOptions::default();
         ContinuationOptions {
@@ -370,7 +370,7 @@ impl MinSpeedMeasure {
             },
             max_step: 0.2,
             max_turn: 0.4,
-            max_slope: 1e3,
+            max_steepness: 1e3,
             event_tolerance: 1e-7,
             ..d
         }
