@@ -278,8 +278,9 @@ fn the_parameters_in_other_units_give_the_same_events() {
     fn k_of(k_kn: f64) -> f64 {
         seyfarth2002().body.dimensionless_stiffness(1e3 * k_kn)
     }
-    let pairs: [(&Continuation, &Continuation, fn(f64) -> f64); 2] =
-        [(&deg, &rad, alpha_from_horizontal_deg), (&kn, &big_k, k_of)];
+    /// Two continuations and the conversion of the first one's parameter to the second's.
+    type Pair<'a> = (&'a Continuation, &'a Continuation, fn(f64) -> f64);
+    let pairs: [Pair; 2] = [(&deg, &rad, alpha_from_horizontal_deg), (&kn, &big_k, k_of)];
     for (a, b, to_b) in pairs {
         for kind in [EventKind::Fold, EventKind::Flip, EventKind::Boundary] {
             let (x, y) = (event(a, kind), event(b, kind));
