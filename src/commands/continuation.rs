@@ -22,6 +22,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+/// The arguments of `hopsim continuation`.
 #[derive(Debug, Args)]
 pub struct ContinuationArgs {
     /// Scenario file (TOML): the runner, the leg and the start apex the other parameters keep.
@@ -140,6 +141,7 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Follows the branches, writes the CSVs and the diagram, prints the summary or the JSON.
 pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     check_range(a)?;

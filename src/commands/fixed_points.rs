@@ -29,7 +29,9 @@ pub struct FixedPointReport {
 /// A fixed point of the full-state map (`--full-state`).
 #[derive(Debug, Clone, Serialize)]
 pub struct FullStateReport {
+    /// Apex height of the fixed point, m.
     pub apex_height_m: f64,
+    /// Forward speed at its apex, m/s.
     pub apex_speed_m_s: f64,
     /// `[re, im]`, largest modulus first.
     pub eigenvalues: [[f64; 2]; 2],
@@ -37,7 +39,9 @@ pub struct FullStateReport {
     pub jacobian_error: f64,
     /// Index of the eigenvalue within its tolerance of 1 (`null` when none is).
     pub neutral_eigenvalue: Option<usize>,
+    /// Every eigenvalue but the neutral one has modulus below 1.
     pub stable: bool,
+    /// `|N(a) - a|` (max norm, dimensionless).
     pub residual: f64,
 }
 
