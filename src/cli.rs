@@ -38,6 +38,8 @@ pub enum Command {
     Basin(commands::basin::BasinArgs),
     /// Viability kernel over normalised apex height x angle of attack at the scenario's energy.
     Viability(commands::viability::ViabilityArgs),
+    /// Branches of fixed points of the apex map followed in a parameter, with their events.
+    Continuation(commands::continuation::ContinuationArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -73,7 +75,7 @@ impl<T: Choice + Clone> TypedValueParser for ChoiceParser<T> {
 }
 
 /// The parser of `--dynamics D|all`: the dynamics' names, or `all`.
-fn dynamics_or_all() -> impl TypedValueParser<Value = DynamicsChoice> {
+pub(crate) fn dynamics_or_all() -> impl TypedValueParser<Value = DynamicsChoice> {
     #[derive(Clone)]
     struct P;
     impl TypedValueParser for P {
@@ -141,6 +143,9 @@ pub struct FixedPointsArgs {
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Also the fixed points of the full-state map (height, speed) and their eigenvalues.
+    #[arg(long)]
+    pub full_state: bool,
 }
 
 #[derive(Debug, Args)]
@@ -194,6 +199,9 @@ pub struct StabilityArgs {
     /// What to compute (default: `stability.criterion`, or both).
     #[arg(long, value_name = "C", value_parser = ChoiceParser::<hopsim::scenario::Criterion>::new())]
     pub criterion: Option<hopsim::scenario::Criterion>,
+    /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
+    #[arg(long, value_name = "A:B")]
+    pub speed_range: Option<String>,
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
@@ -339,6 +347,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Validity(a) => commands::validity::execute(&a),
         Command::Basin(a) => commands::basin::execute(&a),
         Command::Viability(a) => commands::viability::execute(&a),
+        Command::Continuation(a) => commands::continuation::execute(&a),
     }
 }
 

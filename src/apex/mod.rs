@@ -3,7 +3,9 @@
 //! slopes, and sweeps of per-cell measures over a grid.
 
 pub mod basin;
+pub mod continuation;
 pub mod fixed_point;
+pub mod full_state;
 pub mod map;
 pub mod measure;
 pub mod sweep;
@@ -15,7 +17,10 @@ pub use basin::{
 };
 pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPointSearch};
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
-pub use measure::{BasinMeasure, CriterionMeasure, FixedPointsMeasure, Measure, StepsMeasure};
+pub use measure::{
+    BasinMeasure, CriterionMeasure, FixedPointsMeasure, FullStateMeasure, Measure, MinSpeedMeasure,
+    StepsMeasure,
+};
 pub use sweep::{
     linspace, mask_iou, par_map, sweep, Criterion, Grid, Progress, SweepOptions, SweepResult,
 };

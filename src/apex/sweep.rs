@@ -21,6 +21,10 @@ crate::choice! {
         Both = "both": "both; the stable region is the fixed-point rule",
         /// The basin of attraction of the stable fixed point nearest the start apex height.
         Basin = "basin": "basin of attraction of the stable fixed point of P_e; stable: the start apex in it",
+        /// The lowest and highest start apex speed with a stable fixed point (continuation).
+        MinSpeed = "min-speed": "lowest and highest start apex speed (at the start apex height) with a stable fixed point, by continuation",
+        /// Fixed points of the full-state map (height, speed) and their eigenvalues.
+        FullState = "full-state": "fixed points of the full-state apex map (height, speed) and the eigenvalues of its Jacobian",
     }
 }
 
@@ -331,7 +335,8 @@ mod tests {
                 serde_json::to_string(&c).unwrap(),
                 format!("\"{}\"", c.name())
             );
-            if c != Criterion::Basin {
+            // The flags describe the criteria made of steps and fixed points only.
+            if matches!(c, Criterion::Steps | Criterion::FixedPoints | Criterion::Both) {
                 assert_eq!(
                     Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
                     Some(c)

@@ -286,7 +286,7 @@ impl<A: StanceModel + Copy> Measure for ValidityMeasure<A> {
     type Output = ValidityOutput;
 
     /// `map` is the reference; the model's map has the same leg and energy.
-    fn compute<M: StanceModel>(&self, map: &ApexMap<M>, start: Apex) -> ValidityOutput {
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> ValidityOutput {
         let model = ApexMap::new(self.model, map.leg(), map.energy());
         let opts = &self.fixed_points.options;
         let numerical = StablePoint::nearest(&map.fixed_points(opts), start.height);

@@ -3,6 +3,7 @@
 
 use crate::cli::{CliError, FixedPointsArgs};
 use hopsim::apex::basin::{basins, Basin};
+use hopsim::apex::full_state::{self, FullStateOptions, FullStateSearch};
 use hopsim::apex::{BasinOptions, FixedPointOptions, FixedPointSearch};
 use hopsim::export::json_bytes;
 use hopsim::model::alpha0_deg_from_vertical;
@@ -32,6 +33,43 @@ pub struct FixedPointReport {
     pub basin_high_m: Option<f64>,
 }
 
+/// A fixed point of the full-state map (`--full-state`).
+#[derive(Debug, Clone, Serialize)]
+pub struct FullStateReport {
+    /// Apex height of the fixed point, m.
+    pub apex_height_m: f64,
+    /// Forward speed at its apex, m/s.
+    pub apex_speed_m_s: f64,
+    /// `[re, im]`, largest modulus first.
+    pub eigenvalues: [[f64; 2]; 2],
+    /// Error estimate of the Jacobian's entries.
+    pub jacobian_error: f64,
+    /// Index of the eigenvalue within its tolerance of 1 (`null` when none is).
+    pub neutral_eigenvalue: Option<usize>,
+    /// Every eigenvalue but the neutral one has modulus below 1.
+    pub stable: bool,
+    /// `|N(a) - a|` (max norm, dimensionless).
+    pub residual: f64,
+}
+
+impl FullStateReport {
+    /// The fixed points of `r` in SI units.
+    pub fn list(s: &Scenario, r: &FullStateSearch) -> Vec<FullStateReport> {
+        r.fixed_points
+            .iter()
+            .map(|p| FullStateReport {
+                apex_height_m: p.apex.height * s.body.leg_length_m,
+                apex_speed_m_s: p.apex.speed * s.body.speed_scale(),
+                eigenvalues: p.eigenvalues,
+                jacobian_error: p.jacobian_error,
+                neutral_eigenvalue: p.neutral,
+                stable: p.stable,
+                residual: p.residual,
+            })
+            .collect()
+    }
+}
+
 /// What `hopsim fixed-points --json` prints.
 #[derive(Debug, Clone, Serialize)]
 pub struct FixedPointsReport {
@@ -50,6 +88,9 @@ pub struct FixedPointsReport {
     pub admissible_range_m: Option<(f64, f64)>,
     pub evaluations: usize,
     pub fixed_points: Vec<FixedPointReport>,
+    /// With `--full-state`: the fixed points of the full-state map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub full_state_fixed_points: Option<Vec<FullStateReport>>,
 }
 
 impl FixedPointsReport {
@@ -84,6 +125,7 @@ impl FixedPointsReport {
                     basin_high_m: None,
                 })
                 .collect(),
+            full_state_fixed_points: None,
         }
     }
 
@@ -122,6 +164,7 @@ impl FixedPointsReport {
         }
         if self.fixed_points.is_empty() {
             t.push_str("no fixed points found\n");
+            t.push_str(&self.full_state_table());
             return t;
         }
         t.push_str(
@@ -142,6 +185,47 @@ impl FixedPointsReport {
                 }
             ));
         }
+        t.push_str(&self.full_state_table());
+        t
+    }
+
+    /// The full-state fixed points as a table (empty without `--full-state`).
+    fn full_state_table(&self) -> String {
+        let Some(fps) = &self.full_state_fixed_points else {
+            return String::new();
+        };
+        if fps.is_empty() {
+            return "full-state map: no fixed points found\n".to_string();
+        }
+        let mut t = String::from(
+            "full-state map:\n apex height (m)  apex speed (m/s)  eigenvalues                            stability\n",
+        );
+        for p in fps {
+            let ev: Vec<String> = p
+                .eigenvalues
+                .iter()
+                .enumerate()
+                .map(|(i, [re, im])| {
+                    let mark = if p.neutral_eigenvalue == Some(i) {
+                        " (neutral)"
+                    } else {
+                        ""
+                    };
+                    if *im == 0.0 {
+                        format!("{re:.5}{mark}")
+                    } else {
+                        format!("{re:.5}{im:+.5}i{mark}")
+                    }
+                })
+                .collect();
+            t.push_str(&format!(
+                "{:>16.6}  {:>16.5}  {:<37}  {}\n",
+                p.apex_height_m,
+                p.apex_speed_m_s,
+                ev.join(", "),
+                if p.stable { "stable" } else { "unstable" }
+            ));
+        }
         t
     }
 }
@@ -153,7 +237,11 @@ pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
     let map = m.apex_map(&s);
     let r = map.fixed_points(&FixedPointOptions::default());
     let b = basins(&map, &r, &BasinOptions::default());
-    let report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
+    let mut report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
+    if a.full_state {
+        let fs = full_state::search(&map, &FullStateOptions::default());
+        report.full_state_fixed_points = Some(FullStateReport::list(&s, &fs));
+    }
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));

@@ -2,6 +2,7 @@
 //! writes its results (files through [`hopsim::export`], figures through [`hopsim::plot`]).
 
 pub mod basin;
+pub mod continuation;
 pub mod fixed_points;
 pub mod paper;
 pub mod return_map;

@@ -472,7 +472,7 @@ mod tests {
         );
         assert_eq!(
             key("stability.criterion").unwrap().values(),
-            "`\"steps\"`, `\"fixed-points\"`, `\"both\"` or `\"basin\"`"
+            "`\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"` or `\"full-state\"`"
         );
     }
 
