@@ -1,0 +1,44 @@
+"""Type stubs of the compiled module hopsim._hopsim (see hopsim/__init__.py for the documented
+API, which calls these functions)."""
+
+from typing import Any, Dict, List, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+DYNAMICS: List[str]
+CRITERIA: List[str]
+FAILURES: List[str]
+VERSION: str
+
+def solve(vx: float, vy: float, alpha: float, dynamics: str = "numerical") -> Dict[str, Any]: ...
+def apex_map(
+    y: npt.NDArray[np.float64], k: float, alpha: float, energy: float, dynamics: str = "numerical"
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]: ...
+def fixed_points(
+    k: float, alpha: float, energy: float, dynamics: str = "numerical"
+) -> List[Dict[str, Any]]: ...
+def stability(
+    k: npt.NDArray[np.float64],
+    alpha: npt.NDArray[np.float64],
+    start_height: float,
+    start_speed: float,
+    steps: int = 24,
+    criterion: str = "steps",
+    dynamics: str = "numerical",
+) -> Dict[str, Any]: ...
+def simulate(
+    path: Optional[str] = None,
+    text: Optional[str] = None,
+    source: str = "scenario.toml",
+    dynamics: Optional[str] = None,
+) -> Dict[str, Any]: ...
+def load_scenario(
+    path: Optional[str] = None,
+    text: Optional[str] = None,
+    source: str = "scenario.toml",
+    dynamics: Optional[str] = None,
+) -> Dict[str, Any]: ...
+def body_scales(
+    mass_kg: float, leg_length_m: float, gravity_m_s2: float = 9.81
+) -> Dict[str, float]: ...

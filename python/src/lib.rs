@@ -1,0 +1,571 @@
+//! The Python extension module `hopsim._hopsim`: thin wrappers around the `hopsim` library
+//! that check their arguments, release the interpreter lock for the work, and return numpy
+//! arrays, dicts and lists. The public, documented Python API is `hopsim/__init__.py`, which
+//! calls these functions.
+//!
+//! Every bad argument raises `ValueError` with the message the command line gives for the
+//! same input (for scenario files, the `Display` of the library's error with its causes, as
+//! `hopsim` prints it). A step that fails is data (a failure name), never an exception.
+
+use hopsim::apex::{self, CriterionMeasure, FixedPointOptions, Grid, SweepOptions};
+use hopsim::choice::Choice;
+use hopsim::model::{alpha0_deg_from_vertical, Apex, Body, Failure, Leg, Touchdown};
+use hopsim::scenario::{
+    AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
+};
+use hopsim::setting::{self, Axes};
+use hopsim::stance::{Dynamics, NumericalStance, Stance};
+use hopsim::table::{record_values, Table, Value};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use pyo3::IntoPyObjectExt;
+use serde::Serialize;
+use std::error::Error;
+use std::f64::consts::FRAC_PI_2;
+use std::path::{Path, PathBuf};
+
+/// A `ValueError` with `message`.
+fn bad(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+/// The message of an error and its causes, as the command line prints it (`a: b: c`).
+fn message(e: &dyn Error) -> String {
+    let mut m = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        m.push_str(": ");
+        m.push_str(&s.to_string());
+        source = s.source();
+    }
+    m
+}
+
+/// A `ValueError` from a library error.
+fn bad_error(e: &dyn Error) -> PyErr {
+    bad(message(e))
+}
+
+/// A choice (dynamics, criterion) by name; the error names the argument.
+fn choice<T: Choice + std::str::FromStr<Err = hopsim::choice::UnknownChoice>>(
+    argument: &str,
+    name: &str,
+) -> PyResult<T> {
+    name.parse::<T>()
+        .map_err(|e| bad(format!("{argument}: {e}")))
+}
+
+/// The stance model of `dynamics` with the default numerical settings.
+fn model(dynamics: &str) -> PyResult<Stance> {
+    let d: Dynamics = choice("dynamics", dynamics)?;
+    Ok(Stance::new(d, NumericalStance::default()))
+}
+
+/// Checks that `v` is positive and finite.
+fn positive(argument: &str, what: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(bad(format!(
+            "{argument}: expected a positive finite {what}, got {v}"
+        )))
+    }
+}
+
+/// Checks that `v` is an angle of attack in (0, pi/2) rad from the vertical.
+fn angle(argument: &str, v: f64) -> PyResult<f64> {
+    if v > 0.0 && v < FRAC_PI_2 {
+        Ok(v)
+    } else {
+        Err(bad(format!(
+            "{argument}: expected an angle of attack in (0, pi/2) rad from the vertical, got {v}"
+        )))
+    }
+}
+
+/// The apex map of a dimensionless setting, its arguments checked.
+fn apex_map_of(k: f64, alpha: f64, energy: f64, dynamics: &str) -> PyResult<apex::ApexMap<Stance>> {
+    let k = positive("K", "dimensionless stiffness", k)?;
+    let alpha = angle("alpha", alpha)?;
+    if !energy.is_finite() {
+        return Err(bad(format!(
+            "energy: expected a finite dimensionless energy (units of m g l0), got {energy}"
+        )));
+    }
+    Ok(apex::ApexMap::new(
+        model(dynamics)?,
+        Leg { k, alpha },
+        energy,
+    ))
+}
+
+/// A JSON value as a Python object (objects become dicts, arrays lists, `null` None).
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value as J;
+    match v {
+        J::Null => Ok(py.None().into_bound(py)),
+        J::Bool(b) => b.into_bound_py_any(py),
+        J::Number(n) => {
+            if let Some(u) = n.as_u64() {
+                u.into_bound_py_any(py)
+            } else if let Some(i) = n.as_i64() {
+                i.into_bound_py_any(py)
+            } else {
+                n.as_f64().unwrap_or(f64::NAN).into_bound_py_any(py)
+            }
+        }
+        J::String(s) => s.into_bound_py_any(py),
+        J::Array(a) => {
+            let list = PyList::empty(py);
+            for x in a {
+                list.append(json_to_py(py, x)?)?;
+            }
+            Ok(list.into_any())
+        }
+        J::Object(o) => {
+            let dict = PyDict::new(py);
+            for (k, x) in o {
+                dict.set_item(k, json_to_py(py, x)?)?;
+            }
+            Ok(dict.into_any())
+        }
+    }
+}
+
+/// A serialisable value as a Python object, through its JSON form (floats exact).
+fn to_py<'py, T: Serialize>(py: Python<'py>, v: &T) -> PyResult<Bound<'py, PyAny>> {
+    let j = serde_json::to_value(v).map_err(|e| bad(e.to_string()))?;
+    json_to_py(py, &j)
+}
+
+/// The columns of a table as a dict of numpy arrays (text columns as lists of str, which the
+/// Python side turns into arrays). `kinds` is a row whose value types give each column's type
+/// (that of `T::default()` for a table of records): floats and empties give float arrays with
+/// NaN where a value is empty, integers integer arrays (float if one is empty), booleans bool
+/// arrays.
+fn columns<'py>(py: Python<'py>, t: &Table, kinds: &[Value]) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (i, name) in t.columns.iter().enumerate() {
+        let col = t.rows.iter().map(|r| &r[i]);
+        let kind = kinds.get(i).unwrap_or(&Value::Empty);
+        let has_empty = t.rows.iter().any(|r| matches!(r[i], Value::Empty));
+        let array = match kind {
+            Value::Bool(_) => col
+                .map(|v| matches!(v, Value::Bool(true)))
+                .collect::<Vec<bool>>()
+                .into_pyarray(py)
+                .into_any(),
+            Value::Text(_) => {
+                let list = PyList::empty(py);
+                for v in col {
+                    list.append(v.to_field().as_ref())?;
+                }
+                list.into_any()
+            }
+            Value::Int(_) | Value::SignedInt(_) if !has_empty => col
+                .map(|v| match v {
+                    Value::Int(x) => *x as i64,
+                    Value::SignedInt(x) => *x,
+                    _ => 0,
+                })
+                .collect::<Vec<i64>>()
+                .into_pyarray(py)
+                .into_any(),
+            _ => col
+                .map(|v| v.as_f64().unwrap_or(f64::NAN))
+                .collect::<Vec<f64>>()
+                .into_pyarray(py)
+                .into_any(),
+        };
+        dict.set_item(name.as_ref(), array)?;
+    }
+    Ok(dict)
+}
+
+/// The columns of a list of records (`steps.csv`, `trajectory.csv`).
+fn record_columns<'py, T: Serialize + Default>(
+    py: Python<'py>,
+    rows: &[T],
+) -> PyResult<Bound<'py, PyDict>> {
+    let t = Table::from_records(rows).map_err(|e| bad(e.to_string()))?;
+    let kinds = record_values(&T::default()).map_err(|e| bad(e.to_string()))?;
+    columns(py, &t, &kinds)
+}
+
+/// A scenario from a file or from text (`source` names it in errors).
+fn scenario(path: Option<PathBuf>, text: Option<&str>, source: &str) -> PyResult<Scenario> {
+    match (path, text) {
+        (Some(p), _) => Scenario::from_file(&p),
+        (None, Some(t)) => Scenario::from_str(t, Path::new(source)),
+        (None, None) => return Err(bad("scenario: expected a path, TOML text or a dict")),
+    }
+    .map_err(|e| bad_error(&e))
+}
+
+/// The boundary-value problem (15) for a touchdown: `K*`, `T*` and the paper's
+/// approximations, as `hopsim solve --json` reports them.
+#[pyfunction]
+#[pyo3(signature = (vx, vy, alpha, dynamics = "numerical"))]
+fn solve<'py>(
+    py: Python<'py>,
+    vx: f64,
+    vy: f64,
+    alpha: f64,
+    dynamics: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    for (name, v) in [("vx", vx), ("vy", vy), ("alpha", alpha)] {
+        if !v.is_finite() {
+            return Err(bad(format!("{name}: expected a finite number, got {v}")));
+        }
+    }
+    if vx <= 0.0 {
+        return Err(bad(format!(
+            "vx: expected a positive forward Froude number V_X, got {vx}"
+        )));
+    }
+    if vy <= 0.0 {
+        return Err(bad(format!(
+            "vy: expected a positive downward Froude number V_Y, got {vy}"
+        )));
+    }
+    angle("alpha", alpha)?;
+    let stance = model(dynamics)?;
+    let td = Touchdown::new(vx, vy, alpha);
+    let r = py
+        .detach(|| hopsim::bvp::report(&td, &stance))
+        .map_err(|e| bad_error(&e))?;
+    to_py(py, &r)
+}
+
+/// `P_e(y)` at each apex height of `y` (NaN where undefined) and the failure of each point
+/// (an index into `FAILURES` plus one; 0 where defined), in parallel without the GIL.
+#[pyfunction]
+#[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical"))]
+fn apex_map<'py>(
+    py: Python<'py>,
+    y: PyReadonlyArray1<'py, f64>,
+    k: f64,
+    alpha: f64,
+    energy: f64,
+    dynamics: &str,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let map = apex_map_of(k, alpha, energy, dynamics)?;
+    let ys = y.as_array().to_vec();
+    if let Some(i) = ys.iter().position(|v| !v.is_finite()) {
+        return Err(bad(format!(
+            "y: expected finite apex heights (units of l0), got {} at index {i}",
+            ys[i]
+        )));
+    }
+    let out = py.detach(|| apex::par_map(&ys, |&y| map.next_height(y), &()));
+    let values: Vec<f64> = out
+        .iter()
+        .map(|r| *r.as_ref().unwrap_or(&f64::NAN))
+        .collect();
+    let codes: Vec<u8> = out.iter().map(|r| failure_code(r.as_ref().err())).collect();
+    Ok((
+        values.into_pyarray(py).into_any(),
+        codes.into_pyarray(py).into_any(),
+    ))
+}
+
+/// 0 for no failure, else one plus the failure's index in `Failure::ALL`.
+fn failure_code(f: Option<&Failure>) -> u8 {
+    f.and_then(|f| Failure::ALL.iter().position(|x| x == f))
+        .map_or(0, |i| i as u8 + 1)
+}
+
+/// The fixed points of `P_e` (default search settings), as a list of dicts.
+#[pyfunction]
+#[pyo3(signature = (k, alpha, energy, dynamics = "numerical"))]
+fn fixed_points<'py>(
+    py: Python<'py>,
+    k: f64,
+    alpha: f64,
+    energy: f64,
+    dynamics: &str,
+) -> PyResult<Bound<'py, PyList>> {
+    let map = apex_map_of(k, alpha, energy, dynamics)?;
+    let r = py.detach(|| map.fixed_points(&FixedPointOptions::default()));
+    let list = PyList::empty(py);
+    for p in &r.fixed_points {
+        let d = PyDict::new(py);
+        d.set_item("apex_height", p.apex_height)?;
+        d.set_item("slope", p.slope)?;
+        d.set_item("slope_error", p.slope_error)?;
+        d.set_item("stable", p.stable)?;
+        d.set_item("loss_of_stability", p.loss_of_stability())?;
+        d.set_item("residual", p.residual)?;
+        list.append(d)?;
+    }
+    Ok(list)
+}
+
+/// A stability sweep of the grid `alpha` (rows) x `K` (columns) from a start apex, as 2-D
+/// arrays; the GIL is released for the sweep.
+#[pyfunction]
+#[pyo3(signature = (k, alpha, start_height, start_speed, steps = 24, criterion = "steps", dynamics = "numerical"))]
+#[allow(clippy::too_many_arguments)]
+fn stability<'py>(
+    py: Python<'py>,
+    k: PyReadonlyArray1<'py, f64>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    start_height: f64,
+    start_speed: f64,
+    steps: i64,
+    criterion: &str,
+    dynamics: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ks = k.as_array().to_vec();
+    let alphas = alpha.as_array().to_vec();
+    for (i, &v) in ks.iter().enumerate() {
+        positive(&format!("K[{i}]"), "dimensionless stiffness", v)?;
+    }
+    for (i, &v) in alphas.iter().enumerate() {
+        angle(&format!("alpha[{i}]"), v)?;
+    }
+    if ks.len().saturating_mul(alphas.len()) > MAX_GRID_CELLS {
+        return Err(bad(format!(
+            "K x alpha: expected at most {MAX_GRID_CELLS} cells, got {} x {} = {}",
+            ks.len(),
+            alphas.len(),
+            ks.len() * alphas.len()
+        )));
+    }
+    let height = positive("start_height", "dimensionless apex height", start_height)?;
+    let speed = positive("start_speed", "dimensionless forward speed", start_speed)?;
+    if !(1..=MAX_STABILITY_STEPS as i64).contains(&steps) {
+        return Err(bad(format!(
+            "steps: expected an integer in 1..={MAX_STABILITY_STEPS}, got {steps}"
+        )));
+    }
+    let criterion: Criterion = choice("criterion", criterion)?;
+    let stance = model(dynamics)?;
+    let measure = CriterionMeasure::new(criterion, steps as usize);
+    let grid = Grid::new(ks, alphas);
+    let start = Apex { height, speed };
+    let r = py.detach(|| apex::sweep(stance, &grid, &SweepOptions::new(start), &measure, &()));
+
+    let shape = (grid.alpha_values.len(), grid.k_values.len());
+    let dict = PyDict::new(py);
+    // A row-major grid of cell values as a 2-D numpy array.
+    macro_rules! array2 {
+        ($ty:ty, $values:expr) => {
+            Array2::<$ty>::from_shape_vec(shape, $values)
+                .map_err(|e| bad(e.to_string()))?
+                .into_pyarray(py)
+        };
+    }
+    if criterion.compute_steps() {
+        // Every cell has the measures its criterion computes (the shape checks it).
+        let outs: Vec<_> = r.cells.iter().filter_map(|c| c.output.0).collect();
+        dict.set_item(
+            "steps",
+            array2!(i64, outs.iter().map(|o| o.steps as i64).collect()),
+        )?;
+        dict.set_item(
+            "survived",
+            array2!(bool, outs.iter().map(|o| o.survived).collect()),
+        )?;
+        dict.set_item(
+            "failure_code",
+            array2!(
+                u8,
+                outs.iter()
+                    .map(|o| failure_code(o.failure.as_ref()))
+                    .collect()
+            ),
+        )?;
+    }
+    if criterion.compute_fixed_points() {
+        let outs: Vec<_> = r.cells.iter().filter_map(|c| c.output.1.as_ref()).collect();
+        dict.set_item(
+            "stable",
+            array2!(
+                bool,
+                outs.iter()
+                    .map(|o| o.stable_apex_height.is_some())
+                    .collect()
+            ),
+        )?;
+        dict.set_item(
+            "stable_apex_height",
+            array2!(
+                f64,
+                outs.iter()
+                    .map(|o| o.stable_apex_height.unwrap_or(f64::NAN))
+                    .collect()
+            ),
+        )?;
+        dict.set_item(
+            "slope",
+            array2!(
+                f64,
+                outs.iter().map(|o| o.slope.unwrap_or(f64::NAN)).collect()
+            ),
+        )?;
+        dict.set_item(
+            "fixed_points",
+            array2!(
+                i64,
+                outs.iter().map(|o| o.fixed_points.len() as i64).collect()
+            ),
+        )?;
+    }
+    dict.set_item("stable_mask", array2!(bool, r.stable_mask(&measure)))?;
+    dict.set_item("criterion", criterion.name())?;
+    dict.set_item("rule", measure.rule())?;
+    dict.set_item("energy", r.energy)?;
+    Ok(dict)
+}
+
+/// Runs a scenario (a file, or TOML text named `source`) with its dynamics or `dynamics`:
+/// `summary` (`summary.json`), `steps` and `trajectory` (the columns of the CSV files).
+#[pyfunction]
+#[pyo3(signature = (path = None, text = None, source = "scenario.toml", dynamics = None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    text: Option<&str>,
+    source: &str,
+    dynamics: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario(path, text, source)?;
+    let d = dynamics
+        .map(|d| choice::<Dynamics>("dynamics", d))
+        .transpose()?;
+    let out = py
+        .detach(|| setting::simulate(s, d))
+        .map_err(|e| bad_error(&e))?;
+    let dict = PyDict::new(py);
+    dict.set_item("summary", to_py(py, &out.summary)?)?;
+    dict.set_item("steps", record_columns(py, &out.summary.steps)?)?;
+    dict.set_item("trajectory", record_columns(py, &out.trajectory_si())?)?;
+    Ok(dict)
+}
+
+/// Validates a scenario (a file, or TOML text named `source`) and returns its resolved
+/// setting (stiffness solved with its dynamics or `dynamics`).
+#[pyfunction]
+#[pyo3(signature = (path = None, text = None, source = "scenario.toml", dynamics = None))]
+fn load_scenario<'py>(
+    py: Python<'py>,
+    path: Option<PathBuf>,
+    text: Option<&str>,
+    source: &str,
+    dynamics: Option<&str>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let s = scenario(path, text, source)?;
+    let d = match dynamics {
+        Some(d) => choice::<Dynamics>("dynamics", d)?,
+        None => s.dynamics,
+    };
+    let stiffness = py
+        .detach(|| setting::resolve_stiffness(&s, d))
+        .map_err(|e| bad_error(&e))?;
+    let b = s.body;
+    let start = s.start_apex();
+    let td = s.touchdown();
+    let start_given = match s.start {
+        StartState::Apex {
+            height_m,
+            speed_m_s,
+        } => serde_json::json!({"apex_height_m": height_m, "apex_speed_m_s": speed_m_s}),
+        StartState::Touchdown { vx_m_s, vy_m_s } => {
+            serde_json::json!({"touchdown_vx_m_s": vx_m_s, "touchdown_vy_m_s": vy_m_s})
+        }
+    };
+    let stability = s.stability.as_ref().map(|g| {
+        let axes = Axes::new(g, &b);
+        serde_json::json!({
+            "K": axes.k_values,
+            "k_kn_per_m": axes.k_kn,
+            "alpha_rad": axes.alpha_values,
+            "alpha0_deg": axes.alpha0_deg,
+            "stiffness_axis": match g.stiffness {
+                StiffnessAxis::KknPerM(_) => "k_kn_per_m",
+                StiffnessAxis::K(_) => "K",
+            },
+            "angle_axis": match g.angle {
+                AngleAxis::Alpha0Deg(_) => "alpha0_deg",
+                AngleAxis::AlphaRad(_) => "alpha_rad",
+            },
+            "steps": g.steps,
+            "criterion": g.criterion.name(),
+        })
+    });
+    let v = serde_json::json!({
+        "name": s.name,
+        "description": s.description,
+        "source": s.source.display().to_string(),
+        "body": b,
+        "K": stiffness.k,
+        "k_kn_per_m": b.physical_stiffness(stiffness.k) / 1000.0,
+        "stiffness_source": stiffness.source,
+        "alpha_rad": s.alpha_rad,
+        "alpha0_deg": alpha0_deg_from_vertical(s.alpha_rad),
+        "start": start_given,
+        "start_apex_height": start.height,
+        "start_apex_speed": start.speed,
+        "start_apex_height_m": start.height * b.leg_length_m,
+        "start_apex_speed_m_s": start.speed * b.speed_scale(),
+        "touchdown_vx": td.vx,
+        "touchdown_vy": td.vy,
+        "energy": start.energy(),
+        "energy_j": start.energy() * b.energy_scale(),
+        "steps": s.steps,
+        "dynamics": d.name(),
+        "integrator": s.integrator.name(),
+        "rtol": s.tolerances.rtol,
+        "atol": s.tolerances.atol,
+        "max_stance_time": s.max_stance_time,
+        "sample_rate_hz": s.sample_rate_hz,
+        "plots": s.plots,
+        "stability": stability,
+    });
+    json_to_py(py, &v)
+}
+
+/// The units of a body (`model::Body`): length `l0` (m), time `sqrt(l0/g)` (s), speed
+/// `sqrt(g l0)` (m/s), force `m g` (N), energy `m g l0` (J).
+#[pyfunction]
+#[pyo3(signature = (mass_kg, leg_length_m, gravity_m_s2 = hopsim::model::STANDARD_GRAVITY))]
+fn body_scales<'py>(
+    py: Python<'py>,
+    mass_kg: f64,
+    leg_length_m: f64,
+    gravity_m_s2: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let body = Body {
+        mass_kg: positive("mass_kg", "number of kilograms", mass_kg)?,
+        leg_length_m: positive("leg_length_m", "number of metres", leg_length_m)?,
+        gravity_m_s2: positive("gravity_m_s2", "number of m/s^2", gravity_m_s2)?,
+    };
+    let d = PyDict::new(py);
+    d.set_item("length_m", body.leg_length_m)?;
+    d.set_item("time_s", body.time_scale())?;
+    d.set_item("speed_m_s", body.speed_scale())?;
+    d.set_item("force_n", body.force_scale())?;
+    d.set_item("energy_j", body.energy_scale())?;
+    Ok(d)
+}
+
+/// The compiled part of the `hopsim` package.
+#[pymodule]
+fn _hopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(solve, m)?)?;
+    m.add_function(wrap_pyfunction!(apex_map, m)?)?;
+    m.add_function(wrap_pyfunction!(fixed_points, m)?)?;
+    m.add_function(wrap_pyfunction!(stability, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(body_scales, m)?)?;
+    m.add("DYNAMICS", <Dynamics as Choice>::NAMES.to_vec())?;
+    m.add("CRITERIA", <Criterion as Choice>::NAMES.to_vec())?;
+    m.add("FAILURES", <Failure as Choice>::NAMES.to_vec())?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
