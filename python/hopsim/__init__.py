@@ -265,7 +265,9 @@ def stability(
         start_height: apex height of the start (units of ``l0``).
         start_speed: forward speed at the start apex (Froude number).
         steps: steps a run must survive (1 to 10000).
-        criterion: one of :data:`CRITERIA`.
+        criterion: one of :data:`CRITERIA`. ``basin``, ``min-speed`` and ``full-state``
+            give the fixed-point arrays (``basin``) and ``stable_mask`` by their own rule; their
+            own columns are in the command line's CSV (``hopsim stability --criterion ...``).
         dynamics: the stance model, one of :data:`DYNAMICS`.
 
     Returns:
