@@ -336,7 +336,10 @@ mod tests {
                 format!("\"{}\"", c.name())
             );
             // The flags describe the criteria made of steps and fixed points only.
-            if matches!(c, Criterion::Steps | Criterion::FixedPoints | Criterion::Both) {
+            if matches!(
+                c,
+                Criterion::Steps | Criterion::FixedPoints | Criterion::Both
+            ) {
                 assert_eq!(
                     Criterion::from_flags(c.compute_steps(), c.compute_fixed_points()),
                     Some(c)
