@@ -431,7 +431,7 @@ fn summarize(
 }
 
 /// The setting of the stability figures, for their subtitle.
-fn setting(s: &Scenario) -> String {
+pub(crate) fn setting(s: &Scenario) -> String {
     format!(
         "{}, start apex {:.2} m at {:.2} m/s",
         s.name,

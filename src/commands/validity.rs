@@ -271,10 +271,8 @@ fn summarize(
 /// The setting of the figures, for their subtitle.
 fn setting_line(s: &Scenario) -> String {
     format!(
-        "{}, start apex {:.2} m at {:.2} m/s; against the numerical stance",
-        s.name,
-        s.start_apex().height * s.body.leg_length_m,
-        s.start_apex().speed * s.body.speed_scale()
+        "{}; against the numerical stance",
+        super::stability::setting(s)
     )
 }
 
