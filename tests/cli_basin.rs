@@ -3,20 +3,13 @@
 //! against runs of the apex map from just inside and just outside the reported ends.
 
 mod common;
-use common::{hopsim, repo, stdout_of};
+use common::{hopsim, repo, seyfarth, stdout_of};
 use hopsim::apex::ApexMap;
 use hopsim::model::Apex;
 use hopsim::scenario::Scenario;
 use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
 use serde_json::Value;
-
-fn seyfarth() -> String {
-    repo("scenarios/seyfarth2002.toml")
-        .to_str()
-        .unwrap()
-        .to_string()
-}
 
 /// The Seyfarth scenario's 1-D apex map.
 fn seyfarth_map() -> ApexMap<hopsim::stance::Stance> {

@@ -3,21 +3,10 @@
 //! (exit status 2, the flag named).
 
 mod common;
-use common::{hopsim, repo, stdout_of};
+use common::{hopsim, json, seyfarth, stdout_of};
 use predicates::prelude::*;
 use serde_json::Value;
 use std::path::Path;
-
-fn seyfarth() -> String {
-    repo("scenarios/seyfarth2002.toml")
-        .to_str()
-        .unwrap()
-        .to_string()
-}
-
-fn json(args: &[&str]) -> Value {
-    serde_json::from_slice(&stdout_of(args)).unwrap()
-}
 
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let mut r = csv::Reader::from_path(path).unwrap();

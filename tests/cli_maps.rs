@@ -3,21 +3,9 @@
 //! two stability criteria against each other, and determinism across thread counts.
 
 mod common;
-use common::{hopsim, repo};
+use common::{hopsim, json, seyfarth};
 use serde_json::Value;
 use std::path::Path;
-
-fn seyfarth() -> String {
-    repo("scenarios/seyfarth2002.toml")
-        .to_str()
-        .unwrap()
-        .to_string()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = hopsim().args(args).assert().success().get_output().clone();
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 #[test]
 fn fixed_points_at_the_seyfarth_setting() {

@@ -4,22 +4,10 @@
 //! status 2, naming the flag).
 
 mod common;
-use common::{hopsim, repo};
+use common::{hopsim, json, repo, seyfarth};
 use predicates::prelude::*;
 use serde_json::Value;
 use std::path::Path;
-
-fn seyfarth() -> String {
-    repo("scenarios/seyfarth2002.toml")
-        .to_str()
-        .unwrap()
-        .to_string()
-}
-
-fn json(args: &[&str]) -> Value {
-    let out = hopsim().args(args).assert().success().get_output().clone();
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 /// The coarse Seyfarth grid of these tests: 10..40 kN/m by 60..76 deg, 7 x 9 cells.
 const GRID: [&str; 4] = ["--k-kn", "10:40:7", "--alpha0-deg", "60:76:9"];

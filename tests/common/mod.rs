@@ -52,3 +52,16 @@ pub fn stdout_of(args: &[&str]) -> Vec<u8> {
         .stdout
         .clone()
 }
+
+/// Path of the shipped Seyfarth et al. (2002) scenario, as a command-line argument.
+pub fn seyfarth() -> String {
+    repo("scenarios/seyfarth2002.toml")
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+/// The JSON a successful command prints on stdout.
+pub fn json(args: &[&str]) -> serde_json::Value {
+    serde_json::from_slice(&stdout_of(args)).unwrap()
+}
