@@ -39,6 +39,7 @@ mod dop853_tableau;
 pub mod export;
 pub mod flight;
 pub mod integrate;
+pub mod leg;
 pub mod model;
 #[cfg(feature = "scenario")]
 pub mod paper;
@@ -53,3 +54,4 @@ pub mod setting;
 pub mod sim;
 pub mod stance;
 pub mod table;
+pub mod terrain;

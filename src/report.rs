@@ -43,6 +43,16 @@ pub struct StepSummary {
     pub max_compression_m: f64,
     /// Relative change of the mechanical energy over the stance.
     pub energy_drift: f64,
+    /// Angle of attack at this step's touchdown, from the horizontal (deg).
+    pub touchdown_alpha0_deg: f64,
+    /// Angle of attack at this step's touchdown, from the vertical (rad).
+    pub touchdown_alpha_rad: f64,
+    /// Height of this stance's ground above the ground under the start apex (m); the step's
+    /// apex height is measured from it.
+    pub ground_height_m: f64,
+    /// Deadbeat placement: whether the touchdown angle reached the target apex height (null
+    /// for the other policies).
+    pub target_reached: Option<bool>,
 }
 
 impl StepSummary {
@@ -67,6 +77,10 @@ impl StepSummary {
             peak_force_bw: s.peak_force,
             max_compression_m: s.max_compression * l,
             energy_drift: s.energy_drift,
+            touchdown_alpha0_deg: alpha0_deg_from_vertical(s.touchdown_alpha),
+            touchdown_alpha_rad: s.touchdown_alpha,
+            ground_height_m: s.ground_height * l,
+            target_reached: s.target_reached,
         }
     }
 }
@@ -117,6 +131,12 @@ pub struct RunSummary {
     pub integration: Stats,
     /// One record per completed step (the rows of `steps.csv`).
     pub steps: Vec<StepSummary>,
+    /// The leg-placement policy: `fixed`, `retraction` or `deadbeat`.
+    pub leg_policy: String,
+    /// Retraction policy: the rate `omega_R` (deg/s); null for the other policies.
+    pub retraction_deg_s: Option<f64>,
+    /// Deadbeat policy: the target apex height (m); null for the other policies.
+    pub target_apex_height_m: Option<f64>,
 }
 
 /// Inputs of a summary that the run itself does not carry.
@@ -133,6 +153,12 @@ pub struct SummaryContext<'a> {
     pub steps_requested: usize,
     /// The runner, for the SI scales.
     pub body: &'a Body,
+    /// The leg-placement policy's name.
+    pub leg_policy: &'a str,
+    /// Retraction rate (deg/s), with the retraction policy.
+    pub retraction_deg_s: Option<f64>,
+    /// Target apex height (m), with the deadbeat policy.
+    pub target_apex_height_m: Option<f64>,
 }
 
 impl RunSummary {
@@ -169,6 +195,9 @@ impl RunSummary {
                 .iter()
                 .map(|s| StepSummary::new(s, body))
                 .collect(),
+            leg_policy: ctx.leg_policy.to_string(),
+            retraction_deg_s: ctx.retraction_deg_s,
+            target_apex_height_m: ctx.target_apex_height_m,
         }
     }
 }
@@ -245,6 +274,9 @@ mod tests {
             max_compression: 0.1,
             peak_force: 2.5,
             energy_drift: 1e-12,
+            touchdown_alpha: 0.4,
+            ground_height: -0.05,
+            target_reached: None,
         };
         let step = StepSummary::new(&rec, &body);
         assert_eq!(
@@ -267,8 +299,13 @@ mod tests {
                 "peak_force_bw",
                 "max_compression_m",
                 "energy_drift",
+                "touchdown_alpha0_deg",
+                "touchdown_alpha_rad",
+                "ground_height_m",
+                "target_reached",
             ]
         );
+        assert!((step.touchdown_alpha0_deg - (90.0 - 0.4f64.to_degrees())).abs() < 1e-12);
         let row = record_values(&step).unwrap();
         assert_eq!(
             row[4],

@@ -4,10 +4,12 @@
 
 use crate::apex::{ApexMap, Grid, Measure, SweepResult};
 use crate::bvp::{self, BvpError};
-use crate::flight::fall_time;
+use crate::leg::LegPolicy;
 use crate::model::{alpha0_deg_from_vertical, Body, Leg};
 use crate::report::{RunSummary, SampleSi, SummaryContext};
-use crate::scenario::{AngleAxis, Scenario, StabilityGrid, StartState, Stiffness, StiffnessAxis};
+use crate::scenario::{
+    AngleAxis, LegControl, Scenario, StabilityGrid, StartState, Stiffness, StiffnessAxis,
+};
 use crate::sim::{self, Run, RunOptions};
 use crate::stance::{Dynamics, NumericalStance, Stance};
 use crate::table::{Table, Value};
@@ -128,17 +130,29 @@ pub fn simulate(s: Scenario, dynamics: Option<Dynamics>) -> Result<Outcome, Sett
         alpha: s.alpha_rad,
     };
     let start = s.start_apex();
-    // A touchdown start puts t = 0 at that touchdown.
+    let policy = s.leg_policy();
+    // A touchdown start puts t = 0 at that touchdown (the first one of the policy).
     let start_time = match s.start {
         StartState::Apex { .. } => 0.0,
-        StartState::Touchdown { .. } => -fall_time(&start, leg.alpha).unwrap_or(0.0),
+        StartState::Touchdown { .. } => -ApexMap::with_model_as_given(model, leg, 0.0)
+            .with_policy(policy)
+            .place(&start)
+            .map_or(0.0, |p| p.touchdown.vy),
     };
     let opts = RunOptions {
         steps: s.steps,
         sample_interval: Some(1.0 / (s.sample_rate_hz * s.body.time_scale())),
         start_time,
     };
-    let run = sim::simulate(&model, leg, start, &opts);
+    let terrain = s.terrain_dimensionless();
+    let run = sim::simulate_with(&model, leg, policy, &terrain, start, &opts);
+    let (retraction_deg_s, target_apex_height_m) = match s.leg_control {
+        LegControl::Fixed => (None, None),
+        LegControl::Retraction { retraction_deg_s } => (Some(retraction_deg_s), None),
+        LegControl::Deadbeat {
+            target_apex_height_m,
+        } => (None, Some(target_apex_height_m)),
+    };
     let summary = RunSummary::new(
         &run,
         &SummaryContext {
@@ -152,6 +166,9 @@ pub fn simulate(s: Scenario, dynamics: Option<Dynamics>) -> Result<Outcome, Sett
             stiffness_source: source,
             steps_requested: s.steps,
             body: &s.body,
+            leg_policy: policy.kind().name(),
+            retraction_deg_s,
+            target_apex_height_m,
         },
     );
     Ok(Outcome {
@@ -175,6 +192,8 @@ pub struct MapSetting {
     pub alpha: f64,
     /// System energy `e` of the start apex.
     pub energy: f64,
+    /// The leg-placement policy.
+    pub policy: LegPolicy,
 }
 
 impl MapSetting {
@@ -187,6 +206,7 @@ impl MapSetting {
             stiffness_source: r.source,
             alpha: s.alpha_rad,
             energy: s.start_apex().energy(),
+            policy: s.leg_policy(),
         })
     }
 
@@ -198,9 +218,9 @@ impl MapSetting {
         }
     }
 
-    /// The apex map, with the scenario's numerical settings.
+    /// The apex map, with the scenario's numerical settings and leg-placement policy.
     pub fn apex_map(&self, s: &Scenario) -> ApexMap<Stance> {
-        ApexMap::new(stance(s, self.dynamics), self.leg(), self.energy)
+        ApexMap::new(stance(s, self.dynamics), self.leg(), self.energy).with_policy(self.policy)
     }
 }
 

@@ -3,10 +3,12 @@
 //! Everything here is dimensionless (see [`crate::model`]); [`crate::report`] converts to SI.
 
 use crate::apex::ApexMap;
-use crate::flight::{ballistic, fall_time, rise_time, touchdown_after};
+use crate::flight::{ballistic, rise_time};
 use crate::integrate::Stats;
+use crate::leg::LegPolicy;
 use crate::model::{Apex, State};
 use crate::stance::{Failure, StanceModel};
+use crate::terrain::Terrain;
 use serde::Serialize;
 
 pub use crate::model::Leg;
@@ -53,6 +55,14 @@ pub struct StepRecord {
     pub peak_force: f64,
     /// Relative energy change over the stance.
     pub energy_drift: f64,
+    /// Angle of attack at this touchdown, from the vertical (rad): the policy's choice.
+    pub touchdown_alpha: f64,
+    /// Height of this stance's ground above the ground under the start apex (`l0`); the
+    /// step's apex height is measured from it.
+    pub ground_height: f64,
+    /// Deadbeat placement: whether this touchdown reached the target apex; `None` for the
+    /// other policies.
+    pub target_reached: Option<bool>,
 }
 
 /// How a run ended.
@@ -147,7 +157,8 @@ pub struct Run {
 }
 
 impl Run {
-    /// Largest relative energy change from the start over the run's lift-offs.
+    /// Largest relative energy change from the start over the run's lift-offs (the energy
+    /// measured from the ground under the start apex, so that a step down or up is no drift).
     pub fn max_energy_drift(&self) -> f64 {
         let e0 = self.start.energy();
         self.steps
@@ -157,7 +168,7 @@ impl Run {
                     height: s.apex_height,
                     speed: s.apex_speed,
                 };
-                ((apex.energy() - e0) / e0).abs()
+                ((apex.energy() + s.ground_height - e0) / e0).abs()
             })
             .fold(0.0, f64::max)
     }
@@ -184,9 +195,19 @@ fn grid_times(opts: &RunOptions, a: f64, b: f64) -> Vec<f64> {
     out
 }
 
-fn flight_samples(opts: &RunOptions, from: &State, t_from: f64, t_to: f64, out: &mut Vec<Sample>) {
+fn flight_samples(
+    opts: &RunOptions,
+    from: &State,
+    t_from: f64,
+    t_to: f64,
+    ground: f64,
+    out: &mut Vec<Sample>,
+) {
     for t in grid_times(opts, t_from, t_to) {
-        out.push(flight_sample(&ballistic(from, t - t_from), t));
+        out.push(lifted(
+            flight_sample(&ballistic(from, t - t_from), t),
+            ground,
+        ));
     }
 }
 
@@ -196,6 +217,8 @@ struct Clock {
     t: f64,
     /// Forward position of the current apex.
     x: f64,
+    /// Height of the ground of the last stance (above the start's).
+    ground: f64,
 }
 
 fn flight_sample(s: &State, t: f64) -> Sample {
@@ -233,9 +256,27 @@ fn stance_sample(s: &State, t: f64, foot: f64, k: f64) -> Sample {
 }
 
 /// Runs `opts.steps` apex-to-apex steps from the apex `start` with the model as configured
-/// (its every stance measure recorded), through the apex map's hop iterator.
+/// (its every stance measure recorded), through the apex map's hop iterator, with the fixed
+/// leg-placement policy on flat ground (see [`simulate_with`]).
 pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &RunOptions) -> Run {
-    let map = ApexMap::with_model_as_given(*model, leg, start.energy());
+    simulate_with(model, leg, LegPolicy::Fixed, &Terrain::Flat, start, opts)
+}
+
+/// Runs `opts.steps` apex-to-apex steps from the apex `start` with the leg-placement policy
+/// `policy` over `terrain` (heights in units of `l0`). At touchdown `i` the ground changes by
+/// the terrain's `i`-th change `dy`: the apex before it is `dy` lower above the new ground, and a
+/// step whose apex is not above the new touchdown height is a `stumble`. Apex heights are
+/// measured from the ground of the stance before them, trajectory heights from the ground under
+/// the start apex (each step's ground is [`StepRecord::ground_height`]).
+pub fn simulate_with<M: StanceModel + Copy>(
+    model: &M,
+    leg: Leg,
+    policy: LegPolicy,
+    terrain: &Terrain,
+    start: Apex,
+    opts: &RunOptions,
+) -> Run {
+    let map = ApexMap::with_model_as_given(*model, leg, start.energy()).with_policy(policy);
     let mut run = Run {
         leg,
         start,
@@ -245,17 +286,26 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
         stats: Stats::default(),
     };
     let mut hops = map.hops(start);
+    let mut changes = terrain.changes();
     let mut clock = Clock {
         t: opts.start_time,
         x: 0.0,
+        ground: 0.0,
     };
     for index in 1..=opts.steps {
+        // The ground of this touchdown.
+        let dy = changes.next().unwrap_or(0.0);
+        let ground = clock.ground + dy;
+        hops.change_ground(dy);
         let apex = hops.apex();
+        let placed = hops.placement();
         // The flight down to this touchdown (the hop fails before it if the leg cannot be
         // placed, and then nothing is sampled, as no touchdown time exists).
-        let t_fall = fall_time(&apex, leg.alpha).unwrap_or(0.0);
+        let (t_fall, alpha_td) = placed
+            .map(|p| (p.touchdown.vy, p.touchdown.alpha))
+            .unwrap_or((0.0, leg.alpha));
         let t_td = clock.t + t_fall;
-        let foot = clock.x + apex.speed * t_fall + leg.alpha.sin();
+        let foot = clock.x + apex.speed * t_fall + alpha_td.sin();
         // Stance sample times: the grid inside this stance, relative to its touchdown.
         let local_times = |duration: f64| -> Vec<f64> {
             grid_times(opts, t_td, t_td + duration)
@@ -263,12 +313,18 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
                 .map(|g| g - t_td)
                 .collect()
         };
+        let down = Flight {
+            apex,
+            t_td,
+            foot,
+            ground,
+        };
         let (hop, states) = match hops.next_sampled(&local_times) {
             Some(Ok(v)) => v,
             Some(Err(failure)) => {
                 // A failed stance follows a flight down to its touchdown.
-                if touchdown_after(&apex, leg.alpha).is_ok() {
-                    record_flight_down(&mut run, opts, &clock, &apex, t_td, foot);
+                if placed.is_ok() {
+                    record_flight_down(&mut run, opts, &clock, &down);
                 }
                 run.outcome = RunOutcome::Failed {
                     failure,
@@ -278,7 +334,7 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
             }
             None => break,
         };
-        record_flight_down(&mut run, opts, &clock, &apex, t_td, foot);
+        record_flight_down(&mut run, opts, &clock, &down);
         let lo = hop.lift_off;
         run.stats.add(&lo.stats);
         // The same grid points, as global times.
@@ -286,7 +342,8 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
             .into_iter()
             .zip(states)
         {
-            run.trajectory.push(stance_sample(&s, g, foot, leg.k));
+            run.trajectory
+                .push(lifted(stance_sample(&s, g, foot, leg.k), ground));
         }
         let t_lo = t_td + lo.duration;
         let t_apex = t_lo + rise_time(&lo.state);
@@ -294,38 +351,62 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
             x: lo.state.x + foot,
             ..lo.state
         };
-        flight_samples(opts, &lo_global, t_lo, t_apex, &mut run.trajectory);
-        run.steps
-            .push(step_record(index, &hop, t_td, t_lo, t_apex, foot, leg.k));
+        flight_samples(opts, &lo_global, t_lo, t_apex, ground, &mut run.trajectory);
+        let mut record = step_record(index, &hop, t_td, t_lo, t_apex, foot, leg.k);
+        record.ground_height = ground;
+        run.steps.push(record);
         clock = Clock {
             t: t_apex,
             x: lo_global.x + lo.state.vx * rise_time(&lo.state),
+            ground,
         };
     }
-    finish_run(&mut run, opts, &clock, hops.apex(), leg);
+    if run.outcome == RunOutcome::Completed {
+        // The last apex, above the ground it was reached from; the touchdown that would
+        // follow it, on the next ground.
+        let last = hops.apex();
+        hops.change_ground(changes.next().unwrap_or(0.0));
+        let next = hops.placement().ok().map(|p| p.touchdown);
+        finish_run(&mut run, opts, &clock, last, hops.apex(), next);
+    }
     run
+}
+
+/// A sample `dy` higher (the ground of a stance above the start's).
+fn lifted(mut p: Sample, dy: f64) -> Sample {
+    p.y += dy;
+    p
+}
+
+/// The flight from an apex down to the touchdown: the apex (above the new ground), the
+/// touchdown time and foot, and the new ground's height.
+struct Flight {
+    apex: Apex,
+    t_td: f64,
+    foot: f64,
+    ground: f64,
 }
 
 /// The flight from the current apex down to the touchdown at `t_td`, and the aerial time and
 /// step length of the previous step, which end at this touchdown.
-fn record_flight_down(
-    run: &mut Run,
-    opts: &RunOptions,
-    clock: &Clock,
-    apex: &Apex,
-    t_td: f64,
-    foot: f64,
-) {
+fn record_flight_down(run: &mut Run, opts: &RunOptions, clock: &Clock, down: &Flight) {
     let apex_state = State {
         x: clock.x,
-        y: apex.height,
-        vx: apex.speed,
+        y: down.apex.height,
+        vx: down.apex.speed,
         vy: 0.0,
     };
-    flight_samples(opts, &apex_state, clock.t, t_td, &mut run.trajectory);
+    flight_samples(
+        opts,
+        &apex_state,
+        clock.t,
+        down.t_td,
+        down.ground,
+        &mut run.trajectory,
+    );
     if let Some(p) = run.steps.last_mut() {
-        p.aerial_time = Some(t_td - p.lift_off_time);
-        p.step_length = Some(foot - p.foot_x);
+        p.aerial_time = Some(down.t_td - p.lift_off_time);
+        p.step_length = Some(down.foot - p.foot_x);
     }
 }
 
@@ -359,26 +440,38 @@ fn step_record(
         max_compression: lo.max_compression,
         peak_force: k * lo.max_compression,
         energy_drift: lo.energy_drift,
+        touchdown_alpha: td.alpha,
+        ground_height: 0.0,
+        target_reached: hop.target_reached,
     }
 }
 
-/// After the last hop: the last step's flight ends at the touchdown that would follow (if the
-/// leg can be placed), and a completed run's record closes with its final apex.
-fn finish_run(run: &mut Run, opts: &RunOptions, clock: &Clock, apex: Apex, leg: Leg) {
-    if run.outcome == RunOutcome::Completed {
-        if let (Some(p), Ok(t_fall)) = (run.steps.last_mut(), fall_time(&apex, leg.alpha)) {
-            p.aerial_time = Some(clock.t + t_fall - p.lift_off_time);
-            p.step_length = Some(clock.x + apex.speed * t_fall + leg.alpha.sin() - p.foot_x);
-        }
+/// After the last hop of a completed run: the last step's flight ends at the touchdown that
+/// would follow (`next`, if the leg can be placed from `above_next`, the final apex above that
+/// touchdown's ground), and the record closes with the final apex `last` (above the ground of
+/// the last stance).
+fn finish_run(
+    run: &mut Run,
+    opts: &RunOptions,
+    clock: &Clock,
+    last: Apex,
+    above_next: Apex,
+    next: Option<crate::model::Touchdown>,
+) {
+    if let (Some(p), Some(td)) = (run.steps.last_mut(), next) {
+        let t_fall = td.vy;
+        p.aerial_time = Some(clock.t + t_fall - p.lift_off_time);
+        p.step_length = Some(clock.x + above_next.speed * t_fall + td.alpha.sin() - p.foot_x);
     }
-    if opts.sample_interval.is_some() && run.outcome == RunOutcome::Completed && clock.t >= 0.0 {
-        let last = State {
+    if opts.sample_interval.is_some() && clock.t >= 0.0 {
+        let state = State {
             x: clock.x,
-            y: apex.height,
-            vx: apex.speed,
+            y: last.height,
+            vx: last.speed,
             vy: 0.0,
         };
-        run.trajectory.push(flight_sample(&last, clock.t));
+        run.trajectory
+            .push(lifted(flight_sample(&state, clock.t), clock.ground));
     }
 }
 

@@ -4,7 +4,8 @@
 //! sweeps) goes through [`Hops`].
 
 use super::fixed_point::{self, FixedPointOptions, FixedPointSearch};
-use crate::flight::{apex_after, touchdown_after};
+use crate::flight::apex_after;
+use crate::leg::{FlightState, LegPolicy, Placement};
 use crate::model::{Apex, Failure, Leg, State, Touchdown};
 use crate::stance::{LiftOff, StanceModel};
 
@@ -17,6 +18,9 @@ pub struct Hop {
     pub lift_off: LiftOff,
     /// The apex after the lift-off.
     pub apex: Apex,
+    /// Deadbeat placement: whether the touchdown angle reached the target apex (see
+    /// [`Placement::target_reached`]); `None` for the other policies.
+    pub target_reached: Option<bool>,
 }
 
 /// The apex map of a stance model with a leg at a system energy.
@@ -40,23 +44,42 @@ pub struct ApexMap<M> {
     model: M,
     leg: Leg,
     energy: f64,
+    policy: LegPolicy,
 }
 
 impl<M: StanceModel> ApexMap<M> {
     /// The map of `model` in its map configuration ([`StanceModel::for_maps`]: only the
-    /// lift-off state is computed precisely), with `leg`, on the energy level `energy`.
+    /// lift-off state is computed precisely), with `leg`, on the energy level `energy`, and
+    /// the fixed leg-placement policy (see [`ApexMap::with_policy`]).
     pub fn new(model: M, leg: Leg, energy: f64) -> Self {
         Self {
             model: model.for_maps(),
             leg,
             energy,
+            policy: LegPolicy::Fixed,
         }
+    }
+
+    /// The same map with the leg-placement policy `policy` (the leg's `alpha` is its angle at
+    /// the apex).
+    pub fn with_policy(self, policy: LegPolicy) -> Self {
+        Self { policy, ..self }
+    }
+
+    /// The leg-placement policy.
+    pub fn policy(&self) -> LegPolicy {
+        self.policy
     }
 
     /// The map of `model` exactly as configured, for runs that record every stance measure
     /// (the largest compression, say). `energy` is used by the 1-D map only.
     pub fn with_model_as_given(model: M, leg: Leg, energy: f64) -> Self {
-        Self { model, leg, energy }
+        Self {
+            model,
+            leg,
+            energy,
+            policy: LegPolicy::Fixed,
+        }
     }
 
     /// The stance model.
@@ -91,20 +114,38 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The apex heights on which `P_e` can be defined: `(cos(alpha), e)`, above the touchdown
-    /// height and with forward speed left. `None` when that interval is empty.
+    /// height and with forward speed left (`(0, e)` for the deadbeat policy, which may choose
+    /// any angle; see [`LegPolicy::lowest_apex`]). `None` when that interval is empty.
     pub fn range(&self) -> Option<(f64, f64)> {
-        admissible_range(self.leg.alpha, self.energy)
+        match self.policy {
+            LegPolicy::Deadbeat { .. } => (0.0 < self.energy).then_some((0.0, self.energy)),
+            _ => admissible_range(self.leg.alpha, self.energy),
+        }
+    }
+
+    /// The touchdown that the leg-placement policy gives after `apex`.
+    #[inline]
+    pub fn place(&self, apex: &Apex) -> Result<Placement, Failure> {
+        self.policy.place(
+            &self.model,
+            self.leg,
+            &FlightState {
+                apex,
+                previous: None,
+            },
+        )
     }
 
     /// One apex-to-apex map from `apex`: touchdown, stance, next apex.
     #[inline]
     pub fn hop(&self, apex: &Apex) -> Result<Hop, Failure> {
-        let touchdown = touchdown_after(apex, self.leg.alpha)?;
-        let lift_off = self.model.stance(self.leg.k, &touchdown)?;
+        let placed = self.place(apex)?;
+        let lift_off = self.model.stance(self.leg.k, &placed.touchdown)?;
         Ok(Hop {
-            touchdown,
+            touchdown: placed.touchdown,
             lift_off,
             apex: apex_after(&lift_off.state),
+            target_reached: placed.target_reached,
         })
     }
 
@@ -132,6 +173,7 @@ impl<M: StanceModel> ApexMap<M> {
             map: self,
             apex: start,
             ended: false,
+            pending: None,
         }
     }
 
@@ -175,12 +217,28 @@ pub struct Hops<'a, M> {
     map: &'a ApexMap<M>,
     apex: Apex,
     ended: bool,
+    /// The placement of the next hop, once asked for.
+    pending: Option<Result<Placement, Failure>>,
 }
 
 impl<M: StanceModel> Hops<'_, M> {
     /// The apex the next hop starts from.
     pub fn apex(&self) -> Apex {
         self.apex
+    }
+
+    /// The ground changes by `dy` (units of `l0`, positive up) at the next touchdown: the apex
+    /// the next hop starts from is `dy` lower above the new ground.
+    pub fn change_ground(&mut self, dy: f64) {
+        self.apex.height -= dy;
+        self.pending = None;
+    }
+
+    /// The touchdown the next hop will start with (the policy's placement after the current
+    /// apex), computed once.
+    pub fn placement(&mut self) -> Result<Placement, Failure> {
+        let (map, apex) = (self.map, self.apex);
+        *self.pending.get_or_insert_with(|| map.place(&apex))
     }
 
     /// The next hop with the stance's states at `times(duration)` since touchdown.
@@ -199,12 +257,17 @@ impl<M: StanceModel> Hops<'_, M> {
         if self.ended {
             return None;
         }
-        let step = touchdown_after(&self.apex, self.map.leg.alpha).and_then(|touchdown| {
-            let (lift_off, extra) = stance(&touchdown)?;
+        let placed = match self.pending.take() {
+            Some(p) => p,
+            None => self.map.place(&self.apex),
+        };
+        let step = placed.and_then(|placed| {
+            let (lift_off, extra) = stance(&placed.touchdown)?;
             let hop = Hop {
-                touchdown,
+                touchdown: placed.touchdown,
                 lift_off,
                 apex: apex_after(&lift_off.state),
+                target_reached: placed.target_reached,
             };
             Ok((hop, extra))
         });

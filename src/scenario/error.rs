@@ -191,6 +191,22 @@ pub enum Problem {
         /// The name given.
         name: String,
     },
+    /// A key of one leg policy given with another policy.
+    #[error("applies only to leg.policy = \"{applies}\" (the policy is \"{policy}\"); remove it or set the policy")]
+    NotForPolicy {
+        /// The policy the key belongs to.
+        applies: &'static str,
+        /// The scenario's policy.
+        policy: &'static str,
+    },
+    /// A key the policy needs is absent.
+    #[error("missing; leg.policy = \"{policy}\" needs it: expected {expected}")]
+    MissingForPolicy {
+        /// What the key holds.
+        expected: &'static str,
+        /// The scenario's policy.
+        policy: &'static str,
+    },
     /// The stability grid as a whole.
     #[error(transparent)]
     Grid(GridError),

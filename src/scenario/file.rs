@@ -10,10 +10,12 @@ use super::grid::{
     Alpha0DegRange, AlphaRadRange, Criterion, KRange, KnPerMRange, SRange, SignedAlphaDegRange,
 };
 use super::values::{
-    AngleDeg, AngleRad, Positive, SampleRate, StabilitySteps, Steps, Symmetric, Tolerance,
+    AngleDeg, AngleRad, Finite, NonNegative, Positive, SampleRate, StabilitySteps, Steps,
+    Symmetric, Tolerance,
 };
 use crate::apex::viability::FailureSet;
 use crate::integrate::Backend;
+use crate::leg::PolicyKind;
 use crate::stance::Dynamics;
 use serde::Deserialize;
 
@@ -39,6 +41,8 @@ pub struct ScenarioFile {
     pub stability: Option<StabilityTable>,
     /// `[viability]`.
     pub viability: Option<ViabilityTable>,
+    /// `[terrain]`.
+    pub terrain: Option<TerrainTable>,
 }
 
 /// `[body]`: the runner.
@@ -70,6 +74,12 @@ pub struct LegTable {
     pub alpha_deg: Option<AngleDeg>,
     /// `leg.alpha0_deg`.
     pub alpha0_deg: Option<AngleDeg>,
+    /// `leg.policy`.
+    pub policy: Option<PolicyKind>,
+    /// `leg.retraction_deg_s`.
+    pub retraction_deg_s: Option<Finite>,
+    /// `leg.target_apex_height_m`.
+    pub target_apex_height_m: Option<Positive>,
 }
 
 /// `[start]`: exactly one group of two keys.
@@ -147,4 +157,24 @@ pub struct ViabilityTable {
     pub alpha_deg: Option<SignedAlphaDegRange>,
     /// `viability.failure_set`.
     pub failure_set: Option<FailureSet>,
+}
+
+/// `[terrain]`: exactly one of a profile and a random sequence.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainTable {
+    /// `terrain.profile`.
+    pub profile: Option<Vec<Finite>>,
+    /// `terrain.random`.
+    pub random: Option<RandomTerrainTable>,
+}
+
+/// `terrain.random = { std_m, seed }`.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomTerrainTable {
+    /// `terrain.random.std_m`.
+    pub std_m: Option<NonNegative>,
+    /// `terrain.random.seed`.
+    pub seed: Option<u64>,
 }

@@ -6,6 +6,7 @@ use crate::apex::viability::FailureSet;
 use crate::apex::Criterion;
 use crate::choice::{list_or, Choice};
 use crate::integrate::Backend;
+use crate::leg::PolicyKind;
 use crate::stance::Dynamics;
 use std::fmt::Write as _;
 use std::sync::LazyLock;
@@ -165,6 +166,27 @@ pub static KEYS: &[Key] = &[
         values: "degrees, in (0, 90)",
         default: KeyDefault::Rule(ONE_OF_THREE),
         expected: "an angle of attack from the horizontal in degrees, in (0, 90)",
+    },
+    Key {
+        name: "leg.policy",
+        meaning: "leg placement: the angle of attack at touchdown (the angle key gives it at the apex)",
+        values: CHOICE,
+        default: KeyDefault::Value("\"fixed\""),
+        expected: CHOICE,
+    },
+    Key {
+        name: "leg.retraction_deg_s",
+        meaning: "swing-leg retraction rate `omega_R`: `alpha0(t) = alpha0 + omega_R (t - t_apex)`, capped at 90 deg (negative: protraction)",
+        values: "deg/s, finite; only with `policy = \"retraction\"`",
+        default: KeyDefault::Rule("required with `policy = \"retraction\"`, else an error"),
+        expected: "a finite retraction rate in degrees per second",
+    },
+    Key {
+        name: "leg.target_apex_height_m",
+        meaning: "apex height the deadbeat placement brings each step to",
+        values: "m, > 0; only with `policy = \"deadbeat\"`",
+        default: KeyDefault::Rule("required with `policy = \"deadbeat\"`, else an error"),
+        expected: "a positive finite target apex height in metres",
     },
     Key {
         name: "start",
@@ -362,6 +384,41 @@ pub static KEYS: &[Key] = &[
         default: KeyDefault::Value("\"hopsim\""),
         expected: CHOICE,
     },
+    Key {
+        name: "terrain",
+        meaning: "uneven ground of `hopsim run`: exactly one of `profile` and `random`",
+        values: "table",
+        default: KeyDefault::Rule("optional (else flat ground)"),
+        expected: "a table [terrain] with profile or random",
+    },
+    Key {
+        name: "terrain.profile",
+        meaning: "ground height change at each successive touchdown relative to the previous stance (the first: to the ground under the start), positive up; flat after the last",
+        values: "array of m, finite",
+        default: KeyDefault::Rule(ONE_OF_TWO),
+        expected: "an array of finite ground height changes in metres",
+    },
+    Key {
+        name: "terrain.random",
+        meaning: "independent normal ground height changes at every touchdown (SplitMix64 and Box-Muller)",
+        values: "inline table `{ std_m, seed }`",
+        default: KeyDefault::Rule(ONE_OF_TWO),
+        expected: "a table { std_m = ..., seed = ... }",
+    },
+    Key {
+        name: "terrain.random.std_m",
+        meaning: "standard deviation of the changes",
+        values: "m, >= 0",
+        default: KeyDefault::Required,
+        expected: "a finite standard deviation in metres, >= 0",
+    },
+    Key {
+        name: "terrain.random.seed",
+        meaning: "seed of the generator (the same seed, the same ground)",
+        values: "integer, >= 0",
+        default: KeyDefault::Required,
+        expected: "a non-negative integer seed",
+    },
 ];
 
 /// The `values` and `expected` of a key whose value is a named choice: written from the
@@ -391,7 +448,9 @@ fn choice_texts(name: &str) -> Option<&'static ChoiceTexts> {
     static INTEGRATOR: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Backend>);
     static CRITERION: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Criterion>);
     static FAILURE_SET: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<FailureSet>);
+    static POLICY: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<PolicyKind>);
     match name {
+        "leg.policy" => Some(&POLICY),
         "simulation.dynamics" => Some(&DYNAMICS),
         "simulation.integrator" => Some(&INTEGRATOR),
         "stability.criterion" => Some(&CRITERION),
@@ -526,7 +585,8 @@ mod tests {
                 "simulation",
                 "output",
                 "stability",
-                "viability"
+                "viability",
+                "terrain"
             ]
         );
         let out: Vec<&str> = children("output").map(|k| k.leaf()).collect();

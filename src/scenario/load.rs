@@ -185,6 +185,11 @@ mod tests {
             ("output", serde_message::<OutputTable>("zzz = 1")),
             ("stability", serde_message::<StabilityTable>("zzz = 1")),
             ("viability", serde_message::<ViabilityTable>("zzz = 1")),
+            ("terrain", serde_message::<TerrainTable>("zzz = 1")),
+            (
+                "terrain.random",
+                serde_message::<RandomTerrainTable>("zzz = 1"),
+            ),
         ];
         for (table, serde) in cases {
             let ours = Problem::UnknownKey {
@@ -213,7 +218,9 @@ mod tests {
                 "simulation",
                 "output",
                 "stability",
-                "viability"
+                "viability",
+                "terrain",
+                "terrain.random"
             ]
         );
     }

@@ -79,8 +79,8 @@ mod values;
 
 pub use error::{Location, Problem, ScenarioError};
 pub use file::{
-    BodyTable, LegTable, OutputTable, ScenarioFile, SimulationTable, StabilityTable, StartTable,
-    ViabilityTable,
+    BodyTable, LegTable, OutputTable, RandomTerrainTable, ScenarioFile, SimulationTable,
+    StabilityTable, StartTable, TerrainTable, ViabilityTable,
 };
 pub use grid::{
     parse_range, Alpha0DegRange, AlphaRadRange, AngleAxis, AxisError, Criterion, GridError, KRange,
@@ -89,13 +89,15 @@ pub use grid::{
 };
 pub use keys::{Key, KeyDefault, KEYS};
 pub use values::{
-    AngleDeg, AngleRad, Count, Positive, SampleRate, StabilitySteps, Steps, Symmetric, Tolerance,
-    ValueError,
+    AngleDeg, AngleRad, Count, Finite, NonNegative, Positive, SampleRate, StabilitySteps, Steps,
+    Symmetric, Tolerance, ValueError,
 };
 
 use crate::integrate::{Backend, Tolerances};
+use crate::leg::LegPolicy;
 use crate::model::{Apex, Body, Touchdown};
 use crate::stance::Dynamics;
+use crate::terrain::Terrain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -144,6 +146,43 @@ impl Stiffness {
             Stiffness::Physical { k_n_per_m } => Some(body.dimensionless_stiffness(k_n_per_m)),
             Stiffness::Dimensionless(k) => Some(k),
             Stiffness::Symmetric => None,
+        }
+    }
+}
+
+/// The leg-placement policy of a scenario, in physical units (`leg.policy` and its keys).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "policy", rename_all = "snake_case")]
+pub enum LegControl {
+    /// `policy = "fixed"`: the leg waits at the angle of attack.
+    #[default]
+    Fixed,
+    /// `policy = "retraction"`: the angle from the horizontal grows from the angle of attack at
+    /// the apex at `retraction_deg_s`.
+    Retraction {
+        /// `omega_R`, deg/s (positive: retraction).
+        retraction_deg_s: f64,
+    },
+    /// `policy = "deadbeat"`: per step, the angle that brings the next apex to the target.
+    Deadbeat {
+        /// The target apex height, m.
+        target_apex_height_m: f64,
+    },
+}
+
+impl LegControl {
+    /// The dimensionless policy for `body`.
+    pub fn policy(&self, body: &Body) -> LegPolicy {
+        match *self {
+            LegControl::Fixed => LegPolicy::Fixed,
+            LegControl::Retraction { retraction_deg_s } => LegPolicy::Retraction {
+                rate: retraction_deg_s.to_radians() * body.time_scale(),
+            },
+            LegControl::Deadbeat {
+                target_apex_height_m,
+            } => LegPolicy::Deadbeat {
+                target: target_apex_height_m / body.leg_length_m,
+            },
         }
     }
 }
@@ -204,6 +243,10 @@ pub struct Scenario {
     pub stability: Option<StabilityGrid>,
     /// The default viability grid, if the file has a `[viability]` table.
     pub viability: Option<ViabilitySpec>,
+    /// The leg-placement policy (`leg.policy`).
+    pub leg_control: LegControl,
+    /// The ground of runs (`[terrain]`), heights in m.
+    pub terrain: Terrain,
 }
 
 impl Scenario {
@@ -254,6 +297,16 @@ impl Scenario {
             },
             StartState::Touchdown { .. } => self.touchdown().apex(),
         }
+    }
+
+    /// The dimensionless leg-placement policy.
+    pub fn leg_policy(&self) -> LegPolicy {
+        self.leg_control.policy(&self.body)
+    }
+
+    /// The dimensionless terrain (heights in units of `l0`).
+    pub fn terrain_dimensionless(&self) -> Terrain {
+        self.terrain.scaled(1.0 / self.body.leg_length_m)
     }
 
     /// The dimensionless stiffness `K`, or `None` when it is to be solved for (symmetric).

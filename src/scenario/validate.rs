@@ -3,17 +3,21 @@
 //! grid. Single values were checked by their types when the file was read.
 
 use super::error::{Location, Problem, ScenarioError};
-use super::file::{ScenarioFile, StabilityTable, StartTable, ViabilityTable};
+use super::file::{
+    LegTable, ScenarioFile, StabilityTable, StartTable, TerrainTable, ViabilityTable,
+};
 use super::grid::{Criterion, StabilityGrid, ViabilitySpec};
 use super::keys;
 use super::load::Locator;
 use super::values::Positive;
 use super::{
-    Scenario, StartState, Stiffness, DEFAULT_MAX_STANCE_TIME, DEFAULT_SAMPLE_RATE_HZ,
+    LegControl, Scenario, StartState, Stiffness, DEFAULT_MAX_STANCE_TIME, DEFAULT_SAMPLE_RATE_HZ,
     DEFAULT_STABILITY_STEPS, DEFAULT_STEPS,
 };
 use crate::integrate::Tolerances;
+use crate::leg::PolicyKind;
 use crate::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
+use crate::terrain::Terrain;
 use std::path::Path;
 
 struct Checker<'a, 'b, 'i> {
@@ -143,6 +147,8 @@ pub(super) fn scenario(
         ],
     )?;
 
+    let leg_control = leg_control(&c, &l)?;
+
     // [start]
     let s = c.required("start", f.start)?;
     let start = start_state(&c, &s, &body, alpha_rad)?;
@@ -163,6 +169,13 @@ pub(super) fn scenario(
 
     // [viability]
     let viability = f.viability.map(|t| viability_grid(&c, &t)).transpose()?;
+
+    // [terrain]
+    let terrain = f
+        .terrain
+        .map(|t| terrain(&c, &t))
+        .transpose()?
+        .unwrap_or_default();
 
     let name = match f.name {
         Some(n) => {
@@ -205,7 +218,79 @@ pub(super) fn scenario(
         plots: out.plots.unwrap_or(true),
         stability,
         viability,
+        leg_control,
+        terrain,
     })
+}
+
+/// `leg.policy` and the keys that go with it: `retraction_deg_s` with `"retraction"` only
+/// (required there), `target_apex_height_m` with `"deadbeat"` only (required there).
+fn leg_control(c: &Checker<'_, '_, '_>, l: &LegTable) -> Result<LegControl, ScenarioError> {
+    let policy = l.policy.unwrap_or(PolicyKind::Fixed);
+    let stray = |key: &'static str, applies: &'static str| {
+        c.err(
+            key,
+            Problem::NotForPolicy {
+                applies,
+                policy: policy.name(),
+            },
+            c.at.at(key),
+        )
+    };
+    if policy != PolicyKind::Retraction && l.retraction_deg_s.is_some() {
+        return Err(stray("leg.retraction_deg_s", "retraction"));
+    }
+    if policy != PolicyKind::Deadbeat && l.target_apex_height_m.is_some() {
+        return Err(stray("leg.target_apex_height_m", "deadbeat"));
+    }
+    let needed = |key: &'static str| {
+        c.err(
+            key,
+            Problem::MissingForPolicy {
+                expected: keys::expected(key),
+                policy: policy.name(),
+            },
+            c.at.at("leg.policy"),
+        )
+    };
+    Ok(match policy {
+        PolicyKind::Fixed => LegControl::Fixed,
+        PolicyKind::Retraction => LegControl::Retraction {
+            retraction_deg_s: l
+                .retraction_deg_s
+                .ok_or_else(|| needed("leg.retraction_deg_s"))?
+                .get(),
+        },
+        PolicyKind::Deadbeat => LegControl::Deadbeat {
+            target_apex_height_m: l
+                .target_apex_height_m
+                .ok_or_else(|| needed("leg.target_apex_height_m"))?
+                .get(),
+        },
+    })
+}
+
+/// `[terrain]`: exactly one of `profile` and `random` (with both its keys).
+fn terrain(c: &Checker<'_, '_, '_>, t: &TerrainTable) -> Result<Terrain, ScenarioError> {
+    match c.exactly_one(
+        "terrain",
+        "terrain",
+        &[
+            ("terrain.profile", t.profile.as_ref().map(|_| 0)),
+            ("terrain.random", t.random.map(|_| 1)),
+        ],
+    )? {
+        (_, 0) => Ok(Terrain::Profile(
+            t.profile.iter().flatten().map(|d| d.get()).collect(),
+        )),
+        _ => {
+            let r = t.random.unwrap_or_default();
+            Ok(Terrain::Random {
+                std: c.required("terrain.random.std_m", r.std_m)?.get(),
+                seed: c.required("terrain.random.seed", r.seed)?,
+            })
+        }
+    }
 }
 
 /// A start group: its name and its two keys with their values.

@@ -38,6 +38,12 @@ pub enum ValueError {
         /// Largest admissible value.
         max: usize,
     },
+    /// Not a finite number (`inf` or `nan`).
+    #[error("expected a finite number, got {got}")]
+    NotFinite {
+        /// The value given.
+        got: f64,
+    },
     /// A string other than `"symmetric"`.
     #[error("expected the string \"symmetric\", got {got:?}")]
     NotSymmetric {
@@ -57,9 +63,9 @@ impl ValueError {
     /// errors, whose messages say it themselves).
     pub fn got(&self) -> Option<String> {
         match self {
-            ValueError::NotPositive { got } | ValueError::OutOfInterval { got, .. } => {
-                Some(got.to_string())
-            }
+            ValueError::NotPositive { got }
+            | ValueError::OutOfInterval { got, .. }
+            | ValueError::NotFinite { got } => Some(got.to_string()),
             ValueError::OutOfCount { got, .. } => Some(got.to_string()),
             ValueError::NotSymmetric { got } => Some(format!("{got:?}")),
             ValueError::Range(_) | ValueError::Axis(_) => None,
@@ -107,6 +113,61 @@ fn in_open(v: f64, lo: f64, hi: f64, interval: &'static str) -> Result<f64, Valu
         Ok(v)
     } else {
         Err(ValueError::OutOfInterval { got: v, interval })
+    }
+}
+
+/// A finite number of any sign (integers are accepted; `inf` and `nan` are not).
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct Finite(f64);
+
+impl Finite {
+    /// `v`, if it is finite.
+    pub fn new(v: f64) -> Result<Self, ValueError> {
+        if v.is_finite() {
+            Ok(Finite(v))
+        } else {
+            Err(ValueError::NotFinite { got: v })
+        }
+    }
+
+    /// The number.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl<'de> Deserialize<'de> for Finite {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_checked(d, Finite::new)
+    }
+}
+
+/// A finite number `>= 0`.
+#[derive(Debug, Clone, Copy, PartialEq, PartialOrd)]
+pub struct NonNegative(f64);
+
+impl NonNegative {
+    /// `v`, if it is finite and `>= 0`.
+    pub fn new(v: f64) -> Result<Self, ValueError> {
+        if v.is_finite() && v >= 0.0 {
+            Ok(NonNegative(v))
+        } else {
+            Err(ValueError::OutOfInterval {
+                got: v,
+                interval: "[0, inf)",
+            })
+        }
+    }
+
+    /// The number.
+    pub fn get(self) -> f64 {
+        self.0
+    }
+}
+
+impl<'de> Deserialize<'de> for NonNegative {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        deserialize_checked(d, NonNegative::new)
     }
 }
 
