@@ -193,6 +193,10 @@ pub struct StabilityArgs {
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
     #[arg(long = "alpha", value_name = "A:B:N")]
     pub alpha: Option<String>,
+    /// Swing-leg retraction axis A:B:N in deg/s, in place of the stiffness axis (at the
+    /// scenario's stiffness; the angle axis is the angle at the apex).
+    #[arg(long = "retraction-deg-s", value_name = "A:B:N", conflicts_with_all = ["k_kn", "big_k"])]
+    pub retraction_deg_s: Option<String>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,

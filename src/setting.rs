@@ -243,6 +243,9 @@ pub struct Axes {
     pub alpha0_deg: Vec<f64>,
     /// Whether the stiffness and the angle axes were given in physical units.
     pub physical: (bool, bool),
+    /// A retraction-rate axis in place of the stiffness axis: the rates `omega_R` in deg/s
+    /// (then `k_axis` holds them, and `k_values` the one stiffness in every column).
+    pub retraction_deg_s: Option<Vec<f64>>,
 }
 
 impl Axes {
@@ -277,6 +280,34 @@ impl Axes {
                 matches!(g.stiffness, StiffnessAxis::KknPerM(_)),
                 matches!(g.angle, AngleAxis::Alpha0Deg(_)),
             ),
+            retraction_deg_s: None,
+        }
+    }
+
+    /// The same angle axis with the retraction rates `rates_deg_s` (deg/s) in place of the
+    /// stiffness axis, at the one dimensionless stiffness `k`.
+    pub fn with_retraction(&self, rates_deg_s: Vec<f64>, k: f64, body: &Body) -> Axes {
+        let n = rates_deg_s.len();
+        Axes {
+            k_axis: rates_deg_s.clone(),
+            k_values: vec![k; n],
+            k_kn: vec![body.physical_stiffness(k) / 1000.0; n],
+            retraction_deg_s: Some(rates_deg_s),
+            ..self.clone()
+        }
+    }
+
+    /// The leg-placement policy of each column: the retraction at each rate of a retraction
+    /// axis, else `policy` in every column.
+    pub fn column_policies(&self, policy: LegPolicy, body: &Body) -> Vec<LegPolicy> {
+        match &self.retraction_deg_s {
+            Some(rates) => rates
+                .iter()
+                .map(|r| LegPolicy::Retraction {
+                    rate: r.to_radians() * body.time_scale(),
+                })
+                .collect(),
+            None => vec![policy; self.k_values.len()],
         }
     }
 
@@ -287,7 +318,9 @@ impl Axes {
 
     /// The stiffness axis label.
     pub fn x_label(&self) -> &'static str {
-        if self.physical.0 {
+        if self.retraction_deg_s.is_some() {
+            "swing-leg retraction rate omega_R (deg/s)"
+        } else if self.physical.0 {
             "leg stiffness k (kN/m)"
         } else {
             "dimensionless stiffness K = k l0 / (m g)"
@@ -296,7 +329,13 @@ impl Axes {
 
     /// The angle axis label.
     pub fn y_label(&self) -> &'static str {
-        if self.physical.1 {
+        if self.retraction_deg_s.is_some() {
+            if self.physical.1 {
+                "angle of attack at the apex alpha_R (deg, from horizontal)"
+            } else {
+                "angle of attack at the apex (rad, from vertical)"
+            }
+        } else if self.physical.1 {
             "angle of attack alpha0 (deg, from horizontal)"
         } else {
             "angle of attack alpha (rad, from vertical)"
@@ -304,7 +343,8 @@ impl Axes {
     }
 
     /// The table of a sweep of this grid: `k_kn_per_m`, `K`, `alpha0_deg`, `alpha_rad`, the
-    /// measure's columns, and `in_stable_region` (the measure's rule).
+    /// measure's columns, and `in_stable_region` (the measure's rule); with a retraction axis
+    /// also `retraction_deg_s`, last.
     pub fn sweep_table<X: Measure>(
         &self,
         r: &SweepResult<X::Output>,
@@ -316,7 +356,8 @@ impl Axes {
             ["k_kn_per_m", "K", "alpha0_deg", "alpha_rad"]
                 .into_iter()
                 .chain(measure.columns())
-                .chain(["in_stable_region"]),
+                .chain(["in_stable_region"])
+                .chain(self.retraction_deg_s.as_ref().map(|_| "retraction_deg_s")),
         );
         for (i, cell) in r.cells.iter().enumerate() {
             let (ia, ik) = (i / nk, i % nk);
@@ -328,6 +369,9 @@ impl Axes {
             ];
             measure.values(&cell.output, body, &mut row);
             row.push(measure.stable(&cell.output).unwrap_or(false).into());
+            if let Some(rates) = &self.retraction_deg_s {
+                row.push(rates[ik].into());
+            }
             t.rows.push(row);
         }
         t

@@ -233,6 +233,9 @@ pub struct CriterionMeasure {
     pub min_speed: MinSpeedMeasure,
     /// Settings of the full-state measure (criterion `full-state`).
     pub full_state: FullStateMeasure,
+    /// Settings of the step-down measure (criterion `step-down`; its fixed points are those
+    /// above).
+    pub step_down: StepDownMeasure,
 }
 
 impl CriterionMeasure {
@@ -245,6 +248,7 @@ impl CriterionMeasure {
             basin: BasinMeasure::default(),
             min_speed: MinSpeedMeasure::default(),
             full_state: FullStateMeasure::default(),
+            step_down: StepDownMeasure { max_steps },
         }
     }
 
@@ -280,6 +284,7 @@ impl CriterionMeasure {
             Criterion::FullState => {
                 "stable full-state fixed point: every eigenvalue but a neutral one has |lambda| < 1"
             }
+            Criterion::StepDown => "stable fixed point: P_e has a fixed point with |slope| < 1",
         }
     }
 }
@@ -291,6 +296,7 @@ pub type CriterionOutput = (
     Option<BasinOutput>,
     Option<MinSpeedOutput>,
     Option<FullStateOutput>,
+    Option<StepDownOutput>,
 );
 
 impl Measure for CriterionMeasure {
@@ -303,7 +309,11 @@ impl Measure for CriterionMeasure {
             _ => None,
         };
         let (min_speed, full) = self.new_parts().compute(map, start);
-        (steps, fixed, basin, min_speed, full)
+        let step_down = match (&self.criterion, &fixed) {
+            (Criterion::StepDown, Some(f)) => Some(self.step_down.at(map, f.stable_apex_height)),
+            _ => None,
+        };
+        (steps, fixed, basin, min_speed, full, step_down)
     }
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {
@@ -325,11 +335,14 @@ impl Measure for CriterionMeasure {
         let (min_speed, full) = self.new_parts();
         c.extend(min_speed.columns());
         c.extend(full.columns());
+        if self.criterion == Criterion::StepDown {
+            c.extend(self.step_down.columns());
+        }
         c
     }
 
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
-        let (steps, fixed, basin, min_speed, full) = out;
+        let (steps, fixed, basin, min_speed, full, step_down) = out;
         match steps {
             Some(o) => self.steps.values(o, body, row),
             None => row.extend(self.steps.columns().iter().map(|_| Value::Empty)),
@@ -347,6 +360,124 @@ impl Measure for CriterionMeasure {
         let (m, f) = self.new_parts();
         m.values(min_speed, body, row);
         f.values(full, body, row);
+        if self.criterion == Criterion::StepDown {
+            match step_down {
+                Some(o) => self.step_down.values(o, body, row),
+                None => row.extend(self.step_down.columns().iter().map(|_| Value::Empty)),
+            }
+        }
+    }
+}
+
+/// The largest single step down and up of the ground, at the stable fixed point `y*` of `P_e`
+/// nearest the start apex height, that the runner survives for the rest of the run: from the
+/// fixed-point apex, the ground changes by `-d` (down) or `+d` (up) at the next touchdown, and
+/// the run on the new level must complete `max_steps` apex-to-apex maps (the first one onto the
+/// new level included) without a failure. Heights are relative to the ground of the stance, so
+/// a step down of `d` is the apex `(y* + d, v*)` and a step up `(y* - d, v*)`.
+///
+/// Each is found by bisection: the bracket is `[0, 1]` `l0` for a step down and `[0, y* -
+/// h_min]` for a step up (`h_min` the lowest apex the policy can place the leg from,
+/// `l0 cos(alpha)` or 0 for the deadbeat policy: a step up by more stumbles); the bracket is
+/// scanned at 16 equal steps for the first failing size, and the interval between it and the
+/// survived size before it is bisected to `1e-6 l0`. The result is the last survived size: the
+/// largest step such that every smaller scanned step is survived as well. A step down that
+/// survives the whole bracket gives its end, 1 `l0`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct StepDownMeasure {
+    /// Apex-to-apex maps to survive after the step (the first one included).
+    pub max_steps: usize,
+}
+
+impl StepDownMeasure {
+    /// End of the bracket of a step down, units of `l0`.
+    pub const MAX_STEP_DOWN: f64 = 1.0;
+    /// Sizes scanned over the bracket before the bisection.
+    pub const SCAN: usize = 16;
+    /// Width of the final bisection interval, units of `l0`.
+    pub const TOLERANCE: f64 = 1e-6;
+
+    /// The measure at the fixed point of height `y_star` of `map` (`None`: no stable fixed
+    /// point, nothing is computed).
+    pub fn at<M: StanceModel + Copy>(
+        &self,
+        map: &ApexMap<M>,
+        y_star: Option<f64>,
+    ) -> StepDownOutput {
+        let Some(apex) = y_star.and_then(|y| Apex::at_energy(y, map.energy())) else {
+            return StepDownOutput::default();
+        };
+        let survives = |dy: f64| {
+            let start = Apex {
+                height: apex.height - dy,
+                speed: apex.speed,
+            };
+            map.survived_steps(start, self.max_steps).1.is_none()
+        };
+        let up_end = apex.height - map.policy().lowest_apex(map.leg().alpha);
+        StepDownOutput {
+            max_step_down: Some(self.largest(|d| survives(-d), Self::MAX_STEP_DOWN)),
+            max_step_up: Some(self.largest(survives, up_end.max(0.0))),
+        }
+    }
+
+    /// The largest `d` in `[0, end]` with `ok` at every scanned size up to it (see the type).
+    fn largest(&self, ok: impl Fn(f64) -> bool, end: f64) -> f64 {
+        let n = Self::SCAN;
+        let mut good = 0.0;
+        for i in 1..=n {
+            let d = end * i as f64 / n as f64;
+            if ok(d) {
+                good = d;
+                continue;
+            }
+            let mut bad = d;
+            while bad - good > Self::TOLERANCE {
+                let mid = 0.5 * (good + bad);
+                if ok(mid) {
+                    good = mid;
+                } else {
+                    bad = mid;
+                }
+            }
+            return good;
+        }
+        good
+    }
+}
+
+/// What [`StepDownMeasure`] gives (units of `l0`; `None` without a stable fixed point).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct StepDownOutput {
+    /// The largest step down survived.
+    pub max_step_down: Option<f64>,
+    /// The largest step up survived.
+    pub max_step_up: Option<f64>,
+}
+
+impl Measure for StepDownMeasure {
+    type Output = StepDownOutput;
+
+    fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> StepDownOutput {
+        let found = map.fixed_points(&FixedPointsMeasure::default().options);
+        self.at(
+            map,
+            found.stable_nearest(start.height).map(|p| p.apex_height),
+        )
+    }
+
+    fn stable(&self, out: &StepDownOutput) -> Option<bool> {
+        Some(out.max_step_down.is_some())
+    }
+
+    fn columns(&self) -> Vec<&'static str> {
+        vec!["max_step_down_m", "max_step_up_m"]
+    }
+
+    fn values(&self, out: &StepDownOutput, body: &Body, row: &mut Vec<Value>) {
+        let l = body.leg_length_m;
+        row.push(out.max_step_down.map(|d| d * l).into());
+        row.push(out.max_step_up.map(|d| d * l).into());
     }
 }
 

@@ -19,8 +19,9 @@ pub use fixed_point::{loss_of_stability, FixedPoint, FixedPointOptions, FixedPoi
 pub use map::{admissible_range, cobweb, ApexMap, Hop, Hops, Orbit};
 pub use measure::{
     BasinMeasure, CriterionMeasure, FixedPointsMeasure, FullStateMeasure, Measure, MinSpeedMeasure,
-    StepsMeasure,
+    StepDownMeasure, StepsMeasure,
 };
 pub use sweep::{
-    linspace, mask_iou, par_map, sweep, Criterion, Grid, Progress, SweepOptions, SweepResult,
+    linspace, mask_iou, par_map, sweep, sweep_policies, Criterion, Grid, Progress, SweepOptions,
+    SweepResult,
 };

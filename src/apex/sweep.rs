@@ -4,6 +4,7 @@
 
 use super::map::ApexMap;
 use super::measure::Measure;
+use crate::leg::LegPolicy;
 use crate::model::{Apex, Body, Leg};
 use crate::stance::StanceModel;
 use crate::table::{Table, Value};
@@ -25,6 +26,8 @@ crate::choice! {
         MinSpeed = "min-speed": "lowest and highest start apex speed (at the start apex height) with a stable fixed point, by continuation",
         /// Fixed points of the full-state map (height, speed) and their eigenvalues.
         FullState = "full-state": "fixed points of the full-state apex map (height, speed) and the eigenvalues of its Jacobian",
+        /// The largest single step down and up, at the stable fixed point, that the runner survives.
+        StepDown = "step-down": "largest single step down and up in the ground, at the stable fixed point of P_e, that the runner survives for the rest of the run",
     }
 }
 
@@ -46,7 +49,7 @@ impl Criterion {
     pub fn compute_fixed_points(&self) -> bool {
         matches!(
             self,
-            Criterion::FixedPoints | Criterion::Both | Criterion::Basin
+            Criterion::FixedPoints | Criterion::Both | Criterion::Basin | Criterion::StepDown
         )
     }
 
@@ -105,12 +108,22 @@ impl Grid {
 pub struct SweepOptions {
     /// The start apex (dimensionless); it fixes the system energy `e = Y_a + V_X^2 / 2`.
     pub start: Apex,
+    /// The leg-placement policy of every cell (default: fixed).
+    pub policy: LegPolicy,
 }
 
 impl SweepOptions {
-    /// A sweep from the start apex `start`.
+    /// A sweep from the start apex `start` with the fixed leg-placement policy.
     pub fn new(start: Apex) -> Self {
-        Self { start }
+        Self {
+            start,
+            policy: LegPolicy::Fixed,
+        }
+    }
+
+    /// The same options with the leg-placement policy `policy`.
+    pub fn with_policy(self, policy: LegPolicy) -> Self {
+        Self { policy, ..self }
     }
 
     /// The system energy of the start apex.
@@ -247,14 +260,39 @@ where
     M: StanceModel + Copy,
     X: Measure,
 {
+    let policies = vec![opts.policy; grid.k_values.len()];
+    sweep_policies(model, grid, &policies, opts, measure, progress)
+}
+
+/// [`sweep()`] with a leg-placement policy per column of the grid (`policies[j]` for the
+/// cells of `k_values[j]`; `opts.policy` is not used): a chart over a control parameter, such
+/// as the retraction rate, in place of the stiffness (give the one stiffness in every column).
+///
+/// # Panics
+/// When `policies` has not one policy per column.
+pub fn sweep_policies<M, X>(
+    model: M,
+    grid: &Grid,
+    policies: &[LegPolicy],
+    opts: &SweepOptions,
+    measure: &X,
+    progress: &dyn Progress,
+) -> SweepResult<X::Output>
+where
+    M: StanceModel + Copy,
+    X: Measure,
+{
+    assert_eq!(policies.len(), grid.k_values.len(), "one policy per column");
     let energy = opts.energy();
     let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
+    let nk = grid.k_values.len();
+    let cells: Vec<(usize, Leg)> = grid.legs().into_iter().enumerate().collect();
     let cells = par_map(
-        &grid.legs(),
-        |&leg| Cell {
+        &cells,
+        |&(i, leg)| Cell {
             k: leg.k,
             alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg), opts.start),
+            output: measure.compute(&map.with_leg(leg).with_policy(policies[i % nk]), opts.start),
         },
         progress,
     );

@@ -9,9 +9,10 @@ use anyhow::anyhow;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
+use hopsim::leg::PolicyKind;
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
 use hopsim::scenario::{
-    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Scenario, StabilityGrid,
+    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Range, Scenario, StabilityGrid,
     StiffnessAxis, DEFAULT_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
@@ -112,18 +113,27 @@ pub(crate) fn resolve_axes(f: AxisFlags, s: &Scenario) -> Result<ResolvedAxes, C
 /// The grid from the command line and the scenario's `[stability]` table; every error names
 /// the flag or key concerned.
 pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
+    // A retraction axis stands in for the stiffness axis: a placeholder stiffness axis of as
+    // many values (the cells' stiffness is the scenario's, see `retraction_axis`).
+    let placeholder = retraction_axis(a, s)?.map(|r| match r.count {
+        1 => "1:1:1".to_string(),
+        n => format!("1:2:{n}"),
+    });
     let flags = AxisFlags {
         k_kn: a.k_kn.as_deref(),
-        big_k: a.big_k.as_deref(),
+        big_k: a.big_k.as_deref().or(placeholder.as_deref()),
         alpha0_deg: a.alpha0_deg.as_deref(),
         alpha: a.alpha.as_deref(),
     };
     let ResolvedAxes {
         stiffness,
-        k_name,
+        mut k_name,
         angle,
         a_name,
     } = resolve_axes(flags, s)?;
+    if placeholder.is_some() {
+        k_name = "--retraction-deg-s".to_string();
+    }
     let file = s.source.display();
     let table = s.stability.as_ref();
     let steps = a
@@ -146,6 +156,30 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         };
         bad(&what, e)
     })
+}
+
+/// `--retraction-deg-s A:B:N` (deg/s, finite), not with the deadbeat policy.
+pub fn retraction_axis(a: &StabilityArgs, s: &Scenario) -> Result<Option<Range>, CliError> {
+    let Some(text) = &a.retraction_deg_s else {
+        return Ok(None);
+    };
+    let r = parse_range("--retraction-deg-s", text).map_err(bad_msg)?;
+    if !(r.from.is_finite() && r.to.is_finite()) {
+        return Err(bad(
+            "--retraction-deg-s",
+            format!("expected finite rates in deg/s, got {text:?}"),
+        ));
+    }
+    if s.leg_control.policy(&s.body).kind() == PolicyKind::Deadbeat {
+        return Err(bad(
+            "--retraction-deg-s",
+            format!(
+                "applies to leg.policy = \"fixed\" or \"retraction\"; {} has \"deadbeat\"",
+                s.source.display()
+            ),
+        ));
+    }
+    Ok(Some(r))
 }
 
 /// `--speed-range A:B` (m/s, `0 < A < B`), only with the `min-speed` criterion.
@@ -274,29 +308,39 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
-    let axes = Axes::new(&grid, &s.body);
-    let opts = SweepOptions::new(s.start_apex());
+    let rates = retraction_axis(a, &s)?;
+    let mut axes = Axes::new(&grid, &s.body);
+    let opts = SweepOptions::new(s.start_apex()).with_policy(s.leg_policy());
     let speeds = speed_range(a, grid.criterion)?;
     let mut measure = CriterionMeasure::new(grid.criterion, grid.steps);
     measure.min_speed = MinSpeedMeasure::new(&s.body, speeds);
     let show = !a.quiet && std::io::stderr().is_terminal();
 
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
+    let mut all_axes: Vec<Axes> = Vec::new();
     for &d in &dynamics {
         let bar = Bar::new(show, grid.cells(), d);
-        let r = apex::sweep(setting::stance(&s, d), &axes.grid(), &opts, &measure, &bar);
+        if let Some(r) = &rates {
+            // The scenario's stiffness, resolved for this dynamics (symmetric: its own K*).
+            let k = setting::MapSetting::of(&s, d).map_err(CliError::input)?.k;
+            axes = Axes::new(&grid, &s.body).with_retraction(r.values(), k, &s.body);
+        }
+        let policies = axes.column_policies(opts.policy, &s.body);
+        let model = setting::stance(&s, d);
+        let r = apex::sweep_policies(model, &axes.grid(), &policies, &opts, &measure, &bar);
         results.push((d, r));
+        all_axes.push(axes.clone());
     }
 
     let plots = s.plots && !a.no_plots;
-    for (d, r) in &results {
+    for ((d, r), axes) in results.iter().zip(&all_axes) {
         write(
             &dir,
             &format!("stability_{d}.csv"),
             &csv_table(&axes.sweep_table(r, &measure, &s.body)).map_err(CliError::runtime)?,
         )?;
         if plots {
-            let fig = heat_maps(&s, &axes, *d, r, &measure);
+            let fig = heat_maps(&s, axes, *d, r, &measure);
             plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
                 .map_err(CliError::runtime)?;
         }
@@ -307,7 +351,11 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
             .map_err(CliError::runtime)?;
     }
 
-    let summary = summarize(&s, &grid, &measure, &dir, &results);
+    let mut summary = summarize(&s, &grid, &measure, &dir, &results);
+    if let Some(r) = &rates {
+        summary.grid.stiffness_axis = "retraction_deg_s";
+        summary.grid.stiffness = r.to_string();
+    }
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
@@ -457,6 +505,7 @@ fn heat_maps(
         Criterion::Basin => "stable region (start apex in the basin)".to_string(),
         Criterion::MinSpeed => "stable region (a stable speed in the range)".to_string(),
         Criterion::FullState => "stable region (stable full-state fixed point)".to_string(),
+        Criterion::StepDown => "stable region (stable fixed point)".to_string(),
         _ => "stable region (stable fixed point)".to_string(),
     };
     let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
@@ -538,6 +587,39 @@ fn heat_maps(
                 values,
                 colorbar_label: label.into(),
                 value_range: Some((lo, hi)),
+                ..base.clone()
+            });
+        }
+    }
+    if measure.criterion == Criterion::StepDown {
+        let sizes = |f: fn(&hopsim::apex::measure::StepDownOutput) -> Option<f64>| {
+            r.cells
+                .iter()
+                .map(|c| {
+                    c.output
+                        .5
+                        .as_ref()
+                        .and_then(f)
+                        .map(|d| d * s.body.leg_length_m)
+                })
+                .collect()
+        };
+        for (title, values, label) in [
+            (
+                "largest step down survived at the fixed point",
+                sizes(|o| o.max_step_down),
+                "max step down (m)",
+            ),
+            (
+                "largest step up survived at the fixed point",
+                sizes(|o| o.max_step_up),
+                "max step up (m)",
+            ),
+        ] {
+            maps.push(HeatMap {
+                title: title.into(),
+                values,
+                colorbar_label: label.into(),
                 ..base.clone()
             });
         }
