@@ -856,6 +856,7 @@ mod tests {
                 Criterion::Basin => 4,
                 Criterion::MinSpeed => 2,
                 Criterion::FullState => 5,
+                Criterion::StepDown => 2,
                 _ => 0,
             };
             assert_eq!(row.len(), 8 + extra, "{c}");
@@ -864,6 +865,7 @@ mod tests {
             assert_eq!(out.2.is_some(), c == Criterion::Basin);
             assert_eq!(out.3.is_some(), c == Criterion::MinSpeed);
             assert_eq!(out.4.is_some(), c == Criterion::FullState);
+            assert_eq!(out.5.is_some(), c == Criterion::StepDown);
             assert_eq!(m.stable(&out), Some(true));
         }
     }

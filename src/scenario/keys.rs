@@ -531,7 +531,7 @@ mod tests {
         );
         assert_eq!(
             key("stability.criterion").unwrap().values(),
-            "`\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"` or `\"full-state\"`"
+            "`\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"`, `\"full-state\"` or `\"step-down\"`"
         );
     }
 

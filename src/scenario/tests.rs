@@ -145,6 +145,7 @@ fn every_shipped_scenario_parses() {
         [
             "long_distance",
             "mcmahon_cheng",
+            "retraction",
             "seyfarth2002",
             "sprinter",
             "vibly_slip"
@@ -384,7 +385,7 @@ fn criterion_names_round_trip() {
     let e = "fixed_points".parse::<Criterion>().unwrap_err();
     assert!(
         e.to_string()
-            .contains("expected steps, fixed-points, both, basin, min-speed or full-state"),
+            .contains("expected steps, fixed-points, both, basin, min-speed, full-state or step-down"),
         "{e}"
     );
 }
