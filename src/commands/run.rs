@@ -127,12 +127,23 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     let mut stance = Series::line("stance", phase_polyline(samples, Phase::Stance, xy))
         .with_color((214, 39, 40));
     stance.width = 3;
+    let xs = samples.iter().map(|p| p.x_m);
+    let x_range = (
+        xs.clone().fold(f64::INFINITY, f64::min).min(0.0),
+        xs.fold(f64::NEG_INFINITY, f64::max).max(0.0),
+    );
+    let feet: Vec<(f64, f64)> = s
+        .steps
+        .iter()
+        .map(|st| (st.foot_x_m, st.ground_height_m))
+        .collect();
+    let ground = plot::ground_series(&feet, x_range);
     let trajectory = LineChart {
         title: "Centre-of-mass path".into(),
         subtitle: setting.clone(),
         x_label: "forward position x (m)".into(),
-        y_label: "height y (m)".into(),
-        series: vec![flight, stance],
+        y_label: "height y (m, above the start's ground)".into(),
+        series: vec![ground, flight, stance],
         ..Default::default()
     };
     let forces = LineChart {
@@ -158,14 +169,27 @@ fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
     };
     let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
     apex_pts.extend(s.steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
-    let mut apex_series = Series::line("apex height", apex_pts);
+    let mut apex_series = Series::line("apex height above its stance's ground", apex_pts);
     apex_series.marker = Marker::FilledCircle;
+    let mut series = vec![apex_series];
+    if s.steps.iter().any(|st| st.ground_height_m != 0.0) {
+        let mut g = vec![(0.0, 0.0)];
+        g.extend(
+            s.steps
+                .iter()
+                .map(|st| (st.step as f64, st.ground_height_m)),
+        );
+        let mut ground =
+            Series::line("ground height (above the start's)", g).with_color((110, 80, 50));
+        ground.marker = Marker::HollowCircle;
+        series.push(ground);
+    }
     let apex = LineChart {
         title: "Apex height per step".into(),
         subtitle: setting,
         x_label: "step (0 = start)".into(),
         y_label: "apex height (m)".into(),
-        series: vec![apex_series],
+        series,
         ..Default::default()
     };
     vec![

@@ -23,12 +23,14 @@
 mod axis;
 mod draw;
 mod font;
+mod ground;
 mod heatmap;
 mod lines;
 mod output;
 
 use std::path::{Path, PathBuf};
 
+pub use ground::ground_series;
 pub use heatmap::{heat_color, mask_outline};
 pub use output::save;
 

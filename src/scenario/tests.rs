@@ -384,8 +384,9 @@ fn criterion_names_round_trip() {
     }
     let e = "fixed_points".parse::<Criterion>().unwrap_err();
     assert!(
-        e.to_string()
-            .contains("expected steps, fixed-points, both, basin, min-speed, full-state or step-down"),
+        e.to_string().contains(
+            "expected steps, fixed-points, both, basin, min-speed, full-state or step-down"
+        ),
         "{e}"
     );
 }
