@@ -1,12 +1,14 @@
 //! One apex-to-apex map with each stance model, and one fixed-point search, at the Seyfarth
 //! et al. (2002) setting (80 kg, 1 m, k = 20 kN/m, alpha0 = 68 deg, apex 1 m at 5 m/s).
-//! Run: `cargo bench --bench maps`.
+//! Run: `cargo bench --bench maps`; the fixed and the retraction map alone:
+//! `cargo bench --bench maps -- '^map/numerical(_retraction)?$'`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{ApexMap, FixedPointOptions};
 use hopsim::integrate::{dop853_step, Backend, Rhs};
-use hopsim::model::Apex;
+use hopsim::leg::LegPolicy;
 use hopsim::model::Leg;
+use hopsim::model::{Apex, Body};
 use hopsim::reference::seyfarth2002;
 use hopsim::stance::numerical::SlipRhs;
 use hopsim::stance::{ApproximateStance, AsymptoticStance, GeyerStance, NumericalStance};
@@ -23,6 +25,13 @@ fn maps(c: &mut Criterion) {
     let numerical = ApexMap::new(NumericalStance::default(), leg, e);
     c.bench_function("map/numerical", |b| {
         b.iter(|| numerical.next_apex(black_box(&apex)).unwrap())
+    });
+    // The same map with swing-leg retraction at 25 deg/s from alpha_R = 68 deg: the touchdown
+    // is a scalar root of the flight instead of a closed form.
+    let rate = 25f64.to_radians() * Body::new(80.0, 1.0).time_scale();
+    let retraction = numerical.with_policy(LegPolicy::Retraction { rate });
+    c.bench_function("map/numerical_retraction", |b| {
+        b.iter(|| retraction.next_apex(black_box(&apex)).unwrap())
     });
     let via_crate = NumericalStance {
         backend: Backend::OdeSolvers,
