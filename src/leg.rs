@@ -409,7 +409,7 @@ mod tests {
         let (body, leg, _) = seyfarth();
         // From +400 to -400 deg/s, apexes from just above the touchdown height to 1.6 l0.
         for deg_s in [-400.0, -120.0, -25.0, 5.0, 25.0, 50.0, 120.0, 400.0, 3000.0] {
-            let rate = (deg_s as f64).to_radians() * body.time_scale();
+            let rate = f64::to_radians(deg_s) * body.time_scale();
             for y in [leg.alpha.cos() + 1e-6, 0.95, 1.0, 1.2, 1.6] {
                 let apex = Apex {
                     height: y,

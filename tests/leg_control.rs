@@ -224,6 +224,28 @@ fn retraction_widens_the_stable_band_at_5_m_s() {
     // grid step inside those.
     assert!(b[0].1 >= 66.3055 && b[0].1 - 66.3055 <= step);
     assert!(b[0].2 <= 68.8536 && 68.8536 - b[0].2 <= step);
+    // Independent at 25 deg/s: the continuation of the retraction map's fixed points in the
+    // angle (pseudo-arclength, events located on the branch) gives the stable range, which
+    // the chart's band lies within a grid step inside of.
+    let v: Value = serde_json::from_slice(&stdout_of(&[
+        "continuation",
+        common::repo("scenarios/retraction.toml").to_str().unwrap(),
+        "--param",
+        "alpha0-deg",
+        "--from",
+        "50",
+        "--to",
+        "75",
+        "--json",
+        "--no-plots",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]))
+    .unwrap();
+    let range = &v["dynamics"]["numerical"]["stable_param_range"];
+    let (lo, hi) = (range[0].as_f64().unwrap(), range[1].as_f64().unwrap());
+    assert!(b[1].1 >= lo && b[1].1 - lo <= step, "{lo} vs {:?}", b[1]);
+    assert!(b[1].2 <= hi && hi - b[1].2 <= step, "{hi} vs {:?}", b[1]);
     // Wider with every rate.
     let w: Vec<f64> = b.iter().map(|x| x.2 - x.1).collect();
     assert!(w[0] < w[1] && w[1] < w[2], "{w:?}");
