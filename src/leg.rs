@@ -170,19 +170,14 @@ pub fn retraction_touchdown(apex: &Apex, alpha: f64, rate: f64) -> Result<Touchd
 
 /// The root of `y - t^2/2 - cos(alpha(t))` in `(0, sqrt(2 y)]` (see [`retraction_touchdown`]).
 fn retraction_root(y: f64, alpha: f64, rate: f64) -> f64 {
-    let foot = |t: f64| y - 0.5 * t * t - retraction_angle(alpha, rate, t).cos();
-    let slope = |t: f64| {
-        let a = alpha - rate * t;
-        if a > 0.0 && a < FRAC_PI_2 {
-            -t - rate * a.sin()
-        } else {
-            -t
-        }
-    };
     let (mut a, mut b) = (0.0, (2.0 * y).sqrt());
     let mut t = (2.0 * (y - alpha.cos())).sqrt().min(b);
     for _ in 0..200 {
-        let f = foot(t);
+        // The foot's height and its rate from one sine and cosine.
+        let raw = alpha - rate * t;
+        let angle = raw.clamp(0.0, FRAC_PI_2);
+        let (sin, cos) = angle.sin_cos();
+        let f = y - 0.5 * t * t - cos;
         if f == 0.0 {
             return t;
         }
@@ -191,7 +186,11 @@ fn retraction_root(y: f64, alpha: f64, rate: f64) -> f64 {
         } else {
             b = t;
         }
-        let d = slope(t);
+        let d = if raw > 0.0 && raw < FRAC_PI_2 {
+            -t - rate * sin
+        } else {
+            -t
+        };
         let mut next = t - f / d;
         if !(next > a && next < b) {
             next = 0.5 * (a + b);
