@@ -123,17 +123,22 @@ impl<M: StanceModel> ApexMap<M> {
         }
     }
 
-    /// The touchdown that the leg-placement policy gives after `apex`.
+    /// The touchdown that the leg-placement policy gives after `apex` (no previous step).
     #[inline]
     pub fn place(&self, apex: &Apex) -> Result<Placement, Failure> {
-        self.policy.place(
-            &self.model,
-            self.leg,
-            &FlightState {
-                apex,
-                previous: None,
-            },
-        )
+        self.place_after(apex, None)
+    }
+
+    /// The touchdown that the leg-placement policy gives after `apex`, the previous step
+    /// having touched down with `previous`.
+    #[inline]
+    pub fn place_after(
+        &self,
+        apex: &Apex,
+        previous: Option<&Touchdown>,
+    ) -> Result<Placement, Failure> {
+        self.policy
+            .place(&self.model, self.leg, &FlightState { apex, previous })
     }
 
     /// One apex-to-apex map from `apex`: touchdown, stance, next apex.
@@ -174,6 +179,7 @@ impl<M: StanceModel> ApexMap<M> {
             apex: start,
             ended: false,
             pending: None,
+            previous: None,
         }
     }
 
@@ -219,6 +225,8 @@ pub struct Hops<'a, M> {
     ended: bool,
     /// The placement of the next hop, once asked for.
     pending: Option<Result<Placement, Failure>>,
+    /// The touchdown of the last hop.
+    previous: Option<Touchdown>,
 }
 
 impl<M: StanceModel> Hops<'_, M> {
@@ -237,8 +245,10 @@ impl<M: StanceModel> Hops<'_, M> {
     /// The touchdown the next hop will start with (the policy's placement after the current
     /// apex), computed once.
     pub fn placement(&mut self) -> Result<Placement, Failure> {
-        let (map, apex) = (self.map, self.apex);
-        *self.pending.get_or_insert_with(|| map.place(&apex))
+        let (map, apex, previous) = (self.map, self.apex, self.previous);
+        *self
+            .pending
+            .get_or_insert_with(|| map.place_after(&apex, previous.as_ref()))
     }
 
     /// The next hop with the stance's states at `times(duration)` since touchdown.
@@ -259,7 +269,7 @@ impl<M: StanceModel> Hops<'_, M> {
         }
         let placed = match self.pending.take() {
             Some(p) => p,
-            None => self.map.place(&self.apex),
+            None => self.map.place_after(&self.apex, self.previous.as_ref()),
         };
         let step = placed.and_then(|placed| {
             let (lift_off, extra) = stance(&placed.touchdown)?;
@@ -272,7 +282,10 @@ impl<M: StanceModel> Hops<'_, M> {
             Ok((hop, extra))
         });
         match &step {
-            Ok((hop, _)) => self.apex = hop.apex,
+            Ok((hop, _)) => {
+                self.apex = hop.apex;
+                self.previous = Some(hop.touchdown);
+            }
             Err(_) => self.ended = true,
         }
         Some(step)
