@@ -136,6 +136,10 @@ impl std::str::FromStr for DynamicsChoice {
 pub struct FixedPointsArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics, overriding the scenario's
     /// `simulation.dynamics`.
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
@@ -152,6 +156,10 @@ pub struct FixedPointsArgs {
 pub struct ReturnMapArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics or `all` for one curve each; default:
     /// the scenario's `simulation.dynamics`.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
@@ -177,6 +185,10 @@ pub struct ReturnMapArgs {
 pub struct StabilityArgs {
     /// Scenario file (TOML); its `[stability]` table gives the default grid.
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics or `all`; default: the scenario's
     /// `simulation.dynamics`.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
@@ -266,6 +278,10 @@ pub struct PaperArgs {
 pub struct RunArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,

@@ -231,7 +231,7 @@ impl FixedPointsReport {
 }
 
 pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
     let map = m.apex_map(&s);

@@ -171,7 +171,7 @@ fn rows(s: &Scenario, curves: &[Curve]) -> (Vec<MapRow>, Vec<CobwebRow>) {
 }
 
 pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let steps = check_args(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let m = MapSetting::of(&s, dynamics[0]).map_err(CliError::input)?;

@@ -5,13 +5,12 @@ use crate::commands::{prepare, write};
 use hopsim::export::{csv_records, json_bytes};
 use hopsim::plot::{self, Figure, LineChart, Marker, Series};
 use hopsim::report::{RunSummary, SampleSi};
-use hopsim::scenario::Scenario;
 use hopsim::setting::{self, Outcome};
 use hopsim::sim::Phase;
 use std::path::PathBuf;
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
-    let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let scenario = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let dir: PathBuf = a.out.join(&scenario.name);
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;

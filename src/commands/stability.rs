@@ -269,7 +269,7 @@ impl Progress for Bar {
 }
 
 pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let dir = a.out.join(&s.name);

@@ -74,13 +74,27 @@ pub enum ScenarioError {
         /// rule about several keys; `None` when the file does not have it.
         at: Option<Location>,
     },
+    /// A value given on the command line (`--set KEY=VALUE`, a sweep's `--axis`) makes the
+    /// scenario invalid: its key is unknown, its value of the wrong type or not admissible,
+    /// or a rule about several keys fails because of it.
+    #[error("{}: {key}: {problem} (from {origin})", file.display())]
+    Override {
+        /// The scenario file the value was applied to.
+        file: PathBuf,
+        /// Dotted key, as in [`ScenarioError::Invalid`].
+        key: String,
+        /// What is wrong.
+        problem: Box<Problem>,
+        /// Where the value came from, e.g. `--set leg.K=-1`.
+        origin: String,
+    },
 }
 
 impl ScenarioError {
     /// The dotted key the error is about, if any.
     pub fn key(&self) -> Option<&str> {
         match self {
-            ScenarioError::Invalid { key, .. } => Some(key),
+            ScenarioError::Invalid { key, .. } | ScenarioError::Override { key, .. } => Some(key),
             _ => None,
         }
     }
@@ -88,7 +102,9 @@ impl ScenarioError {
     /// What is wrong with the key, if the error is about one.
     pub fn problem(&self) -> Option<&Problem> {
         match self {
-            ScenarioError::Invalid { problem, .. } => Some(problem),
+            ScenarioError::Invalid { problem, .. } | ScenarioError::Override { problem, .. } => {
+                Some(problem)
+            }
             _ => None,
         }
     }

@@ -21,6 +21,13 @@ impl<'a, 'i> Locator<'a, 'i> {
         Locator { doc: None }
     }
 
+    /// A locator of the keys of `doc`, parsed from `text`.
+    pub(super) fn of(doc: &'a toml::Spanned<DeTable<'i>>, text: &'a str) -> Self {
+        Locator {
+            doc: Some((doc.get_ref(), text)),
+        }
+    }
+
     /// Where the value of the dotted `key` starts (a table's header for a table), if the file
     /// has it.
     pub(super) fn at(&self, key: &str) -> Option<Location> {
@@ -48,18 +55,33 @@ impl<'a, 'i> Locator<'a, 'i> {
 
 /// Parses `text` (read from `file`) and turns it into a [`super::Scenario`].
 pub(super) fn scenario(text: &str, file: &Path) -> Result<super::Scenario, ScenarioError> {
-    let doc = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
+    let doc = parse_doc(text, file)?;
+    let parsed = file_of(&doc, text, file)?;
+    super::validate::scenario(parsed, file, &Locator::of(&doc, text))
+}
+
+/// The TOML document of `text`, or its syntax error.
+pub(super) fn parse_doc<'i>(
+    text: &'i str,
+    file: &Path,
+) -> Result<toml::Spanned<DeTable<'i>>, ScenarioError> {
+    DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
         file: file.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
-    })?;
+    })
+}
+
+/// The [`ScenarioFile`] of a parsed document: unknown keys rejected, each value checked by
+/// its type; the rules that tie keys together are not applied.
+pub(super) fn file_of(
+    doc: &toml::Spanned<DeTable<'_>>,
+    text: &str,
+    file: &Path,
+) -> Result<ScenarioFile, ScenarioError> {
     check_keys(doc.get_ref(), "", text, file)?;
     let (parsed, rejected) =
         capture(|| ScenarioFile::deserialize(toml::de::Deserializer::from(doc.clone())));
-    let parsed = parsed.map_err(|e| deserialize_error(&e, rejected, doc.get_ref(), text, file))?;
-    let locator = Locator {
-        doc: Some((doc.get_ref(), text)),
-    };
-    super::validate::scenario(parsed, file, &locator)
+    parsed.map_err(|e| deserialize_error(&e, rejected, doc.get_ref(), text, file))
 }
 
 /// Rejects the first key (depth first, in toml's order) that is not in [`KEYS`].

@@ -74,6 +74,7 @@ mod file;
 mod grid;
 pub mod keys;
 mod load;
+pub mod overrides;
 mod validate;
 mod values;
 
@@ -88,6 +89,7 @@ pub use grid::{
     StiffnessAxis, ViabilityAxis, ViabilitySpec,
 };
 pub use keys::{Key, KeyDefault, KEYS};
+pub use overrides::{Overlay, Override, SetSyntaxError};
 pub use values::{
     AngleDeg, AngleRad, Count, Positive, SampleRate, StabilitySteps, Steps, Symmetric, Tolerance,
     ValueError,
@@ -214,6 +216,15 @@ impl Scenario {
             source,
         })?;
         Scenario::from_str(&text, path)
+    }
+
+    /// Reads a scenario file, applies `sets` (dotted-key overrides, `--set KEY=VALUE`; see
+    /// [`overrides`]) and validates the result as a file.
+    pub fn from_file_with(path: &Path, sets: &[Override]) -> Result<Scenario, ScenarioError> {
+        if sets.is_empty() {
+            return Scenario::from_file(path);
+        }
+        Overlay::from_file(path, sets)?.scenario()
     }
 
     /// Parses and validates scenario text; `source` names it in errors and gives the default
