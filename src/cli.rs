@@ -40,6 +40,10 @@ pub enum Command {
     Viability(commands::viability::ViabilityArgs),
     /// Branches of fixed points of the apex map followed in a parameter, with their events.
     Continuation(commands::continuation::ContinuationArgs),
+    /// Sweep one to four scenario keys as axes (--axis KEY=A:B:N): one table row per cell.
+    Sweep(commands::sweep::SweepArgs),
+    /// Put the shards of a sweep or stability run (--shard I/N) back together.
+    Merge(commands::merge::MergeArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -226,6 +230,10 @@ pub struct StabilityArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Compute only shard I of N (1-based) of the cells, or `slurm` for the shard of this
+    /// Slurm array task; writes part files and a manifest for `hopsim merge`.
+    #[arg(long, value_name = "I/N|slurm")]
+    pub shard: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -364,6 +372,8 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Basin(a) => commands::basin::execute(&a),
         Command::Viability(a) => commands::viability::execute(&a),
         Command::Continuation(a) => commands::continuation::execute(&a),
+        Command::Sweep(a) => commands::sweep::execute(&a),
+        Command::Merge(a) => commands::merge::execute(&a),
     }
 }
 

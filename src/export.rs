@@ -50,6 +50,9 @@ pub enum ExportError {
     /// The JSON encoder failed.
     #[error("JSON encoding failed: {0}")]
     Json(#[from] serde_json::Error),
+    /// The Parquet encoder or decoder failed.
+    #[error("Parquet: {0}")]
+    Parquet(String),
 }
 
 fn io_err<'a>(path: &'a Path, action: &'static str) -> impl FnOnce(io::Error) -> ExportError + 'a {
@@ -192,6 +195,237 @@ pub fn json_bytes<T: serde::Serialize + ?Sized>(value: &T) -> Result<Vec<u8>, Ex
     let mut bytes = serde_json::to_vec_pretty(value)?;
     bytes.push(b'\n');
     Ok(bytes)
+}
+
+/// Parquet encoding of typed tables (feature `parquet`): one row group, uncompressed, every
+/// column optional (an empty value is a null), its type from its values: `BOOLEAN` for
+/// booleans, `INT64` for integers, `DOUBLE` for floats (and for integers mixed with floats,
+/// and for a column with no value at all), UTF-8 `BYTE_ARRAY` for text (and any other mix).
+/// The bytes depend on the values only, so the same table gives the same file.
+#[cfg(feature = "parquet")]
+pub mod parquet {
+    use super::ExportError;
+    use crate::table::{Table, Value};
+    use ::parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
+    use ::parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
+    use ::parquet::file::properties::WriterProperties;
+    use ::parquet::file::reader::FileReader;
+    use ::parquet::file::serialized_reader::SerializedFileReader;
+    use ::parquet::file::writer::SerializedFileWriter;
+    use ::parquet::record::Field;
+    use ::parquet::schema::types::Type;
+    use std::path::Path;
+    use std::sync::Arc;
+
+    /// The Parquet type of a column.
+    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+    pub enum ColumnType {
+        /// `BOOLEAN`.
+        Bool,
+        /// `INT64`.
+        Int,
+        /// `DOUBLE`.
+        Double,
+        /// UTF-8 `BYTE_ARRAY`.
+        Text,
+    }
+
+    /// The type of a column with these values (see the module's rule).
+    pub fn column_type<'a>(values: impl Iterator<Item = &'a Value>) -> ColumnType {
+        let (mut b, mut i, mut f, mut t) = (false, false, false, false);
+        for v in values {
+            match v {
+                Value::Bool(_) => b = true,
+                Value::Int(_) | Value::SignedInt(_) => i = true,
+                Value::Float(_) => f = true,
+                Value::Text(_) => t = true,
+                Value::Empty => {}
+            }
+        }
+        match (b, i, f, t) {
+            (true, false, false, false) => ColumnType::Bool,
+            (false, true, false, false) => ColumnType::Int,
+            (false, _, _, false) => ColumnType::Double,
+            _ => ColumnType::Text,
+        }
+    }
+
+    fn err(e: impl std::fmt::Display) -> ExportError {
+        ExportError::Parquet(e.to_string())
+    }
+
+    /// Parquet bytes of a typed table. Every row must have as many values as the header.
+    pub fn table_bytes(t: &Table) -> Result<Vec<u8>, ExportError> {
+        if let Some((i, r)) = t
+            .rows
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.len() != t.columns.len())
+        {
+            return Err(ExportError::CsvShape {
+                row: i + 1,
+                got: r.len(),
+                expected: t.columns.len(),
+            });
+        }
+        let types: Vec<ColumnType> = (0..t.columns.len())
+            .map(|c| column_type(t.rows.iter().map(|r| &r[c])))
+            .collect();
+        let mut fields = Vec::new();
+        for (name, ty) in t.columns.iter().zip(&types) {
+            let (physical, logical) = match ty {
+                ColumnType::Bool => (PhysicalType::BOOLEAN, None),
+                ColumnType::Int => (PhysicalType::INT64, None),
+                ColumnType::Double => (PhysicalType::DOUBLE, None),
+                ColumnType::Text => (PhysicalType::BYTE_ARRAY, Some(LogicalType::String)),
+            };
+            let field = Type::primitive_type_builder(name, physical)
+                .with_repetition(Repetition::OPTIONAL)
+                .with_logical_type(logical)
+                .build()
+                .map_err(err)?;
+            fields.push(Arc::new(field));
+        }
+        let schema = Type::group_type_builder("schema")
+            .with_fields(fields)
+            .build()
+            .map_err(err)?;
+        let props = WriterProperties::builder()
+            .set_created_by(format!("hopsim {}", env!("CARGO_PKG_VERSION")))
+            .build();
+        let mut w = SerializedFileWriter::new(Vec::new(), Arc::new(schema), Arc::new(props))
+            .map_err(err)?;
+        let mut rg = w.next_row_group().map_err(err)?;
+        let mut c = 0;
+        while let Some(mut col) = rg.next_column().map_err(err)? {
+            let values = t.rows.iter().map(|r| &r[c]);
+            let defs: Vec<i16> = values
+                .clone()
+                .map(|v| i16::from(!matches!(v, Value::Empty) && !is_nan(v, types[c])))
+                .collect();
+            match types[c] {
+                ColumnType::Bool => {
+                    let v: Vec<bool> = values
+                        .filter_map(|v| match v {
+                            Value::Bool(b) => Some(*b),
+                            _ => None,
+                        })
+                        .collect();
+                    col.typed::<BoolType>().write_batch(&v, Some(&defs), None)
+                }
+                ColumnType::Int => {
+                    let v: Vec<i64> = values
+                        .filter_map(|v| match v {
+                            Value::Int(x) => Some(*x as i64),
+                            Value::SignedInt(x) => Some(*x),
+                            _ => None,
+                        })
+                        .collect();
+                    col.typed::<Int64Type>().write_batch(&v, Some(&defs), None)
+                }
+                ColumnType::Double => {
+                    let v: Vec<f64> = values
+                        .filter(|v| !is_nan(v, ColumnType::Double))
+                        .filter_map(Value::as_f64)
+                        .collect();
+                    col.typed::<DoubleType>().write_batch(&v, Some(&defs), None)
+                }
+                ColumnType::Text => {
+                    let v: Vec<ByteArray> = values
+                        .filter(|v| !matches!(v, Value::Empty))
+                        .map(|v| ByteArray::from(v.to_field().as_bytes().to_vec()))
+                        .collect();
+                    col.typed::<ByteArrayType>()
+                        .write_batch(&v, Some(&defs), None)
+                }
+            }
+            .map_err(err)?;
+            col.close().map_err(err)?;
+            c += 1;
+        }
+        rg.close().map_err(err)?;
+        w.into_inner().map_err(err)
+    }
+
+    /// NaN and infinities are nulls, as they are empty fields in CSV.
+    fn is_nan(v: &Value, ty: ColumnType) -> bool {
+        ty == ColumnType::Double && matches!(v, Value::Float(x) if !x.is_finite())
+    }
+
+    /// The table in Parquet bytes written by [`table_bytes`]: `DOUBLE` as floats, `INT64` as
+    /// signed integers, `BOOLEAN` as booleans, text as text, nulls as empty values.
+    pub fn read_table(bytes: &[u8]) -> Result<Table, ExportError> {
+        let reader =
+            SerializedFileReader::new(bytes::Bytes::copy_from_slice(bytes)).map_err(err)?;
+        let schema = reader.metadata().file_metadata().schema_descr();
+        let mut t = Table::new(
+            schema
+                .columns()
+                .iter()
+                .map(|c| c.name().to_string())
+                .collect::<Vec<_>>(),
+        );
+        for row in reader.get_row_iter(None).map_err(err)? {
+            let row = row.map_err(err)?;
+            let values = row
+                .get_column_iter()
+                .map(|(_, f)| match f {
+                    Field::Null => Ok(Value::Empty),
+                    Field::Bool(b) => Ok(Value::Bool(*b)),
+                    Field::Long(x) => Ok(Value::SignedInt(*x)),
+                    Field::Double(x) => Ok(Value::Float(*x)),
+                    Field::Str(s) => Ok(Value::Text(s.clone().into())),
+                    other => Err(err(format!("unexpected value {other}"))),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            t.rows.push(values);
+        }
+        Ok(t)
+    }
+
+    /// The Parquet bytes of the table made of the parts' rows in order (the parts of a
+    /// sharded table: `(file, bytes, rows)`), after checking that their columns agree and
+    /// each has `rows` rows; the same bytes as [`table_bytes`] of the whole table.
+    pub fn concat(parts: &[(&Path, &[u8], usize)]) -> Result<Vec<u8>, ExportError> {
+        let mut whole: Option<(Table, &Path)> = None;
+        for &(file, bytes, rows) in parts {
+            let t = read_table(bytes)
+                .map_err(|e| ExportError::Parquet(format!("{}: {e}", file.display())))?;
+            if t.rows.len() != rows {
+                return Err(ExportError::Parquet(format!(
+                    "{}: {} rows, expected {rows} (one per cell of its shard): an incomplete part",
+                    file.display(),
+                    t.rows.len()
+                )));
+            }
+            match &mut whole {
+                None => whole = Some((t, file)),
+                Some((w, first)) => {
+                    if w.columns != t.columns {
+                        return Err(ExportError::Parquet(format!(
+                            "{}: foreign part: its columns differ from those of {}",
+                            file.display(),
+                            first.display()
+                        )));
+                    }
+                    w.rows.extend(t.rows);
+                }
+            }
+        }
+        table_bytes(&whole.map(|(t, _)| t).unwrap_or_default())
+    }
+}
+
+/// The Parquet bytes of a typed table (see [`parquet::table_bytes`]).
+#[cfg(feature = "parquet")]
+pub fn parquet_table(t: &Table) -> Result<Vec<u8>, ExportError> {
+    self::parquet::table_bytes(t)
+}
+
+/// The Parquet bytes of the parts of a sharded table put together (see [`parquet::concat`]).
+#[cfg(feature = "parquet")]
+pub fn parquet_concat(parts: &[(&Path, &[u8], usize)]) -> Result<Vec<u8>, ExportError> {
+    self::parquet::concat(parts)
 }
 
 #[cfg(test)]

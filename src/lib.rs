@@ -42,6 +42,8 @@ pub mod integrate;
 pub mod model;
 #[cfg(feature = "scenario")]
 pub mod paper;
+#[cfg(feature = "scenario")]
+pub mod param_sweep;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -50,6 +52,7 @@ pub mod report;
 pub mod scenario;
 #[cfg(feature = "scenario")]
 pub mod setting;
+pub mod shard;
 pub mod sim;
 pub mod stance;
 pub mod table;

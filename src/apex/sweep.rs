@@ -266,6 +266,35 @@ where
     }
 }
 
+/// The cells `cells` (row-major numbers, as in [`Grid`]) of the sweep of `grid`: what
+/// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
+/// current rayon pool, in cell order.
+pub fn sweep_range<M, X>(
+    model: M,
+    grid: &Grid,
+    opts: &SweepOptions,
+    measure: &X,
+    cells: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Vec<Cell<X::Output>>
+where
+    M: StanceModel + Copy,
+    X: Measure,
+{
+    let energy = opts.energy();
+    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
+    let legs = grid.legs();
+    par_map(
+        &legs[cells],
+        |&leg| Cell {
+            k: leg.k,
+            alpha_rad: leg.alpha,
+            output: measure.compute(&map.with_leg(leg), opts.start),
+        },
+        progress,
+    )
+}
+
 /// Intersection over union of two masks of equal length: 1 when both are empty (they agree).
 pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
     assert_eq!(a.len(), b.len(), "masks of different sizes");
@@ -429,6 +458,21 @@ mod tests {
             ["K", "alpha_rad", "steps", "survived", "failure"]
         );
         assert_eq!(t.rows.len(), 6);
+    }
+
+    /// Slices of the cell list, swept on their own and put end to end, are the sweep.
+    #[test]
+    fn ranges_put_together_are_the_sweep() {
+        let g = grid((10.0, 40.0, 4), (60.0, 75.0, 3));
+        let opts = SweepOptions::new(seyfarth_start());
+        let m = StepsMeasure::default();
+        let model = NumericalStance::default();
+        let whole = sweep(model, &g, &opts, &m, &());
+        let mut parts = Vec::new();
+        for r in [0..5, 5..5, 5..12] {
+            parts.extend(sweep_range(model, &g, &opts, &m, r, &()));
+        }
+        assert_eq!(parts, whole.cells);
     }
 
     #[test]

@@ -4,11 +4,13 @@
 pub mod basin;
 pub mod continuation;
 pub mod fixed_points;
+pub mod merge;
 pub mod paper;
 pub mod return_map;
 pub mod run;
 pub mod solve;
 pub mod stability;
+pub mod sweep;
 pub mod validity;
 pub mod viability;
 

@@ -4,18 +4,21 @@
 
 use super::return_map::dynamics_color;
 use crate::cli::{CliError, DynamicsChoice, StabilityArgs};
-use crate::commands::{prepare, write};
+use crate::commands::merge::RunInfo;
+use crate::commands::{merge, overrides, prepare, write};
 use anyhow::anyhow;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
 use hopsim::scenario::{
-    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Scenario, StabilityGrid,
-    StiffnessAxis, DEFAULT_STABILITY_STEPS,
+    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Overlay, Scenario,
+    StabilityGrid, StiffnessAxis, DEFAULT_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
+use hopsim::shard::{Manifest, Shard};
 use hopsim::stance::Dynamics;
+use hopsim::table::{Table, Value};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::IsTerminal;
@@ -271,6 +274,12 @@ impl Progress for Bar {
 pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse_arg)
+        .transpose()
+        .map_err(CliError::input)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
@@ -280,6 +289,11 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let mut measure = CriterionMeasure::new(grid.criterion, grid.steps);
     measure.min_speed = MinSpeedMeasure::new(&s.body, speeds);
     let show = !a.quiet && std::io::stderr().is_terminal();
+    let plots = s.plots && !a.no_plots;
+
+    if let Some(shard) = shard {
+        return write_shard(a, &s, &grid, &dynamics, shard, &dir, speeds, plots, show);
+    }
 
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
     for &d in &dynamics {
@@ -288,24 +302,12 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         results.push((d, r));
     }
 
-    let plots = s.plots && !a.no_plots;
+    let mut tables = Vec::new();
     for (d, r) in &results {
-        write(
-            &dir,
-            &format!("stability_{d}.csv"),
-            &csv_table(&axes.sweep_table(r, &measure, &s.body)).map_err(CliError::runtime)?,
-        )?;
-        if plots {
-            let fig = heat_maps(&s, &axes, *d, r, &measure);
-            plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
-                .map_err(CliError::runtime)?;
-        }
+        let t = cells_table(&axes, 0, &r.cells, &measure, &s.body);
+        tables.push((*d, csv_table(&t).map_err(CliError::runtime)?));
     }
-    if plots && results.len() > 1 {
-        let fig = compare(&s, &axes, &results, &measure);
-        plot::save(&Figure::Lines(fig), &dir.join("stability_compare"))
-            .map_err(CliError::runtime)?;
-    }
+    write_outputs(&dir, &s, &axes, &measure, &tables, plots)?;
 
     let summary = summarize(&s, &grid, &measure, &dir, &results);
     if a.json {
@@ -351,6 +353,206 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         println!("results in {}", dir.display());
     }
     Ok(())
+}
+
+/// The settings a merge of `stability` shards needs to write what an unsharded run writes.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct ShardSettings {
+    /// The scenario (with its `--set` overrides; without its file's path).
+    pub scenario: Scenario,
+    /// The grid.
+    pub grid: StabilityGrid,
+    /// `--speed-range`, m/s.
+    pub speed_range_m_s: (f64, f64),
+    /// Whether plots are written.
+    pub plots: bool,
+}
+
+impl ShardSettings {
+    /// The axes and the measure of the run.
+    pub(crate) fn axes_and_measure(&self) -> (Axes, CriterionMeasure) {
+        let s = &self.scenario;
+        let mut measure = CriterionMeasure::new(self.grid.criterion, self.grid.steps);
+        measure.min_speed = MinSpeedMeasure::new(&s.body, self.speed_range_m_s);
+        (Axes::new(&self.grid, &s.body), measure)
+    }
+}
+
+/// `--shard I/N`: sweeps the shard's cells and writes its parts and manifest.
+#[allow(clippy::too_many_arguments)]
+fn write_shard(
+    a: &StabilityArgs,
+    s: &Scenario,
+    grid: &StabilityGrid,
+    dynamics: &[Dynamics],
+    shard: Shard,
+    dir: &Path,
+    speeds: (f64, f64),
+    plots: bool,
+    show: bool,
+) -> Result<(), CliError> {
+    let overlay = Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CliError::input)?;
+    let mut scenario = s.clone();
+    scenario.source = PathBuf::new();
+    let settings = ShardSettings {
+        scenario,
+        grid: *grid,
+        speed_range_m_s: speeds,
+        plots,
+    };
+    let (axes, measure) = settings.axes_and_measure();
+    let range = shard.cells(grid.cells());
+    let opts = SweepOptions::new(s.start_apex());
+    let mut outputs = Vec::new();
+    for &d in dynamics {
+        let bar = Bar::new(show, range.len(), d);
+        let cells = apex::sweep::sweep_range(
+            setting::stance(s, d),
+            &axes.grid(),
+            &opts,
+            &measure,
+            range.clone(),
+            &bar,
+        );
+        let t = cells_table(&axes, range.start, &cells, &measure, &s.body);
+        outputs.push((
+            format!("stability_{d}.csv"),
+            csv_table(&t).map_err(CliError::runtime)?,
+        ));
+    }
+    let (k_key, a_key) = axis_keys(&grid.stiffness, &grid.angle);
+    let run = RunInfo {
+        command: "stability",
+        scenario: s.name.clone(),
+        scenario_hash: overlay.content_hash(),
+        criterion: grid.criterion.name().to_string(),
+        dynamics: dynamics.iter().map(|d| d.name().to_string()).collect(),
+        grid: serde_json::json!({
+            format!("stability.{k_key}"): grid.stiffness.range().to_string(),
+            format!("stability.{a_key}"): grid.angle.range().to_string(),
+            "steps": grid.steps,
+        }),
+        cells: grid.cells(),
+        output_format: "csv",
+        settings: serde_json::to_value(&settings).map_err(CliError::runtime)?,
+    };
+    let manifest = merge::write_part(dir, "stability", &run, shard, &outputs)?;
+    if a.json {
+        let bytes = json_bytes(&manifest).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        println!(
+            "{}: shard {shard} of the {} cells: cells {}..{}, in {}",
+            s.name,
+            grid.cells(),
+            range.start,
+            range.end,
+            dir.join(Manifest::file_name("stability", &shard)).display()
+        );
+    }
+    Ok(())
+}
+
+/// The table of the cells `first..` of a stability grid: `k_kn_per_m`, `K`, `alpha0_deg`,
+/// `alpha_rad`, the measure's columns and `in_stable_region` (the measure's rule).
+pub(crate) fn cells_table(
+    axes: &Axes,
+    first: usize,
+    cells: &[apex::sweep::Cell<<CriterionMeasure as Measure>::Output>],
+    measure: &CriterionMeasure,
+    body: &hopsim::model::Body,
+) -> Table {
+    let nk = axes.k_values.len();
+    let mut t = Table::new(
+        ["k_kn_per_m", "K", "alpha0_deg", "alpha_rad"]
+            .into_iter()
+            .chain(measure.columns())
+            .chain(["in_stable_region"]),
+    );
+    for (n, cell) in cells.iter().enumerate() {
+        let i = first + n;
+        let (ia, ik) = (i / nk, i % nk);
+        let mut row: Vec<Value> = vec![
+            axes.k_kn[ik].into(),
+            axes.k_values[ik].into(),
+            axes.alpha0_deg[ia].into(),
+            axes.alpha_values[ia].into(),
+        ];
+        measure.values(&cell.output, body, &mut row);
+        row.push(measure.stable(&cell.output).unwrap_or(false).into());
+        t.rows.push(row);
+    }
+    t
+}
+
+/// Writes the CSV of each dynamics and, with `plots`, the figures drawn from those CSVs (so
+/// that a merge of shards, which has only the tables, draws the same figures).
+pub(crate) fn write_outputs(
+    dir: &Path,
+    s: &Scenario,
+    axes: &Axes,
+    measure: &CriterionMeasure,
+    tables: &[(Dynamics, Vec<u8>)],
+    plots: bool,
+) -> Result<(), CliError> {
+    let mut columns = Vec::new();
+    for (d, bytes) in tables {
+        write(dir, &format!("stability_{d}.csv"), bytes)?;
+        if plots {
+            let cols = Columns::parse(bytes).map_err(CliError::runtime)?;
+            let fig = heat_maps(s, axes, *d, &cols, measure);
+            plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
+                .map_err(CliError::runtime)?;
+            columns.push((*d, cols));
+        }
+    }
+    if plots && columns.len() > 1 {
+        let fig = compare(s, axes, &columns);
+        plot::save(&Figure::Lines(fig), &dir.join("stability_compare"))
+            .map_err(CliError::runtime)?;
+    }
+    Ok(())
+}
+
+/// A stability CSV read back: its header and its fields, for the figures.
+pub(crate) struct Columns {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Columns {
+    pub(crate) fn parse(bytes: &[u8]) -> anyhow::Result<Columns> {
+        let mut r = csv::ReaderBuilder::new().from_reader(bytes);
+        let header = r.headers()?.iter().map(str::to_string).collect();
+        let mut rows = Vec::new();
+        for rec in r.records() {
+            rows.push(rec?.iter().map(str::to_string).collect());
+        }
+        Ok(Columns { header, rows })
+    }
+
+    fn field(&self, name: &str) -> Vec<&str> {
+        match self.header.iter().position(|h| h == name) {
+            Some(i) => self.rows.iter().map(|r| r[i].as_str()).collect(),
+            None => vec![""; self.rows.len()],
+        }
+    }
+
+    /// The numbers of a column (`None` for an empty field).
+    fn numbers(&self, name: &str) -> Vec<Option<f64>> {
+        self.field(name)
+            .into_iter()
+            .map(|f| f.parse::<f64>().ok())
+            .collect()
+    }
+
+    /// The stable region (`in_stable_region`).
+    fn mask(&self) -> Vec<bool> {
+        self.field("in_stable_region")
+            .into_iter()
+            .map(|f| f == "true")
+            .collect()
+    }
 }
 
 fn summarize(
@@ -446,10 +648,10 @@ fn heat_maps(
     s: &Scenario,
     axes: &Axes,
     d: Dynamics,
-    r: &Swept,
+    r: &Columns,
     measure: &CriterionMeasure,
 ) -> Heatmaps {
-    let mask = r.stable_mask(measure);
+    let mask = r.mask();
     let max_steps = measure.steps.max_steps;
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
     let region = match measure.criterion {
@@ -472,11 +674,7 @@ fn heat_maps(
     if measure.criterion.compute_steps() {
         maps.push(HeatMap {
             title: format!("steps survived from the start apex (of {max_steps})"),
-            values: r
-                .cells
-                .iter()
-                .map(|c| c.output.0.map(|o| o.steps as f64))
-                .collect(),
+            values: r.numbers("steps"),
             colorbar_label: "steps survived".into(),
             value_range: Some((0.0, max_steps as f64)),
             ..base.clone()
@@ -486,9 +684,9 @@ fn heat_maps(
         maps.push(HeatMap {
             title: "stable fixed point of the apex map".into(),
             values: r
-                .cells
-                .iter()
-                .map(|c| c.output.1.as_ref().and_then(|o| o.slope).map(f64::abs))
+                .numbers("slope")
+                .into_iter()
+                .map(|v| v.map(f64::abs))
                 .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
@@ -498,15 +696,12 @@ fn heat_maps(
     if measure.criterion == Criterion::Basin {
         maps.push(HeatMap {
             title: "basin of attraction of the stable fixed point".into(),
+            // The basin's ends are there exactly when it has a fixed point.
             values: r
-                .cells
-                .iter()
-                .map(|c| {
-                    c.output
-                        .2
-                        .as_ref()
-                        .and_then(|o| o.fixed_point.map(|_| o.fraction()))
-                })
+                .numbers("basin_low_m")
+                .into_iter()
+                .zip(r.numbers("basin_fraction"))
+                .map(|(low, fraction)| low.and(fraction))
                 .collect(),
             colorbar_label: "basin width / admissible range of apex heights".into(),
             value_range: Some((0.0, 1.0)),
@@ -515,21 +710,15 @@ fn heat_maps(
     }
     if measure.criterion == Criterion::MinSpeed {
         let (lo, hi) = measure.min_speed.speed_range_m_s;
-        let speeds = |f: fn(&hopsim::apex::measure::MinSpeedOutput) -> Option<f64>| {
-            r.cells
-                .iter()
-                .map(|c| c.output.3.as_ref().and_then(f))
-                .collect()
-        };
         for (title, values, label) in [
             (
                 "lowest self-stable start apex speed",
-                speeds(|o| o.min_stable_speed_m_s),
+                r.numbers("min_stable_speed_m_s"),
                 "lowest stable speed (m/s)",
             ),
             (
                 "highest self-stable start apex speed",
-                speeds(|o| o.max_stable_speed_m_s),
+                r.numbers("max_stable_speed_m_s"),
                 "highest stable speed (m/s)",
             ),
         ] {
@@ -545,17 +734,7 @@ fn heat_maps(
     if measure.criterion == Criterion::FullState {
         maps.push(HeatMap {
             title: "stable fixed point of the full-state map".into(),
-            values: r
-                .cells
-                .iter()
-                .map(|c| {
-                    c.output
-                        .4
-                        .as_ref()
-                        .and_then(|o| o.stable)
-                        .map(|p| p.spectral_radius)
-                })
-                .collect(),
+            values: r.numbers("full_state_spectral_radius"),
             colorbar_label: "largest |eigenvalue| (the neutral one aside)".into(),
             value_range: Some((0.0, 1.0)),
             ..base.clone()
@@ -569,12 +748,7 @@ fn heat_maps(
 }
 
 /// The stable regions' outlines of every dynamics on one chart.
-fn compare(
-    s: &Scenario,
-    axes: &Axes,
-    results: &[(Dynamics, Swept)],
-    measure: &CriterionMeasure,
-) -> LineChart {
+fn compare(s: &Scenario, axes: &Axes, results: &[(Dynamics, Columns)]) -> LineChart {
     let edges = |v: &[f64]| -> (f64, f64) {
         let (a, b) = (v[0], v[v.len() - 1]);
         if v.len() > 1 {
@@ -591,7 +765,7 @@ fn compare(
         .iter()
         .enumerate()
         .map(|(i, (d, r))| {
-            let mask = r.stable_mask(measure);
+            let mask = r.mask();
             let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
             let n = mask.iter().filter(|&&x| x).count();
             let mut line = Series::segments(format!("{d} ({n} stable cells)"), &outline)

@@ -327,11 +327,7 @@ impl Overlay {
             return e;
         };
         let related = related_keys(key, problem);
-        match overrides
-            .iter()
-            .rev()
-            .find(|o| related.iter().any(|k| *k == o.key))
-        {
+        match overrides.iter().rev().find(|o| related.contains(&o.key)) {
             Some(o) => ScenarioError::Override {
                 file: file.clone(),
                 key: key.clone(),

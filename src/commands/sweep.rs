@@ -1,0 +1,280 @@
+//! `hopsim sweep`: any one to four numeric scenario keys as axes
+//! ([`hopsim::param_sweep`]); writes `sweep_<dynamics>.csv` (or `.parquet`) with one column
+//! per axis, the criterion's columns, `in_stable_region` and `reason` (why a cell is not a
+//! valid scenario), or with `--shard` one part of it and a manifest for `hopsim merge`.
+
+use crate::cli::{ChoiceParser, CliError, DynamicsChoice};
+use crate::commands::merge::{self, RunInfo};
+use crate::commands::stability::Bar;
+use crate::commands::{overrides, prepare, write};
+use anyhow::anyhow;
+use clap::Args;
+use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
+use hopsim::choice::Choice;
+use hopsim::export::{csv_table, json_bytes, parquet_table};
+use hopsim::param_sweep::{sweep_cells, sweep_table, CellOutcome, ParamAxis, ParamGrid, SweepSpec};
+use hopsim::scenario::{Criterion, Overlay, DEFAULT_STABILITY_STEPS, MAX_STABILITY_STEPS};
+use hopsim::shard::{Manifest, Shard};
+use hopsim::stance::Dynamics;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+hopsim::choice! {
+    /// The format of a sweep's table.
+    pub enum Format: "format" {
+        /// Comma-separated text.
+        Csv = "csv": "CSV text (the default)",
+        /// Apache Parquet, typed columns.
+        Parquet = "parquet": "Apache Parquet with typed columns (for big sweeps; pandas, polars, pyarrow)",
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scenario file (TOML).
+    pub scenario: PathBuf,
+    /// An axis KEY=A:B:N: a dotted numeric scenario key (leg.k_kn_per_m, leg.K,
+    /// leg.alpha0_deg, start.apex_speed_m_s, body.mass_kg, ...) and N values from A to B;
+    /// one to four, the first varying slowest.
+    #[arg(long = "axis", value_name = "KEY=A:B:N", required = true)]
+    pub axis: Vec<String>,
+    /// What each cell computes.
+    #[arg(long, value_name = "C", value_parser = ChoiceParser::<Criterion>::new())]
+    pub criterion: Criterion,
+    /// Stance dynamics or `all`; default: the scenario's `simulation.dynamics`.
+    #[arg(long, value_name = "D|all", value_parser = crate::cli::dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
+    /// Steps a run must survive (default: `stability.steps`, or 24).
+    #[arg(long, value_name = "N")]
+    pub steps: Option<usize>,
+    /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
+    #[arg(long, value_name = "A:B")]
+    pub speed_range: Option<String>,
+    /// Override a scenario key: KEY=VALUE (repeatable), applied before the axes.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Table format.
+    #[arg(long, value_name = "F", default_value = "csv", value_parser = ChoiceParser::<Format>::new())]
+    pub format: Format,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    #[arg(long, value_name = "DIR", default_value = "output")]
+    pub out: PathBuf,
+    /// Compute only shard I of N (1-based) of the cells, or `slurm` for the shard of this
+    /// Slurm array task; writes part files and a manifest for `hopsim merge`.
+    #[arg(long, value_name = "I/N|slurm")]
+    pub shard: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Print the summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Serialize)]
+struct DynamicsSummary {
+    cells: usize,
+    stable_cells: usize,
+    invalid_cells: usize,
+    file: PathBuf,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    scenario: String,
+    axes: Vec<String>,
+    cells: usize,
+    criterion: &'static str,
+    steps: usize,
+    /// With `--shard`: the shard and its cells.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shard: Option<ShardSummary>,
+    out_dir: PathBuf,
+    dynamics: BTreeMap<&'static str, DynamicsSummary>,
+}
+
+#[derive(Serialize)]
+struct ShardSummary {
+    shard: String,
+    cell_range: [usize; 2],
+    manifest: PathBuf,
+}
+
+/// `--speed-range A:B` (m/s, `0 < A < B`).
+fn speed_range(text: Option<&str>, criterion: Criterion) -> Result<(f64, f64), CliError> {
+    let Some(text) = text else {
+        return Ok(MinSpeedMeasure::DEFAULT_SPEED_RANGE_M_S);
+    };
+    if criterion != Criterion::MinSpeed {
+        return Err(CliError::input(anyhow!(
+            "--speed-range: applies only to --criterion min-speed (the criterion is {criterion})"
+        )));
+    }
+    let nums: Option<Vec<f64>> = text.split(':').map(|p| p.trim().parse().ok()).collect();
+    match nums.as_deref() {
+        Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
+        _ => Err(CliError::input(anyhow!(
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+        ))),
+    }
+}
+
+/// The scenario's name: the `name` key, else the file stem (as a scenario has it).
+fn scenario_name(o: &Overlay) -> String {
+    match o.table().get("name").and_then(|v| v.as_str()) {
+        Some(n) => n.to_string(),
+        None => o
+            .file()
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scenario".into()),
+    }
+}
+
+pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
+    let overlay = Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CliError::input)?;
+    let axes: Vec<ParamAxis> = a
+        .axis
+        .iter()
+        .map(|t| t.parse().map_err(CliError::input))
+        .collect::<Result<_, _>>()?;
+    let grid = ParamGrid::new(axes).map_err(CliError::input)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse_arg)
+        .transpose()
+        .map_err(CliError::input)?;
+    // The scenario without the axes, where it is valid on its own, gives the defaults.
+    let base = overlay.scenario().ok();
+    let name = base
+        .as_ref()
+        .map_or_else(|| scenario_name(&overlay), |s| s.name.clone());
+    if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
+        // A bad name is reported by the scenario's own check.
+        overlay.scenario().map_err(CliError::input)?;
+    }
+    let steps = a
+        .steps
+        .or(base.as_ref().and_then(|s| s.stability.map(|g| g.steps)))
+        .unwrap_or(DEFAULT_STABILITY_STEPS);
+    if !(1..=MAX_STABILITY_STEPS).contains(&steps) {
+        return Err(CliError::input(anyhow!(
+            "--steps: expected an integer number of steps in 1..={MAX_STABILITY_STEPS}, got {steps}"
+        )));
+    }
+    let speeds = speed_range(a.speed_range.as_deref(), a.criterion)?;
+    let default_dynamics = base.as_ref().map_or(Dynamics::default(), |s| s.dynamics);
+    let dynamics = DynamicsChoice::resolve(a.dynamics, default_dynamics);
+    let dir = a.out.join(&name);
+    prepare(&dir)?;
+    let cells = grid.cells();
+    let range = shard.map_or(0..cells, |s| s.cells(cells));
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let ext = a.format.name();
+
+    let mut outputs = Vec::new();
+    let mut per_dynamics = BTreeMap::new();
+    for &d in &dynamics {
+        let spec = SweepSpec {
+            measure: CriterionMeasure::new(a.criterion, steps),
+            speed_range_m_s: speeds,
+            dynamics: d,
+        };
+        let bar = Bar::new(show, range.len(), d);
+        let outcomes = sweep_cells(&overlay, &grid, &spec, range.clone(), &bar);
+        let table = sweep_table(&grid, &spec, range.start, &outcomes);
+        let bytes = match a.format {
+            Format::Csv => csv_table(&table),
+            Format::Parquet => parquet_table(&table),
+        }
+        .map_err(CliError::runtime)?;
+        let file = format!("sweep_{d}.{ext}");
+        per_dynamics.insert(
+            d.name(),
+            DynamicsSummary {
+                cells: outcomes.len(),
+                stable_cells: outcomes
+                    .iter()
+                    .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))
+                    .count(),
+                invalid_cells: outcomes
+                    .iter()
+                    .filter(|o| matches!(o, CellOutcome::Invalid(_)))
+                    .count(),
+                file: dir.join(match shard {
+                    Some(s) => Manifest::part_name(&file, &s),
+                    None => file.clone(),
+                }),
+            },
+        );
+        outputs.push((file, bytes));
+    }
+
+    let shard_summary = match shard {
+        None => {
+            for (file, bytes) in &outputs {
+                write(&dir, file, bytes)?;
+            }
+            None
+        }
+        Some(shard) => {
+            let run = RunInfo {
+                command: "sweep",
+                scenario: name.clone(),
+                scenario_hash: overlay.content_hash(),
+                criterion: a.criterion.name().to_string(),
+                dynamics: dynamics.iter().map(|d| d.name().to_string()).collect(),
+                grid: serde_json::json!({ "axes": grid.texts(), "steps": steps }),
+                cells,
+                output_format: ext,
+                settings: serde_json::json!({ "speed_range_m_s": speeds }),
+            };
+            merge::write_part(&dir, "sweep", &run, shard, &outputs)?;
+            Some(ShardSummary {
+                shard: shard.to_string(),
+                cell_range: [range.start, range.end],
+                manifest: dir.join(Manifest::file_name("sweep", &shard)),
+            })
+        }
+    };
+
+    let summary = Summary {
+        scenario: name,
+        axes: grid.texts(),
+        cells,
+        criterion: a.criterion.name(),
+        steps,
+        shard: shard_summary,
+        out_dir: dir.clone(),
+        dynamics: per_dynamics,
+    };
+    if a.json {
+        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        print!("{}", String::from_utf8_lossy(&bytes));
+    } else {
+        let what = match &summary.shard {
+            Some(s) => format!(
+                "shard {} (cells {}..{}) of {} cells",
+                s.shard, s.cell_range[0], s.cell_range[1], cells
+            ),
+            None => format!("{cells} cells"),
+        };
+        println!(
+            "{}: {what} over {}, criterion {}",
+            summary.scenario,
+            summary.axes.join(" x "),
+            summary.criterion
+        );
+        for (d, x) in &summary.dynamics {
+            println!(
+                "  {d}: {} stable, {} invalid of {} cells",
+                x.stable_cells, x.invalid_cells, x.cells
+            );
+        }
+        println!("results in {}", dir.display());
+    }
+    Ok(())
+}
