@@ -11,8 +11,8 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 "$python" --version
 "$python" -m venv "$tmp/venv"
-# matplotlib: for the README example that the tests run.
-"$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check ./python pytest numpy matplotlib
+# matplotlib: for the README example that the tests run; pyarrow: to read the Parquet output.
+"$tmp/venv/bin/python" -m pip install --quiet --disable-pip-version-check ./python pytest numpy matplotlib pyarrow
 "$tmp/venv/bin/python" -c 'import hopsim; print("hopsim", hopsim.__version__, "from", hopsim.__file__)'
 # From the repository root, so that the installed package (not python/hopsim) is imported.
 "$tmp/venv/bin/pytest" -q -p no:cacheprovider python/tests "$@"

@@ -110,7 +110,11 @@ fn merged_shards_are_the_unsharded_files() {
     let sc = seyfarth();
     for (what, args, extra) in [
         ("sweep csv", sweep_args(&sc), vec![]),
-        ("sweep parquet", sweep_args(&sc), vec!["--format", "parquet"]),
+        (
+            "sweep parquet",
+            sweep_args(&sc),
+            vec!["--format", "parquet"],
+        ),
         ("stability", stability_args(&sc), vec![]),
     ] {
         let whole = tmp.path().join(format!("{what}-whole"));
@@ -154,7 +158,9 @@ fn missing_duplicated_and_foreign_parts_are_errors() {
     let dir = out.join("seyfarth2002");
     let e = merge_error(&dir);
     assert!(
-        e.contains("cells 8..16 of 25 are in no part: missing part 2 of 3 (sweep.part-2-of-3.json)"),
+        e.contains(
+            "cells 8..16 of 25 are in no part: missing part 2 of 3 (sweep.part-2-of-3.json)"
+        ),
         "{e}"
     );
 
@@ -203,7 +209,10 @@ fn missing_duplicated_and_foreign_parts_are_errors() {
     assert!(e.contains("an incomplete part"), "{e}");
     std::fs::remove_file(&part).unwrap();
     let e = merge_error(&dir);
-    assert!(e.contains("part 2 of 2 listed in") && e.contains("cannot be read"), "{e}");
+    assert!(
+        e.contains("part 2 of 2 listed in") && e.contains("cannot be read"),
+        "{e}"
+    );
 
     // Nothing to merge.
     let e = merge_error(tmp.path());
@@ -238,7 +247,11 @@ fn shard_slurm_reads_the_array_variables() {
     merge(&out.join("seyfarth2002"));
     let whole = tmp.path().join("whole");
     run(&args, &["--out", s(&whole)]);
-    assert_same_files(&whole.join("seyfarth2002"), &out.join("seyfarth2002"), "slurm");
+    assert_same_files(
+        &whole.join("seyfarth2002"),
+        &out.join("seyfarth2002"),
+        "slurm",
+    );
 
     // Unset or garbage variables.
     let err = |vars: &[(&str, &str)]| {
@@ -250,8 +263,11 @@ fn shard_slurm_reads_the_array_variables() {
         String::from_utf8(c.assert().code(2).get_output().stderr.clone()).unwrap()
     };
     assert!(err(&[]).contains("--shard slurm: SLURM_ARRAY_TASK_ID is not set"));
-    assert!(err(&[("SLURM_ARRAY_TASK_ID", "two"), ("SLURM_ARRAY_TASK_COUNT", "3")])
-        .contains("SLURM_ARRAY_TASK_ID must be a non-negative integer, got \"two\""));
+    assert!(err(&[
+        ("SLURM_ARRAY_TASK_ID", "two"),
+        ("SLURM_ARRAY_TASK_COUNT", "3")
+    ])
+    .contains("SLURM_ARRAY_TASK_ID must be a non-negative integer, got \"two\""));
     let e = hopsim()
         .args(["stability", &sc, "--shard", "4/3", "--out", s(tmp.path())])
         .assert()
@@ -259,5 +275,7 @@ fn shard_slurm_reads_the_array_variables() {
         .get_output()
         .stderr
         .clone();
-    assert!(String::from_utf8(e).unwrap().contains("--shard: expected I/N"));
+    assert!(String::from_utf8(e)
+        .unwrap()
+        .contains("--shard: expected I/N"));
 }
