@@ -3,11 +3,10 @@ values as the CSV of the same sweep, in typed columns."""
 
 import math
 
-import pytest
+# Installed by scripts/python-tests.sh: an import error is a failure, not a skip.
+import pyarrow as pa
+import pyarrow.parquet as pq
 from conftest import SCENARIOS, read_csv
-
-pq = pytest.importorskip("pyarrow.parquet")
-pa = pytest.importorskip("pyarrow")
 
 SCENARIO = SCENARIOS / "seyfarth2002.toml"
 
