@@ -79,7 +79,8 @@ log "munged up"
 
 # A free pair of ports (the default 6817/6818 may be taken by a real cluster).
 port=$((20000 + RANDOM % 20000))
-host=$(hostname -s)
+host=$(hostname -s 2>/dev/null || uname -n)
+host=${host%%.*}
 cpus=$(nproc)
 conf=$tmp/slurm.conf
 cat >"$conf" <<CONF
