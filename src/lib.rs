@@ -43,6 +43,8 @@ pub mod leg;
 pub mod model;
 #[cfg(feature = "scenario")]
 pub mod paper;
+#[cfg(feature = "scenario")]
+pub mod param_sweep;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;
@@ -51,6 +53,7 @@ pub mod report;
 pub mod scenario;
 #[cfg(feature = "scenario")]
 pub mod setting;
+pub mod shard;
 pub mod sim;
 pub mod stance;
 pub mod table;
