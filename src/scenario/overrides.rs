@@ -609,7 +609,8 @@ mod tests {
         assert_eq!(
             msg(&["leg.KK=3"]),
             "run.toml: leg.KK: unknown key, expected one of `k_kn_per_m`, `K`, `stiffness`, \
-             `alpha_rad`, `alpha_deg`, `alpha0_deg` (from --set leg.KK=3)"
+             `alpha_rad`, `alpha_deg`, `alpha0_deg`, `policy`, `retraction_deg_s`, \
+             `target_apex_height_m` (from --set leg.KK=3)"
         );
         assert!(
             msg(&["legs.K=3"]).starts_with("run.toml: legs: unknown key, expected one of `name`")
