@@ -33,5 +33,7 @@ def test_examples(name, monkeypatch):
 def test_module_doc_and_version():
     assert "dimensionless" in hopsim.__doc__ and hopsim.__version__ == "0.1.0"
     assert hopsim.DYNAMICS == ("numerical", "approximate", "geyer", "asymptotic")
-    assert hopsim.CRITERIA == ("steps", "fixed-points", "both", "basin", "min-speed", "full-state")
+    assert hopsim.CRITERIA == (
+        "steps", "fixed-points", "both", "basin", "min-speed", "full-state", "step-down"
+    )
     assert os.path.exists(os.path.join(os.path.dirname(hopsim.__file__), "py.typed"))

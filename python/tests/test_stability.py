@@ -88,7 +88,7 @@ def test_one_value_axes_and_scalars():
         (dict(alpha=[0.3, 1.6]), "alpha[1]: expected an angle of attack in (0, pi/2) rad from the vertical, got 1.6"),
         (dict(steps=0), "steps: expected an integer in 1..=10000, got 0"),
         (dict(steps=2.5), "steps: expected an integer in 1..=10000, got 2.5"),
-        (dict(criterion="stable"), "criterion: unknown criterion 'stable': expected steps, fixed-points, both, basin, min-speed or full-state"),
+        (dict(criterion="stable"), "criterion: unknown criterion 'stable': expected steps, fixed-points, both, basin, min-speed, full-state or step-down"),
         (dict(start_speed=0.0), "start_speed: expected a positive finite dimensionless forward speed, got 0"),
     ],
 )

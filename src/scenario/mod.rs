@@ -15,6 +15,8 @@
 //! [leg]                      # one stiffness key: k_kn_per_m, K or stiffness = "symmetric";
 //! k_kn_per_m = 20.0          # one angle key: alpha_rad, alpha_deg (both from the VERTICAL)
 //! alpha0_deg = 68.0          # or alpha0_deg (from the HORIZONTAL)
+//! policy = "retraction"      # optional: "fixed" (default), "retraction" with
+//! retraction_deg_s = 25.0    # retraction_deg_s, or "deadbeat" with target_apex_height_m
 //!
 //! [start]                    # one group: apex_height_m + apex_speed_m_s,
 //! apex_height_m = 1.0        # touchdown_vx_m_s + touchdown_vy_m_s, or
@@ -31,6 +33,9 @@
 //! s = "0.1:0.995:180"        # normalised apex heights y / e
 //! alpha_deg = "-10:70:161"   # angles of attack from the vertical, negative allowed
 //! failure_set = "vibly"      # optional, or "hopsim"
+//!
+//! [terrain]                  # optional: ground height changes at touchdowns, m, either
+//! profile = [0.0, -0.05]     # given or random = { std_m = 0.02, seed = 7 }
 //! ```
 //!
 //! What every key means, its unit, admissible values and default are in one table, [`KEYS`]
