@@ -335,6 +335,22 @@ impl std::fmt::Display for CliError {
     }
 }
 
+/// The message of a failed command: the error and its causes, each cause once (a cause whose
+/// text the message already holds, such as an OS error a file error quotes, is not repeated),
+/// numbers as the error wrote them.
+pub fn message(e: &CliError) -> String {
+    let (CliError::Input(e) | CliError::Runtime(e)) = e;
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
     match cli.command {

@@ -7,11 +7,30 @@ mod cli;
 mod commands;
 
 use clap::Parser;
+use std::io::Write;
 
 fn main() {
     let cli = cli::Cli::parse();
-    if let Err(e) = cli::execute(cli) {
-        eprintln!("error: {e:#}");
-        std::process::exit(e.exit_code());
-    }
+    let result = cli::execute(cli);
+    // What the command printed, flushed; a closed pipe ends the program quietly.
+    let stdout = commands::finish_stdout();
+    let code = match (result, stdout) {
+        (Err(e), _) => {
+            report(&cli::message(&e));
+            e.exit_code()
+        }
+        (Ok(()), Err(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
+        (Ok(()), Err(e)) => {
+            report(&format!("cannot write to standard output: {e}"));
+            1
+        }
+        (Ok(()), Ok(())) => 0,
+    };
+    std::process::exit(code);
+}
+
+/// Prints `error: MESSAGE` on stderr, ignoring a closed or failing stderr (there is nowhere
+/// left to report that).
+fn report(message: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "error: {message}");
 }
