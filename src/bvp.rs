@@ -17,7 +17,8 @@ pub enum BvpError {
     InvalidInput(String),
     /// No stiffness gives a symmetric stance.
     #[error(
-        "no symmetric stance exists for V_X = {vx}, V_Y = {vy}, alpha = {alpha} rad: {reason}"
+        "no symmetric stance exists for V_X = {}, V_Y = {}, alpha = {} rad: {reason}",
+        crate::export::fmt_num(*vx), crate::export::fmt_num(*vy), crate::export::fmt_num(*alpha)
     )]
     NoSolution {
         /// Forward Froude number at touchdown.
@@ -80,12 +81,16 @@ fn check(td: &Touchdown) -> Result<(), BvpError> {
 }
 
 /// Shooting residual `theta(T_lo) - alpha`; `+inf` when the leg is too soft to return to its
-/// rest length (the body falls or never lifts off).
-fn residual<M: StanceModel>(stance: &M, k: f64, td: &Touchdown) -> (f64, Option<LiftOff>) {
+/// rest length (the body falls or never lifts off), NaN for other failures; with the failure.
+fn residual_or_failure<M: StanceModel>(
+    stance: &M,
+    k: f64,
+    td: &Touchdown,
+) -> ((f64, Option<LiftOff>), Option<Failure>) {
     match stance.rest_length_return(k, td) {
-        Ok(lo) => (lo.state.leg_angle() - td.alpha, Some(lo)),
-        Err(Failure::Fall | Failure::NoLiftOff) => (f64::INFINITY, None),
-        Err(_) => (f64::NAN, None),
+        Ok(lo) => ((lo.state.leg_angle() - td.alpha, Some(lo)), None),
+        Err(f @ (Failure::Fall | Failure::NoLiftOff)) => ((f64::INFINITY, None), Some(f)),
+        Err(f) => ((f64::NAN, None), Some(f)),
     }
 }
 
@@ -117,10 +122,15 @@ pub fn solve<M: StanceModel + Copy>(td: &Touchdown, stance: &M) -> Result<BvpSol
     let mut soft: Option<f64> = None;
     let mut stiff: Option<f64> = None;
     let mut evals = 0usize;
+    // The failure at the softest-side bound, when the leg there does not return at all.
+    let mut soft_failure: Option<Failure> = None;
     let mut eval = |k: f64, soft: &mut Option<f64>, stiff: &mut Option<f64>| {
         evals += 1;
-        let (f, lo) = residual(&stance, k, td);
+        let ((f, lo), failure) = residual_or_failure(&stance, k, td);
         if f > 0.0 {
+            if soft.is_none_or(|s| k >= s) {
+                soft_failure = failure;
+            }
             *soft = Some(soft.map_or(k, |s: f64| s.max(k)));
         } else if f < 0.0 {
             *stiff = Some(stiff.map_or(k, |s: f64| s.min(k)));
@@ -140,9 +150,26 @@ pub fn solve<M: StanceModel + Copy>(td: &Touchdown, stance: &M) -> Result<BvpSol
             let tol_k = 1e-13 * kb;
             let narrow = (kb - ka).abs() < tol_k;
             if narrow && fb.abs() > 1e-6 {
-                return Err(no_solution(
-                    "the lift-off angle jumps past +alpha without reaching it",
-                ));
+                // Name what happens on each side of the jump: a softer leg that does not
+                // return (the body falls) against a lift-off short of +alpha (or backwards).
+                let stiff_side = if lo.state.vx <= 0.0 {
+                    "the runner bounces backwards".to_string()
+                } else {
+                    format!(
+                        "the leg lifts off at theta = {} rad, short of +alpha",
+                        crate::export::fmt_num(lo.state.leg_angle())
+                    )
+                };
+                let reason = match soft_failure {
+                    Some(f) => format!(
+                        "just below K = {} {} ({}); from it on {stiff_side}",
+                        crate::export::fmt_num(kb),
+                        f.describe(),
+                        f.name()
+                    ),
+                    None => "the lift-off angle jumps past +alpha without reaching it".into(),
+                };
+                return Err(no_solution(&reason));
             }
             if fb.abs() < 1e-13 || narrow {
                 return Ok(BvpSolution {

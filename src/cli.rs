@@ -136,10 +136,10 @@ impl std::str::FromStr for DynamicsChoice {
 pub struct FixedPointsArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
-    /// Stance dynamics, overriding the scenario's
+    /// Stance dynamics or `all` for each in turn (JSON: a list), overriding the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
-    pub dynamics: Option<Dynamics>,
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -182,16 +182,26 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
-    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    #[arg(
+        long = "k-kn",
+        value_name = "A:B:N",
+        conflicts_with = "big_k",
+        allow_hyphen_values = true
+    )]
     pub k_kn: Option<String>,
     /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
-    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    #[arg(
+        long = "alpha0-deg",
+        value_name = "A:B:N",
+        conflicts_with = "alpha",
+        allow_hyphen_values = true
+    )]
     pub alpha0_deg: Option<String>,
     /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
-    #[arg(long = "K", value_name = "A:B:N")]
+    #[arg(long = "K", value_name = "A:B:N", allow_hyphen_values = true)]
     pub big_k: Option<String>,
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
-    #[arg(long = "alpha", value_name = "A:B:N")]
+    #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha: Option<String>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
     #[arg(long, value_name = "N")]
@@ -200,7 +210,7 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "C", value_parser = ChoiceParser::<hopsim::scenario::Criterion>::new())]
     pub criterion: Option<hopsim::scenario::Criterion>,
     /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
-    #[arg(long, value_name = "A:B")]
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true)]
     pub speed_range: Option<String>,
     /// Write no plots (CSV only).
     #[arg(long)]
@@ -211,6 +221,14 @@ pub struct StabilityArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
+    /// prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
+    /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
+    /// steps, plus about 100 per cell for fixed points, 1000 for min-speed).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -224,16 +242,26 @@ pub struct ValidityArgs {
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
-    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    #[arg(
+        long = "k-kn",
+        value_name = "A:B:N",
+        conflicts_with = "big_k",
+        allow_hyphen_values = true
+    )]
     pub k_kn: Option<String>,
     /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
-    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    #[arg(
+        long = "alpha0-deg",
+        value_name = "A:B:N",
+        conflicts_with = "alpha",
+        allow_hyphen_values = true
+    )]
     pub alpha0_deg: Option<String>,
     /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
-    #[arg(long = "K", value_name = "A:B:N")]
+    #[arg(long = "K", value_name = "A:B:N", allow_hyphen_values = true)]
     pub big_k: Option<String>,
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
-    #[arg(long = "alpha", value_name = "A:B:N")]
+    #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha: Option<String>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
@@ -247,6 +275,9 @@ pub struct ValidityArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal.
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
 }
 
 #[derive(Debug, Args)]
@@ -254,9 +285,10 @@ pub struct PaperArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "output/paper")]
     pub out: PathBuf,
-    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values.
-    #[arg(long, value_name = "FILE", default_value = hopsim::paper::DEFAULT_ATHLETES_PATH)]
-    pub athletes: PathBuf,
+    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values
+    /// (default: the shipped scenarios/athletes.toml, compiled in).
+    #[arg(long, value_name = "FILE")]
+    pub athletes: Option<PathBuf>,
     /// Write no plots (CSV and REPORT.md only).
     #[arg(long)]
     pub no_plots: bool,
@@ -269,16 +301,20 @@ pub struct RunArgs {
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
-    /// Print the summary as JSON on stdout instead of the table.
+    /// Print the summary as JSON on stdout instead of the table (a list with `--dynamics all`).
     #[arg(long)]
     pub json: bool,
-    /// Stance dynamics, overriding the scenario's
-    /// `simulation.dynamics`.
-    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
-    pub dynamics: Option<Dynamics>,
+    /// Stance dynamics or `all` for each in turn, overriding the scenario's
+    /// `simulation.dynamics`; the files of another dynamics than the scenario's carry its name
+    /// (`steps_geyer.csv`, `summary_geyer.json`, ...).
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
     /// Write no plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Write no trajectory (`trajectory.csv` and its figures), as `output.trajectory = false`.
+    #[arg(long)]
+    pub no_trajectory: bool,
 }
 
 #[derive(Debug, Args)]
@@ -353,6 +389,17 @@ pub fn message(e: &CliError) -> String {
 
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
+    let result = dispatch(cli);
+    match result {
+        Ok(()) => commands::commit_outputs(),
+        Err(e) => {
+            commands::discard_outputs();
+            Err(e)
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(a) => commands::run::execute(&a),
         Command::Solve(a) => commands::solve::execute(&a),

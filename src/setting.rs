@@ -135,7 +135,9 @@ pub fn simulate(s: Scenario, dynamics: Option<Dynamics>) -> Result<Outcome, Sett
     };
     let opts = RunOptions {
         steps: s.steps,
-        sample_interval: Some(1.0 / (s.sample_rate_hz * s.body.time_scale())),
+        sample_interval: s
+            .trajectory
+            .then(|| 1.0 / (s.sample_rate_hz * s.body.time_scale())),
         start_time,
     };
     let run = sim::simulate(&model, leg, start, &opts);

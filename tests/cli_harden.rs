@@ -4,7 +4,7 @@
 
 mod common;
 use common::{hopsim, repo, seyfarth, write_scenario, BASE};
-use predicates::prelude::*;
+use hopsim::choice::Choice;
 use std::process::{Command as Std, Stdio};
 
 /// The `hopsim` binary's path, for tests that wire its pipes by hand.
@@ -40,7 +40,9 @@ fn closed_pipe_on_stdout_ends_quietly() {
 fn full_disk_on_stdout_is_exit_1_with_a_message() {
     for args in [
         &["solve", "--vx", "1.6", "--vy", "0.245", "--alpha", "0.5"][..],
-        &["solve", "--vx", "1.6", "--vy", "0.245", "--alpha", "0.5", "--json"][..],
+        &[
+            "solve", "--vx", "1.6", "--vy", "0.245", "--alpha", "0.5", "--json",
+        ][..],
     ] {
         let full = std::fs::OpenOptions::new()
             .write(true)
@@ -58,4 +60,621 @@ fn full_disk_on_stdout_is_exit_1_with_a_message() {
         assert!(stderr.contains("No space left"), "{stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
+}
+
+/// Runs `hopsim ARGS` in `dir`, expects exit status 2 without a panic, and returns stderr.
+fn input_error(dir: &std::path::Path, args: &[&str]) -> String {
+    let out = hopsim()
+        .current_dir(dir)
+        .args(args)
+        .timeout(std::time::Duration::from_secs(60))
+        .assert()
+        .code(2);
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+// Defect 4: special files.
+
+#[cfg(unix)]
+#[test]
+fn fifo_devices_and_huge_files_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.toml");
+    assert!(Std::new("mkfifo").arg(&fifo).status().unwrap().success());
+    let fifo = fifo.to_str().unwrap();
+    let e = input_error(dir.path(), &["run", fifo]);
+    assert!(e.contains("pipe.toml") && e.contains("FIFO"), "{e}");
+    let e = input_error(dir.path(), &["paper", "--athletes", fifo, "--no-plots"]);
+    assert!(e.contains("--athletes") && e.contains("FIFO"), "{e}");
+    for dev in ["/dev/zero", "/dev/urandom"] {
+        let e = input_error(dir.path(), &["fixed-points", dev]);
+        assert!(e.contains(dev) && e.contains("regular file"), "{e}");
+        let e = input_error(dir.path(), &["paper", "--athletes", dev, "--no-plots"]);
+        assert!(e.contains(dev) && e.contains("regular file"), "{e}");
+    }
+    let e = input_error(dir.path(), &["run", "."]);
+    assert!(e.contains("a directory"), "{e}");
+    let big = dir.path().join("big.toml");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(11 * 1024 * 1024).unwrap();
+    let e = input_error(dir.path(), &["run", big.to_str().unwrap()]);
+    assert!(e.contains("big.toml") && e.contains("10 MB"), "{e}");
+}
+
+// Defect 1: the folder name derived from the file name.
+
+#[test]
+fn a_derived_name_cannot_escape_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = BASE.replace("name = \"base\"\n", "");
+    for file in ["...toml", "..toml"] {
+        let p = write_scenario(dir.path(), file, &text);
+        let out = dir.path().join("nest/out");
+        let e = input_error(
+            dir.path(),
+            &[
+                "run",
+                p.to_str().unwrap(),
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
+        assert!(e.contains("name") && e.contains("folder name"), "{e}");
+        assert!(!dir.path().join("nest/summary.json").exists());
+        assert!(!out.join("summary.json").exists());
+    }
+    // A plain stem is still the folder.
+    let p = write_scenario(dir.path(), "plain.toml", &text);
+    hopsim()
+        .args(["run", p.to_str().unwrap(), "--no-plots", "--out"])
+        .arg(dir.path().join("o"))
+        .assert()
+        .success();
+    assert!(dir.path().join("o/plain/summary.json").exists());
+}
+
+// Defect 2: unbounded memory and time.
+
+#[test]
+fn runaway_trajectories_are_refused_or_skipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let cases: [(&str, &str, &[&str]); 6] = [
+        (
+            "apex_height_m = 1.0",
+            "apex_height_m = 1e8",
+            &[
+                "output.sample_rate_hz",
+                "samples",
+                "2000000",
+                "--no-trajectory",
+            ][..],
+        ),
+        (
+            "apex_height_m = 1.0",
+            "apex_height_m = 1e308",
+            &["start.apex_height_m", "too extreme"][..],
+        ),
+        (
+            "gravity_m_s2 = 9.81",
+            "gravity_m_s2 = 1e-15",
+            &["energy", "too extreme"][..],
+        ),
+        (
+            "leg_length_m = 1.0",
+            "leg_length_m = 1e-308",
+            &["too extreme"][..],
+        ),
+        (
+            "steps = 3",
+            "steps = 24\n[output]\nsample_rate_hz = 1e6",
+            &["sample_rate_hz", "samples"][..],
+        ),
+        (
+            "k_kn_per_m = 20.0",
+            "k_kn_per_m = 1e308",
+            &["leg.k_kn_per_m", "stiffness K"][..],
+        ),
+    ];
+    for (from, to, needles) in cases {
+        let text = BASE.replace(from, to);
+        let p = write_scenario(dir.path(), "big.toml", &text);
+        let e = input_error(
+            dir.path(),
+            &[
+                "run",
+                p.to_str().unwrap(),
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+        );
+        for n in needles {
+            assert!(e.contains(n), "{to}: {n:?} not in {e}");
+        }
+        // No 300-digit numbers.
+        assert!(e.len() < 600 && !e.contains("0000000000000000000"), "{e}");
+    }
+    // Without the trajectory the high apex runs; no trajectory file is written.
+    let text = BASE.replace("apex_height_m = 1.0", "apex_height_m = 1e8");
+    let p = write_scenario(dir.path(), "high.toml", &text);
+    for extra in [&["--no-trajectory"][..], &[][..]] {
+        let text = if extra.is_empty() {
+            format!("{text}\n[output]\ntrajectory = false\n")
+        } else {
+            text.clone()
+        };
+        std::fs::write(&p, text).unwrap();
+        hopsim()
+            .args([
+                "run",
+                p.to_str().unwrap(),
+                "--no-plots",
+                "--out",
+                out.to_str().unwrap(),
+            ])
+            .args(extra)
+            .timeout(std::time::Duration::from_secs(60))
+            .assert()
+            .success();
+        assert!(out.join("base/summary.json").exists());
+        assert!(!out.join("base/trajectory.csv").exists());
+        std::fs::remove_dir_all(out.join("base")).unwrap();
+    }
+}
+
+#[test]
+fn sweeps_over_the_work_limit_are_refused_and_the_limit_can_be_raised() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let e = input_error(
+        dir.path(),
+        &[
+            "stability",
+            &seyfarth(),
+            "--criterion",
+            "steps",
+            "--k-kn",
+            "5:50:1000",
+            "--alpha0-deg",
+            "50:80:1000",
+            "--steps",
+            "10000",
+            "--out",
+            out,
+            "--no-plots",
+            "--quiet",
+        ],
+    );
+    assert!(e.contains("--max-work") && e.contains("1000000000"), "{e}");
+    assert!(!std::path::Path::new(out).join("seyfarth2002").exists());
+    let e = input_error(
+        dir.path(),
+        &[
+            "basin",
+            &seyfarth(),
+            "--steps",
+            "10000",
+            "--heights",
+            "0.95:1.2:2000",
+            "--out",
+            out,
+            "--no-plots",
+        ],
+    );
+    assert!(e.contains("--max-work"), "{e}");
+    // A small sweep with a lower limit fails; raised, it runs.
+    let small = [
+        "stability",
+        &seyfarth(),
+        "--criterion",
+        "steps",
+        "--k-kn",
+        "10:20:3",
+        "--alpha0-deg",
+        "60:70:3",
+        "--out",
+        out,
+        "--no-plots",
+        "--quiet",
+    ];
+    let mut low = small.to_vec();
+    low.extend(["--max-work", "100"]);
+    input_error(dir.path(), &low);
+    let mut high = small.to_vec();
+    high.extend(["--max-work", "1000"]);
+    hopsim().args(&high).assert().success();
+}
+
+#[test]
+fn progress_lines_when_stderr_is_not_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = hopsim()
+        .args([
+            "stability",
+            &seyfarth(),
+            "--criterion",
+            "steps",
+            "--k-kn",
+            "10:20:3",
+            "--alpha0-deg",
+            "60:70:3",
+            "--no-plots",
+            "--progress",
+            "--out",
+        ])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let stderr = String::from_utf8_lossy(&a.get_output().stderr);
+    assert!(stderr.contains("numerical: 0/9 cells"), "{stderr}");
+    assert!(stderr.contains("numerical: 9/9 cells (100 %)"), "{stderr}");
+}
+
+// Defect 5: result sets.
+
+#[test]
+fn stale_temporary_files_of_killed_runs_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("seyfarth2002");
+    std::fs::create_dir_all(folder.join(".hopsim-staging.999999999.0")).unwrap();
+    std::fs::write(folder.join(".hopsim-staging.999999999.0/steps.csv"), "old").unwrap();
+    std::fs::write(folder.join(".summary.json.tmp.999999999.3"), "half").unwrap();
+    std::fs::write(folder.join(".keep.tmp"), "not ours").unwrap();
+    hopsim()
+        .args(["run", &seyfarth(), "--no-plots", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let names: Vec<String> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let mut sorted = names.clone();
+    sorted.sort();
+    assert_eq!(
+        sorted,
+        [".keep.tmp", "steps.csv", "summary.json", "trajectory.csv"],
+        "{names:?}"
+    );
+}
+
+#[test]
+fn a_failed_run_leaves_the_previous_set_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write_scenario(dir.path(), "s.toml", BASE);
+    let args = |p: &std::path::Path| {
+        vec![
+            "run".to_string(),
+            p.to_str().unwrap().into(),
+            "--out".into(),
+            dir.path().join("out").to_str().unwrap().into(),
+        ]
+    };
+    hopsim().args(args(&p)).assert().success();
+    let folder = dir.path().join("out/base");
+    let before = std::fs::read(folder.join("summary.json")).unwrap();
+    // The plots cannot be written: a folder stands where apex.png goes; the data files are
+    // written before the plots, and must not replace the previous run's.
+    std::fs::remove_file(folder.join("apex.png")).unwrap();
+    std::fs::create_dir(folder.join("apex.png")).unwrap();
+    std::fs::write(folder.join("apex.png/x"), "x").unwrap();
+    std::fs::write(&p, BASE.replace("k_kn_per_m = 20.0", "k_kn_per_m = 21.0")).unwrap();
+    let out = hopsim().args(args(&p)).assert().failure();
+    let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), before);
+    let left: Vec<_> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn two_concurrent_runs_into_one_folder_leave_one_complete_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scenario = |k: &str| {
+        let text = BASE
+            .replace("k_kn_per_m = 20.0", &format!("k_kn_per_m = {k}"))
+            .replace("steps = 3", "steps = 12");
+        write_scenario(dir.path(), &format!("s{k}.toml"), &text)
+    };
+    let (a, b) = (scenario("20.0"), scenario("21.0"));
+    for _ in 0..6 {
+        let spawn = |p: &std::path::Path| {
+            Std::new(bin())
+                .args(["run", p.to_str().unwrap(), "--no-plots", "--out"])
+                .arg(&out)
+                .stdout(Stdio::null())
+                .spawn()
+                .unwrap()
+        };
+        let (mut x, mut y) = (spawn(&a), spawn(&b));
+        assert!(x.wait().unwrap().success() && y.wait().unwrap().success());
+        let folder = out.join("base");
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(folder.join("summary.json")).unwrap()).unwrap();
+        let k = summary["k_kn_per_m"].as_f64().unwrap();
+        // steps.csv and trajectory.csv are of the run summary.json is of.
+        let steps = std::fs::read_to_string(folder.join("steps.csv")).unwrap();
+        let first_row: Vec<&str> = steps.lines().nth(1).unwrap().split(',').collect();
+        let json_row = &summary["steps"][0];
+        assert_eq!(
+            first_row[1].parse::<f64>().unwrap(),
+            json_row["apex_height_m"].as_f64().unwrap(),
+            "steps.csv is not of the run with k = {k}"
+        );
+        let traj = std::fs::read_to_string(folder.join("trajectory.csv")).unwrap();
+        let last_t: f64 = traj
+            .lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        let last_apex = summary["steps"].as_array().unwrap().last().unwrap()["apex_time_s"]
+            .as_f64()
+            .unwrap();
+        assert!(
+            (last_t - last_apex).abs() < 1e-9,
+            "trajectory.csv is not of the run with k = {k}"
+        );
+        let dot: Vec<_> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(dot.is_empty(), "{dot:?}");
+    }
+}
+
+// Defect 9: one default criterion.
+
+#[test]
+fn the_default_criterion_is_the_same_in_code_help_and_readme() {
+    use hopsim::scenario::Criterion;
+    let default = Criterion::default().name();
+    let dir = tempfile::tempdir().unwrap();
+    // A scenario without [stability] and a command without --criterion compute it.
+    let p = write_scenario(dir.path(), "s.toml", BASE);
+    let v = common::json(&[
+        "stability",
+        p.to_str().unwrap(),
+        "--k-kn",
+        "10:20:2",
+        "--alpha0-deg",
+        "60:70:2",
+        "--no-plots",
+        "--quiet",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(v["grid"]["criterion"], default);
+    // A [stability] table without criterion too.
+    let text = format!("{BASE}\n[stability]\nk_kn_per_m = \"10:20:2\"\nalpha0_deg = \"60:70:2\"\n");
+    let s = hopsim::scenario::Scenario::from_str(&text, "x.toml".as_ref()).unwrap();
+    assert_eq!(s.stability.unwrap().criterion.name(), default);
+    let help = String::from_utf8(common::stdout_of(&["stability", "--help"])).unwrap();
+    assert!(
+        help.contains(&format!("`stability.criterion`, or {default})")),
+        "{help}"
+    );
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    assert!(readme.contains(&format!(
+        "(default `stability.criterion`, else `{default}`)"
+    )));
+    assert!(readme.contains(&format!("| `stability.criterion` | what each cell of the grid computes | `\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"` or `\"full-state\"` | `\"{default}\"` |")));
+    // The Seyfarth scenario says what its criterion does.
+    let sey = std::fs::read_to_string(repo("scenarios/seyfarth2002.toml")).unwrap();
+    assert!(sey.contains("criterion = \"both\""));
+    assert!(!sey.contains("stable when the runner survives 24 steps"));
+    assert!(sey.contains("the stable region it reports is the fixed-point rule"));
+}
+
+// Defect 10: `hopsim paper` from any folder.
+
+#[test]
+fn paper_works_from_any_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = hopsim()
+        .current_dir(dir.path())
+        .args(["paper", "--out", "out", "--no-plots"])
+        .assert()
+        .success();
+    let stdout = String::from_utf8_lossy(&a.get_output().stdout).to_string();
+    assert!(stdout.contains("2AJ, 7KK, 8RM"), "{stdout}");
+    let report = std::fs::read_to_string(dir.path().join("out/REPORT.md")).unwrap();
+    let shipped = repo("target/harden-paper-root");
+    let _ = std::fs::remove_dir_all(&shipped);
+    hopsim()
+        .current_dir(repo(""))
+        .args([
+            "paper",
+            "--no-plots",
+            "--out",
+            shipped.to_str().unwrap(),
+            "--athletes",
+            "scenarios/athletes.toml",
+        ])
+        .assert()
+        .success();
+    // The compiled-in file is the shipped one: the same report as with --athletes.
+    assert_eq!(
+        report,
+        std::fs::read_to_string(shipped.join("REPORT.md")).unwrap()
+    );
+}
+
+// Defect 11: run files carry the dynamics; `all` in run and fixed-points.
+
+#[test]
+fn run_files_of_another_dynamics_carry_its_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let plain = common::stdout_of(&["run", &seyfarth(), "--no-plots", "--out", out]);
+    let folder = dir.path().join("seyfarth2002");
+    let summary = std::fs::read(folder.join("summary.json")).unwrap();
+    common::stdout_of(&[
+        "run",
+        &seyfarth(),
+        "--no-plots",
+        "--out",
+        out,
+        "--dynamics",
+        "geyer",
+    ]);
+    // The numerical run's files are untouched; the Geyer run has its own.
+    assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), summary);
+    let g: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(folder.join("summary_geyer.json")).unwrap()).unwrap();
+    assert_eq!(g["dynamics"], "geyer");
+    assert!(
+        folder.join("steps_geyer.csv").exists() && folder.join("trajectory_geyer.csv").exists()
+    );
+    // all: one summary per dynamics, the scenario's with the plain names.
+    let v = common::json(&[
+        "run",
+        &seyfarth(),
+        "--no-plots",
+        "--out",
+        out,
+        "--dynamics",
+        "all",
+        "--json",
+    ]);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["dynamics"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, hopsim::stance::Dynamics::NAMES);
+    assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), summary);
+    let text = String::from_utf8(common::stdout_of(&[
+        "run",
+        &seyfarth(),
+        "--no-plots",
+        "--out",
+        out,
+        "--dynamics",
+        "all",
+    ]))
+    .unwrap();
+    assert!(text.starts_with(std::str::from_utf8(&plain).unwrap().lines().next().unwrap()));
+    assert_eq!(text.matches("outcome:").count(), 4);
+    let v = common::json(&["fixed-points", &seyfarth(), "--dynamics", "all", "--json"]);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["dynamics"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, hopsim::stance::Dynamics::NAMES);
+    let one = common::json(&["fixed-points", &seyfarth(), "--dynamics", "geyer", "--json"]);
+    assert_eq!(v[2], one);
+}
+
+// Defect 7: ranges whose values collide after rounding.
+
+#[test]
+fn ranges_whose_values_collide_are_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let e = input_error(
+        dir.path(),
+        &[
+            "stability",
+            &seyfarth(),
+            "--k-kn",
+            "1:1.0000000000000002:3",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+    );
+    assert!(e.contains("--k-kn") && e.contains("collide"), "{e}");
+    assert!(!out.exists());
+    let text = format!(
+        "{BASE}\n[stability]\nk_kn_per_m = \"10:20:2\"\nalpha0_deg = \"60:60.00000000000001:5\"\n"
+    );
+    let p = write_scenario(dir.path(), "r.toml", &text);
+    let e = input_error(
+        dir.path(),
+        &[
+            "stability",
+            p.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        e.contains("stability.alpha0_deg") && e.contains("collide"),
+        "{e}"
+    );
+}
+
+// Defect 8: messages.
+
+#[test]
+fn messages_are_short_exact_and_said_once() {
+    let dir = tempfile::tempdir().unwrap();
+    // An OS error once.
+    let e = input_error(dir.path(), &["run", "no-such.toml"]);
+    assert_eq!(e.matches("No such file").count(), 1, "{e}");
+    // No 309-digit numbers.
+    let p = write_scenario(
+        dir.path(),
+        "m.toml",
+        &BASE.replace("mass_kg = 80.0", "mass_kg = -1e308"),
+    );
+    let e = input_error(dir.path(), &["run", p.to_str().unwrap()]);
+    assert!(e.contains("-1e308") && e.len() < 300, "{e}");
+    // A TOML syntax error does not echo a long line whole.
+    let long = format!("{BASE}\nx = [{}\n", "1, ".repeat(100_000));
+    let p = write_scenario(dir.path(), "long.toml", &long);
+    let e = input_error(dir.path(), &["run", p.to_str().unwrap()]);
+    assert!(
+        e.contains("long.toml") && e.len() < 2000,
+        "{} chars",
+        e.len()
+    );
+    // A negative range works written either way.
+    let sey = seyfarth();
+    for args in [&["--k-kn", "-5:5:3"][..], &["--k-kn=-5:5:3"][..]] {
+        let mut a = vec!["stability", &sey, "--quiet", "--alpha0-deg", "60:70:2"];
+        a.extend(args);
+        let e = input_error(dir.path(), &a);
+        assert!(e.contains("--k-kn") && e.contains("stiffnesses > 0"), "{e}");
+    }
+    // Enough digits to tell the apex from the touchdown height.
+    let near = BASE
+        .replace("alpha0_deg = 68.0", "alpha_rad = 1e-8")
+        .replace("apex_height_m = 1.0", "apex_height_m = 0.9999999999999999");
+    let p = write_scenario(dir.path(), "near.toml", &near);
+    let e = input_error(dir.path(), &["run", p.to_str().unwrap()]);
+    assert!(e.contains("= 1 m, got 0.9999999999999999 m"), "{e}");
+    // The athletes file named as --athletes.
+    let e = input_error(
+        dir.path(),
+        &["paper", "--athletes", "missing.toml", "--no-plots"],
+    );
+    assert!(e.starts_with("error: --athletes: missing.toml"), "{e}");
+    // solve names the failure.
+    let e = input_error(
+        dir.path(),
+        &["solve", "--vx", "0.8", "--vy", "0.5", "--alpha", "0.8"],
+    );
+    assert!(e.contains("fall") && e.contains("bounces backwards"), "{e}");
+    assert!(!e.contains("jumps past"), "{e}");
 }

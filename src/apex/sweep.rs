@@ -28,11 +28,13 @@ crate::choice! {
     }
 }
 
-// (A choice! enum cannot derive Default.)
+// (A choice! enum cannot derive Default.) The one definition of the default criterion: what a
+// scenario without `stability.criterion` and a command without `--criterion` compute, and what
+// `--help` and the README name (tests check both).
 #[allow(clippy::derivable_impls)]
 impl Default for Criterion {
     fn default() -> Self {
-        Criterion::Steps
+        Criterion::Both
     }
 }
 

@@ -29,15 +29,18 @@ pub struct BasinArgs {
     pub scenario: PathBuf,
     /// Start apex heights A:B:N in m (default: from the touchdown height l0 cos(alpha) to
     /// 0.6 l0 above it, 81 values).
-    #[arg(long, value_name = "A:B:N")]
+    #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub heights: Option<String>,
     /// Start apex forward speeds A:B:N in m/s (default: 0.5 to 1.5 times the start speed,
     /// 81 values).
-    #[arg(long, value_name = "A:B:N")]
+    #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub speeds: Option<String>,
     /// Apex-to-apex maps of each run, 1..=10000.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_STEPS)]
     pub steps: usize,
+    /// Largest number of evaluations of the apex map the chart may take (start apexes x steps).
+    #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
@@ -174,6 +177,12 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
             speeds.count
         )));
     }
+    super::check_work(
+        "this chart",
+        &format!("{cells} start apexes x {} steps", a.steps),
+        cells as f64 * a.steps as f64,
+        a.max_work,
+    )?;
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
 
@@ -203,8 +212,11 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&s, d, &m, &hs, &vs, &cells_out, &basin, a.steps);
-        plot::save(&Figure::Heat(fig), &dir.join(format!("basin_{d}")))
-            .map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Heat(fig),
+            &crate::commands::staged(&dir).join(format!("basin_{d}")),
+        )
+        .map_err(CliError::runtime)?;
     }
 
     let count = |o: StartOutcome| cells_out.iter().filter(|c| c.outcome == o).count();

@@ -236,7 +236,11 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
     }
     if s.plots && !a.no_plots {
         let fig = chart(&s, a, &results);
-        plot::save(&Figure::Lines(fig), &dir.join("continuation")).map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Lines(fig),
+            &crate::commands::staged(&dir).join("continuation"),
+        )
+        .map_err(CliError::runtime)?;
     }
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;

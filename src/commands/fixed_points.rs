@@ -1,7 +1,7 @@
 //! `hopsim fixed-points`: the fixed points of the apex return map `P_e` at a scenario's system
 //! energy, stiffness and angle of attack, with their slopes and stability.
 
-use crate::cli::{CliError, FixedPointsArgs};
+use crate::cli::{CliError, DynamicsChoice, FixedPointsArgs};
 use hopsim::apex::basin::{basins, Basin};
 use hopsim::apex::full_state::{self, FullStateOptions, FullStateSearch};
 use hopsim::apex::{BasinOptions, FixedPointOptions, FixedPointSearch};
@@ -232,21 +232,36 @@ impl FixedPointsReport {
 
 pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
-    let d = a.dynamics.unwrap_or(s.dynamics);
-    let m = MapSetting::of(&s, d).map_err(CliError::input)?;
-    let map = m.apex_map(&s);
-    let r = map.fixed_points(&FixedPointOptions::default());
-    let b = basins(&map, &r, &BasinOptions::default());
-    let mut report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
-    if a.full_state {
-        let fs = full_state::search(&map, &FullStateOptions::default());
-        report.full_state_fixed_points = Some(FullStateReport::list(&s, &fs));
+    let all = matches!(a.dynamics, Some(DynamicsChoice::All));
+    let mut reports = Vec::new();
+    for d in DynamicsChoice::resolve(a.dynamics, s.dynamics) {
+        let m = MapSetting::of(&s, d).map_err(CliError::input)?;
+        let map = m.apex_map(&s);
+        let r = map.fixed_points(&FixedPointOptions::default());
+        let b = basins(&map, &r, &BasinOptions::default());
+        let mut report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
+        if a.full_state {
+            let fs = full_state::search(&map, &FullStateOptions::default());
+            report.full_state_fixed_points = Some(FullStateReport::list(&s, &fs));
+        }
+        reports.push(report);
     }
     if a.json {
-        let bytes = json_bytes(&report).map_err(CliError::runtime)?;
+        // One dynamics: its object; `--dynamics all`: a list of them, in the order of `all`.
+        let bytes = if all {
+            json_bytes(&reports)
+        } else {
+            json_bytes(&reports[0])
+        }
+        .map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
-        print!("{}", report.table());
+        for (i, report) in reports.iter().enumerate() {
+            if i > 0 {
+                println!();
+            }
+            print!("{}", report.table());
+        }
     }
     Ok(())
 }

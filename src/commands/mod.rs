@@ -26,7 +26,7 @@ pub mod viability;
 use crate::cli::CliError;
 use hopsim::export;
 use std::io::{self, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 /// The first error writing to standard output; once set, nothing more is written.
@@ -54,12 +54,95 @@ pub(crate) fn finish_stdout() -> io::Result<()> {
     io::stdout().lock().flush()
 }
 
-/// Writes `bytes` to `dir/name` atomically, as a runtime error on failure.
-pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    export::write_atomic(&dir.join(name), bytes).map_err(CliError::runtime)
+/// Default of `--max-work`: the most evaluations of the apex map a command may ask for (about
+/// half an hour on two cores at a few microseconds each).
+pub(crate) const DEFAULT_MAX_WORK: f64 = 1e9;
+
+/// Refuses a computation estimated at `work` evaluations of the apex map (`how` says how it
+/// was counted) when that is more than `max` (`--max-work`).
+pub(crate) fn check_work(what: &str, how: &str, work: f64, max: f64) -> Result<(), CliError> {
+    if !(max > 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--max-work: expected a positive number of map evaluations, got {}",
+            export::fmt_num(max)
+        )));
+    }
+    if work > max {
+        return Err(CliError::input(anyhow::anyhow!(
+            "{what} needs about {} evaluations of the apex map ({how}), more than the limit of {}: \
+             use a smaller grid or fewer steps, or raise the limit with --max-work N",
+            export::fmt_num(work.round()),
+            export::fmt_num(max)
+        )));
+    }
+    Ok(())
 }
 
-/// Creates the output folder or fails with a clear input error.
+/// The result sets being written: (output folder, its staging folder), committed together
+/// when the command succeeds ([`commit_outputs`]) and discarded when it fails.
+static STAGES: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+fn stages() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
+    STAGES.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Where the files of the output folder `dir` are written until the command succeeds: its
+/// staging folder once [`prepare`]d, else `dir` itself.
+pub(crate) fn staged(dir: &Path) -> PathBuf {
+    stages()
+        .iter()
+        .find(|(d, _)| d == dir)
+        .map_or_else(|| dir.to_path_buf(), |(_, s)| s.clone())
+}
+
+/// Writes `bytes` as `name` of the output folder `dir` (into its staging folder) atomically,
+/// as a runtime error on failure.
+pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    export::write_atomic(&staged(dir).join(name), bytes).map_err(CliError::runtime)
+}
+
+/// Creates the output folder or fails with a clear error (an input error, but a full disk is a
+/// runtime error), removes what killed runs left in it, and opens the staging folder its files
+/// are written to until they are moved into place together.
 pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
-    export::prepare_dir(dir).map_err(CliError::input)
+    export::prepare_dir(dir).map_err(|e| {
+        if disk_full(&e) {
+            CliError::runtime(e)
+        } else {
+            CliError::input(e)
+        }
+    })?;
+    export::remove_stale(dir);
+    let staging = export::create_staging(dir).map_err(CliError::runtime)?;
+    stages().push((dir.to_path_buf(), staging));
+    Ok(())
+}
+
+/// Whether an export failed for want of space.
+fn disk_full(e: &export::ExportError) -> bool {
+    matches!(e, export::ExportError::Io { source, .. }
+        if matches!(source.kind(), io::ErrorKind::StorageFull | io::ErrorKind::QuotaExceeded))
+}
+
+/// Moves every prepared result set into place (each one as a whole), after a command succeeded.
+pub(crate) fn commit_outputs() -> Result<(), CliError> {
+    let all = std::mem::take(&mut *stages());
+    let mut result = Ok(());
+    for (dir, staging) in all {
+        if result.is_ok() {
+            result = export::commit_staging(&staging, &dir)
+                .map(|_| ())
+                .map_err(CliError::runtime);
+        }
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+/// Removes the staging folders of a failed command: the output folders keep their previous
+/// complete sets.
+pub(crate) fn discard_outputs() {
+    for (_, staging) in std::mem::take(&mut *stages()) {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
 }

@@ -66,17 +66,27 @@ pub fn to_plot(f: &PaperFigure) -> Figure {
 }
 
 pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
-    // A bad athletes file is reported before anything is created.
-    let athletes = paper::AthleteFile::load(&a.athletes).map_err(CliError::input)?;
+    // A bad athletes file is reported before anything is created. Without `--athletes`, the
+    // shipped file compiled into the program, so that `hopsim paper` works from any folder.
+    let (athletes, athletes_path) = match &a.athletes {
+        Some(path) => (paper::AthleteFile::load(path), path.clone()),
+        None => (
+            paper::AthleteFile::shipped(),
+            std::path::PathBuf::from(paper::DEFAULT_ATHLETES_PATH),
+        ),
+    };
+    let athletes = athletes.map_err(|e| CliError::input(anyhow::anyhow!("--athletes: {e}")))?;
     super::prepare(&a.out)?;
-    let out = paper::generate_for(&a.out, &athletes, &a.athletes).map_err(|e| match e {
-        paper::PaperError::Athletes { .. } | paper::PaperError::Io { .. } => CliError::input(e),
+    let staging = super::staged(&a.out);
+    let out = paper::generate_for(&staging, &athletes, &athletes_path).map_err(|e| match e {
+        paper::PaperError::Athletes { .. } => CliError::input(e),
         other => CliError::runtime(other),
     })?;
     let mut written = out.files;
     if !a.no_plots {
         for f in out.data.figures() {
-            let files = plot::save(&to_plot(&f), &a.out.join(&f.id)).map_err(CliError::runtime)?;
+            let files =
+                plot::save(&to_plot(&f), &staging.join(&f.id)).map_err(CliError::runtime)?;
             written.extend(files);
         }
     }

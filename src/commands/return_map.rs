@@ -194,7 +194,11 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
     write(&dir, "cobweb.csv", &csv(csv_records(&web_rows))?)?;
     if s.plots && !a.no_plots {
         let fig = chart(&s, &m, &curves);
-        plot::save(&Figure::Lines(fig), &dir.join("return_map")).map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Lines(fig),
+            &crate::commands::staged(&dir).join("return_map"),
+        )
+        .map_err(CliError::runtime)?;
     }
     let summary = summarize(&s, &m, a.points, steps, &dir, &curves);
     if a.json {

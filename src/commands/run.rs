@@ -1,28 +1,102 @@
 //! `hopsim run`: a scenario's consecutive hops, as a table, CSV, JSON and plots.
 
-use crate::cli::{CliError, RunArgs};
+use crate::cli::{CliError, DynamicsChoice, RunArgs};
 use crate::commands::{prepare, write};
+use anyhow::anyhow;
+use hopsim::export::fmt_num;
 use hopsim::export::{csv_records, json_bytes};
 use hopsim::plot::{self, Figure, LineChart, Marker, Series};
 use hopsim::report::{RunSummary, SampleSi};
 use hopsim::scenario::Scenario;
+use hopsim::scenario::MAX_TRAJECTORY_SAMPLES;
 use hopsim::setting::{self, Outcome};
 use hopsim::sim::Phase;
+use hopsim::stance::Dynamics;
 use std::path::PathBuf;
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
-    let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let mut scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    if a.no_trajectory {
+        scenario.trajectory = false;
+    }
     let dir: PathBuf = a.out.join(&scenario.name);
+    let all = matches!(a.dynamics, Some(DynamicsChoice::All));
+    let dynamics = DynamicsChoice::resolve(a.dynamics, scenario.dynamics);
+    // Everything is computed before anything is written, so that a bad setting of one
+    // dynamics leaves no files of the others.
+    let mut outs = Vec::new();
+    for &d in &dynamics {
+        check_trajectory_size(&scenario, d)?;
+        outs.push(setting::simulate(scenario.clone(), Some(d)).map_err(CliError::input)?);
+    }
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;
-    let out = setting::simulate(scenario, a.dynamics).map_err(CliError::input)?;
-    write_outputs(&out, &dir, plots)?;
+    for out in &outs {
+        // The scenario's own dynamics keeps the plain names; another one carries its name.
+        let d: Dynamics = out.summary.dynamics.parse().unwrap_or(scenario.dynamics);
+        let suffix = if d == scenario.dynamics {
+            String::new()
+        } else {
+            format!("_{d}")
+        };
+        write_outputs(out, &dir, plots, &suffix)?;
+    }
     if a.json {
-        let bytes = json_bytes(&out.summary).map_err(CliError::runtime)?;
+        let summaries: Vec<&RunSummary> = outs.iter().map(|o| &o.summary).collect();
+        let bytes = if all {
+            json_bytes(&summaries)
+        } else {
+            json_bytes(summaries[0])
+        }
+        .map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
-        print!("{}", table(&out.summary));
+        for out in &outs {
+            print!("{}", table(&out.summary));
+        }
         println!("results in {}", dir.display());
+    }
+    Ok(())
+}
+
+/// Refuses a run whose trajectory would exceed [`MAX_TRAJECTORY_SAMPLES`]: a run without
+/// sampling (cheap: a few microseconds a step) gives its duration first.
+fn check_trajectory_size(s: &Scenario, d: Dynamics) -> Result<(), CliError> {
+    if !s.trajectory {
+        return Ok(());
+    }
+    let mut probe = s.clone();
+    probe.trajectory = false;
+    let out = setting::simulate(probe, Some(d)).map_err(CliError::input)?;
+    let steps = &out.summary.steps;
+    // The run ends at its last apex, or within the step after it when it fails: allow for one
+    // step as long as the longest one (or, failing at once, the fall and the longest stance).
+    let mut prev = 0.0_f64;
+    let mut longest = 0.0_f64;
+    for st in steps {
+        longest = longest.max(st.apex_time_s - prev);
+        prev = st.apex_time_s;
+    }
+    if steps.is_empty() {
+        let b = &s.body;
+        let ya = out.summary.start_apex_height_m;
+        let drop = (ya - b.leg_length_m * s.alpha_rad.cos()).max(0.0);
+        longest = (2.0 * drop / b.gravity_m_s2).sqrt() + s.max_stance_time * b.time_scale();
+    }
+    let duration_s = prev.max(0.0) + longest;
+    let samples = duration_s * s.sample_rate_hz + 2.0 * steps.len() as f64 + 2.0;
+    if !(samples <= MAX_TRAJECTORY_SAMPLES as f64) {
+        return Err(CliError::input(anyhow!(
+            "{}: output.sample_rate_hz: the trajectory of this run ({} s at {} Hz, {} dynamics) \
+             would have about {} samples, more than the limit of {MAX_TRAJECTORY_SAMPLES}: lower \
+             output.sample_rate_hz or simulation.steps, or write no trajectory \
+             (output.trajectory = false or --no-trajectory)",
+            s.source.display(),
+            fmt_num(duration_s),
+            fmt_num(s.sample_rate_hz),
+            d,
+            fmt_num(samples.round()),
+        )));
     }
     Ok(())
 }
@@ -63,27 +137,38 @@ pub fn table(s: &RunSummary) -> String {
     t
 }
 
-fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<(), CliError> {
+fn write_outputs(
+    out: &Outcome,
+    dir: &std::path::Path,
+    plots: bool,
+    suffix: &str,
+) -> Result<(), CliError> {
     let s = &out.summary;
     write(
         dir,
-        "steps.csv",
+        &format!("steps{suffix}.csv"),
         &csv_records(&s.steps).map_err(CliError::runtime)?,
     )?;
     let samples = out.trajectory_si();
+    if out.scenario.trajectory {
+        write(
+            dir,
+            &format!("trajectory{suffix}.csv"),
+            &csv_records(&samples).map_err(CliError::runtime)?,
+        )?;
+    }
     write(
         dir,
-        "trajectory.csv",
-        &csv_records(&samples).map_err(CliError::runtime)?,
-    )?;
-    write(
-        dir,
-        "summary.json",
+        &format!("summary{suffix}.json"),
         &json_bytes(s).map_err(CliError::runtime)?,
     )?;
     if plots {
         for (name, fig) in figures(out, &samples) {
-            plot::save(&fig, &dir.join(name)).map_err(CliError::runtime)?;
+            if !out.scenario.trajectory && name != "apex" {
+                continue;
+            }
+            let path = crate::commands::staged(dir).join(format!("{name}{suffix}"));
+            plot::save(&fig, &path).map_err(CliError::runtime)?;
         }
     }
     Ok(())

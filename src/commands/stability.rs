@@ -236,12 +236,46 @@ struct Summary {
 /// What one dynamics' sweep gave.
 type Swept = SweepResult<<CriterionMeasure as Measure>::Output>;
 
-/// A progress bar on a terminal for one dynamics' sweep.
-pub(crate) struct Bar(Option<indicatif::ProgressBar>);
+/// Progress of one dynamics' sweep: a bar on a terminal; elsewhere (a log file, a batch job)
+/// a line every few seconds once the sweep has run that long, from the start with `--progress`.
+pub(crate) struct Bar(Option<Shown>);
+
+enum Shown {
+    Terminal(indicatif::ProgressBar),
+    Lines(Lines),
+}
+
+/// Progress as lines on stderr.
+pub(crate) struct Lines {
+    name: &'static str,
+    total: usize,
+    done: std::sync::atomic::AtomicUsize,
+    start: std::time::Instant,
+    last: std::sync::Mutex<std::time::Instant>,
+    forced: bool,
+}
+
+/// Seconds between progress lines.
+const LINE_INTERVAL_S: u64 = 5;
+
+impl Lines {
+    fn line(&self, done: usize) {
+        let s = self.start.elapsed().as_secs_f64();
+        let pct = 100.0 * done as f64 / self.total.max(1) as f64;
+        eprintln!(
+            "{}: {done}/{} cells ({pct:.0} %), {s:.0} s",
+            self.name, self.total
+        );
+    }
+}
 
 impl Bar {
-    pub(crate) fn new(show: bool, cells: usize, d: Dynamics) -> Bar {
-        Bar(show.then(|| {
+    /// `quiet`: nothing; `progress`: lines from the start when stderr is not a terminal.
+    pub(crate) fn new(quiet: bool, progress: bool, cells: usize, d: Dynamics) -> Bar {
+        if quiet {
+            return Bar(None);
+        }
+        if std::io::stderr().is_terminal() {
             let b = indicatif::ProgressBar::new(cells as u64);
             if let Ok(style) = indicatif::ProgressStyle::with_template(
                 "{prefix:>12} [{bar:40}] {pos}/{len} cells, {elapsed} (eta {eta})",
@@ -249,29 +283,93 @@ impl Bar {
                 b.set_style(style.progress_chars("=> "));
             }
             b.set_prefix(d.name());
-            b
-        }))
+            return Bar(Some(Shown::Terminal(b)));
+        }
+        let now = std::time::Instant::now();
+        let lines = Lines {
+            name: d.name(),
+            total: cells,
+            done: Default::default(),
+            start: now,
+            last: std::sync::Mutex::new(now),
+            forced: progress,
+        };
+        if progress {
+            lines.line(0);
+        }
+        Bar(Some(Shown::Lines(lines)))
     }
 }
 
 impl Progress for Bar {
     fn cell_done(&self) {
-        if let Some(b) = &self.0 {
-            b.inc(1);
+        match &self.0 {
+            Some(Shown::Terminal(b)) => b.inc(1),
+            Some(Shown::Lines(l)) => {
+                let done = l.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+                let interval = std::time::Duration::from_secs(LINE_INTERVAL_S);
+                if let Ok(mut last) = l.last.try_lock() {
+                    if last.elapsed() >= interval {
+                        *last = std::time::Instant::now();
+                        l.line(done);
+                    }
+                }
+            }
+            None => {}
         }
     }
 
     fn finish(&self) {
-        if let Some(b) = &self.0 {
-            b.finish_and_clear();
+        match &self.0 {
+            Some(Shown::Terminal(b)) => b.finish_and_clear(),
+            Some(Shown::Lines(l)) => {
+                let long = l.start.elapsed().as_secs() >= LINE_INTERVAL_S;
+                if l.forced || long {
+                    l.line(l.done.load(std::sync::atomic::Ordering::Relaxed));
+                }
+            }
+            None => {}
         }
     }
+}
+
+/// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
+fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
+    let c = grid.criterion;
+    let mut per_cell = 0.0;
+    let mut parts = Vec::new();
+    if c.compute_steps() {
+        per_cell += grid.steps as f64;
+        parts.push(format!("{} steps", grid.steps));
+    }
+    let extra = match c {
+        Criterion::Steps => 0.0,
+        Criterion::FixedPoints | Criterion::Both => 100.0,
+        Criterion::Basin => 300.0,
+        Criterion::MinSpeed => 1000.0,
+        Criterion::FullState => 500.0,
+    };
+    if extra > 0.0 {
+        per_cell += extra;
+        parts.push(format!("about {extra} for {c}"));
+    }
+    let cells = grid.cells() as f64 * dynamics as f64;
+    (
+        cells * per_cell,
+        format!(
+            "{} cells x {dynamics} dynamics x ({})",
+            grid.cells(),
+            parts.join(" + ")
+        ),
+    )
 }
 
 pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let grid = resolve_grid(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let (work, how) = sweep_work(&grid, dynamics.len());
+    super::check_work("this sweep", &how, work, a.max_work)?;
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
     let axes = Axes::new(&grid, &s.body);
@@ -279,11 +377,10 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let speeds = speed_range(a, grid.criterion)?;
     let mut measure = CriterionMeasure::new(grid.criterion, grid.steps);
     measure.min_speed = MinSpeedMeasure::new(&s.body, speeds);
-    let show = !a.quiet && std::io::stderr().is_terminal();
 
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
     for &d in &dynamics {
-        let bar = Bar::new(show, grid.cells(), d);
+        let bar = Bar::new(a.quiet, a.progress, grid.cells(), d);
         let r = apex::sweep(setting::stance(&s, d), &axes.grid(), &opts, &measure, &bar);
         results.push((d, r));
     }
@@ -297,14 +394,20 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         )?;
         if plots {
             let fig = heat_maps(&s, &axes, *d, r, &measure);
-            plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
-                .map_err(CliError::runtime)?;
+            plot::save(
+                &Figure::Heats(fig),
+                &crate::commands::staged(&dir).join(format!("stability_{d}")),
+            )
+            .map_err(CliError::runtime)?;
         }
     }
     if plots && results.len() > 1 {
         let fig = compare(&s, &axes, &results, &measure);
-        plot::save(&Figure::Lines(fig), &dir.join("stability_compare"))
-            .map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Lines(fig),
+            &crate::commands::staged(&dir).join("stability_compare"),
+        )
+        .map_err(CliError::runtime)?;
     }
 
     let summary = summarize(&s, &grid, &measure, &dir, &results);

@@ -21,7 +21,6 @@ use hopsim::setting::{self, Axes};
 use hopsim::stance::{Dynamics, Stance};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// The approximate dynamics: every one but the numerical reference.
@@ -130,12 +129,11 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
     let axes = Axes::new(&grid, &s.body);
     let opts = SweepOptions::new(s.start_apex());
     let reference = setting::numerical_stance(&s);
-    let show = !a.quiet && std::io::stderr().is_terminal();
 
     let mut results: Vec<(Dynamics, ValidityMeasure<Stance>, Swept)> = Vec::new();
     for &d in &dynamics {
         let measure = ValidityMeasure::new(setting::stance(&s, d));
-        let bar = Bar::new(show, grid.cells(), d);
+        let bar = Bar::new(a.quiet, a.progress, grid.cells(), d);
         let r = apex::sweep(reference, &axes.grid(), &opts, &measure, &bar);
         results.push((d, measure, r));
     }
@@ -149,8 +147,11 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
         )?;
         if plots {
             let fig = heat_maps(&s, &axes, *d, r);
-            plot::save(&Figure::Heats(fig), &dir.join(format!("validity_{d}")))
-                .map_err(CliError::runtime)?;
+            plot::save(
+                &Figure::Heats(fig),
+                &crate::commands::staged(&dir).join(format!("validity_{d}")),
+            )
+            .map_err(CliError::runtime)?;
         }
     }
 

@@ -24,7 +24,7 @@ pub struct ViabilityArgs {
     /// grid is at; its `[viability]` table gives the default grid.
     pub scenario: PathBuf,
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
-    #[arg(long, value_name = "A:B:N")]
+    #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub states: Option<String>,
     /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
     /// (negative: the foot lands behind the hip).
@@ -150,7 +150,11 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&s, &m, &v, &alpha_deg, start_s);
-        plot::save(&Figure::Heat(fig), &dir.join("viability")).map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Heat(fig),
+            &crate::commands::staged(&dir).join("viability"),
+        )
+        .map_err(CliError::runtime)?;
     }
 
     let k = &v.kernel;

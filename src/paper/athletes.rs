@@ -180,7 +180,12 @@ impl AthleteFile {
             path: path.to_path_buf(),
             message,
         };
-        let file: AthleteFile = toml::from_str(text).map_err(|e| err(e.to_string()))?;
+        let file: AthleteFile = toml::from_str(text).map_err(|e| {
+            err(crate::scenario::load::cut_lines(
+                e.to_string().trim_end(),
+                crate::scenario::load::MAX_MESSAGE_LINE,
+            ))
+        })?;
         if file.athlete.is_empty() {
             return Err(err("no [[athlete]] entries".into()));
         }
@@ -195,9 +200,19 @@ impl AthleteFile {
         Ok(file)
     }
 
-    /// Reads and parses a file.
+    /// The shipped athletes file (`scenarios/athletes.toml`, the paper's Tables 2-5), compiled
+    /// into the library so that it needs no file at run time.
+    pub fn shipped() -> Result<Self, PaperError> {
+        Self::parse(
+            include_str!("../../scenarios/athletes.toml"),
+            Path::new(super::DEFAULT_ATHLETES_PATH),
+        )
+    }
+
+    /// Reads and parses a file (a regular file of at most
+    /// [`crate::export::MAX_INPUT_BYTES`]).
     pub fn load(path: &Path) -> Result<Self, PaperError> {
-        let text = std::fs::read_to_string(path).map_err(|source| PaperError::Io {
+        let text = crate::export::read_input(path).map_err(|source| PaperError::Io {
             path: path.to_path_buf(),
             source,
         })?;

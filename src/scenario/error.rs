@@ -178,7 +178,7 @@ pub enum Problem {
         given: Vec<&'static str>,
     },
     /// An apex at or below the touchdown height, where the leg cannot be placed.
-    #[error("expected an apex height in metres above the touchdown height l0 cos(alpha) = {touchdown_height_m} m, got {got_m} m")]
+    #[error("expected an apex height in metres above the touchdown height l0 cos(alpha) = {} m, got {} m", crate::export::fmt_num(*touchdown_height_m), crate::export::fmt_num(*got_m))]
     ApexNotAboveTouchdown {
         /// `l0 cos(alpha)`, in m.
         touchdown_height_m: f64,
@@ -190,6 +190,23 @@ pub enum Problem {
     NotAFolderName {
         /// The name given.
         name: String,
+    },
+    /// No `name` key, and a file stem that is not one plain path component.
+    #[error("missing; the file name's stem {stem:?} is not usable as a folder name (no '/', '\\', '.' or '..'): give a `name` key")]
+    StemNotAFolderName {
+        /// The file stem.
+        stem: String,
+    },
+    /// Values each in range whose products are not representable (infinite, zero) or too large
+    /// for the integration.
+    #[error("{}", not_representable(what, *value, *max))]
+    NotRepresentable {
+        /// What was computed from the values.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// Its largest admissible value.
+        max: f64,
     },
     /// The stability grid as a whole.
     #[error(transparent)]
@@ -211,6 +228,20 @@ fn one_of(names: &[&str]) -> String {
         1 => quoted[0].clone(),
         2 => format!("{} or {}", quoted[0], quoted[1]),
         _ => format!("one of {}", quoted.join(", ")),
+    }
+}
+
+fn not_representable(what: &str, value: f64, max: f64) -> String {
+    let v = crate::export::fmt_num(value);
+    if value.is_finite() && value > max {
+        format!(
+            "{what} is {v}, above {}: the values are too extreme to simulate",
+            crate::export::fmt_num(max)
+        )
+    } else {
+        format!(
+            "{what} is {v}, not a finite positive number: the values are too extreme to simulate"
+        )
     }
 }
 

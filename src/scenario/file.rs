@@ -116,6 +116,8 @@ pub struct OutputTable {
     pub sample_rate_hz: Option<SampleRate>,
     /// `output.plots`.
     pub plots: Option<bool>,
+    /// `output.trajectory`.
+    pub trajectory: Option<bool>,
 }
 
 /// `[stability]`: exactly one stiffness axis and exactly one angle axis.

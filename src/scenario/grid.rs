@@ -117,6 +117,13 @@ pub enum RangeError {
         /// The text given.
         text: String,
     },
+    /// `A < B` whose `N` values are not told apart: neighbours that collide after rounding or
+    /// lie closer than `1e-9` of the larger magnitude (a chart could not draw them).
+    #[error("expected A:B:N whose N values are distinct (neighbours at least 1e-9 of |A| or |B| apart), got '{text}', whose values collide after rounding")]
+    Indistinct {
+        /// The text given.
+        text: String,
+    },
     /// `A < B` with `N == 1`.
     #[error(
         "expected A:B:N with N >= 2 when A < B (write A:A:1 for a single value), got '{text}'"
@@ -168,7 +175,17 @@ impl FromStr for Range {
         if from < to && count == 1 {
             return Err(RangeError::SingleValue { text: t() });
         }
-        Ok(Range { from, to, count })
+        let range = Range { from, to, count };
+        if count >= 2 {
+            let v = range.values();
+            let scale = from.abs().max(to.abs());
+            let step = (to - from) / (count - 1) as f64;
+            let increasing = v.windows(2).all(|w| w[0] < w[1]);
+            if !increasing || !(step >= 1e-9 * scale) {
+                return Err(RangeError::Indistinct { text: t() });
+            }
+        }
+        Ok(range)
     }
 }
 
@@ -195,7 +212,7 @@ pub fn parse_range(name: &str, text: &str) -> Result<Range, NamedRangeError> {
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum AxisError {
     /// A stiffness axis that starts at or below zero.
-    #[error("expected stiffnesses > 0, got a range starting at {from}{}", if *.physical { " kN/m" } else { "" })]
+    #[error("expected stiffnesses > 0, got a range starting at {}{}", crate::export::fmt_num(*from), if *.physical { " kN/m" } else { "" })]
     NonPositiveStiffness {
         /// The first value.
         from: f64,
@@ -203,7 +220,7 @@ pub enum AxisError {
         physical: bool,
     },
     /// An `alpha0_deg` axis not inside (0, 90) degrees.
-    #[error("expected angles from the horizontal in (0, 90) degrees, got {from}..{to}")]
+    #[error("expected angles from the horizontal in (0, 90) degrees, got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
     Alpha0Deg {
         /// The first value.
         from: f64,
@@ -211,7 +228,7 @@ pub enum AxisError {
         to: f64,
     },
     /// An `alpha_rad` axis not inside (0, pi/2) radians.
-    #[error("expected angles from the vertical in (0, pi/2) radians, got {from}..{to}")]
+    #[error("expected angles from the vertical in (0, pi/2) radians, got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
     AlphaRad {
         /// The first value.
         from: f64,
@@ -219,7 +236,7 @@ pub enum AxisError {
         to: f64,
     },
     /// A normalised apex height axis `s` not inside (0, 1).
-    #[error("expected normalised apex heights s = y / e in (0, 1), got {from}..{to}")]
+    #[error("expected normalised apex heights s = y / e in (0, 1), got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
     NormalisedHeight {
         /// The first value.
         from: f64,
@@ -227,7 +244,7 @@ pub enum AxisError {
         to: f64,
     },
     /// A signed angle axis (degrees from the vertical) not inside (-90, 90).
-    #[error("expected angles of attack from the vertical in (-90, 90) degrees, got {from}..{to}")]
+    #[error("expected angles of attack from the vertical in (-90, 90) degrees, got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
     SignedAlphaDeg {
         /// The first value.
         from: f64,

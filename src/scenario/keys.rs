@@ -286,6 +286,13 @@ pub static KEYS: &[Key] = &[
         expected: "true or false",
     },
     Key {
+        name: "output.trajectory",
+        meaning: "write the sampled trajectory (`trajectory.csv`, its figures); with it, a run may have at most 2,000,000 samples",
+        values: "`true` or `false`",
+        default: KeyDefault::Value("true"),
+        expected: "true or false",
+    },
+    Key {
         name: "stability",
         meaning: "default grid of `hopsim stability`: one stiffness axis and one angle axis",
         values: "table",
@@ -530,7 +537,7 @@ mod tests {
             ]
         );
         let out: Vec<&str> = children("output").map(|k| k.leaf()).collect();
-        assert_eq!(out, ["sample_rate_hz", "plots"]);
+        assert_eq!(out, ["sample_rate_hz", "plots", "trajectory"]);
     }
 
     #[test]

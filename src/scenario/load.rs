@@ -50,7 +50,7 @@ impl<'a, 'i> Locator<'a, 'i> {
 pub(super) fn scenario(text: &str, file: &Path) -> Result<super::Scenario, ScenarioError> {
     let doc = DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
         file: file.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
+        message: cut_lines(e.to_string().trim_end(), MAX_MESSAGE_LINE),
     })?;
     check_keys(doc.get_ref(), "", text, file)?;
     let (parsed, rejected) =
@@ -60,6 +60,20 @@ pub(super) fn scenario(text: &str, file: &Path) -> Result<super::Scenario, Scena
         doc: Some((doc.get_ref(), text)),
     };
     super::validate::scenario(parsed, file, &locator)
+}
+
+/// Longest line of a quoted TOML error (toml echoes the offending line whole).
+pub(crate) const MAX_MESSAGE_LINE: usize = 200;
+
+/// `text` with every line longer than `max` characters cut to `max` and `...`.
+pub(crate) fn cut_lines(text: &str, max: usize) -> String {
+    text.lines()
+        .map(|l| match l.char_indices().nth(max) {
+            Some((i, _)) => format!("{}...", &l[..i]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Rejects the first key (depth first, in toml's order) that is not in [`KEYS`].

@@ -73,7 +73,7 @@ mod error;
 mod file;
 mod grid;
 pub mod keys;
-mod load;
+pub(crate) mod load;
 mod validate;
 mod values;
 
@@ -118,6 +118,11 @@ pub const DEFAULT_MAX_STANCE_TIME: f64 = 10.0;
 pub const DEFAULT_SAMPLE_RATE_HZ: f64 = 1000.0;
 /// Largest trajectory sampling rate, in Hz.
 pub const MAX_SAMPLE_RATE_HZ: f64 = 1e6;
+/// Largest number of trajectory samples of a run (`output.trajectory`).
+pub const MAX_TRAJECTORY_SAMPLES: u64 = 2_000_000;
+/// Largest dimensionless system energy of a start (units of `m g l0`): beyond it the touchdown
+/// height `cos(alpha)` is lost in the rounding of the apex height.
+pub const MAX_ENERGY: f64 = 1e12;
 /// Tolerances must be below this.
 pub const MAX_TOLERANCE: f64 = 1e-2;
 
@@ -200,6 +205,9 @@ pub struct Scenario {
     pub sample_rate_hz: f64,
     /// Whether to write plots.
     pub plots: bool,
+    /// Whether to sample and write the trajectory (`output.trajectory`); a run without it
+    /// records none.
+    pub trajectory: bool,
     /// The default stability grid, if the file has a `[stability]` table.
     pub stability: Option<StabilityGrid>,
     /// The default viability grid, if the file has a `[viability]` table.
@@ -207,9 +215,10 @@ pub struct Scenario {
 }
 
 impl Scenario {
-    /// Reads and validates a scenario file.
+    /// Reads and validates a scenario file (a regular file of at most
+    /// [`crate::export::MAX_INPUT_BYTES`]).
     pub fn from_file(path: &Path) -> Result<Scenario, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        let text = crate::export::read_input(path).map_err(|source| ScenarioError::Read {
             file: path.to_path_buf(),
             source,
         })?;

@@ -1392,7 +1392,7 @@ fn table_defaults_are_the_defaults() {
             assert_ne!(given, plain, "{}", k.name);
         }
     }
-    assert_eq!(checked, 12);
+    assert_eq!(checked, 13);
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use super::error::{Location, Problem, ScenarioError};
 use super::file::{ScenarioFile, StabilityTable, StartTable, ViabilityTable};
-use super::grid::{Criterion, StabilityGrid, ViabilitySpec};
+use super::grid::{StabilityGrid, ViabilitySpec};
 use super::keys;
 use super::load::Locator;
 use super::values::Positive;
@@ -149,6 +149,11 @@ pub(super) fn scenario(
 
     // [simulation]
     let sim = f.simulation.unwrap_or_default();
+    let sample_rate_hz = f
+        .output
+        .and_then(|o| o.sample_rate_hz)
+        .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get());
+    representable(&c, &body, &stiffness, alpha_rad, &start, sample_rate_hz)?;
     let defaults = Tolerances::default();
     let tolerances = Tolerances {
         rtol: sim.rtol.map_or(defaults.rtol, |t| t.get()),
@@ -166,22 +171,23 @@ pub(super) fn scenario(
 
     let name = match f.name {
         Some(n) => {
-            // The name becomes a folder under the output directory: one plain path component.
-            let plain = !n.is_empty()
-                && n != "."
-                && n != ".."
-                && !n
-                    .chars()
-                    .any(|ch| ch == '/' || ch == '\\' || ch.is_control());
-            if !plain {
+            if !is_folder_name(&n) {
                 return Err(c.err("name", Problem::NotAFolderName { name: n }, at.at("name")));
             }
             n
         }
-        None => file
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scenario".to_string()),
+        None => {
+            // The file stem is the folder name then: it must be as plain as a `name`
+            // (`...toml` has the stem `..`, `..toml` the stem `.`).
+            let stem = file
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".to_string());
+            if !is_folder_name(&stem) {
+                return Err(c.err("name", Problem::StemNotAFolderName { stem }, None));
+            }
+            stem
+        }
     };
 
     Ok(Scenario {
@@ -203,9 +209,114 @@ pub(super) fn scenario(
             .sample_rate_hz
             .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get()),
         plots: out.plots.unwrap_or(true),
+        trajectory: out.trajectory.unwrap_or(true),
         stability,
         viability,
     })
+}
+
+/// Rejects in-range values whose products overflow or leave the numbers the integration can
+/// resolve: the time and speed scales of the body, the stiffness `K`, the dimensionless start
+/// state and its energy, the dimensionless sampling interval.
+fn representable(
+    c: &Checker<'_, '_, '_>,
+    body: &Body,
+    stiffness: &Stiffness,
+    alpha_rad: f64,
+    start: &StartState,
+    sample_rate_hz: f64,
+) -> Result<(), ScenarioError> {
+    let check = |key: &'static str, what: &'static str, v: f64, max: f64| {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(())
+        } else {
+            Err(c.err(
+                key,
+                Problem::NotRepresentable {
+                    what,
+                    value: v,
+                    max,
+                },
+                c.at.at(key),
+            ))
+        }
+    };
+    check(
+        "body",
+        "the time scale sqrt(l0 / g) in s",
+        body.time_scale(),
+        f64::MAX,
+    )?;
+    check(
+        "body",
+        "the speed scale sqrt(g l0) in m/s",
+        body.speed_scale(),
+        f64::MAX,
+    )?;
+    match *stiffness {
+        Stiffness::Physical { k_n_per_m } => check(
+            "leg.k_kn_per_m",
+            "the dimensionless stiffness K = k l0 / (m g)",
+            body.dimensionless_stiffness(k_n_per_m),
+            f64::MAX,
+        )?,
+        Stiffness::Dimensionless(_) | Stiffness::Symmetric => {}
+    }
+    let (keys, vx, vy, energy) = match *start {
+        StartState::Apex {
+            height_m,
+            speed_m_s,
+        } => {
+            let ya = height_m / body.leg_length_m;
+            let vx = body.froude(speed_m_s);
+            let vy = (2.0 * (ya - alpha_rad.cos())).max(0.0).sqrt();
+            ("start.apex_height_m", vx, vy, ya + 0.5 * vx * vx)
+        }
+        StartState::Touchdown { vx_m_s, vy_m_s } => {
+            let (vx, vy) = (body.froude(vx_m_s), body.froude(vy_m_s));
+            (
+                "start.touchdown_vx_m_s",
+                vx,
+                vy,
+                alpha_rad.cos() + 0.5 * (vx * vx + vy * vy),
+            )
+        }
+    };
+    check(
+        keys,
+        "the dimensionless forward touchdown speed V_X",
+        vx,
+        f64::MAX,
+    )?;
+    check(
+        keys,
+        "the dimensionless downward touchdown speed V_Y",
+        vy,
+        f64::MAX,
+    )?;
+    check(
+        keys,
+        "the dimensionless system energy (units of m g l0)",
+        energy,
+        super::MAX_ENERGY,
+    )?;
+    check(
+        "output.sample_rate_hz",
+        "the dimensionless sampling interval 1 / (rate sqrt(l0 / g))",
+        1.0 / (sample_rate_hz * body.time_scale()),
+        f64::MAX,
+    )
+}
+
+/// Whether `n` is one plain path component, usable as a folder under the output directory:
+/// not empty, `.` or `..`, without `/`, `\\` or control characters.
+pub(super) fn is_folder_name(n: &str) -> bool {
+    !n.is_empty()
+        && n != "."
+        && n != ".."
+        && !n
+            .chars()
+            .any(|ch| ch == '/' || ch == '\\' || ch.is_control())
 }
 
 /// A start group: its name and its two keys with their values.
@@ -332,13 +443,8 @@ fn stability_grid(
         ],
     )?;
     let steps = t.steps.map_or(DEFAULT_STABILITY_STEPS, |n| n.get());
-    StabilityGrid::new(
-        stiffness,
-        angle,
-        steps,
-        t.criterion.unwrap_or(Criterion::Both),
-    )
-    .map_err(|e| c.err("stability", Problem::Grid(e), c.at.at("stability")))
+    StabilityGrid::new(stiffness, angle, steps, t.criterion.unwrap_or_default())
+        .map_err(|e| c.err("stability", Problem::Grid(e), c.at.at("stability")))
 }
 
 fn viability_grid(

@@ -15,13 +15,13 @@ use std::fmt;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ValueError {
     /// Not a finite number greater than zero.
-    #[error("expected a positive finite number, got {got}")]
+    #[error("expected a positive finite number, got {}", crate::export::fmt_num(*got))]
     NotPositive {
         /// The value given.
         got: f64,
     },
     /// Outside an interval.
-    #[error("expected a number in {interval}, got {got}")]
+    #[error("expected a number in {interval}, got {}", crate::export::fmt_num(*got))]
     OutOfInterval {
         /// The value given.
         got: f64,
@@ -58,7 +58,7 @@ impl ValueError {
     pub fn got(&self) -> Option<String> {
         match self {
             ValueError::NotPositive { got } | ValueError::OutOfInterval { got, .. } => {
-                Some(got.to_string())
+                Some(crate::export::fmt_num(*got))
             }
             ValueError::OutOfCount { got, .. } => Some(got.to_string()),
             ValueError::NotSymmetric { got } => Some(format!("{got:?}")),
