@@ -678,3 +678,124 @@ fn messages_are_short_exact_and_said_once() {
     assert!(e.contains("fall") && e.contains("bounces backwards"), "{e}");
     assert!(!e.contains("jumps past"), "{e}");
 }
+
+// Defect 6 and a user's athletes file.
+
+/// An athlete of the shipped file (1EO, with its published columns) under another id.
+fn published_athlete(id: &str) -> String {
+    format!(
+        "[[athlete]]\nid = \"{id}\"\ngroup = \"sprint\"\nl0_m = 0.94\nvx_m_s = 8.51\nvy_m_s = 0.72\n\
+         VX = 2.79\nVY = 0.25\nalpha_rad_from_vertical = 0.30\n\
+         published = {{ k_star = 90.0, t_star = 0.214, t_c_s = 0.067, t_a_s = 0.154, t_s_s = 0.375, l_s_m = 1.87 }}\n\n"
+    )
+}
+
+/// An athlete whose touchdown (V_X 0.8, V_Y 0.5, alpha 0.8) has no symmetric stance.
+const UNSOLVABLE: &str = "[[athlete]]\nid = \"slowpoke\"\ngroup = \"long_distance\"\nl0_m = 1.0\n\
+    vx_m_s = 2.5059928172283334\nvy_m_s = 1.5662455107677084\nVX = 0.8\nVY = 0.5\n\
+    alpha_rad_from_vertical = 0.8\n\n";
+
+#[test]
+fn paper_records_an_athlete_it_cannot_compute_and_grows_linearly() {
+    let dir = tempfile::tempdir().unwrap();
+    let report_size = |n: usize| {
+        let text: String = (0..n)
+            .map(|i| published_athlete(&format!("A{i}")))
+            .collect();
+        let p = write_scenario(dir.path(), &format!("a{n}.toml"), &text);
+        let out = dir.path().join(format!("out{n}"));
+        hopsim()
+            .args([
+                "paper",
+                "--no-plots",
+                "--athletes",
+                p.to_str().unwrap(),
+                "--out",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        std::fs::metadata(out.join("REPORT.md")).unwrap().len() as f64
+    };
+    // Every athlete has the same (flagged) published K*: the reasons must not list all others.
+    let (r20, r40) = (report_size(20), report_size(40));
+    let (r0, per) = (2.0 * r20 - r40, (r40 - r20) / 20.0);
+    let r80 = report_size(80);
+    assert!(
+        (r80 - (r0 + 80.0 * per)).abs() < 0.02 * r80,
+        "{r20} {r40} {r80}: not linear"
+    );
+
+    // The unsolvable athlete is recorded by name; the others are computed; exit 2 as solve.
+    let text = format!("{}{UNSOLVABLE}", published_athlete("ok"));
+    let p = write_scenario(dir.path(), "mixed.toml", &text);
+    let out = dir.path().join("mixed");
+    let e = input_error(
+        dir.path(),
+        &[
+            "paper",
+            "--no-plots",
+            "--athletes",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        e.contains("slowpoke") && e.contains("1 of 2 athletes"),
+        "{e}"
+    );
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(
+        report.contains("## Athletes that could not be computed\n\n- slowpoke: "),
+        "{report}"
+    );
+    assert!(report.contains("| ok | "));
+    let solve = input_error(
+        dir.path(),
+        &["solve", "--vx", "0.8", "--vy", "0.5", "--alpha", "0.8"],
+    );
+    assert!(solve.contains("no symmetric stance"));
+}
+
+#[test]
+fn a_user_athletes_file_gets_a_table_of_its_athletes() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "[[athlete]]\nid = \"me\"\ngroup = \"sprint\"\nl0_m = 0.94\nvx_m_s = 8.51\nvy_m_s = 0.72\n\
+                alpha_rad_from_vertical = 0.30\nvideo = { t_c_s = 0.074, t_a_s = 0.156, t_s_s = 0.396, l_s_m = 1.86 }\n";
+    let p = write_scenario(dir.path(), "mine.toml", text);
+    let out = dir.path().join("out");
+    hopsim()
+        .args([
+            "paper",
+            "--no-plots",
+            "--athletes",
+            p.to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success();
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    let row = report
+        .lines()
+        .find(|l| l.starts_with("| me | sprint | (b) |"))
+        .expect(&report);
+    // K* of the athlete's own touchdown, against hopsim solve.
+    let fields: Vec<&str> = row.split('|').map(str::trim).collect();
+    let scale = (9.81_f64 * 0.94).sqrt();
+    let (vx, vy) = ((8.51 / scale).to_string(), (0.72 / scale).to_string());
+    assert_eq!((fields[4], fields[5]), ("2.8024", "0.2371"));
+    let solve = common::json(&[
+        "solve", "--vx", &vx, "--vy", &vy, "--alpha", "0.3", "--json",
+    ]);
+    let k: f64 = fields[7].parse().unwrap();
+    assert!(
+        (k - solve["k_star"].as_f64().unwrap()).abs() < 2e-4,
+        "{row}"
+    );
+    assert!(
+        fields[13].starts_with('+') || fields[13].starts_with('-'),
+        "{row}"
+    );
+}

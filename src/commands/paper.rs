@@ -108,5 +108,24 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
         written.len(),
         a.out.display()
     );
+    // Athletes the solver cannot handle are in REPORT.md by name; the exit status is that of
+    // `hopsim solve` for the same touchdown (2), once the files of the others are in place.
+    let failed = &out.data.tables.not_computable;
+    if !failed.is_empty() {
+        super::commit_outputs()?;
+        const SHOWN: usize = 5;
+        let mut list: Vec<String> = failed.iter().take(SHOWN).map(|(_, w)| w.clone()).collect();
+        if failed.len() > SHOWN {
+            list.push(format!("and {} more", failed.len() - SHOWN));
+        }
+        return Err(CliError::input(anyhow::anyhow!(
+            "--athletes {}: {} of {} athletes could not be computed (recorded in REPORT.md; the \
+             others are computed): {}",
+            athletes_path.display(),
+            failed.len(),
+            failed.len() + out.data.tables.rows.len(),
+            list.join("; ")
+        )));
+    }
     Ok(())
 }

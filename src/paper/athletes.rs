@@ -533,23 +533,40 @@ fn group_result(file: &AthleteFile, rows: &[AthleteResult], g: Group) -> GroupRe
 /// Section 5 recomputed.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AthleteTables {
-    /// One result per athlete, in file order.
+    /// One result per athlete that could be computed, in file order.
     pub rows: Vec<AthleteResult>,
-    /// One result per group present, in [`Group`] order.
+    /// One result per group present, in [`Group`] order (of the computed athletes).
     pub groups: Vec<GroupResult>,
+    /// The athletes whose boundary-value problem has no solution: id and why, in file order.
+    pub not_computable: Vec<(String, String)>,
 }
 
-/// Computes Tables 4-5 for every athlete of `file` (in parallel, in file order; on failure,
-/// the error of the first failing athlete in file order).
+/// Computes Tables 4-5 for every athlete of `file` (in parallel, in file order). An athlete
+/// whose boundary-value problem has no solution is recorded in
+/// [`AthleteTables::not_computable`] with the reason, and the others are computed.
 pub fn athlete_tables(
     stance: &NumericalStance,
     file: &AthleteFile,
 ) -> Result<AthleteTables, PaperError> {
-    let rows = par_map(&file.athlete, |a| athlete_result(stance, a), &())
-        .into_iter()
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut rows = Vec::with_capacity(file.athlete.len());
+    let mut not_computable = Vec::new();
+    for (a, r) in
+        file.athlete
+            .iter()
+            .zip(par_map(&file.athlete, |a| athlete_result(stance, a), &()))
+    {
+        match r {
+            Ok(r) => rows.push(r),
+            Err(e @ PaperError::Bvp { .. }) => not_computable.push((a.id.clone(), e.to_string())),
+            Err(e) => return Err(e),
+        }
+    }
     let groups = group_results(file, &rows);
-    Ok(AthleteTables { rows, groups })
+    Ok(AthleteTables {
+        rows,
+        groups,
+        not_computable,
+    })
 }
 
 // The `source` column of Tables 4-5's CSVs.

@@ -15,8 +15,87 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
     figures(&mut o, data);
     table4(&mut o, data);
     table5(&mut o, data);
+    computed_only(&mut o, data);
+    not_computable(&mut o, data);
     all_flagged(&mut o, data);
     o
+}
+
+/// The athletes without published values (a user's own file): their recomputed Table 4 columns,
+/// which the comparison tables above, made of published numbers, cannot show. Absent when every
+/// athlete has published values.
+fn computed_only(o: &mut String, data: &PaperData) {
+    let rows: Vec<_> = data
+        .tables
+        .rows
+        .iter()
+        .filter(|r| r.athlete.published.is_none())
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    o.push_str(
+        "## Athletes without published values: recomputed
+
+",
+    );
+    o.push_str(
+        "(a) from V_X, V_Y of the file where given, (b) from its speeds; t_c* = sqrt(l0/g) T*, \
+         t_a = 2 v_y / g, t_s = t_c* + 2 t_a, l_s = 2 l0 sin(alpha) + v_x t_a; errors (42) \
+         against the video where given.\n\n",
+    );
+    o.push_str("| Athlete | Group | Way | V_X | V_Y | alpha (rad) | K* | T* | t_c* (s) | t_a (s) | t_s (s) | l_s (m) | err t_c | err t_a | err t_s | err l_s |\n");
+    o.push_str("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for r in rows {
+        let ways = [
+            ("(a)", r.from_table3.as_ref(), r.errors_a.as_ref()),
+            ("(b)", Some(&r.from_table2), r.errors_b.as_ref()),
+        ];
+        for (way, m, e) in ways {
+            let Some(m) = m else { continue };
+            let err = |i: usize| {
+                let v = e.and_then(|e| [e.t_c, e.t_a, e.t_s, e.l_s][i]);
+                v.map_or("-".to_string(), |v| format!("{v:+.4}"))
+            };
+            let _ = writeln!(
+                o,
+                "| {} | {} | {way} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} |",
+                r.athlete.id,
+                r.athlete.group.name(),
+                m.vx_froude,
+                m.vy_froude,
+                m.alpha,
+                m.k_star,
+                m.t_star,
+                m.t_c_s,
+                m.t_a_s,
+                m.t_s_s,
+                m.l_s_m,
+                err(0),
+                err(1),
+                err(2),
+                err(3),
+            );
+        }
+    }
+    o.push('\n');
+}
+
+/// The athletes whose boundary-value problem has no solution, by name, with the reason.
+/// Absent when there are none.
+fn not_computable(o: &mut String, data: &PaperData) {
+    if data.tables.not_computable.is_empty() {
+        return;
+    }
+    o.push_str(
+        "## Athletes that could not be computed
+
+",
+    );
+    for (id, why) in &data.tables.not_computable {
+        let _ = writeln!(o, "- {id}: {why}");
+    }
+    o.push('\n');
 }
 
 /// A relative difference in percent, **bold** when `flag`.

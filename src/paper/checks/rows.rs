@@ -161,7 +161,17 @@ impl Row<'_> {
             })
             .map(|o| o.athlete.id.as_str())
             .collect();
-        (!same.is_empty()).then(|| format!("the same printed value as {}'s", same.join(", ")))
+        // At most a few names, so that the report grows linearly with the athletes.
+        const SHOWN: usize = 8;
+        (!same.is_empty()).then(|| {
+            let more = same.len().saturating_sub(SHOWN);
+            let names = same[..same.len().min(SHOWN)].join(", ");
+            if more > 0 {
+                format!("the same printed value as {names}'s and {more} other athletes'")
+            } else {
+                format!("the same printed value as {names}'s")
+            }
+        })
     }
 
     /// The alpha that reproduces the published `K*` (`i = 0`) or `T*` (`i = 1`), against
