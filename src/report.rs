@@ -1,6 +1,14 @@
 //! SI reports of multi-step runs: the per-step records and the summary that `hopsim run`
 //! prints and writes, converted from the dimensionless simulation with the body's scales.
 
+/// Why the paper's approximate stance has no stable region, for charts, JSON and reports: a
+/// short form for a figure's caption.
+pub const APPROXIMATE_STABILITY_NOTE_SHORT: &str = "no stable gait: the linearised stance drops the centrifugal term L theta'^2 (Geyer's approximation keeps it)";
+
+/// Why the paper's approximate stance has no stable region (the full note of the JSON, the
+/// README and `REPORT.md`).
+pub const APPROXIMATE_STABILITY_NOTE: &str = "The approximate stance (the paper's linearisation, (18) and (20)) drops the centrifugal term L theta'^2, so its lift-off angle loses the coupling between leg angle and compression that makes running self-stable: its apex map has no stable fixed point at any stiffness and angle of attack. This is a property of the approximation, not a defect of the chart. Geyer's approximation keeps the term and reproduces the numerical stable region (hopsim stability --dynamics geyer).";
+
 use crate::integrate::Stats;
 use crate::model::{alpha0_deg_from_vertical, Body};
 use crate::sim::{Run, RunOutcome, Sample, StepRecord};

@@ -799,3 +799,84 @@ fn a_user_athletes_file_gets_a_table_of_its_athletes() {
         "{row}"
     );
 }
+
+// Defect 13: one naming of stability; `loss_of_stability` says whether a bifurcation is near.
+
+#[test]
+fn fixed_points_and_return_map_name_stability_alike() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = common::json(&["fixed-points", &seyfarth(), "--json"]);
+    let hi = &v["fixed_points"][1];
+    // Slope +1.687: the saddle-node side, far from the bifurcation.
+    assert!(hi["slope"].as_f64().unwrap() > 1.5);
+    assert_eq!(hi["near_bifurcation"], false);
+    assert_eq!(v["fixed_points"][0]["near_bifurcation"], false);
+    let fp = String::from_utf8(common::stdout_of(&["fixed-points", &seyfarth()])).unwrap();
+    let rm = String::from_utf8(common::stdout_of(&[
+        "return-map",
+        &seyfarth(),
+        "--no-plots",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]))
+    .unwrap();
+    for t in [&fp, &rm] {
+        assert!(t.contains("unstable, saddle-node side"), "{t}");
+        assert!(!t.contains("saddle-node (slope through +1)"), "{t}");
+    }
+    // Near a fold (apex speed just above the fold at 4.460179 m/s), the point is near it.
+    let text = std::fs::read_to_string(seyfarth())
+        .unwrap()
+        .replace("apex_speed_m_s = 5.0", "apex_speed_m_s = 4.47");
+    let p = write_scenario(dir.path(), "fold.toml", &text);
+    let v = common::json(&["fixed-points", p.to_str().unwrap(), "--json"]);
+    let near: Vec<bool> = v["fixed_points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["near_bifurcation"].as_bool().unwrap())
+        .collect();
+    assert!(near.contains(&true), "{v}");
+}
+
+// Defect 14: the approximate stance's empty stability region is explained.
+
+#[test]
+fn the_empty_approximate_stability_region_is_explained() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = common::json(&[
+        "stability",
+        &seyfarth(),
+        "--dynamics",
+        "all",
+        "--k-kn",
+        "10:30:5",
+        "--alpha0-deg",
+        "62:74:7",
+        "--no-plots",
+        "--quiet",
+        "--json",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    let approx = &v["dynamics"]["approximate"];
+    assert_eq!(approx["stable_cells"], 0);
+    let note = approx["note"].as_str().unwrap();
+    assert!(
+        note.contains("L theta'^2") && note.contains("Geyer"),
+        "{note}"
+    );
+    assert!(v["dynamics"]["geyer"]["stable_cells"].as_u64().unwrap() > 0);
+    assert!(v["dynamics"]["geyer"].get("note").is_none());
+    let readme = std::fs::read_to_string(repo("README.md")).unwrap();
+    assert!(readme.contains(hopsim::report::APPROXIMATE_STABILITY_NOTE));
+    let out = dir.path().join("paper");
+    hopsim()
+        .args(["paper", "--no-plots", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let report = std::fs::read_to_string(out.join("REPORT.md")).unwrap();
+    assert!(report.contains("## The approximate stance and stability"));
+    assert!(report.contains(hopsim::report::APPROXIMATE_STABILITY_NOTE));
+}

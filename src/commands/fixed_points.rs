@@ -12,6 +12,24 @@ use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
 use serde::Serialize;
 
+/// How close to 1 `|slope|` must be for a fixed point to count as near a bifurcation.
+pub const NEAR_BIFURCATION: f64 = 0.1;
+
+impl FixedPointReport {
+    /// The stability as `fixed-points` and `return-map` print it: `stable`, or `unstable` with
+    /// the side of the boundary (`saddle-node side` for a slope above +1, `flip side` below
+    /// -1), `near a saddle-node` / `near a flip` within [`NEAR_BIFURCATION`] of it.
+    pub fn label(&self) -> &'static str {
+        match (self.stable, self.slope >= 0.0, self.near_bifurcation) {
+            (true, _, _) => "stable",
+            (false, true, false) => "unstable, saddle-node side",
+            (false, true, true) => "unstable, near a saddle-node",
+            (false, false, false) => "unstable, flip side",
+            (false, false, true) => "unstable, near a flip",
+        }
+    }
+}
+
 /// One fixed point, in SI and dimensionless units.
 #[derive(Debug, Clone, Serialize)]
 pub struct FixedPointReport {
@@ -23,7 +41,12 @@ pub struct FixedPointReport {
     pub slope: f64,
     pub slope_error: f64,
     pub stable: bool,
+    /// Which side of the stability boundary an unstable point lies on (the slope above +1:
+    /// saddle-node side; below -1: flip side), whether or not a bifurcation is near.
     pub loss_of_stability: Option<&'static str>,
+    /// Whether the slope is within [`NEAR_BIFURCATION`] of +-1: only then is the point close
+    /// to the bifurcation `loss_of_stability` names.
+    pub near_bifurcation: bool,
     pub residual: f64,
     /// The lower end of the basin of attraction, in m (stable fixed points of `fixed-points`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -120,6 +143,7 @@ impl FixedPointsReport {
                     slope_error: p.slope_error,
                     stable: p.stable,
                     loss_of_stability: p.loss_of_stability(),
+                    near_bifurcation: (p.slope.abs() - 1.0).abs() <= NEAR_BIFURCATION,
                     residual: p.residual,
                     basin_low_m: None,
                     basin_high_m: None,
@@ -178,11 +202,7 @@ impl FixedPointsReport {
                 p.apex_speed_m_s,
                 p.slope,
                 p.slope_error,
-                if p.stable {
-                    "stable"
-                } else {
-                    p.loss_of_stability.unwrap_or("unstable")
-                }
+                p.label()
             ));
         }
         t.push_str(&self.full_state_table());

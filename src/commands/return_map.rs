@@ -261,7 +261,7 @@ fn table(summary: &Summary, (lo, hi): (f64, f64), l0: f64) -> String {
                     "{:.5} m (slope {:.4}, {})",
                     p.apex_height_m,
                     p.slope,
-                    if p.stable { "stable" } else { "unstable" }
+                    p.label()
                 )
             })
             .collect();

@@ -211,6 +211,9 @@ struct DynamicsSummary {
     /// Only for non-numerical dynamics; `null` when the numerical one was not swept.
     #[serde(skip_serializing_if = "Option::is_none")]
     iou_with_numerical: Option<Option<f64>>,
+    /// Why the approximate stance has no stable region (only for it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    note: Option<&'static str>,
     csv: PathBuf,
 }
 
@@ -525,6 +528,8 @@ fn summarize(
                     }),
                     iou_with_numerical: (*d != Dynamics::Numerical)
                         .then(|| numerical.as_ref().map(|n| mask_iou(n, &mask))),
+                    note: (*d == Dynamics::Approximate)
+                        .then_some(hopsim::report::APPROXIMATE_STABILITY_NOTE),
                     csv: dir.join(format!("stability_{d}.csv")),
                 };
                 (d.name(), x)
@@ -664,9 +669,18 @@ fn heat_maps(
             ..base.clone()
         });
     }
+    let subtitle = if d == Dynamics::Approximate {
+        format!(
+            "{}; {}",
+            setting(s),
+            hopsim::report::APPROXIMATE_STABILITY_NOTE_SHORT
+        )
+    } else {
+        setting(s)
+    };
     Heatmaps {
         title: format!("Stability, {d} dynamics"),
-        subtitle: setting(s),
+        subtitle,
         maps,
     }
 }

@@ -17,6 +17,7 @@ pub fn report_markdown(data: &PaperData, athletes_path: &Path) -> String {
     table5(&mut o, data);
     computed_only(&mut o, data);
     not_computable(&mut o, data);
+    stability_note(&mut o);
     all_flagged(&mut o, data);
     o
 }
@@ -79,6 +80,23 @@ fn computed_only(o: &mut String, data: &PaperData) {
         }
     }
     o.push('\n');
+}
+
+/// Why the approximate stance, whose stiffness and contact time figures 5-6 compare, gives no
+/// stable gait, against Geyer's approximation.
+fn stability_note(o: &mut String) {
+    o.push_str(
+        "## The approximate stance and stability
+
+",
+    );
+    o.push_str(crate::report::APPROXIMATE_STABILITY_NOTE);
+    o.push_str(
+        " At the Seyfarth et al. (2002) grid (k 5-50 kN/m x alpha0 50-80 deg, apex 1 m at 5 m/s) \
+         the numerical stance has 106 cells with a stable fixed point, the approximate 0 and \
+         Geyer's 100 (IoU 0.94 with the numerical region); see the README's section on the \
+         stance models' stability.\n\n",
+    );
 }
 
 /// The athletes whose boundary-value problem has no solution, by name, with the reason.
