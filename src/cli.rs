@@ -321,13 +321,28 @@ pub struct RunArgs {
 pub struct SolveArgs {
     /// Forward Froude number at touchdown, V_X = v_x / sqrt(g l0).
     #[arg(long, value_name = "V_X", allow_negative_numbers = true)]
-    pub vx: f64,
+    pub vx: Option<f64>,
     /// Downward Froude number at touchdown, V_Y = v_y / sqrt(g l0) (positive when falling).
     #[arg(long, value_name = "V_Y", allow_negative_numbers = true)]
-    pub vy: f64,
+    pub vy: Option<f64>,
     /// Angle of attack from the VERTICAL, in radians (the paper's alpha).
     #[arg(long, value_name = "ALPHA", allow_negative_numbers = true)]
-    pub alpha: f64,
+    pub alpha: Option<f64>,
+    /// SI inputs instead: body mass in kg (for k in kN/m).
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub mass_kg: Option<f64>,
+    /// SI inputs: leg length l0 in m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub leg_length_m: Option<f64>,
+    /// SI inputs: forward touchdown speed in m/s.
+    #[arg(long = "vx-m-s", value_name = "M/S", allow_negative_numbers = true)]
+    pub vx_m_s: Option<f64>,
+    /// SI inputs: downward touchdown speed in m/s (positive when falling).
+    #[arg(long = "vy-m-s", value_name = "M/S", allow_negative_numbers = true)]
+    pub vy_m_s: Option<f64>,
+    /// SI inputs: angle of attack in degrees from the HORIZONTAL (alpha = 90 - alpha0).
+    #[arg(long = "alpha0-deg", value_name = "DEG", allow_negative_numbers = true)]
+    pub alpha0_deg: Option<f64>,
     /// Stance model whose symmetric stiffness is solved for (default numerical).
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,

@@ -880,3 +880,99 @@ fn the_empty_approximate_stability_region_is_explained() {
     assert!(report.contains("## The approximate stance and stability"));
     assert!(report.contains(hopsim::report::APPROXIMATE_STABILITY_NOTE));
 }
+
+// `hopsim solve` with SI inputs.
+
+#[test]
+fn solve_takes_si_inputs_and_reports_si_values() {
+    // Seyfarth's runner: 80 kg, l0 1 m, touchdown from an apex 1 m high at 5 m/s, alpha0 68 deg.
+    let (m, l0, g) = (80.0_f64, 1.0_f64, hopsim::model::STANDARD_GRAVITY);
+    let alpha = (90.0_f64 - 68.0).to_radians();
+    let vy = (2.0 * g * (1.0 - l0 * alpha.cos())).sqrt();
+    let (vx_s, vy_s) = (5.0.to_string(), vy.to_string());
+    let si = common::json(&[
+        "solve",
+        "--mass-kg",
+        "80",
+        "--leg-length-m",
+        "1",
+        "--vx-m-s",
+        &vx_s,
+        "--vy-m-s",
+        &vy_s,
+        "--alpha0-deg",
+        "68",
+        "--json",
+    ]);
+    let s = (g * l0).sqrt();
+    let (fx, fy) = ((5.0 / s).to_string(), (vy / s).to_string());
+    let dimless = common::json(&[
+        "solve",
+        "--vx",
+        &fx,
+        "--vy",
+        &fy,
+        "--alpha",
+        &alpha.to_string(),
+        "--json",
+    ]);
+    for key in ["k_star", "t_star", "k_tilde_star"] {
+        let (a, b) = (si[key].as_f64().unwrap(), dimless[key].as_f64().unwrap());
+        assert!((a - b).abs() < 1e-9 * b.abs(), "{key}: {a} against {b}");
+    }
+    let k = si["k_star"].as_f64().unwrap();
+    let k_kn = si["k_kn_per_m"].as_f64().unwrap();
+    assert!(
+        (k_kn - k * m * g / l0 / 1000.0).abs() < 1e-9 * k_kn,
+        "{k_kn}"
+    );
+    let t = si["t_star"].as_f64().unwrap();
+    let tc = si["contact_time_s"].as_f64().unwrap();
+    assert!((tc - t * (l0 / g).sqrt()).abs() < 1e-12, "{tc}");
+    // The stiffness of a symmetric stance is the one the run of this setting would need:
+    // about 20 kN/m gives a nearly periodic gait there (Seyfarth's setting), same magnitude.
+    assert!(k_kn > 5.0 && k_kn < 60.0, "{k_kn}");
+    let text = String::from_utf8(common::stdout_of(&[
+        "solve",
+        "--mass-kg",
+        "80",
+        "--leg-length-m",
+        "1",
+        "--vx-m-s",
+        &vx_s,
+        "--vy-m-s",
+        &vy_s,
+        "--alpha0-deg",
+        "68",
+    ]))
+    .unwrap();
+    assert!(text.contains("kN/m") && text.contains("t_c*"), "{text}");
+    // Mixed or partial inputs are input errors naming the flags.
+    let dir = tempfile::tempdir().unwrap();
+    let e = input_error(dir.path(), &["solve", "--vx", "1.6", "--mass-kg", "80"]);
+    assert!(e.contains("not both") && e.contains("--mass-kg"), "{e}");
+    let e = input_error(
+        dir.path(),
+        &["solve", "--mass-kg", "80", "--leg-length-m", "1"],
+    );
+    assert!(e.contains("--vx-m-s") && e.contains("missing"), "{e}");
+    let e = input_error(
+        dir.path(),
+        &[
+            "solve",
+            "--mass-kg",
+            "80",
+            "--leg-length-m",
+            "1",
+            "--vx-m-s",
+            "5",
+            "--vy-m-s",
+            "1",
+            "--alpha0-deg",
+            "95",
+        ],
+    );
+    assert!(e.contains("--alpha0-deg"), "{e}");
+    let e = input_error(dir.path(), &["solve"]);
+    assert!(e.contains("missing touchdown"), "{e}");
+}

@@ -3,40 +3,192 @@
 use crate::cli::{CliError, SolveArgs};
 use anyhow::anyhow;
 use hopsim::bvp;
-use hopsim::model::Touchdown;
+use hopsim::export::fmt_num;
+use hopsim::model::{alpha_from_horizontal_deg, Body, Touchdown};
 use hopsim::stance::{Dynamics, NumericalStance, Stance};
+use serde::Serialize;
 
-pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
-    for (flag, v) in [("--vx", a.vx), ("--vy", a.vy), ("--alpha", a.alpha)] {
-        if !v.is_finite() {
-            return Err(CliError::input(anyhow!(
-                "{flag}: expected a finite number, got {v}"
-            )));
+/// The touchdown from the dimensionless flags, or from the SI ones (then with the body).
+fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
+    let dimensionless = [("--vx", a.vx), ("--vy", a.vy), ("--alpha", a.alpha)];
+    let si = [
+        ("--mass-kg", a.mass_kg),
+        ("--leg-length-m", a.leg_length_m),
+        ("--vx-m-s", a.vx_m_s),
+        ("--vy-m-s", a.vy_m_s),
+        ("--alpha0-deg", a.alpha0_deg),
+    ];
+    let given = |set: &[(&'static str, Option<f64>)]| -> Vec<&'static str> {
+        set.iter()
+            .filter(|(_, v)| v.is_some())
+            .map(|(f, _)| *f)
+            .collect()
+    };
+    let (d, i) = (given(&dimensionless), given(&si));
+    let missing = |set: &[(&'static str, Option<f64>)]| -> Vec<&'static str> {
+        set.iter()
+            .filter(|(_, v)| v.is_none())
+            .map(|(f, _)| *f)
+            .collect()
+    };
+    let all_finite = |set: &[(&'static str, Option<f64>)]| -> Result<(), CliError> {
+        for (flag, v) in set {
+            if let Some(v) = v {
+                if !v.is_finite() {
+                    return Err(CliError::input(anyhow!(
+                        "{flag}: expected a finite number, got {}",
+                        fmt_num(*v)
+                    )));
+                }
+            }
+        }
+        Ok(())
+    };
+    all_finite(&dimensionless)?;
+    all_finite(&si)?;
+    match (d.is_empty(), i.is_empty()) {
+        (false, false) => Err(CliError::input(anyhow!(
+            "give either the dimensionless touchdown (--vx, --vy, --alpha) or the SI one \
+             (--mass-kg, --leg-length-m, --vx-m-s, --vy-m-s, --alpha0-deg), not both: got {}",
+            d.iter().chain(&i).copied().collect::<Vec<_>>().join(", ")
+        ))),
+        (true, true) => Err(CliError::input(anyhow!(
+            "missing touchdown: give --vx, --vy and --alpha (Froude numbers, rad from the \
+             vertical), or --mass-kg, --leg-length-m, --vx-m-s, --vy-m-s and --alpha0-deg (SI, \
+             deg from the horizontal)"
+        ))),
+        (false, true) => {
+            let m = missing(&dimensionless);
+            if !m.is_empty() {
+                return Err(CliError::input(anyhow!(
+                    "{}: missing (the dimensionless touchdown needs --vx, --vy and --alpha)",
+                    m.join(", ")
+                )));
+            }
+            Ok((
+                a.vx.unwrap_or(0.0),
+                a.vy.unwrap_or(0.0),
+                a.alpha.unwrap_or(0.0),
+                None,
+            ))
+        }
+        (true, false) => {
+            let m = missing(&si);
+            if !m.is_empty() {
+                return Err(CliError::input(anyhow!(
+                    "{}: missing (the SI touchdown needs --mass-kg, --leg-length-m, --vx-m-s, \
+                     --vy-m-s and --alpha0-deg)",
+                    m.join(", ")
+                )));
+            }
+            for (flag, v, what) in [
+                ("--mass-kg", a.mass_kg, "a positive mass in kg"),
+                (
+                    "--leg-length-m",
+                    a.leg_length_m,
+                    "a positive leg length in m",
+                ),
+            ] {
+                let v = v.unwrap_or(0.0);
+                if !(v > 0.0) {
+                    return Err(CliError::input(anyhow!(
+                        "{flag}: expected {what}, got {}",
+                        fmt_num(v)
+                    )));
+                }
+            }
+            let alpha0 = a.alpha0_deg.unwrap_or(0.0);
+            if !(alpha0 > 0.0 && alpha0 < 90.0) {
+                return Err(CliError::input(anyhow!(
+                    "--alpha0-deg: expected an angle of attack in (0, 90) degrees from the \
+                     horizontal, got {}",
+                    fmt_num(alpha0)
+                )));
+            }
+            let body = Body::new(a.mass_kg.unwrap_or(0.0), a.leg_length_m.unwrap_or(0.0));
+            let (vx, vy) = (a.vx_m_s.unwrap_or(0.0), a.vy_m_s.unwrap_or(0.0));
+            for (flag, v, what) in [
+                ("--vx-m-s", vx, "a positive forward speed in m/s"),
+                ("--vy-m-s", vy, "a positive downward speed in m/s"),
+            ] {
+                if !(v > 0.0) {
+                    return Err(CliError::input(anyhow!(
+                        "{flag}: expected {what}, got {}",
+                        fmt_num(v)
+                    )));
+                }
+            }
+            let (fx, fy) = (body.froude(vx), body.froude(vy));
+            for (what, v) in [
+                ("V_X", fx),
+                ("V_Y", fy),
+                ("sqrt(l0 / g)", body.time_scale()),
+            ] {
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(CliError::input(anyhow!(
+                        "--leg-length-m, --vx-m-s, --vy-m-s: {what} = {} is not a finite \
+                         positive number: the values are too extreme",
+                        fmt_num(v)
+                    )));
+                }
+            }
+            Ok((fx, fy, alpha_from_horizontal_deg(alpha0), Some(body)))
         }
     }
-    if !(a.vx > 0.0) {
+}
+
+/// `bvp::report` with the SI values of an SI touchdown: `k_kn_per_m` (K* m g / l0) and
+/// `contact_time_s` (T* sqrt(l0 / g)).
+#[derive(Serialize)]
+struct SiReport<'a> {
+    #[serde(flatten)]
+    report: &'a bvp::BvpReport,
+    mass_kg: f64,
+    leg_length_m: f64,
+    gravity_m_s2: f64,
+    alpha0_deg: f64,
+    k_kn_per_m: f64,
+    contact_time_s: f64,
+}
+
+pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
+    let (a_vx, a_vy, a_alpha, body) = inputs(a)?;
+    if !(a_vx > 0.0) {
         return Err(CliError::input(anyhow!(
             "--vx: expected a positive forward Froude number V_X, got {}",
-            a.vx
+            fmt_num(a_vx)
         )));
     }
-    if !(a.vy > 0.0) {
+    if !(a_vy > 0.0) {
         return Err(CliError::input(anyhow!(
             "--vy: expected a positive downward Froude number V_Y, got {}",
-            a.vy
+            fmt_num(a_vy)
         )));
     }
-    if !(a.alpha > 0.0 && a.alpha < std::f64::consts::FRAC_PI_2) {
+    if !(a_alpha > 0.0 && a_alpha < std::f64::consts::FRAC_PI_2) {
         return Err(CliError::input(anyhow!(
             "--alpha: expected an angle of attack in (0, pi/2) rad from the vertical, got {}",
-            a.alpha
+            fmt_num(a_alpha)
         )));
     }
-    let td = Touchdown::new(a.vx, a.vy, a.alpha);
+    let td = Touchdown::new(a_vx, a_vy, a_alpha);
     let model = Stance::new(a.dynamics.unwrap_or_default(), NumericalStance::default());
     let r = bvp::report(&td, &model).map_err(CliError::input)?;
+    let si = body.map(|b| SiReport {
+        report: &r,
+        mass_kg: b.mass_kg,
+        leg_length_m: b.leg_length_m,
+        gravity_m_s2: b.gravity_m_s2,
+        alpha0_deg: a.alpha0_deg.unwrap_or(0.0),
+        k_kn_per_m: b.physical_stiffness(r.k_star) / 1000.0,
+        contact_time_s: r.t_star * b.time_scale(),
+    });
     if a.json {
-        let bytes = hopsim::export::json_bytes(&r).map_err(CliError::runtime)?;
+        let bytes = match &si {
+            Some(si) => hopsim::export::json_bytes(si),
+            None => hopsim::export::json_bytes(&r),
+        }
+        .map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
         return Ok(());
     }
@@ -45,9 +197,16 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
             format!("{v:.6}")
         })
     };
+    if let Some(si) = &si {
+        println!(
+            "body: {} kg, leg {} m, g = {} m/s^2; touchdown {} m/s forward, {} m/s down, alpha0 = {} deg from horizontal",
+            si.mass_kg, si.leg_length_m, si.gravity_m_s2,
+            a.vx_m_s.unwrap_or(0.0), a.vy_m_s.unwrap_or(0.0), si.alpha0_deg
+        );
+    }
     println!(
         "touchdown: V_X = {}, V_Y = {}, alpha = {} rad from vertical",
-        a.vx, a.vy, a.alpha
+        a_vx, a_vy, a_alpha
     );
     let shooting = match model.dynamics() {
         Dynamics::Numerical => "shooting".to_string(),
@@ -58,6 +217,10 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
         r.k_star
     );
     println!("T*   = {:.6}   its contact time", r.t_star);
+    if let Some(si) = &si {
+        println!("k*   = {:.6} kN/m   K* m g / l0", si.k_kn_per_m);
+        println!("t_c* = {:.6} s   T* sqrt(l0 / g)", si.contact_time_s);
+    }
     println!("K~   = {}   approximation (22)", opt(r.k_tilde));
     println!("K~*  = {:.6}   approximation (24)", r.k_tilde_star);
     println!("T~c  = {}   approximation (19)", opt(r.t_c_tilde));
