@@ -338,7 +338,15 @@ fn stale_temporary_files_of_killed_runs_are_removed() {
     sorted.sort();
     assert_eq!(
         sorted,
-        [".keep.tmp", "steps.csv", "summary.json", "trajectory.csv"],
+        [
+            ".keep.tmp",
+            "steps.csv",
+            "steps_numerical.csv",
+            "summary.json",
+            "summary_numerical.json",
+            "trajectory.csv",
+            "trajectory_numerical.csv"
+        ],
         "{names:?}"
     );
 }
@@ -523,7 +531,11 @@ fn run_files_of_another_dynamics_carry_its_name() {
     let out = dir.path().to_str().unwrap();
     let plain = common::stdout_of(&["run", &seyfarth(), "--no-plots", "--out", out]);
     let folder = dir.path().join("seyfarth2002");
-    let summary = std::fs::read(folder.join("summary.json")).unwrap();
+    let read = |n: &str| std::fs::read(folder.join(n)).unwrap();
+    let summary = read("summary.json");
+    assert_eq!(read("summary_numerical.json"), summary);
+    assert_eq!(read("steps_numerical.csv"), read("steps.csv"));
+    assert_eq!(read("trajectory_numerical.csv"), read("trajectory.csv"));
     common::stdout_of(&[
         "run",
         &seyfarth(),
@@ -533,15 +545,13 @@ fn run_files_of_another_dynamics_carry_its_name() {
         "--dynamics",
         "geyer",
     ]);
-    // The numerical run's files are untouched; the Geyer run has its own.
-    assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), summary);
-    let g: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(folder.join("summary_geyer.json")).unwrap()).unwrap();
+    // The numerical run's files are kept; the plain names are the run asked for.
+    assert_eq!(read("summary_numerical.json"), summary);
+    let g: serde_json::Value = serde_json::from_slice(&read("summary_geyer.json")).unwrap();
     assert_eq!(g["dynamics"], "geyer");
-    assert!(
-        folder.join("steps_geyer.csv").exists() && folder.join("trajectory_geyer.csv").exists()
-    );
-    // all: one summary per dynamics, the scenario's with the plain names.
+    assert_eq!(read("summary.json"), read("summary_geyer.json"));
+    assert_eq!(read("trajectory.csv"), read("trajectory_geyer.csv"));
+    // all: one summary per dynamics; the plain names are the scenario's own dynamics.
     let v = common::json(&[
         "run",
         &seyfarth(),
@@ -559,7 +569,12 @@ fn run_files_of_another_dynamics_carry_its_name() {
         .map(|s| s["dynamics"].as_str().unwrap())
         .collect();
     assert_eq!(names, hopsim::stance::Dynamics::NAMES);
-    assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), summary);
+    assert_eq!(read("summary.json"), summary);
+    for d in hopsim::stance::Dynamics::NAMES {
+        let s: serde_json::Value =
+            serde_json::from_slice(&read(&format!("summary_{d}.json"))).unwrap();
+        assert_eq!(s["dynamics"], *d);
+    }
     let text = String::from_utf8(common::stdout_of(&[
         "run",
         &seyfarth(),

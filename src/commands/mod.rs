@@ -101,6 +101,22 @@ pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError
     export::write_atomic(&staged(dir).join(name), bytes).map_err(CliError::runtime)
 }
 
+/// Gives the file `from` of the output folder `dir` the second name `to` (a hard link in its
+/// staging folder, or a copy where links are not possible).
+pub(crate) fn link(dir: &Path, from: &str, to: &str) -> Result<(), CliError> {
+    let staging = staged(dir);
+    let (a, b) = (staging.join(from), staging.join(to));
+    let _ = std::fs::remove_file(&b);
+    std::fs::hard_link(&a, &b)
+        .or_else(|_| std::fs::copy(&a, &b).map(|_| ()))
+        .map_err(|e| {
+            CliError::runtime(anyhow::anyhow!(
+                "{}: cannot write: {e}",
+                dir.join(to).display()
+            ))
+        })
+}
+
 /// Creates the output folder or fails with a clear error (an input error, but a full disk is a
 /// runtime error), removes what killed runs left in it, and opens the staging folder its files
 /// are written to until they are moved into place together.

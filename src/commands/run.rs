@@ -31,15 +31,21 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
     }
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;
-    for out in &outs {
-        // The scenario's own dynamics keeps the plain names; another one carries its name.
-        let d: Dynamics = out.summary.dynamics.parse().unwrap_or(scenario.dynamics);
-        let suffix = if d == scenario.dynamics {
-            String::new()
-        } else {
-            format!("_{d}")
-        };
-        write_outputs(out, &dir, plots, &suffix)?;
+    // Every run's files carry its dynamics (`steps_geyer.csv`), so that a run of another
+    // dynamics keeps the others'; the plain names (`steps.csv`) are the run asked for (with
+    // `all`, the scenario's own dynamics), as links to its files.
+    let plain = match a.dynamics {
+        Some(DynamicsChoice::One(d)) => d,
+        _ => scenario.dynamics,
+    };
+    for (&d, out) in dynamics.iter().zip(&outs) {
+        let names = write_outputs(out, &dir, plots, &format!("_{d}"))?;
+        if d == plain {
+            for name in names {
+                let plain_name = name.replacen(&format!("_{d}."), ".", 1);
+                crate::commands::link(&dir, &name, &plain_name)?;
+            }
+        }
     }
     if a.json {
         let summaries: Vec<&RunSummary> = outs.iter().map(|o| &o.summary).collect();
@@ -137,29 +143,33 @@ pub fn table(s: &RunSummary) -> String {
     t
 }
 
+/// Writes a run's files with `suffix` in their names; returns the names written.
 fn write_outputs(
     out: &Outcome,
     dir: &std::path::Path,
     plots: bool,
     suffix: &str,
-) -> Result<(), CliError> {
+) -> Result<Vec<String>, CliError> {
     let s = &out.summary;
+    let mut names = vec![format!("steps{suffix}.csv")];
     write(
         dir,
-        &format!("steps{suffix}.csv"),
+        &names[0],
         &csv_records(&s.steps).map_err(CliError::runtime)?,
     )?;
     let samples = out.trajectory_si();
     if out.scenario.trajectory {
+        names.push(format!("trajectory{suffix}.csv"));
         write(
             dir,
-            &format!("trajectory{suffix}.csv"),
+            &names[names.len() - 1],
             &csv_records(&samples).map_err(CliError::runtime)?,
         )?;
     }
+    names.push(format!("summary{suffix}.json"));
     write(
         dir,
-        &format!("summary{suffix}.json"),
+        &names[names.len() - 1],
         &json_bytes(s).map_err(CliError::runtime)?,
     )?;
     if plots {
@@ -168,10 +178,14 @@ fn write_outputs(
                 continue;
             }
             let path = crate::commands::staged(dir).join(format!("{name}{suffix}"));
-            plot::save(&fig, &path).map_err(CliError::runtime)?;
+            for f in plot::save(&fig, &path).map_err(CliError::runtime)? {
+                if let Some(n) = f.file_name() {
+                    names.push(n.to_string_lossy().into_owned());
+                }
+            }
         }
     }
-    Ok(())
+    Ok(names)
 }
 
 /// Splits samples into pen-up separated polylines per phase (NaN points lift the pen).
