@@ -32,13 +32,17 @@ fn bad(message: impl Into<String>) -> PyErr {
     PyValueError::new_err(message.into())
 }
 
-/// The message of an error and its causes, as the command line prints it (`a: b: c`).
+/// The message of an error and its causes, as the command line prints it (`a: b: c`, a cause
+/// whose text the message already holds not repeated).
 fn message(e: &dyn Error) -> String {
     let mut m = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {
-        m.push_str(": ");
-        m.push_str(&s.to_string());
+        let c = s.to_string();
+        if !m.contains(&c) {
+            m.push_str(": ");
+            m.push_str(&c);
+        }
         source = s.source();
     }
     m
