@@ -40,6 +40,10 @@ pub enum Command {
     Viability(commands::viability::ViabilityArgs),
     /// Branches of fixed points of the apex map followed in a parameter, with their events.
     Continuation(commands::continuation::ContinuationArgs),
+    /// Sweep one to four scenario keys as axes (--axis KEY=A:B:N): one table row per cell.
+    Sweep(commands::sweep::SweepArgs),
+    /// Put the shards of a sweep or stability run (--shard I/N) back together.
+    Merge(commands::merge::MergeArgs),
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -136,6 +140,10 @@ impl std::str::FromStr for DynamicsChoice {
 pub struct FixedPointsArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics or `all` for each in turn (JSON: a list), overriding the scenario's
     /// `simulation.dynamics`.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
@@ -152,6 +160,10 @@ pub struct FixedPointsArgs {
 pub struct ReturnMapArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics or `all` for one curve each; default:
     /// the scenario's `simulation.dynamics`.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
@@ -177,6 +189,10 @@ pub struct ReturnMapArgs {
 pub struct StabilityArgs {
     /// Scenario file (TOML); its `[stability]` table gives the default grid.
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Stance dynamics or `all`; default: the scenario's
     /// `simulation.dynamics`.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
@@ -232,6 +248,10 @@ pub struct StabilityArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Compute only shard I of N (1-based) of the cells, or `slurm` for the shard of this
+    /// Slurm array task; writes part files and a manifest for `hopsim merge`.
+    #[arg(long, value_name = "I/N|slurm")]
+    pub shard: Option<String>,
 }
 
 #[derive(Debug, Args)]
@@ -298,6 +318,10 @@ pub struct PaperArgs {
 pub struct RunArgs {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
@@ -426,6 +450,8 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Basin(a) => commands::basin::execute(&a),
         Command::Viability(a) => commands::viability::execute(&a),
         Command::Continuation(a) => commands::continuation::execute(&a),
+        Command::Sweep(a) => commands::sweep::execute(&a),
+        Command::Merge(a) => commands::merge::execute(&a),
     }
 }
 

@@ -251,7 +251,7 @@ impl FixedPointsReport {
 }
 
 pub fn execute(a: &FixedPointsArgs) -> Result<(), CliError> {
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let all = matches!(a.dynamics, Some(DynamicsChoice::All));
     let mut reports = Vec::new();
     for d in DynamicsChoice::resolve(a.dynamics, s.dynamics) {

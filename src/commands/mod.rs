@@ -15,16 +15,19 @@ macro_rules! println {
 pub mod basin;
 pub mod continuation;
 pub mod fixed_points;
+pub mod merge;
 pub mod paper;
 pub mod return_map;
 pub mod run;
 pub mod solve;
 pub mod stability;
+pub mod sweep;
 pub mod validity;
 pub mod viability;
 
 use crate::cli::CliError;
 use hopsim::export;
+use hopsim::scenario::{Override, Scenario};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -161,4 +164,16 @@ pub(crate) fn discard_outputs() {
     for (_, staging) in std::mem::take(&mut *stages()) {
         let _ = std::fs::remove_dir_all(&staging);
     }
+}
+
+/// The `--set KEY=VALUE` overrides, parsed.
+pub(crate) fn overrides(sets: &[String]) -> Result<Vec<Override>, CliError> {
+    sets.iter()
+        .map(|t| Override::parse_set(t).map_err(CliError::input))
+        .collect()
+}
+
+/// Reads a scenario file with its `--set` overrides, as an input error on failure.
+pub(crate) fn load_scenario(path: &Path, sets: &[String]) -> Result<Scenario, CliError> {
+    Scenario::from_file_with(path, &overrides(sets)?).map_err(CliError::input)
 }

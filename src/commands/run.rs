@@ -15,7 +15,7 @@ use hopsim::stance::Dynamics;
 use std::path::PathBuf;
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
-    let mut scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let mut scenario = crate::commands::load_scenario(&a.scenario, &a.set)?;
     if a.no_trajectory {
         scenario.trajectory = false;
     }
