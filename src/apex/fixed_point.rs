@@ -25,6 +25,13 @@ pub struct FixedPointOptions {
     /// to zero without changing sign (one extra evaluation at the vertex of a parabola through
     /// three scan points; default true). Lets a coarse scan catch nearly merged pairs.
     pub refine_near_misses: bool,
+    /// Bisection steps toward each end of the stretches where `P_e` is defined (default 10):
+    /// between a scan point where `P_e` is defined and a neighbour where it is not (or the end
+    /// of the range), the search bisects toward the edge and brackets any sign change of
+    /// `P_e(y) - y` on the way. Strongly unstable fixed points sit there, just above the
+    /// touchdown height or next to a failure boundary; those closer to the edge than
+    /// `2^-edge_refinement` scan spacings are not found. 0 turns it off.
+    pub edge_refinement: u32,
 }
 
 impl Default for FixedPointOptions {
@@ -35,6 +42,7 @@ impl Default for FixedPointOptions {
             slope_step: 1e-3,
             map_noise: 1e-11,
             refine_near_misses: true,
+            edge_refinement: 10,
         }
     }
 }
@@ -220,7 +228,8 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
     };
     let scan = Scan::new(range, opts.scan_points.max(2), &mut p);
     let defined_points = scan.gs.iter().filter(|g| g.is_some()).count();
-    let (brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
+    let (mut brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
+    scan.edges(opts.edge_refinement, &mut p, &mut brackets, &mut roots);
     for (a, b, ga, gb) in brackets {
         let mut g = |y: f64| p(y).map(|v| v - y);
         if let Some(r) = brent(&mut g, a, b, ga, gb, opts.tolerance) {
@@ -316,6 +325,86 @@ impl Scan {
             }
         }
         (brackets, roots)
+    }
+
+    /// The edges of the stretches where `P_e` is defined: between each defined scan point and
+    /// an undefined neighbour, and between the first (last) scan point and a point
+    /// `2^-steps` of the way to the lower (upper) end of the range, bisection in `u` toward
+    /// the undefined side for `steps` steps, stopping at the first sign change of `g`, which
+    /// becomes a bracket.
+    fn edges(
+        &self,
+        steps: u32,
+        p: &mut impl FnMut(f64) -> Option<f64>,
+        brackets: &mut Vec<Bracket>,
+        roots: &mut Vec<(f64, f64)>,
+    ) {
+        if steps == 0 {
+            return;
+        }
+        let n = self.us.len();
+        let shrink = 0.5f64.powi(steps as i32);
+        let mut g_at = |u: f64| {
+            let y = self.to_y(u);
+            (y, p(y).map(|v| v - y))
+        };
+        for i in 0..n {
+            let Some(gi) = self.gs[i] else { continue };
+            if gi == 0.0 {
+                continue;
+            }
+            // Toward lower u, then toward higher u.
+            for dir in [-1.0f64, 1.0] {
+                let neighbour = i as isize + dir as isize;
+                let far = if neighbour < 0 || neighbour as usize >= n {
+                    // The end of the range: one point close to it first.
+                    let end = if dir < 0.0 { 0.0 } else { 1.0 };
+                    let u_end = end + (self.us[i] - end) * shrink;
+                    match g_at(u_end) {
+                        (_, None) => u_end,
+                        (_, Some(0.0)) => continue,
+                        (y, Some(g)) => {
+                            if (g > 0.0) != (gi > 0.0) {
+                                let (a, b, ga, gb) = if dir < 0.0 {
+                                    (y, self.ys[i], g, gi)
+                                } else {
+                                    (self.ys[i], y, gi, g)
+                                };
+                                brackets.push((a, b, ga, gb));
+                            }
+                            continue;
+                        }
+                    }
+                } else if self.gs[neighbour as usize].is_none() {
+                    self.us[neighbour as usize]
+                } else {
+                    continue;
+                };
+                let (mut d, mut yd, mut gd, mut x) = (self.us[i], self.ys[i], gi, far);
+                for _ in 0..steps {
+                    let m = 0.5 * (d + x);
+                    match g_at(m) {
+                        (_, None) => x = m,
+                        (y, Some(g)) if g == 0.0 => {
+                            roots.push((y, 0.0));
+                            break;
+                        }
+                        (y, Some(g)) => {
+                            if (g > 0.0) != (gd > 0.0) {
+                                let (a, b, ga, gb) = if y < yd {
+                                    (y, yd, g, gd)
+                                } else {
+                                    (yd, y, gd, g)
+                                };
+                                brackets.push((a, b, ga, gb));
+                                break;
+                            }
+                            (d, yd, gd) = (m, y, g);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// Three defined points of one sign around `i` with `|g|` smallest in the middle: the
@@ -508,5 +597,145 @@ mod tests {
         assert_eq!(r.range, None);
         assert_eq!(r.evaluations, 0);
         assert!(r.fixed_points.is_empty());
+    }
+}
+
+#[cfg(test)]
+mod brute_force {
+    use super::*;
+    use crate::apex::sweep::linspace;
+    use crate::model::{alpha_from_horizontal_deg, Body, Leg};
+    use crate::reference::seyfarth2002;
+    use crate::stance::NumericalStance;
+    use rayon::prelude::*;
+
+    /// Roots of `P_e(y) - y` from a sign-change scan of `n` points uniform in
+    /// `u = sqrt((y - lo) / (hi - lo))` and bisection, jumps (|g| > 1e-8 at the end) left out.
+    pub(super) fn roots(map: &ApexMap<NumericalStance>, n: usize) -> Vec<f64> {
+        let Some((lo, hi)) = map.range() else {
+            return Vec::new();
+        };
+        let g = |u: f64| {
+            let y = lo + (hi - lo) * u * u;
+            map.next_height(y).ok().map(|p| p - y)
+        };
+        let mut out = Vec::new();
+        let mut prev: Option<(f64, f64)> = None;
+        for i in 0..n {
+            let u = (i as f64 + 0.5) / n as f64;
+            let gu = g(u);
+            if let (Some((ua, ga)), Some(gb)) = (prev, gu) {
+                if (ga > 0.0) != (gb > 0.0) {
+                    let (mut a, mut b, mut fa) = (ua, u, ga);
+                    let mut ok = true;
+                    for _ in 0..60 {
+                        let m = 0.5 * (a + b);
+                        let Some(fm) = g(m) else {
+                            ok = false;
+                            break;
+                        };
+                        if (fm > 0.0) == (fa > 0.0) {
+                            (a, fa) = (m, fm);
+                        } else {
+                            b = m;
+                        }
+                    }
+                    let m = 0.5 * (a + b);
+                    if ok && g(m).is_some_and(|v| v.abs() < 1e-8) {
+                        out.push(lo + (hi - lo) * m * m);
+                    }
+                }
+            }
+            prev = gu.map(|v| (u, v));
+        }
+        out
+    }
+
+    pub(super) fn grid() -> Vec<Leg> {
+        let body = Body::new(80.0, 1.0);
+        let mut legs = Vec::new();
+        for a0 in linspace(62.0, 80.0, 19) {
+            for k in linspace(5.0, 45.0, 21) {
+                legs.push(Leg {
+                    k: body.dimensionless_stiffness(1e3 * k),
+                    alpha: alpha_from_horizontal_deg(a0),
+                });
+            }
+        }
+        legs
+    }
+
+    /// Fixed points the search with `opts` misses or adds against the brute-force roots, on
+    /// the grid, with the search's total evaluations: `(found, missed, extra, evaluations)`.
+    fn compare(bf: &[(Leg, Vec<f64>)], opts: &FixedPointOptions) -> (usize, usize, usize, usize) {
+        let e = seyfarth2002().energy();
+        let (mut found, mut missed, mut extra, mut evals) = (0, 0, 0, 0);
+        for (leg, roots) in bf {
+            let map = ApexMap::new(NumericalStance::default(), *leg, e);
+            let s = map.fixed_points(opts);
+            found += s.fixed_points.len();
+            evals += s.evaluations;
+            for y in roots {
+                if !s
+                    .fixed_points
+                    .iter()
+                    .any(|p| (p.apex_height - y).abs() < 1e-9)
+                {
+                    missed += 1;
+                    eprintln!(
+                        "missed: K = {:.3}, alpha = {:.4}, y* = {y:.6}",
+                        leg.k, leg.alpha
+                    );
+                }
+            }
+            for p in &s.fixed_points {
+                if !roots.iter().any(|y| (p.apex_height - y).abs() < 1e-9) {
+                    extra += 1;
+                    eprintln!("extra: K = {:.3}, alpha = {:.4}, {p:?}", leg.k, leg.alpha);
+                }
+            }
+        }
+        (found, missed, extra, evals)
+    }
+
+    #[test]
+    fn search_finds_every_root_of_a_dense_scan() {
+        // Brute force: 20,000 points per cell, uniform in u (dense near the touchdown height),
+        // each sign change bisected, on 21 x 19 cells (k 5-45 kN/m, alpha0 62-80 deg) at the
+        // Seyfarth energy. Without the edge refinement the search missed 41 of 344 with 32
+        // scan points and 28 with 64, all strongly unstable (|slope| 4.5 to 3000), just above
+        // the touchdown height or next to a failure boundary.
+        let e = seyfarth2002().energy();
+        let bf: Vec<(Leg, Vec<f64>)> = grid()
+            .par_iter()
+            .map(|&leg| {
+                (
+                    leg,
+                    roots(&ApexMap::new(NumericalStance::default(), leg, e), 20_000),
+                )
+            })
+            .collect();
+        let total: usize = bf.iter().map(|(_, r)| r.len()).sum();
+        eprintln!("brute force: {total} roots");
+        for scan_points in [32, 64] {
+            let opts = FixedPointOptions {
+                scan_points,
+                ..Default::default()
+            };
+            let old = compare(
+                &bf,
+                &FixedPointOptions {
+                    edge_refinement: 0,
+                    ..opts
+                },
+            );
+            let new = compare(&bf, &opts);
+            eprintln!("{scan_points} scan points: without edges {old:?}, with {new:?}");
+            assert_eq!(
+                (new.0, new.1, new.2),
+                (total, 0, 0),
+                "{scan_points} scan points"
+            );
+        }
     }
 }
