@@ -53,6 +53,23 @@ fn maps(c: &mut Criterion) {
     c.bench_function("map/asymptotic", |b| {
         b.iter(|| asymptotic.next_apex(black_box(&apex)).unwrap())
     });
+    // 32 apex heights over the admissible range: one map at a time, and all 32 together with
+    // the stances integrated side by side (the same results).
+    let (lo, hi) = numerical.range().unwrap();
+    let ys: Vec<f64> = (0..32)
+        .map(|i| lo + (hi - lo) * ((i as f64 + 0.5) / 32.0).powi(2))
+        .collect();
+    c.bench_function("map/numerical_x32/one_by_one", |b| {
+        b.iter(|| {
+            black_box(&ys)
+                .iter()
+                .map(|&y| numerical.next_height(y))
+                .collect::<Vec<_>>()
+        })
+    });
+    c.bench_function("map/numerical_x32/side_by_side", |b| {
+        b.iter(|| numerical.next_heights(black_box(&ys)))
+    });
     for scan_points in [64, 32] {
         let opts = FixedPointOptions {
             scan_points,

@@ -183,15 +183,15 @@ pub(crate) fn brent(
 /// Slope of `p` at `y` by central differences at `h` and `h/2` (Richardson), `h` shrunk until
 /// all four points are defined. Returns `(slope, error estimate)`.
 fn slope(
-    p: &mut impl FnMut(f64) -> Option<f64>,
+    p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>,
     y: f64,
     (lo, hi): (f64, f64),
     opts: &FixedPointOptions,
 ) -> (f64, f64) {
     let mut h = opts.slope_step.min(0.02 * (y - lo)).min(0.02 * (hi - y));
     for _ in 0..6 {
-        let vals = (|| Some([p(y + h)?, p(y - h)?, p(y + 0.5 * h)?, p(y - 0.5 * h)?]))();
-        if let Some([a, b, c, d]) = vals {
+        let vals = p(&[y + h, y - h, y + 0.5 * h, y - 0.5 * h]);
+        if let [Some(a), Some(b), Some(c), Some(d)] = vals[..] {
             let d1 = (a - b) / (2.0 * h);
             let d2 = (c - d) / h;
             let s = (4.0 * d2 - d1) / 3.0;
@@ -222,11 +222,20 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
             defined_points: 0,
         };
     };
+    let count = std::cell::Cell::new(0usize);
     let mut p = |y: f64| {
-        evaluations += 1;
+        count.set(count.get() + 1);
         map.next_height(y).ok()
     };
-    let scan = Scan::new(range, opts.scan_points.max(2), &mut p);
+    // Several points at once (the stances computed side by side): the same values.
+    let mut p_many = |ys: &[f64]| {
+        count.set(count.get() + ys.len());
+        map.next_heights(ys)
+            .into_iter()
+            .map(|r| r.ok())
+            .collect::<Vec<_>>()
+    };
+    let scan = Scan::new(range, opts.scan_points.max(2), &mut p_many);
     let defined_points = scan.gs.iter().filter(|g| g.is_some()).count();
     let (mut brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
     scan.edges(opts.edge_refinement, &mut p, &mut brackets, &mut roots);
@@ -244,7 +253,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
     let fixed_points = roots
         .into_iter()
         .map(|(y, residual)| {
-            let (s, err) = slope(&mut p, y, range, opts);
+            let (s, err) = slope(&mut p_many, y, range, opts);
             FixedPoint {
                 apex_height: y,
                 slope: s,
@@ -254,6 +263,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
             }
         })
         .collect();
+    evaluations += count.get();
     FixedPointSearch {
         range: Some(range),
         fixed_points,
@@ -278,19 +288,20 @@ struct Scan {
 impl Scan {
     /// `n` points uniform in `u`, i.e. in the touchdown's vertical speed: dense near the
     /// touchdown height, where running gaits (small `V_Y`) have their fixed points.
-    fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(f64) -> Option<f64>) -> Scan {
+    fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>) -> Scan {
         let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
         let mut scan = Scan {
             range,
-            ys: Vec::with_capacity(n),
-            gs: Vec::with_capacity(n),
+            ys: Vec::new(),
+            gs: Vec::new(),
             us,
         };
-        for i in 0..n {
-            let y = scan.to_y(scan.us[i]);
-            scan.ys.push(y);
-            scan.gs.push(p(y).map(|v| v - y));
-        }
+        scan.ys = scan.us.iter().map(|&u| scan.to_y(u)).collect();
+        scan.gs = p(&scan.ys)
+            .into_iter()
+            .zip(&scan.ys)
+            .map(|(v, &y)| v.map(|v| v - y))
+            .collect();
         scan
     }
 
@@ -729,6 +740,16 @@ mod brute_force {
                     ..opts
                 },
             );
+            for depth in [4, 6, 7, 8] {
+                let r = compare(
+                    &bf,
+                    &FixedPointOptions {
+                        edge_refinement: depth,
+                        ..opts
+                    },
+                );
+                eprintln!("{scan_points} scan points, depth {depth}: {r:?}");
+            }
             let new = compare(&bf, &opts);
             eprintln!("{scan_points} scan points: without edges {old:?}, with {new:?}");
             assert_eq!(

@@ -126,6 +126,78 @@ impl<M: StanceModel> ApexMap<M> {
         Ok(self.next_apex(&apex)?.height)
     }
 
+    /// [`next_height`](Self::next_height) at each of `ys`, in their order, with the stances
+    /// computed together ([`StanceModel::stances`]); the same results as one by one.
+    pub fn next_heights(&self, ys: &[f64]) -> Vec<Result<f64, Failure>> {
+        let mut out = Vec::with_capacity(ys.len());
+        let mut items = Vec::with_capacity(ys.len());
+        for &y in ys {
+            let td = Apex::at_energy(y, self.energy)
+                .ok_or(Failure::BounceBackwards)
+                .and_then(|apex| touchdown_after(&apex, self.leg.alpha));
+            match td {
+                Ok(td) => {
+                    items.push((self.leg.k, td));
+                    // A placeholder until the stances are done.
+                    out.push(Ok(f64::NAN));
+                }
+                Err(f) => out.push(Err(f)),
+            }
+        }
+        let mut stances = self.model.stances(&items).into_iter();
+        for r in out.iter_mut().filter(|r| r.is_ok()) {
+            let lo = stances.next().expect("one stance per touchdown");
+            *r = lo.map(|lo| apex_after(&lo.state).height);
+        }
+        out
+    }
+
+    /// [`survived_steps`](Self::survived_steps) of each of `maps` from `start`, in their
+    /// order, with the stances of each round of steps computed together
+    /// ([`StanceModel::stances`]); the same results as one by one.
+    pub fn survived_steps_many(
+        maps: &[ApexMap<M>],
+        start: Apex,
+        max_steps: usize,
+    ) -> Vec<(usize, Option<Failure>)> {
+        let mut out: Vec<(usize, Option<Failure>)> = vec![(0, None); maps.len()];
+        let mut apexes = vec![start; maps.len()];
+        let mut alive: Vec<usize> = (0..maps.len()).collect();
+        let Some(model) = maps.first().map(|m| &m.model) else {
+            return out;
+        };
+        let mut items = Vec::with_capacity(maps.len());
+        let mut stepping = Vec::with_capacity(maps.len());
+        for _ in 0..max_steps {
+            items.clear();
+            stepping.clear();
+            for &i in &alive {
+                match touchdown_after(&apexes[i], maps[i].leg.alpha) {
+                    Ok(td) => {
+                        items.push((maps[i].leg.k, td));
+                        stepping.push(i);
+                    }
+                    Err(f) => out[i].1 = Some(f),
+                }
+            }
+            if items.is_empty() {
+                break;
+            }
+            alive.clear();
+            for (&i, lo) in stepping.iter().zip(model.stances(&items)) {
+                match lo {
+                    Ok(lo) => {
+                        apexes[i] = apex_after(&lo.state);
+                        out[i].0 += 1;
+                        alive.push(i);
+                    }
+                    Err(f) => out[i].1 = Some(f),
+                }
+            }
+        }
+        out
+    }
+
     /// The hops from `start`, one per apex-to-apex map, ending after the first failure.
     pub fn hops(&self, start: Apex) -> Hops<'_, M> {
         Hops {
@@ -357,6 +429,42 @@ mod tests {
             assert_eq!(states.len(), 2);
             assert!((states[0].leg_length() - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn maps_computed_together_are_the_maps_one_by_one() {
+        // Bit for bit (Debug prints every float exactly), for every dynamics, over heights
+        // that fail in several ways and legs that survive or fail after a few steps.
+        let (leg, start) = seyfarth();
+        let e = start.energy();
+        let ys: Vec<f64> = (0..41).map(|i| 0.85 + 0.04 * i as f64).collect();
+        for &d in crate::stance::Dynamics::ALL {
+            let model = crate::stance::Stance::new(d, NumericalStance::default());
+            let map = ApexMap::new(model, leg, e);
+            let one: Vec<_> = ys.iter().map(|&y| map.next_height(y)).collect();
+            assert_eq!(
+                format!("{:?}", map.next_heights(&ys)),
+                format!("{one:?}"),
+                "{d}"
+            );
+            let maps: Vec<_> = (0..13)
+                .map(|i| {
+                    map.with_leg(Leg {
+                        k: 8.0 + 3.0 * i as f64,
+                        alpha: leg.alpha + 0.01 * (i as f64 - 6.0),
+                    })
+                })
+                .collect();
+            let many = ApexMap::survived_steps_many(&maps, start, 24);
+            let one: Vec<_> = maps.iter().map(|m| m.survived_steps(start, 24)).collect();
+            assert_eq!(many, one, "{d}");
+            if d == crate::stance::Dynamics::Numerical {
+                assert!(one.iter().any(|r| r.0 == 24) && one.iter().any(|r| r.0 < 24));
+                let failed = map.next_heights(&ys).iter().filter(|r| r.is_err()).count();
+                assert!(failed >= 3, "{failed}");
+            }
+        }
+        assert!(ApexMap::<NumericalStance>::survived_steps_many(&[], start, 24).is_empty());
     }
 
     #[test]

@@ -23,6 +23,17 @@ pub trait Measure: Sync {
     /// start apex's).
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output;
 
+    /// [`compute`](Self::compute) for each of `maps` (one stance model, other legs), in their
+    /// order. A measure may compute the cells together (the steps measure takes each round of
+    /// steps side by side); the results are the same as one by one.
+    fn compute_many<M: StanceModel + Copy>(
+        &self,
+        maps: &[ApexMap<M>],
+        start: Apex,
+    ) -> Vec<Self::Output> {
+        maps.iter().map(|m| self.compute(m, start)).collect()
+    }
+
     /// Whether the cell is in the stable region by this measure's rule; `None` when the
     /// measure has no such rule (or was not computed).
     fn stable(&self, out: &Self::Output) -> Option<bool>;
@@ -69,6 +80,21 @@ impl Measure for StepsMeasure {
             survived: steps == self.max_steps,
             failure,
         }
+    }
+
+    fn compute_many<M: StanceModel + Copy>(
+        &self,
+        maps: &[ApexMap<M>],
+        start: Apex,
+    ) -> Vec<StepsOutput> {
+        ApexMap::survived_steps_many(maps, start, self.max_steps)
+            .into_iter()
+            .map(|(steps, failure)| StepsOutput {
+                steps,
+                survived: steps == self.max_steps,
+                failure,
+            })
+            .collect()
     }
 
     fn stable(&self, out: &StepsOutput) -> Option<bool> {
@@ -168,6 +194,17 @@ impl<A: Measure> Measure for Option<A> {
         self.as_ref().map(|a| a.compute(map, start))
     }
 
+    fn compute_many<M: StanceModel + Copy>(
+        &self,
+        maps: &[ApexMap<M>],
+        start: Apex,
+    ) -> Vec<Self::Output> {
+        match self {
+            Some(a) => a.compute_many(maps, start).into_iter().map(Some).collect(),
+            None => vec![None; maps.len()],
+        }
+    }
+
     fn stable(&self, out: &Self::Output) -> Option<bool> {
         match (self, out) {
             (Some(a), Some(o)) => a.stable(o),
@@ -198,6 +235,16 @@ impl<A: Measure, B: Measure> Measure for (A, B) {
 
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         (self.0.compute(map, start), self.1.compute(map, start))
+    }
+
+    fn compute_many<M: StanceModel + Copy>(
+        &self,
+        maps: &[ApexMap<M>],
+        start: Apex,
+    ) -> Vec<Self::Output> {
+        let a = self.0.compute_many(maps, start);
+        let b = self.1.compute_many(maps, start);
+        a.into_iter().zip(b).collect()
     }
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {
@@ -284,6 +331,25 @@ impl CriterionMeasure {
     }
 }
 
+impl CriterionMeasure {
+    /// A cell's output from its steps and fixed-point parts: the basin, minimum-speed and
+    /// full-state parts computed on top.
+    fn with_parts<M: StanceModel + Copy>(
+        &self,
+        map: &ApexMap<M>,
+        start: Apex,
+        steps: Option<StepsOutput>,
+        fixed: Option<FixedPointsOutput>,
+    ) -> CriterionOutput {
+        let basin = match (&self.criterion, &fixed) {
+            (Criterion::Basin, Some(f)) => Some(self.basin.of(map, start, &f.fixed_points)),
+            _ => None,
+        };
+        let (min_speed, full) = self.new_parts().compute(map, start);
+        (steps, fixed, basin, min_speed, full)
+    }
+}
+
 /// What [`CriterionMeasure`] gives: each part when its criterion computes it.
 pub type CriterionOutput = (
     Option<StepsOutput>,
@@ -298,12 +364,19 @@ impl Measure for CriterionMeasure {
 
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         let (steps, fixed) = self.parts().compute(map, start);
-        let basin = match (&self.criterion, &fixed) {
-            (Criterion::Basin, Some(f)) => Some(self.basin.of(map, start, &f.fixed_points)),
-            _ => None,
-        };
-        let (min_speed, full) = self.new_parts().compute(map, start);
-        (steps, fixed, basin, min_speed, full)
+        self.with_parts(map, start, steps, fixed)
+    }
+
+    fn compute_many<M: StanceModel + Copy>(
+        &self,
+        maps: &[ApexMap<M>],
+        start: Apex,
+    ) -> Vec<Self::Output> {
+        let parts = self.parts().compute_many(maps, start);
+        maps.iter()
+            .zip(parts)
+            .map(|(map, (steps, fixed))| self.with_parts(map, start, steps, fixed))
+            .collect()
     }
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {

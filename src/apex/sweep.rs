@@ -220,8 +220,9 @@ where
 }
 
 /// Sweeps `grid` with `measure` at the energy of the start apex, in parallel on the current
-/// rayon pool (with [`par_map`]). The results do not depend on the number of threads (each
-/// cell is computed on its own and collected in cell order).
+/// rayon pool, in chunks of consecutive cells ([`Measure::compute_many`]). The results do not
+/// depend on the number of threads (each cell's result is that of the cell on its own,
+/// collected in cell order).
 ///
 /// ```
 /// use hopsim::apex::{sweep, Grid, StepsMeasure, SweepOptions};
@@ -249,15 +250,31 @@ where
 {
     let energy = opts.energy();
     let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let cells = par_map(
-        &grid.legs(),
-        |&leg| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg), opts.start),
-        },
-        progress,
-    );
+    let legs = grid.legs();
+    // Chunks of consecutive cells, each computed together (Measure::compute_many, whose
+    // results are those of the cells one by one): the chunking does not change any result.
+    let chunk = (legs.len() / (8 * rayon::current_num_threads())).clamp(1, 64);
+    progress.start(legs.len());
+    let chunks: Vec<Vec<Cell<X::Output>>> = legs
+        .par_chunks(chunk)
+        .map(|legs| {
+            let maps: Vec<ApexMap<M>> = legs.iter().map(|&leg| map.with_leg(leg)).collect();
+            let outputs = measure.compute_many(&maps, opts.start);
+            legs.iter()
+                .zip(outputs)
+                .map(|(leg, output)| {
+                    progress.cell_done();
+                    Cell {
+                        k: leg.k,
+                        alpha_rad: leg.alpha,
+                        output,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    progress.finish();
+    let cells = chunks.into_iter().flatten().collect();
     SweepResult {
         grid: grid.clone(),
         energy,

@@ -81,6 +81,7 @@ impl Bracket {
 /// A first guess of the crossing, as a fraction `s` of the step: the root of an interpolant of
 /// the step (quintic Hermite of the positions for second-order systems, cubic Hermite of `g`
 /// otherwise) by safeguarded Newton in `s`. Costs no evaluation.
+#[inline(always)]
 fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(event: &E, step: &StepView) -> f64 {
     let h1 = step.t1 - step.t0;
     let g0 = event.value(&step.y0);
@@ -191,7 +192,10 @@ fn cubic_g(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> (f64, f64) {
 
 /// Quintic Hermite interpolant of a second-order system's step (`y = (q, q')`,
 /// `f = (q', q'')`): positions from their values, velocities and accelerations at both ends.
-/// Returns the interpolated state and its derivative at `s` in `[0, 1]`.
+/// Returns the interpolated state and its derivative at `s` in `[0, 1]`. (Inlined, so that
+/// what an event does not use, such as the accelerations for the leg-length event, is not
+/// computed.)
+#[inline(always)]
 fn quintic(step: &StepView, s: f64) -> (Vec4, Vec4) {
     let h = step.t1 - step.t0;
     let (s2, s3, s4, s5) = (s * s, s * s * s, s * s * s * s, s * s * s * s * s);

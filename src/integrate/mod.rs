@@ -6,15 +6,18 @@
 //! Its parts: `step`, one DOP853 step (stages, error estimate, first step size); `control`,
 //! the step-size controller, whose constants both drivers use; `event`, event location
 //! ([`locate`]) and the end of an integration at its event, shared by both drivers; `native`
-//! and `ode_solvers_driver`, the two drivers that [`integrate_to_event`] chooses from.
+//! and `ode_solvers_driver`, the two drivers that [`integrate_to_event`] chooses from; `lanes`,
+//! the native driver for a batch of integrations run side by side ([`integrate_batch`]).
 
 mod control;
 mod event;
+mod lanes;
 mod native;
 mod ode_solvers_driver;
 mod step;
 
 pub use event::locate;
+pub use lanes::integrate_batch;
 pub use step::dop853_step;
 
 use serde::{Deserialize, Serialize};

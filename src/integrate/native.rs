@@ -73,7 +73,7 @@ where
 /// The first step size: the system's hint (capped at `span`), or Hairer's estimate, whose
 /// evaluation is counted in `stats`.
 #[inline(always)]
-fn first_step<S: Rhs + ?Sized>(
+pub(super) fn first_step<S: Rhs + ?Sized>(
     sys: &S,
     y: &Vec4,
     f: &Vec4,
@@ -92,14 +92,14 @@ fn first_step<S: Rhs + ?Sized>(
 
 /// The step size is too small to advance from `t` (ode_solvers' underflow test).
 #[inline(always)]
-fn step_underflows(h: f64, t: f64) -> bool {
+pub(super) fn step_underflows(h: f64, t: f64) -> bool {
     0.1 * h.abs() <= f64::EPSILON * t.abs()
 }
 
 /// How the integration ends after an accepted step without the event, if it does: the
 /// observer's abort, or the time limit after the `last` step.
 #[inline(always)]
-fn ending_after_step(control: Control, last: bool) -> Option<Ending> {
+pub(super) fn ending_after_step(control: Control, last: bool) -> Option<Ending> {
     if control == Control::Abort {
         Some(Ending::Aborted)
     } else if last {

@@ -108,6 +108,63 @@ fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &To
     h.abs() * err * (1.0 / (deno * 4.0)).sqrt()
 }
 
+/// The twelve stages of `L` independent steps at once (lane `l`: system `sys[l]`, size `h[l]`
+/// from `y0[l]` with `f0[l] = f(y0[l])`): each stage of every lane before the next stage, so
+/// that the lanes' dependent chains of evaluations overlap in the processor. Every lane does
+/// exactly the arithmetic of [`stages`], so its result is the same to the bit.
+#[inline(always)]
+fn stages_lanes<S: Rhs, const L: usize>(
+    sys: &[S; L],
+    y0: &[Vec4; L],
+    f0: &[Vec4; L],
+    h: &[f64; L],
+) -> [[Vec4; 12]; L] {
+    let mut k = [[[0.0; 4]; 12]; L];
+    for l in 0..L {
+        k[l][0] = f0[l];
+    }
+    macro_rules! stage {
+        ($s:literal; $($j:literal),+) => {
+            for l in 0..L {
+                k[l][$s] = sys[l].rhs(&lin!(y0[l], h[l], k[l], $s; $($j),+));
+            }
+        };
+    }
+    stage!(1; 0);
+    stage!(2; 0, 1);
+    stage!(3; 0, 2);
+    stage!(4; 0, 2, 3);
+    stage!(5; 0, 3, 4);
+    stage!(6; 0, 3, 4, 5);
+    stage!(7; 0, 3, 4, 5, 6);
+    stage!(8; 0, 3, 4, 5, 6, 7);
+    stage!(9; 0, 3, 4, 5, 6, 7, 8);
+    stage!(10; 0, 3, 4, 5, 6, 7, 8, 9);
+    stage!(11; 0, 3, 4, 5, 6, 7, 8, 9, 10);
+    k
+}
+
+/// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]): each lane's new
+/// state and scaled error, equal to the bit to those of [`dop853_trial`].
+#[inline(always)]
+pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
+    sys: &[S; L],
+    y: &[Vec4; L],
+    f: &[Vec4; L],
+    h: &[f64; L],
+    tol: &Tolerances,
+) -> [(Vec4, f64); L] {
+    let k = stages_lanes(sys, y, f, h);
+    let mut out = [([0.0; 4], 0.0); L];
+    for l in 0..L {
+        let bsum = combine(&k[l]);
+        let y_new = axpy(&y[l], h[l], &bsum);
+        let err = scaled_error(&y[l], &y_new, error_terms(&k[l], &bsum), h[l], tol);
+        out[l] = (y_new, err);
+    }
+    out
+}
+
 /// One Dormand–Prince 8th-order step of size `h` (no error estimate): 11 evaluations.
 pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Vec4 {
     let k = stages(sys, y0, f0, h);

@@ -60,6 +60,13 @@ pub trait StanceModel: Send + Sync {
         Ok(lo)
     }
 
+    /// [`stance`](Self::stance) from each of `items` (stiffness, touchdown), in their order.
+    /// A model may compute them together (the numerical one integrates them side by side);
+    /// each result is the same as [`stance`](Self::stance)'s.
+    fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
+        items.iter().map(|(k, td)| self.stance(*k, td)).collect()
+    }
+
     /// States at the given times since touchdown (each within `[0, duration]` of a successful
     /// stance), for trajectories and plots.
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State>;
@@ -188,6 +195,12 @@ macro_rules! stance_models {
             fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
                 match self {
                     $( Stance::$variant(s) => s.stance(k, td) ),+
+                }
+            }
+
+            fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
+                match self {
+                    $( Stance::$variant(s) => s.stances(items) ),+
                 }
             }
 

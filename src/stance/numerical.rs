@@ -4,8 +4,8 @@
 
 use super::{check_lift_off, Failure, LiftOff, StanceModel};
 use crate::integrate::{
-    dop853_step, integrate_to_event, locate, Backend, Control, Ending, Event, Rhs, StepView,
-    Tolerances, Vec4,
+    dop853_step, integrate_batch, integrate_to_event, locate, Backend, Control, Ending, Event,
+    Outcome, Rhs, Stats, StepView, Tolerances, Vec4,
 };
 use crate::model::{State, Touchdown};
 
@@ -148,7 +148,7 @@ impl NumericalStance {
             min_l2: 1.0,
             fell: false,
         };
-        let mut extra = crate::integrate::Stats::default();
+        let mut extra = Stats::default();
         let locate_max = self.locate_max_compression;
         let out = integrate_to_event(
             &sys,
@@ -183,27 +183,100 @@ impl NumericalStance {
         );
         let mut stats = out.stats;
         stats.add(&extra);
-        match out.ending {
-            Ending::Event => {}
-            Ending::Aborted if w.fell => return Err(Failure::Fall),
-            Ending::Aborted | Ending::TimeLimit => return Err(Failure::NoLiftOff),
-            Ending::Failed => return Err(Failure::IntegrationFailed),
-        }
-        let lo = to_state(&out.y);
-        if lo.y <= 0.0 {
-            // The leg regained its length below the ground: the body fell first.
-            return Err(Failure::Fall);
-        }
-        let e0 = s0.energy(k);
-        let e1 = lo.energy(k);
-        Ok(LiftOff {
-            duration: out.t,
-            state: lo,
-            max_compression: 1.0 - w.min_l2.sqrt(),
-            energy_drift: (e1 - e0) / e0,
-            stats,
-        })
+        finish(k, &s0, &out, &w, stats)
     }
+
+    /// [`to_rest_length`](Self::to_rest_length) from each of `items` (stiffness, touchdown),
+    /// in the order of `items`. In the map configuration with the native driver the stances
+    /// are integrated side by side ([`integrate_batch`]), each with the same result to the bit
+    /// as on its own; otherwise one after the other.
+    pub fn to_rest_lengths(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
+        if self.locate_max_compression || self.backend != Backend::Native {
+            return items
+                .iter()
+                .map(|(k, td)| self.to_rest_length(*k, td, None))
+                .collect();
+        }
+        let mut out: Vec<Result<LiftOff, Failure>> = Vec::with_capacity(items.len());
+        let mut jobs = Vec::with_capacity(items.len());
+        let mut starts = Vec::with_capacity(items.len());
+        for (i, (k, td)) in items.iter().enumerate() {
+            if !(*k > 0.0 && k.is_finite()) || td.l_d() <= 0.0 {
+                out.push(Err(Failure::NoFlight));
+            } else {
+                // A placeholder until the batch is done.
+                out.push(Err(Failure::IntegrationFailed));
+                let s0 = td.state();
+                jobs.push((SlipRhs { k: *k }, to_vec(&s0)));
+                starts.push((i, *k, s0));
+            }
+        }
+        let mut watches: Vec<Watch> = (0..jobs.len())
+            .map(|_| Watch {
+                min_l2: 1.0,
+                fell: false,
+            })
+            .collect();
+        let mut observers: Vec<_> = watches
+            .iter_mut()
+            .map(|w| move |step: &StepView| w.see(step))
+            .collect();
+        let outcomes = integrate_batch(
+            &jobs,
+            &LegAtRest,
+            0.0,
+            self.max_duration,
+            &self.tolerances,
+            &mut observers,
+        );
+        drop(observers);
+        for ((o, w), (i, k, s0)) in outcomes.iter().zip(&watches).zip(starts) {
+            out[i] = finish(k, &s0, o, w, o.stats);
+        }
+        out
+    }
+}
+
+impl Watch {
+    /// The map configuration's observer of an accepted step: the smallest leg length seen,
+    /// and a fall (the body at the ground, or the leg nearly fully compressed) ends it.
+    #[inline(always)]
+    fn see(&mut self, step: &StepView) -> Control {
+        let l2 = step.y1[0] * step.y1[0] + step.y1[1] * step.y1[1];
+        if l2 < self.min_l2 {
+            self.min_l2 = l2;
+        }
+        if step.y1[1] <= 0.0 || l2 < 1e-6 {
+            self.fell = true;
+            return Control::Abort;
+        }
+        Control::Continue
+    }
+}
+
+/// The lift-off (or failure) of an integration from `s0` at stiffness `k` that ended as `out`,
+/// watched by `w`, with `stats` the work done.
+fn finish(k: f64, s0: &State, out: &Outcome, w: &Watch, stats: Stats) -> Result<LiftOff, Failure> {
+    match out.ending {
+        Ending::Event => {}
+        Ending::Aborted if w.fell => return Err(Failure::Fall),
+        Ending::Aborted | Ending::TimeLimit => return Err(Failure::NoLiftOff),
+        Ending::Failed => return Err(Failure::IntegrationFailed),
+    }
+    let lo = to_state(&out.y);
+    if lo.y <= 0.0 {
+        // The leg regained its length below the ground: the body fell first.
+        return Err(Failure::Fall);
+    }
+    let e0 = s0.energy(k);
+    let e1 = lo.energy(k);
+    Ok(LiftOff {
+        duration: out.t,
+        state: lo,
+        max_compression: 1.0 - w.min_l2.sqrt(),
+        energy_drift: (e1 - e0) / e0,
+        stats,
+    })
 }
 
 impl StanceModel for NumericalStance {
@@ -217,6 +290,18 @@ impl StanceModel for NumericalStance {
 
     fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         self.integrate(k, td, None)
+    }
+
+    fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
+        let mut out = self.to_rest_lengths(items);
+        for r in out.iter_mut() {
+            if let Ok(lo) = r {
+                if let Err(f) = check_lift_off(&lo.state) {
+                    *r = Err(f);
+                }
+            }
+        }
+        out
     }
 
     fn for_maps(self) -> Self {

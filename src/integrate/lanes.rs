@@ -1,0 +1,240 @@
+//! A batch of independent integrations run side by side in lanes: every round takes one
+//! adaptive step in each lane, with the stages of all lanes interleaved
+//! ([`dop853_trial_lanes`]), so that their dependent chains of evaluations overlap; a lane whose
+//! integration has ended takes the next one of the batch. Each integration makes exactly the
+//! decisions and the arithmetic of the native driver, so its outcome is the same to the bit.
+
+use super::control::StepControl;
+use super::event::{finish_at_event, rises};
+use super::native::{ending_after_step, first_step, step_underflows};
+use super::step::dop853_trial_lanes;
+use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
+
+/// Lanes of a batch.
+const LANES: usize = 4;
+
+/// One integration in progress.
+struct Lane<S> {
+    /// Index of its integration in the batch.
+    job: usize,
+    sys: S,
+    t: f64,
+    y: Vec4,
+    f: Vec4,
+    h: f64,
+    g: f64,
+    ctl: StepControl,
+    stats: Stats,
+    /// Steps tried (accepted or rejected).
+    tried: u32,
+    /// Whether the step being taken ends at `t_max`.
+    last: bool,
+}
+
+/// [`integrate_to_event`](super::integrate_to_event) with the native stepper for each of
+/// `jobs` (system and start state, all from `t0`), observed by `observers[i]` for job `i`; the
+/// outcomes in the order of `jobs`, each equal to the bit to that of the native driver.
+pub fn integrate_batch<S, E, O>(
+    jobs: &[(S, Vec4)],
+    event: &E,
+    t0: f64,
+    t_max: f64,
+    tol: &Tolerances,
+    observers: &mut [O],
+) -> Vec<Outcome>
+where
+    S: Rhs + Copy,
+    E: Event + ?Sized,
+    O: FnMut(&StepView) -> Control,
+{
+    assert_eq!(jobs.len(), observers.len(), "one observer per integration");
+    let mut out: Vec<Option<Outcome>> = vec![None; jobs.len()];
+    let Some(&(dummy_sys, dummy_y)) = jobs.first() else {
+        return Vec::new();
+    };
+    let span = t_max - t0;
+    let start = |job: usize| {
+        let (sys, y) = jobs[job];
+        let mut stats = Stats::default();
+        let f = sys.rhs(&y);
+        stats.evaluations += 1;
+        let h = first_step(&sys, &y, &f, tol, span, &mut stats);
+        Lane {
+            job,
+            sys,
+            t: t0,
+            y,
+            f,
+            h,
+            g: event.value(&y),
+            ctl: StepControl::new(span),
+            stats,
+            tried: 0,
+            last: false,
+        }
+    };
+    let mut lanes: [Option<Lane<S>>; LANES] = std::array::from_fn(|_| None);
+    let mut next = 0;
+    loop {
+        // Each lane ready for a step: refilled when idle, ended when it cannot step.
+        for slot in lanes.iter_mut() {
+            loop {
+                if slot.is_none() {
+                    if next == jobs.len() {
+                        break;
+                    }
+                    *slot = Some(start(next));
+                    next += 1;
+                }
+                let lane = slot.as_mut().expect("a lane in use");
+                if lane.tried >= StepControl::MAX_STEPS || step_underflows(lane.h, lane.t) {
+                    out[lane.job] = Some(Outcome::new(Ending::Failed, lane.t, lane.y, lane.stats));
+                    *slot = None;
+                    continue;
+                }
+                lane.last = lane.t + 1.01 * lane.h - t_max > 0.0;
+                if lane.last {
+                    lane.h = t_max - lane.t;
+                }
+                break;
+            }
+        }
+        if lanes.iter().all(Option::is_none) {
+            break;
+        }
+        // One trial step in every lane (idle lanes repeat the first job's first step).
+        let sys = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_sys, |a| a.sys));
+        let y = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_y, |a| a.y));
+        let f = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_y, |a| a.f));
+        let h = std::array::from_fn(|l| lanes[l].as_ref().map_or(1e-3, |a| a.h));
+        let trials = dop853_trial_lanes::<S, LANES>(&sys, &y, &f, &h, tol);
+        for (slot, (y_new, err)) in lanes.iter_mut().zip(trials) {
+            let Some(lane) = slot.as_mut() else { continue };
+            if let Some(outcome) = after_trial(lane, y_new, err, event, &mut observers[lane.job]) {
+                out[lane.job] = Some(outcome);
+                *slot = None;
+            }
+        }
+    }
+    out.into_iter()
+        .map(|o| o.expect("every integration ends"))
+        .collect()
+}
+
+/// The native driver's handling of one trial step: acceptance, the event, the observer, the
+/// next step size. Returns the outcome when the integration ends.
+#[inline(always)]
+fn after_trial<S, E, O>(
+    lane: &mut Lane<S>,
+    y_new: Vec4,
+    err: f64,
+    event: &E,
+    observer: &mut O,
+) -> Option<Outcome>
+where
+    S: Rhs,
+    E: Event + ?Sized,
+    O: FnMut(&StepView) -> Control,
+{
+    lane.tried += 1;
+    lane.stats.evaluations += 11;
+    let (accepted, h_new) = lane.ctl.accept(err, lane.h);
+    if accepted {
+        lane.stats.accepted_steps += 1;
+        let f_new = lane.sys.rhs(&y_new);
+        lane.stats.evaluations += 1;
+        let step = StepView {
+            t0: lane.t,
+            y0: lane.y,
+            f0: lane.f,
+            t1: lane.t + lane.h,
+            y1: y_new,
+            f1: f_new,
+        };
+        let g_new = event.value(&y_new);
+        if rises(lane.g, g_new) {
+            return Some(finish_at_event(
+                &lane.sys, event, &step, lane.stats, observer,
+            ));
+        }
+        let control = observer(&step);
+        (lane.t, lane.y, lane.f, lane.g) = (lane.t + lane.h, y_new, f_new, g_new);
+        if let Some(ending) = ending_after_step(control, lane.last) {
+            return Some(Outcome::new(ending, lane.t, lane.y, lane.stats));
+        }
+    } else if lane.stats.accepted_steps >= 1 {
+        lane.stats.rejected_steps += 1;
+    }
+    lane.h = h_new;
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{integrate_to_event, Backend};
+    use super::*;
+    use crate::stance::numerical::{LegAtRest, SlipRhs};
+
+    /// Every outcome of a batch is bit for bit that of the native driver on its own, with the
+    /// same observed steps, for batches shorter and longer than the lanes, with events, aborts
+    /// and time limits.
+    #[test]
+    fn batch_outcomes_are_those_of_the_native_driver() {
+        let tol = Tolerances::default();
+        let mut jobs = Vec::new();
+        for i in 0..23 {
+            let k = 5.0 + 3.7 * i as f64;
+            let a = 0.15 + 0.02 * i as f64;
+            let (vx, vy) = (0.6 + 0.1 * (i % 7) as f64, 0.1 + 0.15 * (i % 5) as f64);
+            jobs.push((SlipRhs { k }, [-f64::sin(a), a.cos(), vx, -vy]));
+        }
+        // Observers that record the steps and abort the third job after two steps.
+        let observe = |job: usize, seen: &mut Vec<StepView>, s: &StepView| {
+            seen.push(*s);
+            if job == 2 && seen.len() == 2 {
+                Control::Abort
+            } else {
+                Control::Continue
+            }
+        };
+        let key = |o: &Outcome| format!("{:?} {:?} {:?} {:?}", o.ending, o.t, o.y, o.stats);
+        for n in [1, 3, 4, 5, 23] {
+            for t_max in [10.0, 0.3] {
+                let jobs = &jobs[..n];
+                let mut seen: Vec<Vec<StepView>> = vec![Vec::new(); n];
+                let mut observers: Vec<_> = seen
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(j, v)| move |s: &StepView| observe(j, v, s))
+                    .collect();
+                let batch = integrate_batch(jobs, &LegAtRest, 0.0, t_max, &tol, &mut observers);
+                drop(observers);
+                for (j, (sys, y0)) in jobs.iter().enumerate() {
+                    let mut alone = Vec::new();
+                    let one = integrate_to_event(
+                        sys,
+                        &LegAtRest,
+                        0.0,
+                        *y0,
+                        t_max,
+                        &tol,
+                        Backend::Native,
+                        |s| observe(j, &mut alone, s),
+                    );
+                    assert_eq!(key(&batch[j]), key(&one), "job {j} of {n}, t_max {t_max}");
+                    assert_eq!(format!("{:?}", seen[j]), format!("{alone:?}"), "job {j}");
+                }
+                let endings: Vec<_> = batch.iter().map(|o| o.ending).collect();
+                if n == 23 && t_max == 10.0 {
+                    assert!(endings.contains(&Ending::Event) && endings.contains(&Ending::Aborted));
+                }
+                if t_max == 0.3 {
+                    assert!(endings.contains(&Ending::TimeLimit), "{endings:?}");
+                }
+            }
+        }
+        let none: Vec<(SlipRhs, Vec4)> = Vec::new();
+        let mut obs: Vec<fn(&StepView) -> Control> = Vec::new();
+        assert!(integrate_batch(&none, &LegAtRest, 0.0, 1.0, &tol, &mut obs).is_empty());
+    }
+}
