@@ -238,7 +238,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
     let scan = Scan::new(range, opts.scan_points.max(2), &mut p_many);
     let defined_points = scan.gs.iter().filter(|g| g.is_some()).count();
     let (mut brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
-    scan.edges(opts.edge_refinement, &mut p, &mut brackets, &mut roots);
+    scan.edges(opts.edge_refinement, &mut p_many, &mut brackets, &mut roots);
     for (a, b, ga, gb) in brackets {
         let mut g = |y: f64| p(y).map(|v| v - y);
         if let Some(r) = brent(&mut g, a, b, ga, gb, opts.tolerance) {
@@ -274,6 +274,15 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
 
 /// A bracket `(a, b, g(a), g(b))` of `g(y) = P_e(y) - y` with a sign change.
 type Bracket = (f64, f64, f64, f64);
+
+/// The bracket between two points `(y, g(y))`, in increasing `y`.
+fn ordered(a: (f64, f64), b: (f64, f64)) -> Bracket {
+    if a.0 < b.0 {
+        (a.0, b.0, a.1, b.1)
+    } else {
+        (b.0, a.0, b.1, a.1)
+    }
+}
 
 /// The scan of `g(y) = P_e(y) - y` over the admissible range.
 struct Scan {
@@ -342,79 +351,83 @@ impl Scan {
     /// an undefined neighbour, and between the first (last) scan point and a point
     /// `2^-steps` of the way to the lower (upper) end of the range, bisection in `u` toward
     /// the undefined side for `steps` steps, stopping at the first sign change of `g`, which
-    /// becomes a bracket.
+    /// becomes a bracket. The bisections of all edges run in lockstep, their midpoints
+    /// evaluated together (each edge's evaluations are those of its bisection on its own).
     fn edges(
         &self,
         steps: u32,
-        p: &mut impl FnMut(f64) -> Option<f64>,
+        p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>,
         brackets: &mut Vec<Bracket>,
         roots: &mut Vec<(f64, f64)>,
     ) {
-        if steps == 0 {
+        let n = self.us.len();
+        if steps == 0 || n == 0 {
             return;
         }
-        let n = self.us.len();
         let shrink = 0.5f64.powi(steps as i32);
-        let mut g_at = |u: f64| {
-            let y = self.to_y(u);
-            (y, p(y).map(|v| v - y))
-        };
+        // The points close to the ends of the range, next to defined end points of the scan.
+        let mut ends = Vec::new();
+        for (i, end) in [(0, 0.0), (n - 1, 1.0)] {
+            if self.gs[i].is_some_and(|g| g != 0.0) {
+                ends.push((i, end + (self.us[i] - end) * shrink));
+            }
+        }
+        let end_ys: Vec<f64> = ends.iter().map(|&(_, u)| self.to_y(u)).collect();
+        // An edge to bisect: the defined side (u, y, g) and the undefined side u.
+        let mut tasks: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for ((&(i, u_end), &y), v) in ends.iter().zip(&end_ys).zip(p(&end_ys)) {
+            let gi = self.gs[i].expect("a defined end point");
+            match v.map(|v| v - y) {
+                None => tasks.push((self.us[i], self.ys[i], gi, u_end)),
+                Some(g) if g == 0.0 => roots.push((y, 0.0)),
+                Some(g) if (g > 0.0) != (gi > 0.0) => {
+                    brackets.push(ordered((y, g), (self.ys[i], gi)));
+                }
+                Some(_) => {}
+            }
+        }
+        // Defined scan points next to undefined ones.
         for i in 0..n {
             let Some(gi) = self.gs[i] else { continue };
             if gi == 0.0 {
                 continue;
             }
-            // Toward lower u, then toward higher u.
-            for dir in [-1.0f64, 1.0] {
-                let neighbour = i as isize + dir as isize;
-                let far = if neighbour < 0 || neighbour as usize >= n {
-                    // The end of the range: one point close to it first.
-                    let end = if dir < 0.0 { 0.0 } else { 1.0 };
-                    let u_end = end + (self.us[i] - end) * shrink;
-                    match g_at(u_end) {
-                        (_, None) => u_end,
-                        (_, Some(0.0)) => continue,
-                        (y, Some(g)) => {
-                            if (g > 0.0) != (gi > 0.0) {
-                                let (a, b, ga, gb) = if dir < 0.0 {
-                                    (y, self.ys[i], g, gi)
-                                } else {
-                                    (self.ys[i], y, gi, g)
-                                };
-                                brackets.push((a, b, ga, gb));
-                            }
-                            continue;
-                        }
-                    }
-                } else if self.gs[neighbour as usize].is_none() {
-                    self.us[neighbour as usize]
-                } else {
-                    continue;
-                };
-                let (mut d, mut yd, mut gd, mut x) = (self.us[i], self.ys[i], gi, far);
-                for _ in 0..steps {
-                    let m = 0.5 * (d + x);
-                    match g_at(m) {
-                        (_, None) => x = m,
-                        (y, Some(g)) if g == 0.0 => {
-                            roots.push((y, 0.0));
-                            break;
-                        }
-                        (y, Some(g)) => {
-                            if (g > 0.0) != (gd > 0.0) {
-                                let (a, b, ga, gb) = if y < yd {
-                                    (y, yd, g, gd)
-                                } else {
-                                    (yd, y, gd, g)
-                                };
-                                brackets.push((a, b, ga, gb));
-                                break;
-                            }
-                            (d, yd, gd) = (m, y, g);
-                        }
-                    }
+            for j in [i.wrapping_sub(1), i + 1] {
+                if j < n && self.gs[j].is_none() {
+                    tasks.push((self.us[i], self.ys[i], gi, self.us[j]));
                 }
             }
+        }
+        for _ in 0..steps {
+            if tasks.is_empty() {
+                break;
+            }
+            let mids: Vec<f64> = tasks.iter().map(|t| 0.5 * (t.0 + t.3)).collect();
+            let ys: Vec<f64> = mids.iter().map(|&u| self.to_y(u)).collect();
+            let vals = p(&ys);
+            let mut k = 0;
+            tasks.retain_mut(|t| {
+                let (m, y, v) = (mids[k], ys[k], vals[k]);
+                k += 1;
+                match v.map(|v| v - y) {
+                    None => {
+                        t.3 = m;
+                        true
+                    }
+                    Some(g) if g == 0.0 => {
+                        roots.push((y, 0.0));
+                        false
+                    }
+                    Some(g) if (g > 0.0) != (t.2 > 0.0) => {
+                        brackets.push(ordered((y, g), (t.1, t.2)));
+                        false
+                    }
+                    Some(g) => {
+                        (t.0, t.1, t.2) = (m, y, g);
+                        true
+                    }
+                }
+            });
         }
     }
 

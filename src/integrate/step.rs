@@ -113,6 +113,7 @@ fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &To
 /// that the lanes' dependent chains of evaluations overlap in the processor. Every lane does
 /// exactly the arithmetic of [`stages`], so its result is the same to the bit.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn stages_lanes<S: Rhs, const L: usize>(
     sys: &[S; L],
     y0: &[Vec4; L],
@@ -147,6 +148,7 @@ fn stages_lanes<S: Rhs, const L: usize>(
 /// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]): each lane's new
 /// state and scaled error, equal to the bit to those of [`dop853_trial`].
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
     sys: &[S; L],
     y: &[Vec4; L],
