@@ -753,18 +753,10 @@ mod brute_force {
                     ..opts
                 },
             );
-            for depth in [4, 6, 7, 8] {
-                let r = compare(
-                    &bf,
-                    &FixedPointOptions {
-                        edge_refinement: depth,
-                        ..opts
-                    },
-                );
-                eprintln!("{scan_points} scan points, depth {depth}: {r:?}");
-            }
             let new = compare(&bf, &opts);
             eprintln!("{scan_points} scan points: without edges {old:?}, with {new:?}");
+            // Without the edge refinement the search misses some (the defect this guards).
+            assert!(old.1 > 0 && old.2 == 0, "{old:?}");
             assert_eq!(
                 (new.0, new.1, new.2),
                 (total, 0, 0),
