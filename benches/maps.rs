@@ -1,5 +1,6 @@
-//! One apex-to-apex map with each stance model, and one fixed-point search, at the Seyfarth
-//! et al. (2002) setting (80 kg, 1 m, k = 20 kN/m, alpha0 = 68 deg, apex 1 m at 5 m/s).
+//! One apex-to-apex map with each stance model, 32 numerical maps one by one and side by side,
+//! and one fixed-point search, at the Seyfarth et al. (2002) setting (80 kg, 1 m, k = 20 kN/m,
+//! alpha0 = 68 deg, apex 1 m at 5 m/s). Target: one numerical map within 1.5 µs.
 //! Run: `cargo bench --bench maps`.
 
 use criterion::{criterion_group, criterion_main, Criterion};

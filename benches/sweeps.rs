@@ -1,12 +1,11 @@
 //! 201 x 201 stability charts at the Seyfarth et al. (2002) setting (80 kg, 1 m, start apex
 //! 1 m at 5 m/s), k 5-50 kN/m x alpha0 50-80 deg, numerical stance: steps survived (24) and
-//! fixed points (32 scan points per cell, about 37 evaluations of P_e), on the default rayon
-//! pool and on a 1-thread pool (for the speed-up).
+//! fixed points (32 scan points per cell and the edge refinement, about 55 evaluations of P_e),
+//! on the default rayon pool and on a 1-thread pool (for the speed-up). Targets on the 2-core
+//! machine: steps 0.2 s, fixed points 1 s, speed-up 1.9 (figures in the README's Speed).
 //!
-//! Measured on the 2-core machine, otherwise idle: steps 0.243 s on the pool (2 threads) and
-//! 0.487 s on one thread (speed-up 2.00); fixed points 2.33 s and 4.32 s (speed-up 1.85).
-//! With `sample_size(10)` a full run takes about 3 minutes; `-- --quick` about 35 s; a
-//! filtered run: `cargo bench --bench sweeps -- steps`.
+//! With `sample_size(10)` a full run takes several minutes; `-- --quick` less; a filtered
+//! run: `cargo bench --bench sweeps -- steps`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::measure::CriterionMeasure;

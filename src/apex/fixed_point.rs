@@ -379,7 +379,7 @@ impl Scan {
             let gi = self.gs[i].expect("a defined end point");
             match v.map(|v| v - y) {
                 None => tasks.push((self.us[i], self.ys[i], gi, u_end)),
-                Some(g) if g == 0.0 => roots.push((y, 0.0)),
+                Some(0.0) => roots.push((y, 0.0)),
                 Some(g) if (g > 0.0) != (gi > 0.0) => {
                     brackets.push(ordered((y, g), (self.ys[i], gi)));
                 }
@@ -414,7 +414,7 @@ impl Scan {
                         t.3 = m;
                         true
                     }
-                    Some(g) if g == 0.0 => {
+                    Some(0.0) => {
                         roots.push((y, 0.0));
                         false
                     }

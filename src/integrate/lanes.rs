@@ -49,9 +49,9 @@ where
 {
     assert_eq!(jobs.len(), observers.len(), "one observer per integration");
     let mut out: Vec<Option<Outcome>> = vec![None; jobs.len()];
-    let Some(&(dummy_sys, dummy_y)) = jobs.first() else {
+    if jobs.is_empty() {
         return Vec::new();
-    };
+    }
     let span = t_max - t0;
     let start = |job: usize| {
         let (sys, y) = jobs[job];
@@ -102,23 +102,53 @@ where
         if lanes.iter().all(Option::is_none) {
             break;
         }
-        // One trial step in every lane (idle lanes repeat the first job's first step).
-        let sys = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_sys, |a| a.sys));
-        let y = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_y, |a| a.y));
-        let f = std::array::from_fn(|l| lanes[l].as_ref().map_or(dummy_y, |a| a.f));
-        let h = std::array::from_fn(|l| lanes[l].as_ref().map_or(1e-3, |a| a.h));
-        let trials = dop853_trial_lanes::<S, LANES>(&sys, &y, &f, &h, tol);
-        for (slot, (y_new, err)) in lanes.iter_mut().zip(trials) {
-            let Some(lane) = slot.as_mut() else { continue };
+        // One trial step in every lane in use, interleaved in as few lanes as hold them.
+        let mut live = [0usize; LANES];
+        let mut m = 0;
+        for (l, slot) in lanes.iter().enumerate() {
+            if slot.is_some() {
+                live[m] = l;
+                m += 1;
+            }
+        }
+        let live = &live[..m];
+        let mut results = [([0.0; 4], 0.0); LANES];
+        match m {
+            1 => results[..1].copy_from_slice(&trials::<S, 1>(&lanes, live, tol)),
+            2 => results[..2].copy_from_slice(&trials::<S, 2>(&lanes, live, tol)),
+            _ => results = trials::<S, LANES>(&lanes, live, tol),
+        }
+        for (&l, &(y_new, err)) in live.iter().zip(&results) {
+            let lane = lanes[l].as_mut().expect("a lane in use");
             if let Some(outcome) = after_trial(lane, y_new, err, event, &mut observers[lane.job]) {
                 out[lane.job] = Some(outcome);
-                *slot = None;
+                lanes[l] = None;
             }
         }
     }
     out.into_iter()
         .map(|o| o.expect("every integration ends"))
         .collect()
+}
+
+/// The trial steps of the lanes `live` (at most `L`, at least one) side by side in `L` lanes,
+/// the lanes beyond them repeating the first one's step.
+#[inline(always)]
+fn trials<S: Rhs + Copy, const L: usize>(
+    lanes: &[Option<Lane<S>>; LANES],
+    live: &[usize],
+    tol: &Tolerances,
+) -> [(Vec4, f64); L] {
+    let lane = |i: usize| {
+        lanes[live[i.min(live.len() - 1)]]
+            .as_ref()
+            .expect("a lane in use")
+    };
+    let sys = std::array::from_fn(|i| lane(i).sys);
+    let y = std::array::from_fn(|i| lane(i).y);
+    let f = std::array::from_fn(|i| lane(i).f);
+    let h = std::array::from_fn(|i| lane(i).h);
+    dop853_trial_lanes::<S, L>(&sys, &y, &f, &h, tol)
 }
 
 /// The native driver's handling of one trial step: acceptance, the event, the observer, the
