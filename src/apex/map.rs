@@ -154,7 +154,9 @@ impl<M: StanceModel> ApexMap<M> {
 
     /// [`survived_steps`](Self::survived_steps) of each of `maps` from `start`, in their
     /// order, with the stances of each round of steps computed together
-    /// ([`StanceModel::stances`]); the same results as one by one.
+    /// ([`StanceModel::stances`]); the same results as one by one. The maps are those of one
+    /// stance model with other legs (as in a sweep): the first map's model computes every
+    /// stance.
     pub fn survived_steps_many(
         maps: &[ApexMap<M>],
         start: Apex,
