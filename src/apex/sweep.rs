@@ -248,11 +248,33 @@ where
     M: StanceModel + Copy,
     X: Measure,
 {
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let legs = grid.legs();
-    // Chunks of consecutive cells, each computed together (Measure::compute_many, whose
-    // results are those of the cells one by one): the chunking does not change any result.
+    let cells = sweep_range(model, grid, opts, measure, 0..grid.len(), progress);
+    SweepResult {
+        grid: grid.clone(),
+        energy: opts.energy(),
+        start: opts.start,
+        cells,
+    }
+}
+
+/// The cells `cells` (row-major numbers, as in [`Grid`]) of the sweep of `grid`: what
+/// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
+/// current rayon pool, in chunks of consecutive cells ([`Measure::compute_many`], whose results
+/// are those of the cells one by one, so the chunking changes no result), in cell order.
+pub fn sweep_range<M, X>(
+    model: M,
+    grid: &Grid,
+    opts: &SweepOptions,
+    measure: &X,
+    cells: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Vec<Cell<X::Output>>
+where
+    M: StanceModel + Copy,
+    X: Measure,
+{
+    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, opts.energy());
+    let legs = &grid.legs()[cells];
     let chunk = (legs.len() / (8 * rayon::current_num_threads())).clamp(1, 64);
     progress.start(legs.len());
     let chunks: Vec<Vec<Cell<X::Output>>> = legs
@@ -274,42 +296,7 @@ where
         })
         .collect();
     progress.finish();
-    let cells = chunks.into_iter().flatten().collect();
-    SweepResult {
-        grid: grid.clone(),
-        energy,
-        start: opts.start,
-        cells,
-    }
-}
-
-/// The cells `cells` (row-major numbers, as in [`Grid`]) of the sweep of `grid`: what
-/// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
-/// current rayon pool, in cell order.
-pub fn sweep_range<M, X>(
-    model: M,
-    grid: &Grid,
-    opts: &SweepOptions,
-    measure: &X,
-    cells: std::ops::Range<usize>,
-    progress: &dyn Progress,
-) -> Vec<Cell<X::Output>>
-where
-    M: StanceModel + Copy,
-    X: Measure,
-{
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let legs = grid.legs();
-    par_map(
-        &legs[cells],
-        |&leg| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg), opts.start),
-        },
-        progress,
-    )
+    chunks.into_iter().flatten().collect()
 }
 
 /// Intersection over union of two masks of equal length: 1 when both are empty (they agree).
