@@ -25,6 +25,13 @@ pub struct FixedPointOptions {
     /// to zero without changing sign (one extra evaluation at the vertex of a parabola through
     /// three scan points; default true). Lets a coarse scan catch nearly merged pairs.
     pub refine_near_misses: bool,
+    /// Bisection steps toward each end of the stretches where `P_e` is defined (default 10):
+    /// between a scan point where `P_e` is defined and a neighbour where it is not (or the end
+    /// of the range), the search bisects toward the edge and brackets any sign change of
+    /// `P_e(y) - y` on the way. Strongly unstable fixed points sit there, just above the
+    /// touchdown height or next to a failure boundary; those closer to the edge than
+    /// `2^-edge_refinement` scan spacings are not found. 0 turns it off.
+    pub edge_refinement: u32,
 }
 
 impl Default for FixedPointOptions {
@@ -35,6 +42,7 @@ impl Default for FixedPointOptions {
             slope_step: 1e-3,
             map_noise: 1e-11,
             refine_near_misses: true,
+            edge_refinement: 10,
         }
     }
 }
@@ -175,15 +183,15 @@ pub(crate) fn brent(
 /// Slope of `p` at `y` by central differences at `h` and `h/2` (Richardson), `h` shrunk until
 /// all four points are defined. Returns `(slope, error estimate)`.
 fn slope(
-    p: &mut impl FnMut(f64) -> Option<f64>,
+    p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>,
     y: f64,
     (lo, hi): (f64, f64),
     opts: &FixedPointOptions,
 ) -> (f64, f64) {
     let mut h = opts.slope_step.min(0.02 * (y - lo)).min(0.02 * (hi - y));
     for _ in 0..6 {
-        let vals = (|| Some([p(y + h)?, p(y - h)?, p(y + 0.5 * h)?, p(y - 0.5 * h)?]))();
-        if let Some([a, b, c, d]) = vals {
+        let vals = p(&[y + h, y - h, y + 0.5 * h, y - 0.5 * h]);
+        if let [Some(a), Some(b), Some(c), Some(d)] = vals[..] {
             let d1 = (a - b) / (2.0 * h);
             let d2 = (c - d) / h;
             let s = (4.0 * d2 - d1) / 3.0;
@@ -214,13 +222,23 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
             defined_points: 0,
         };
     };
+    let count = std::cell::Cell::new(0usize);
     let mut p = |y: f64| {
-        evaluations += 1;
+        count.set(count.get() + 1);
         map.next_height(y).ok()
     };
-    let scan = Scan::new(range, opts.scan_points.max(2), &mut p);
+    // Several points at once (the stances computed side by side): the same values.
+    let mut p_many = |ys: &[f64]| {
+        count.set(count.get() + ys.len());
+        map.next_heights(ys)
+            .into_iter()
+            .map(|r| r.ok())
+            .collect::<Vec<_>>()
+    };
+    let scan = Scan::new(range, opts.scan_points.max(2), &mut p_many);
     let defined_points = scan.gs.iter().filter(|g| g.is_some()).count();
-    let (brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
+    let (mut brackets, mut roots) = scan.brackets(opts.refine_near_misses, &mut p);
+    scan.edges(opts.edge_refinement, &mut p_many, &mut brackets, &mut roots);
     for (a, b, ga, gb) in brackets {
         let mut g = |y: f64| p(y).map(|v| v - y);
         if let Some(r) = brent(&mut g, a, b, ga, gb, opts.tolerance) {
@@ -235,7 +253,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
     let fixed_points = roots
         .into_iter()
         .map(|(y, residual)| {
-            let (s, err) = slope(&mut p, y, range, opts);
+            let (s, err) = slope(&mut p_many, y, range, opts);
             FixedPoint {
                 apex_height: y,
                 slope: s,
@@ -245,6 +263,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
             }
         })
         .collect();
+    evaluations += count.get();
     FixedPointSearch {
         range: Some(range),
         fixed_points,
@@ -255,6 +274,15 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
 
 /// A bracket `(a, b, g(a), g(b))` of `g(y) = P_e(y) - y` with a sign change.
 type Bracket = (f64, f64, f64, f64);
+
+/// The bracket between two points `(y, g(y))`, in increasing `y`.
+fn ordered(a: (f64, f64), b: (f64, f64)) -> Bracket {
+    if a.0 < b.0 {
+        (a.0, b.0, a.1, b.1)
+    } else {
+        (b.0, a.0, b.1, a.1)
+    }
+}
 
 /// The scan of `g(y) = P_e(y) - y` over the admissible range.
 struct Scan {
@@ -269,19 +297,20 @@ struct Scan {
 impl Scan {
     /// `n` points uniform in `u`, i.e. in the touchdown's vertical speed: dense near the
     /// touchdown height, where running gaits (small `V_Y`) have their fixed points.
-    fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(f64) -> Option<f64>) -> Scan {
+    fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>) -> Scan {
         let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
         let mut scan = Scan {
             range,
-            ys: Vec::with_capacity(n),
-            gs: Vec::with_capacity(n),
+            ys: Vec::new(),
+            gs: Vec::new(),
             us,
         };
-        for i in 0..n {
-            let y = scan.to_y(scan.us[i]);
-            scan.ys.push(y);
-            scan.gs.push(p(y).map(|v| v - y));
-        }
+        scan.ys = scan.us.iter().map(|&u| scan.to_y(u)).collect();
+        scan.gs = p(&scan.ys)
+            .into_iter()
+            .zip(&scan.ys)
+            .map(|(v, &y)| v.map(|v| v - y))
+            .collect();
         scan
     }
 
@@ -316,6 +345,90 @@ impl Scan {
             }
         }
         (brackets, roots)
+    }
+
+    /// The edges of the stretches where `P_e` is defined: between each defined scan point and
+    /// an undefined neighbour, and between the first (last) scan point and a point
+    /// `2^-steps` of the way to the lower (upper) end of the range, bisection in `u` toward
+    /// the undefined side for `steps` steps, stopping at the first sign change of `g`, which
+    /// becomes a bracket. The bisections of all edges run in lockstep, their midpoints
+    /// evaluated together (each edge's evaluations are those of its bisection on its own).
+    fn edges(
+        &self,
+        steps: u32,
+        p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>,
+        brackets: &mut Vec<Bracket>,
+        roots: &mut Vec<(f64, f64)>,
+    ) {
+        let n = self.us.len();
+        if steps == 0 || n == 0 {
+            return;
+        }
+        let shrink = 0.5f64.powi(steps as i32);
+        // The points close to the ends of the range, next to defined end points of the scan.
+        let mut ends = Vec::new();
+        for (i, end) in [(0, 0.0), (n - 1, 1.0)] {
+            if self.gs[i].is_some_and(|g| g != 0.0) {
+                ends.push((i, end + (self.us[i] - end) * shrink));
+            }
+        }
+        let end_ys: Vec<f64> = ends.iter().map(|&(_, u)| self.to_y(u)).collect();
+        // An edge to bisect: the defined side (u, y, g) and the undefined side u.
+        let mut tasks: Vec<(f64, f64, f64, f64)> = Vec::new();
+        for ((&(i, u_end), &y), v) in ends.iter().zip(&end_ys).zip(p(&end_ys)) {
+            let gi = self.gs[i].expect("a defined end point");
+            match v.map(|v| v - y) {
+                None => tasks.push((self.us[i], self.ys[i], gi, u_end)),
+                Some(0.0) => roots.push((y, 0.0)),
+                Some(g) if (g > 0.0) != (gi > 0.0) => {
+                    brackets.push(ordered((y, g), (self.ys[i], gi)));
+                }
+                Some(_) => {}
+            }
+        }
+        // Defined scan points next to undefined ones.
+        for i in 0..n {
+            let Some(gi) = self.gs[i] else { continue };
+            if gi == 0.0 {
+                continue;
+            }
+            for j in [i.wrapping_sub(1), i + 1] {
+                if j < n && self.gs[j].is_none() {
+                    tasks.push((self.us[i], self.ys[i], gi, self.us[j]));
+                }
+            }
+        }
+        for _ in 0..steps {
+            if tasks.is_empty() {
+                break;
+            }
+            let mids: Vec<f64> = tasks.iter().map(|t| 0.5 * (t.0 + t.3)).collect();
+            let ys: Vec<f64> = mids.iter().map(|&u| self.to_y(u)).collect();
+            let vals = p(&ys);
+            let mut k = 0;
+            tasks.retain_mut(|t| {
+                let (m, y, v) = (mids[k], ys[k], vals[k]);
+                k += 1;
+                match v.map(|v| v - y) {
+                    None => {
+                        t.3 = m;
+                        true
+                    }
+                    Some(0.0) => {
+                        roots.push((y, 0.0));
+                        false
+                    }
+                    Some(g) if (g > 0.0) != (t.2 > 0.0) => {
+                        brackets.push(ordered((y, g), (t.1, t.2)));
+                        false
+                    }
+                    Some(g) => {
+                        (t.0, t.1, t.2) = (m, y, g);
+                        true
+                    }
+                }
+            });
+        }
     }
 
     /// Three defined points of one sign around `i` with `|g|` smallest in the middle: the
@@ -508,5 +621,147 @@ mod tests {
         assert_eq!(r.range, None);
         assert_eq!(r.evaluations, 0);
         assert!(r.fixed_points.is_empty());
+    }
+}
+
+#[cfg(test)]
+mod brute_force {
+    use super::*;
+    use crate::apex::sweep::linspace;
+    use crate::model::{alpha_from_horizontal_deg, Body, Leg};
+    use crate::reference::seyfarth2002;
+    use crate::stance::NumericalStance;
+    use rayon::prelude::*;
+
+    /// Roots of `P_e(y) - y` from a sign-change scan of `n` points uniform in
+    /// `u = sqrt((y - lo) / (hi - lo))` and bisection, jumps (|g| > 1e-8 at the end) left out.
+    pub(super) fn roots(map: &ApexMap<NumericalStance>, n: usize) -> Vec<f64> {
+        let Some((lo, hi)) = map.range() else {
+            return Vec::new();
+        };
+        let g = |u: f64| {
+            let y = lo + (hi - lo) * u * u;
+            map.next_height(y).ok().map(|p| p - y)
+        };
+        let mut out = Vec::new();
+        let mut prev: Option<(f64, f64)> = None;
+        for i in 0..n {
+            let u = (i as f64 + 0.5) / n as f64;
+            let gu = g(u);
+            if let (Some((ua, ga)), Some(gb)) = (prev, gu) {
+                if (ga > 0.0) != (gb > 0.0) {
+                    let (mut a, mut b, mut fa) = (ua, u, ga);
+                    let mut ok = true;
+                    for _ in 0..60 {
+                        let m = 0.5 * (a + b);
+                        let Some(fm) = g(m) else {
+                            ok = false;
+                            break;
+                        };
+                        if (fm > 0.0) == (fa > 0.0) {
+                            (a, fa) = (m, fm);
+                        } else {
+                            b = m;
+                        }
+                    }
+                    let m = 0.5 * (a + b);
+                    if ok && g(m).is_some_and(|v| v.abs() < 1e-8) {
+                        out.push(lo + (hi - lo) * m * m);
+                    }
+                }
+            }
+            prev = gu.map(|v| (u, v));
+        }
+        out
+    }
+
+    pub(super) fn grid() -> Vec<Leg> {
+        let body = Body::new(80.0, 1.0);
+        let mut legs = Vec::new();
+        for a0 in linspace(62.0, 80.0, 19) {
+            for k in linspace(5.0, 45.0, 21) {
+                legs.push(Leg {
+                    k: body.dimensionless_stiffness(1e3 * k),
+                    alpha: alpha_from_horizontal_deg(a0),
+                });
+            }
+        }
+        legs
+    }
+
+    /// Fixed points the search with `opts` misses or adds against the brute-force roots, on
+    /// the grid, with the search's total evaluations: `(found, missed, extra, evaluations)`.
+    fn compare(bf: &[(Leg, Vec<f64>)], opts: &FixedPointOptions) -> (usize, usize, usize, usize) {
+        let e = seyfarth2002().energy();
+        let (mut found, mut missed, mut extra, mut evals) = (0, 0, 0, 0);
+        for (leg, roots) in bf {
+            let map = ApexMap::new(NumericalStance::default(), *leg, e);
+            let s = map.fixed_points(opts);
+            found += s.fixed_points.len();
+            evals += s.evaluations;
+            for y in roots {
+                if !s
+                    .fixed_points
+                    .iter()
+                    .any(|p| (p.apex_height - y).abs() < 1e-9)
+                {
+                    missed += 1;
+                    eprintln!(
+                        "missed: K = {:.3}, alpha = {:.4}, y* = {y:.6}",
+                        leg.k, leg.alpha
+                    );
+                }
+            }
+            for p in &s.fixed_points {
+                if !roots.iter().any(|y| (p.apex_height - y).abs() < 1e-9) {
+                    extra += 1;
+                    eprintln!("extra: K = {:.3}, alpha = {:.4}, {p:?}", leg.k, leg.alpha);
+                }
+            }
+        }
+        (found, missed, extra, evals)
+    }
+
+    #[test]
+    fn search_finds_every_root_of_a_dense_scan() {
+        // Brute force: 20,000 points per cell, uniform in u (dense near the touchdown height),
+        // each sign change bisected, on 21 x 19 cells (k 5-45 kN/m, alpha0 62-80 deg) at the
+        // Seyfarth energy. Without the edge refinement the search missed 41 of 344 with 32
+        // scan points and 28 with 64, all strongly unstable (|slope| 4.5 to 3000), just above
+        // the touchdown height or next to a failure boundary.
+        let e = seyfarth2002().energy();
+        let bf: Vec<(Leg, Vec<f64>)> = grid()
+            .par_iter()
+            .map(|&leg| {
+                (
+                    leg,
+                    roots(&ApexMap::new(NumericalStance::default(), leg, e), 20_000),
+                )
+            })
+            .collect();
+        let total: usize = bf.iter().map(|(_, r)| r.len()).sum();
+        eprintln!("brute force: {total} roots");
+        for scan_points in [32, 64] {
+            let opts = FixedPointOptions {
+                scan_points,
+                ..Default::default()
+            };
+            let old = compare(
+                &bf,
+                &FixedPointOptions {
+                    edge_refinement: 0,
+                    ..opts
+                },
+            );
+            let new = compare(&bf, &opts);
+            eprintln!("{scan_points} scan points: without edges {old:?}, with {new:?}");
+            // Without the edge refinement the search misses some (the defect this guards).
+            assert!(old.1 > 0 && old.2 == 0, "{old:?}");
+            assert_eq!(
+                (new.0, new.1, new.2),
+                (total, 0, 0),
+                "{scan_points} scan points"
+            );
+        }
     }
 }
