@@ -144,10 +144,10 @@ pub struct FixedPointsArgs {
     /// read as TOML (else as a string); repeatable, applied in order after the file.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-    /// Stance dynamics, overriding the scenario's
+    /// Stance dynamics or `all` for each in turn (JSON: a list), overriding the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
-    pub dynamics: Option<Dynamics>,
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -198,16 +198,26 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
-    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    #[arg(
+        long = "k-kn",
+        value_name = "A:B:N",
+        conflicts_with = "big_k",
+        allow_hyphen_values = true
+    )]
     pub k_kn: Option<String>,
     /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
-    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    #[arg(
+        long = "alpha0-deg",
+        value_name = "A:B:N",
+        conflicts_with = "alpha",
+        allow_hyphen_values = true
+    )]
     pub alpha0_deg: Option<String>,
     /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
-    #[arg(long = "K", value_name = "A:B:N")]
+    #[arg(long = "K", value_name = "A:B:N", allow_hyphen_values = true)]
     pub big_k: Option<String>,
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
-    #[arg(long = "alpha", value_name = "A:B:N")]
+    #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha: Option<String>,
     /// Swing-leg retraction axis A:B:N in deg/s, in place of the stiffness axis (at the
     /// scenario's stiffness; the angle axis is the angle at the apex).
@@ -220,7 +230,7 @@ pub struct StabilityArgs {
     #[arg(long, value_name = "C", value_parser = ChoiceParser::<hopsim::scenario::Criterion>::new())]
     pub criterion: Option<hopsim::scenario::Criterion>,
     /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
-    #[arg(long, value_name = "A:B")]
+    #[arg(long, value_name = "A:B", allow_hyphen_values = true)]
     pub speed_range: Option<String>,
     /// Write no plots (CSV only).
     #[arg(long)]
@@ -231,6 +241,14 @@ pub struct StabilityArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
+    /// prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
+    /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
+    /// steps, plus about 100 per cell for fixed points, 1000 for min-speed).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -248,16 +266,26 @@ pub struct ValidityArgs {
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
-    #[arg(long = "k-kn", value_name = "A:B:N", conflicts_with = "big_k")]
+    #[arg(
+        long = "k-kn",
+        value_name = "A:B:N",
+        conflicts_with = "big_k",
+        allow_hyphen_values = true
+    )]
     pub k_kn: Option<String>,
     /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
-    #[arg(long = "alpha0-deg", value_name = "A:B:N", conflicts_with = "alpha")]
+    #[arg(
+        long = "alpha0-deg",
+        value_name = "A:B:N",
+        conflicts_with = "alpha",
+        allow_hyphen_values = true
+    )]
     pub alpha0_deg: Option<String>,
     /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
-    #[arg(long = "K", value_name = "A:B:N")]
+    #[arg(long = "K", value_name = "A:B:N", allow_hyphen_values = true)]
     pub big_k: Option<String>,
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
-    #[arg(long = "alpha", value_name = "A:B:N")]
+    #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha: Option<String>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
@@ -271,6 +299,9 @@ pub struct ValidityArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal.
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
 }
 
 #[derive(Debug, Args)]
@@ -278,9 +309,10 @@ pub struct PaperArgs {
     /// Output folder.
     #[arg(long, value_name = "DIR", default_value = "output/paper")]
     pub out: PathBuf,
-    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values.
-    #[arg(long, value_name = "FILE", default_value = hopsim::paper::DEFAULT_ATHLETES_PATH)]
-    pub athletes: PathBuf,
+    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values
+    /// (default: the shipped scenarios/athletes.toml, compiled in).
+    #[arg(long, value_name = "FILE")]
+    pub athletes: Option<PathBuf>,
     /// Write no plots (CSV and REPORT.md only).
     #[arg(long)]
     pub no_plots: bool,
@@ -297,29 +329,48 @@ pub struct RunArgs {
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
-    /// Print the summary as JSON on stdout instead of the table.
+    /// Print the summary as JSON on stdout instead of the table (a list with `--dynamics all`).
     #[arg(long)]
     pub json: bool,
-    /// Stance dynamics, overriding the scenario's
-    /// `simulation.dynamics`.
-    #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
-    pub dynamics: Option<Dynamics>,
+    /// Stance dynamics or `all` for each in turn, overriding the scenario's
+    /// `simulation.dynamics`; the files of another dynamics than the scenario's carry its name
+    /// (`steps_geyer.csv`, `summary_geyer.json`, ...).
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
     /// Write no plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Write no trajectory (`trajectory.csv` and its figures), as `output.trajectory = false`.
+    #[arg(long)]
+    pub no_trajectory: bool,
 }
 
 #[derive(Debug, Args)]
 pub struct SolveArgs {
     /// Forward Froude number at touchdown, V_X = v_x / sqrt(g l0).
     #[arg(long, value_name = "V_X", allow_negative_numbers = true)]
-    pub vx: f64,
+    pub vx: Option<f64>,
     /// Downward Froude number at touchdown, V_Y = v_y / sqrt(g l0) (positive when falling).
     #[arg(long, value_name = "V_Y", allow_negative_numbers = true)]
-    pub vy: f64,
+    pub vy: Option<f64>,
     /// Angle of attack from the VERTICAL, in radians (the paper's alpha).
     #[arg(long, value_name = "ALPHA", allow_negative_numbers = true)]
-    pub alpha: f64,
+    pub alpha: Option<f64>,
+    /// SI inputs instead: body mass in kg (for k in kN/m).
+    #[arg(long, value_name = "KG", allow_negative_numbers = true)]
+    pub mass_kg: Option<f64>,
+    /// SI inputs: leg length l0 in m.
+    #[arg(long, value_name = "M", allow_negative_numbers = true)]
+    pub leg_length_m: Option<f64>,
+    /// SI inputs: forward touchdown speed in m/s.
+    #[arg(long = "vx-m-s", value_name = "M/S", allow_negative_numbers = true)]
+    pub vx_m_s: Option<f64>,
+    /// SI inputs: downward touchdown speed in m/s (positive when falling).
+    #[arg(long = "vy-m-s", value_name = "M/S", allow_negative_numbers = true)]
+    pub vy_m_s: Option<f64>,
+    /// SI inputs: angle of attack in degrees from the HORIZONTAL (alpha = 90 - alpha0).
+    #[arg(long = "alpha0-deg", value_name = "DEG", allow_negative_numbers = true)]
+    pub alpha0_deg: Option<f64>,
     /// Stance model whose symmetric stiffness is solved for (default numerical).
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
@@ -363,8 +414,35 @@ impl std::fmt::Display for CliError {
     }
 }
 
+/// The message of a failed command: the error and its causes, each cause once (a cause whose
+/// text the message already holds, such as an OS error a file error quotes, is not repeated),
+/// numbers as the error wrote them.
+pub fn message(e: &CliError) -> String {
+    let (CliError::Input(e) | CliError::Runtime(e)) = e;
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let c = cause.to_string();
+        if !text.contains(&c) {
+            text.push_str(": ");
+            text.push_str(&c);
+        }
+    }
+    text
+}
+
 /// Runs a parsed command line.
 pub fn execute(cli: Cli) -> Result<(), CliError> {
+    let result = dispatch(cli);
+    match result {
+        Ok(()) => commands::commit_outputs(),
+        Err(e) => {
+            commands::discard_outputs();
+            Err(e)
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Run(a) => commands::run::execute(&a),
         Command::Solve(a) => commands::solve::execute(&a),

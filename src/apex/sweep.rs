@@ -31,11 +31,13 @@ crate::choice! {
     }
 }
 
-// (A choice! enum cannot derive Default.)
+// (A choice! enum cannot derive Default.) The one definition of the default criterion: what a
+// scenario without `stability.criterion` and a command without `--criterion` compute, and what
+// `--help` and the README name (tests check both).
 #[allow(clippy::derivable_impls)]
 impl Default for Criterion {
     fn default() -> Self {
-        Criterion::Steps
+        Criterion::Both
     }
 }
 
@@ -233,8 +235,9 @@ where
 }
 
 /// Sweeps `grid` with `measure` at the energy of the start apex, in parallel on the current
-/// rayon pool (with [`par_map`]). The results do not depend on the number of threads (each
-/// cell is computed on its own and collected in cell order).
+/// rayon pool, in chunks of consecutive cells ([`Measure::compute_many`]). The results do not
+/// depend on the number of threads (each cell's result is that of the cell on its own,
+/// collected in cell order).
 ///
 /// ```
 /// use hopsim::apex::{sweep, Grid, StepsMeasure, SweepOptions};
@@ -283,22 +286,18 @@ where
     X: Measure,
 {
     assert_eq!(policies.len(), grid.k_values.len(), "one policy per column");
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let nk = grid.k_values.len();
-    let cells: Vec<(usize, Leg)> = grid.legs().into_iter().enumerate().collect();
-    let cells = par_map(
-        &cells,
-        |&(i, leg)| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg).with_policy(policies[i % nk]), opts.start),
-        },
+    let cells = sweep_range_policies(
+        model,
+        grid,
+        policies,
+        opts,
+        measure,
+        0..grid.len(),
         progress,
     );
     SweepResult {
         grid: grid.clone(),
-        energy,
+        energy: opts.energy(),
         start: opts.start,
         cells,
     }
@@ -306,7 +305,8 @@ where
 
 /// The cells `cells` (row-major numbers, as in [`Grid`]) of the sweep of `grid`: what
 /// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
-/// current rayon pool, in cell order.
+/// current rayon pool, in chunks of consecutive cells ([`Measure::compute_many`], whose results
+/// are those of the cells one by one, so the chunking changes no result), in cell order.
 pub fn sweep_range<M, X>(
     model: M,
     grid: &Grid,
@@ -319,18 +319,59 @@ where
     M: StanceModel + Copy,
     X: Measure,
 {
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let legs = grid.legs();
-    par_map(
-        &legs[cells],
-        |&leg| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg).with_policy(opts.policy), opts.start),
-        },
-        progress,
-    )
+    let policies = vec![opts.policy; grid.k_values.len()];
+    sweep_range_policies(model, grid, &policies, opts, measure, cells, progress)
+}
+
+/// [`sweep_range`] with a leg-placement policy per column (as [`sweep_policies`]).
+#[allow(clippy::too_many_arguments)]
+fn sweep_range_policies<M, X>(
+    model: M,
+    grid: &Grid,
+    policies: &[LegPolicy],
+    opts: &SweepOptions,
+    measure: &X,
+    cells: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Vec<Cell<X::Output>>
+where
+    M: StanceModel + Copy,
+    X: Measure,
+{
+    let nk = grid.k_values.len();
+    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, opts.energy());
+    let first = cells.start;
+    let legs = &grid.legs()[cells];
+    let chunk = (legs.len() / (8 * rayon::current_num_threads())).clamp(1, 64);
+    progress.start(legs.len());
+    let chunks: Vec<Vec<Cell<X::Output>>> = legs
+        .par_chunks(chunk)
+        .enumerate()
+        .map(|(c, legs)| {
+            let maps: Vec<ApexMap<M>> = legs
+                .iter()
+                .enumerate()
+                .map(|(j, &leg)| {
+                    let i = first + c * chunk + j;
+                    map.with_leg(leg).with_policy(policies[i % nk])
+                })
+                .collect();
+            let outputs = measure.compute_many(&maps, opts.start);
+            legs.iter()
+                .zip(outputs)
+                .map(|(leg, output)| {
+                    progress.cell_done();
+                    Cell {
+                        k: leg.k,
+                        alpha_rad: leg.alpha,
+                        output,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    progress.finish();
+    chunks.into_iter().flatten().collect()
 }
 
 /// Intersection over union of two masks of equal length: 1 when both are empty (they agree).

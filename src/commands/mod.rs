@@ -1,6 +1,17 @@
 //! The commands behind the command line: each reads its inputs, calls the library, prints and
 //! writes its results (files through [`hopsim::export`], figures through [`hopsim::plot`]).
 
+/// `print!` through the checked standard output ([`emit`]).
+macro_rules! print {
+    ($($arg:tt)*) => { $crate::commands::emit(format_args!($($arg)*)) };
+}
+
+/// `println!` through the checked standard output ([`emit`]).
+macro_rules! println {
+    () => { $crate::commands::emit(format_args!("\n")) };
+    ($($arg:tt)*) => { $crate::commands::emit(format_args!("{}\n", format_args!($($arg)*))) };
+}
+
 pub mod basin;
 pub mod continuation;
 pub mod fixed_points;
@@ -17,16 +28,142 @@ pub mod viability;
 use crate::cli::CliError;
 use hopsim::export;
 use hopsim::scenario::{Override, Scenario};
-use std::path::Path;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-/// Writes `bytes` to `dir/name` atomically, as a runtime error on failure.
-pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
-    export::write_atomic(&dir.join(name), bytes).map_err(CliError::runtime)
+/// The first error writing to standard output; once set, nothing more is written.
+static STDOUT_ERROR: Mutex<Option<io::Error>> = Mutex::new(None);
+
+/// Writes to standard output without panicking: the first failure (a closed pipe, a full
+/// disk) is kept for [`finish_stdout`] and later output is dropped. The commands' `print!` and
+/// `println!` are this.
+pub(crate) fn emit(args: std::fmt::Arguments<'_>) {
+    let mut error = STDOUT_ERROR.lock().unwrap_or_else(|p| p.into_inner());
+    if error.is_some() {
+        return;
+    }
+    if let Err(e) = io::stdout().lock().write_fmt(args) {
+        *error = Some(e);
+    }
 }
 
-/// Creates the output folder or fails with a clear input error.
+/// Flushes standard output and returns the first error met writing to it, if any.
+pub(crate) fn finish_stdout() -> io::Result<()> {
+    let mut error = STDOUT_ERROR.lock().unwrap_or_else(|p| p.into_inner());
+    if let Some(e) = error.take() {
+        return Err(e);
+    }
+    io::stdout().lock().flush()
+}
+
+/// Default of `--max-work`: the most evaluations of the apex map a command may ask for (about
+/// half an hour on two cores at a few microseconds each).
+pub(crate) const DEFAULT_MAX_WORK: f64 = 1e9;
+
+/// Refuses a computation estimated at `work` evaluations of the apex map (`how` says how it
+/// was counted) when that is more than `max` (`--max-work`).
+pub(crate) fn check_work(what: &str, how: &str, work: f64, max: f64) -> Result<(), CliError> {
+    if !(max > 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--max-work: expected a positive number of map evaluations, got {}",
+            export::fmt_num(max)
+        )));
+    }
+    if work > max {
+        return Err(CliError::input(anyhow::anyhow!(
+            "{what} needs about {} evaluations of the apex map ({how}), more than the limit of {}: \
+             use a smaller grid or fewer steps, or raise the limit with --max-work N",
+            export::fmt_num(work.round()),
+            export::fmt_num(max)
+        )));
+    }
+    Ok(())
+}
+
+/// The result sets being written: (output folder, its staging folder), committed together
+/// when the command succeeds ([`commit_outputs`]) and discarded when it fails.
+static STAGES: Mutex<Vec<(PathBuf, PathBuf)>> = Mutex::new(Vec::new());
+
+fn stages() -> std::sync::MutexGuard<'static, Vec<(PathBuf, PathBuf)>> {
+    STAGES.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// Where the files of the output folder `dir` are written until the command succeeds: its
+/// staging folder once [`prepare`]d, else `dir` itself.
+pub(crate) fn staged(dir: &Path) -> PathBuf {
+    stages()
+        .iter()
+        .find(|(d, _)| d == dir)
+        .map_or_else(|| dir.to_path_buf(), |(_, s)| s.clone())
+}
+
+/// Writes `bytes` as `name` of the output folder `dir` (into its staging folder) atomically,
+/// as a runtime error on failure.
+pub(crate) fn write(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), CliError> {
+    export::write_atomic(&staged(dir).join(name), bytes).map_err(CliError::runtime)
+}
+
+/// Gives the file `from` of the output folder `dir` the second name `to` (a hard link in its
+/// staging folder, or a copy where links are not possible).
+pub(crate) fn link(dir: &Path, from: &str, to: &str) -> Result<(), CliError> {
+    let staging = staged(dir);
+    let (a, b) = (staging.join(from), staging.join(to));
+    let _ = std::fs::remove_file(&b);
+    std::fs::hard_link(&a, &b)
+        .or_else(|_| std::fs::copy(&a, &b).map(|_| ()))
+        .map_err(|e| {
+            CliError::runtime(anyhow::anyhow!(
+                "{}: cannot write: {e}",
+                dir.join(to).display()
+            ))
+        })
+}
+
+/// Creates the output folder or fails with a clear error (an input error, but a full disk is a
+/// runtime error), removes what killed runs left in it, and opens the staging folder its files
+/// are written to until they are moved into place together.
 pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
-    export::prepare_dir(dir).map_err(CliError::input)
+    export::prepare_dir(dir).map_err(|e| {
+        if disk_full(&e) {
+            CliError::runtime(e)
+        } else {
+            CliError::input(e)
+        }
+    })?;
+    export::remove_stale(dir);
+    let staging = export::create_staging(dir).map_err(CliError::runtime)?;
+    stages().push((dir.to_path_buf(), staging));
+    Ok(())
+}
+
+/// Whether an export failed for want of space.
+fn disk_full(e: &export::ExportError) -> bool {
+    matches!(e, export::ExportError::Io { source, .. }
+        if matches!(source.kind(), io::ErrorKind::StorageFull | io::ErrorKind::QuotaExceeded))
+}
+
+/// Moves every prepared result set into place (each one as a whole), after a command succeeded.
+pub(crate) fn commit_outputs() -> Result<(), CliError> {
+    let all = std::mem::take(&mut *stages());
+    let mut result = Ok(());
+    for (dir, staging) in all {
+        if result.is_ok() {
+            result = export::commit_staging(&staging, &dir)
+                .map(|_| ())
+                .map_err(CliError::runtime);
+        }
+        let _ = std::fs::remove_dir_all(&staging);
+    }
+    result
+}
+
+/// Removes the staging folders of a failed command: the output folders keep their previous
+/// complete sets.
+pub(crate) fn discard_outputs() {
+    for (_, staging) in std::mem::take(&mut *stages()) {
+        let _ = std::fs::remove_dir_all(&staging);
+    }
 }
 
 /// The `--set KEY=VALUE` overrides, parsed.

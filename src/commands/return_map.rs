@@ -194,7 +194,11 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
     write(&dir, "cobweb.csv", &csv(csv_records(&web_rows))?)?;
     if s.plots && !a.no_plots {
         let fig = chart(&s, &m, &curves);
-        plot::save(&Figure::Lines(fig), &dir.join("return_map")).map_err(CliError::runtime)?;
+        plot::save(
+            &Figure::Lines(fig),
+            &crate::commands::staged(&dir).join("return_map"),
+        )
+        .map_err(CliError::runtime)?;
     }
     let summary = summarize(&s, &m, a.points, steps, &dir, &curves);
     if a.json {
@@ -257,7 +261,7 @@ fn table(summary: &Summary, (lo, hi): (f64, f64), l0: f64) -> String {
                     "{:.5} m (slope {:.4}, {})",
                     p.apex_height_m,
                     p.slope,
-                    if p.stable { "stable" } else { "unstable" }
+                    p.label()
                 )
             })
             .collect();

@@ -18,7 +18,6 @@ use hopsim::shard::{Manifest, Shard};
 use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 hopsim::choice! {
@@ -172,7 +171,6 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     prepare(&dir)?;
     let cells = grid.cells();
     let range = shard.map_or(0..cells, |s| s.cells(cells));
-    let show = !a.quiet && std::io::stderr().is_terminal();
     let ext = a.format.name();
 
     let mut outputs = Vec::new();
@@ -183,7 +181,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             speed_range_m_s: speeds,
             dynamics: d,
         };
-        let bar = Bar::new(show, range.len(), d);
+        let bar = Bar::new(a.quiet, false, range.len(), d);
         let outcomes = sweep_cells(&overlay, &grid, &spec, range.clone(), &bar);
         let table = sweep_table(&grid, &spec, range.start, &outcomes);
         let bytes = match a.format {

@@ -67,7 +67,7 @@ pub(super) fn parse_doc<'i>(
 ) -> Result<toml::Spanned<DeTable<'i>>, ScenarioError> {
     DeTable::parse(text).map_err(|e| ScenarioError::Syntax {
         file: file.to_path_buf(),
-        message: e.to_string().trim_end().to_string(),
+        message: cut_lines(e.to_string().trim_end(), MAX_MESSAGE_LINE),
     })
 }
 
@@ -82,6 +82,20 @@ pub(super) fn file_of(
     let (parsed, rejected) =
         capture(|| ScenarioFile::deserialize(toml::de::Deserializer::from(doc.clone())));
     parsed.map_err(|e| deserialize_error(&e, rejected, doc.get_ref(), text, file))
+}
+
+/// Longest line of a quoted TOML error (toml echoes the offending line whole).
+pub(crate) const MAX_MESSAGE_LINE: usize = 200;
+
+/// `text` with every line longer than `max` characters cut to `max` and `...`.
+pub(crate) fn cut_lines(text: &str, max: usize) -> String {
+    text.lines()
+        .map(|l| match l.char_indices().nth(max) {
+            Some((i, _)) => format!("{}...", &l[..i]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Rejects the first key (depth first, in toml's order) that is not in [`KEYS`].

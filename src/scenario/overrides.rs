@@ -185,7 +185,7 @@ impl Overlay {
 
     /// Reads the file `path` and applies `sets` (see [`Overlay::new`]).
     pub fn from_file(path: &Path, sets: &[Override]) -> Result<Overlay, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        let text = crate::export::read_input(path).map_err(|source| ScenarioError::Read {
             file: path.to_path_buf(),
             source,
         })?;

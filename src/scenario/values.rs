@@ -15,13 +15,13 @@ use std::fmt;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ValueError {
     /// Not a finite number greater than zero.
-    #[error("expected a positive finite number, got {got}")]
+    #[error("expected a positive finite number, got {}", crate::export::fmt_num(*got))]
     NotPositive {
         /// The value given.
         got: f64,
     },
     /// Outside an interval.
-    #[error("expected a number in {interval}, got {got}")]
+    #[error("expected a number in {interval}, got {}", crate::export::fmt_num(*got))]
     OutOfInterval {
         /// The value given.
         got: f64,
@@ -65,7 +65,7 @@ impl ValueError {
         match self {
             ValueError::NotPositive { got }
             | ValueError::OutOfInterval { got, .. }
-            | ValueError::NotFinite { got } => Some(got.to_string()),
+            | ValueError::NotFinite { got } => Some(crate::export::fmt_num(*got)),
             ValueError::OutOfCount { got, .. } => Some(got.to_string()),
             ValueError::NotSymmetric { got } => Some(format!("{got:?}")),
             ValueError::Range(_) | ValueError::Axis(_) => None,
