@@ -1394,7 +1394,7 @@ fn table_defaults_are_the_defaults() {
             assert_ne!(given, plain, "{}", k.name);
         }
     }
-    assert_eq!(checked, 13);
+    assert_eq!(checked, 14);
 }
 
 #[test]
