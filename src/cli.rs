@@ -40,6 +40,53 @@ pub enum Command {
     Viability(commands::viability::ViabilityArgs),
     /// Branches of fixed points of the apex map followed in a parameter, with their events.
     Continuation(commands::continuation::ContinuationArgs),
+    /// Redraw a figure from the CSV a command wrote (restyle without recomputing).
+    Plot(commands::plot::PlotArgs),
+}
+
+/// How figures are sized and written; shared by every command that draws.
+#[derive(Debug, Clone, Args)]
+pub struct FigureArgs {
+    /// Figure width in mm (default: one journal column).
+    #[arg(long, value_name = "MM", default_value_t = 85.0)]
+    pub width_mm: f64,
+    /// Figure height in mm (default: the figure kind's own, grown for its title).
+    #[arg(long, value_name = "MM")]
+    pub height_mm: Option<f64>,
+    /// Factor on all text sizes (1: tick labels of 8 pt; at least 0.868, for 7 pt).
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    pub font_scale: f64,
+    /// Draw no title or subtitle (they stay in the files' metadata).
+    #[arg(long)]
+    pub no_title: bool,
+    /// Files written for each figure: a comma-separated list of png, svg and pdf.
+    #[arg(long, value_name = "LIST", default_value = "png,svg,pdf")]
+    pub format: String,
+    /// Resolution of the PNG in dots per inch.
+    #[arg(long, value_name = "DPI", default_value_t = 300.0)]
+    pub dpi: f64,
+}
+
+impl FigureArgs {
+    /// The figure style, checked (an input error naming the option).
+    pub fn style(&self) -> Result<hopsim::plot::Style, CliError> {
+        let formats = self
+            .format
+            .parse()
+            .map_err(|e: String| CliError::input(anyhow::anyhow!("--format: {e}")))?;
+        let style = hopsim::plot::Style {
+            width_mm: self.width_mm,
+            height_mm: self.height_mm,
+            font_scale: self.font_scale,
+            titles: !self.no_title,
+            dpi: self.dpi,
+            formats,
+        };
+        style
+            .validate()
+            .map_err(|e| CliError::input(anyhow::anyhow!(e)))?;
+        Ok(style)
+    }
 }
 
 /// Parses a [`Choice`] by its names, and lists them (with their descriptions) as the
@@ -171,6 +218,12 @@ pub struct ReturnMapArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
+    /// Apex heights shown: `auto` (the fixed points and the cobweb, with a margin), `full`
+    /// (all of P_e) or A:B in m.
+    #[arg(long, value_name = "auto|full|A:B", default_value = "auto")]
+    pub zoom: String,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -214,6 +267,8 @@ pub struct StabilityArgs {
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -247,6 +302,8 @@ pub struct ValidityArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -260,6 +317,8 @@ pub struct PaperArgs {
     /// Write no plots (CSV and REPORT.md only).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -279,6 +338,12 @@ pub struct RunArgs {
     /// Write no plots.
     #[arg(long)]
     pub no_plots: bool,
+    /// Steps shown in trajectory.png and forces.png: A:B, from the apex before step A to the
+    /// apex after step B (default: all).
+    #[arg(long, value_name = "A:B")]
+    pub steps_window: Option<String>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 #[derive(Debug, Args)]
@@ -348,6 +413,7 @@ pub fn execute(cli: Cli) -> Result<(), CliError> {
         Command::Basin(a) => commands::basin::execute(&a),
         Command::Viability(a) => commands::viability::execute(&a),
         Command::Continuation(a) => commands::continuation::execute(&a),
+        Command::Plot(a) => commands::plot::execute(&a),
     }
 }
 

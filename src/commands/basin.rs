@@ -50,6 +50,8 @@ pub struct BasinArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figure: crate::cli::FigureArgs,
 }
 
 /// Default number of maps of each run.
@@ -135,6 +137,7 @@ struct Summary {
 }
 
 pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
@@ -203,7 +206,7 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&s, d, &m, &hs, &vs, &cells_out, &basin, a.steps);
-        plot::save(&Figure::Heat(fig), &dir.join(format!("basin_{d}")))
+        plot::save_styled(&Figure::Heat(fig), &dir.join(format!("basin_{d}")), &style)
             .map_err(CliError::runtime)?;
     }
 
@@ -383,6 +386,7 @@ fn figure(
         .with_color((255, 0, 0)),
     );
     HeatMap {
+        missing_label: String::new(),
         title: format!("Runs from start apexes, {d} dynamics ({steps} steps)"),
         subtitle: format!(
             "{}, K = {:.2}, alpha = {:.1} deg from vertical",

@@ -49,6 +49,8 @@ pub struct ContinuationArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figure: crate::cli::FigureArgs,
 }
 
 /// Columns of `continuation_<dynamics>.csv`.
@@ -143,6 +145,7 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
 
 /// Follows the branches, writes the CSVs and the diagram, prints the summary or the JSON.
 pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     check_range(a)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
@@ -236,7 +239,8 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
     }
     if s.plots && !a.no_plots {
         let fig = chart(&s, a, &results);
-        plot::save(&Figure::Lines(fig), &dir.join("continuation")).map_err(CliError::runtime)?;
+        plot::save_styled(&Figure::Lines(fig), &dir.join("continuation"), &style)
+            .map_err(CliError::runtime)?;
     }
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;
@@ -374,6 +378,8 @@ fn chart(s: &Scenario, a: &ContinuationArgs, results: &[(Dynamics, Continuation)
     lines.extend(markers);
     let start = s.start_apex();
     LineChart {
+        square: false,
+        min_y_half_span: None,
         title: "Fixed points of the apex map".into(),
         subtitle: format!(
             "{}, in {}; start apex height {:.2} m",

@@ -5,6 +5,7 @@ pub mod basin;
 pub mod continuation;
 pub mod fixed_points;
 pub mod paper;
+pub mod plot;
 pub mod return_map;
 pub mod run;
 pub mod solve;

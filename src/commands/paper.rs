@@ -66,6 +66,7 @@ pub fn to_plot(f: &PaperFigure) -> Figure {
 }
 
 pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     // A bad athletes file is reported before anything is created.
     let athletes = paper::AthleteFile::load(&a.athletes).map_err(CliError::input)?;
     super::prepare(&a.out)?;
@@ -76,7 +77,8 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
     let mut written = out.files;
     if !a.no_plots {
         for f in out.data.figures() {
-            let files = plot::save(&to_plot(&f), &a.out.join(&f.id)).map_err(CliError::runtime)?;
+            let files = plot::save_styled(&to_plot(&f), &a.out.join(&f.id), &style)
+                .map_err(CliError::runtime)?;
             written.extend(files);
         }
     }

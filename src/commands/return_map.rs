@@ -7,7 +7,7 @@ use crate::commands::{prepare, write};
 use anyhow::anyhow;
 use hopsim::apex::{cobweb, FixedPointOptions};
 use hopsim::export::{csv_records, json_bytes};
-use hopsim::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use hopsim::plot::{self, Figure, LineChart, Marker, Series};
 use hopsim::scenario::Scenario;
 use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
@@ -55,7 +55,7 @@ struct DynamicsSummary {
 }
 
 #[derive(Serialize)]
-struct Summary {
+pub(crate) struct Summary {
     scenario: String,
     #[serde(rename = "K")]
     k: f64,
@@ -170,7 +170,20 @@ fn rows(s: &Scenario, curves: &[Curve]) -> (Vec<MapRow>, Vec<CobwebRow>) {
     (map, web)
 }
 
+/// `return_map.json`: the summary with the physical stiffness and energy, which the figure
+/// states (so that `hopsim plot return_map.csv` can redraw it).
+#[derive(Serialize)]
+struct SummaryFile<'a> {
+    #[serde(flatten)]
+    summary: &'a Summary,
+    k_kn_per_m: f64,
+    alpha0_deg: f64,
+    system_energy_j: f64,
+}
+
 pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
+    let zoom: Zoom = a.zoom.parse().map_err(CliError::input)?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let steps = check_args(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
@@ -192,11 +205,31 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
     let csv = |rows: Result<Vec<u8>, _>| rows.map_err(CliError::runtime);
     write(&dir, "return_map.csv", &csv(csv_records(&map_rows))?)?;
     write(&dir, "cobweb.csv", &csv(csv_records(&web_rows))?)?;
-    if s.plots && !a.no_plots {
-        let fig = chart(&s, &m, &curves);
-        plot::save(&Figure::Lines(fig), &dir.join("return_map")).map_err(CliError::runtime)?;
-    }
     let summary = summarize(&s, &m, a.points, steps, &dir, &curves);
+    let file = SummaryFile {
+        summary: &summary,
+        k_kn_per_m: s.body.physical_stiffness(m.k) / 1000.0,
+        alpha0_deg: hopsim::model::alpha0_deg_from_vertical(m.alpha),
+        system_energy_j: m.energy * s.body.mass_kg * s.body.gravity_m_s2 * s.body.leg_length_m,
+    };
+    write(
+        &dir,
+        "return_map.json",
+        &json_bytes(&file).map_err(CliError::runtime)?,
+    )?;
+    if s.plots && !a.no_plots {
+        let meta = MapMeta {
+            scenario: s.name.clone(),
+            k_kn_per_m: file.k_kn_per_m,
+            alpha0_deg: file.alpha0_deg,
+            energy: m.energy,
+            energy_j: file.system_energy_j,
+        };
+        let data = map_data(&map_rows, &web_rows, &summary);
+        let fig = chart(&meta, &data, zoom);
+        plot::save_styled(&Figure::Lines(fig), &dir.join("return_map"), &style)
+            .map_err(CliError::runtime)?;
+    }
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
@@ -281,60 +314,185 @@ fn table(summary: &Summary, (lo, hi): (f64, f64), l0: f64) -> String {
     t
 }
 
-/// `P_e(y)` against `y` (m) with the diagonal, the fixed points and the cobweb.
-fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
-    let l0 = s.body.leg_length_m;
-    let mut series = Vec::new();
-    let (mut xmin, mut xmax) = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut extend = |x: f64| {
-        xmin = xmin.min(x);
-        xmax = xmax.max(x);
+/// What the return-map figure states beside the data.
+pub(crate) struct MapMeta {
+    pub scenario: String,
+    pub k_kn_per_m: f64,
+    pub alpha0_deg: f64,
+    /// Dimensionless apex energy e = E / (m g l0).
+    pub energy: f64,
+    pub energy_j: f64,
+}
+
+/// One dynamics' curve as the figure draws it (heights in m).
+pub(crate) struct MapCurve {
+    pub dynamics: Dynamics,
+    /// `(y, P_e(y))`, `None` where undefined.
+    pub points: Vec<(f64, Option<f64>)>,
+    /// Apex heights of the cobweb, start included.
+    pub cobweb: Vec<f64>,
+    /// `(height, stable)` of the fixed points.
+    pub fixed: Vec<(f64, bool)>,
+}
+
+/// The curves of `return_map.csv` and `cobweb.csv` rows, with the fixed points of the summary.
+fn map_data(map: &[MapRow], web: &[CobwebRow], summary: &Summary) -> Vec<MapCurve> {
+    summary
+        .results
+        .iter()
+        .filter_map(|r| {
+            let dynamics: Dynamics = r.dynamics.parse().ok()?;
+            Some(MapCurve {
+                dynamics,
+                points: map
+                    .iter()
+                    .filter(|m| m.dynamics == r.dynamics)
+                    .map(|m| (m.apex_height_m, m.next_apex_height_m))
+                    .collect(),
+                cobweb: web
+                    .iter()
+                    .filter(|w| w.dynamics == r.dynamics)
+                    .filter_map(|w| w.apex_height_m)
+                    .collect(),
+                fixed: r
+                    .fixed_points
+                    .iter()
+                    .map(|p| (p.apex_height_m, p.stable))
+                    .collect(),
+            })
+        })
+        .collect()
+}
+
+/// The apex heights a return-map figure shows (`--zoom`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Zoom {
+    /// The fixed points and the cobweb, with a margin.
+    Auto,
+    /// All of P_e.
+    Full,
+    /// From A to B (m).
+    Range(f64, f64),
+}
+
+impl std::str::FromStr for Zoom {
+    type Err = anyhow::Error;
+    fn from_str(s: &str) -> anyhow::Result<Zoom> {
+        let bad =
+            || anyhow!("--zoom: expected auto, full or A:B (apex heights in m, A < B), got '{s}'");
+        match s.trim() {
+            "auto" => Ok(Zoom::Auto),
+            "full" => Ok(Zoom::Full),
+            r => {
+                let (a, b) = r.split_once(':').ok_or_else(bad)?;
+                let a: f64 = a.trim().parse().map_err(|_| bad())?;
+                let b: f64 = b.trim().parse().map_err(|_| bad())?;
+                if !(a.is_finite() && b.is_finite() && a < b) {
+                    return Err(bad());
+                }
+                Ok(Zoom::Range(a, b))
+            }
+        }
+    }
+}
+
+/// The range of both axes for `zoom`: all defined points of P_e (and their images) for
+/// `Full`; the fixed points and the cobweb with a margin of 15 % of their span (at least 3 %
+/// of the full range) for `Auto`, or the full range when there are none.
+pub(crate) fn zoom_range(curves: &[MapCurve], zoom: Zoom) -> Option<(f64, f64)> {
+    let bounds = |vals: &mut dyn Iterator<Item = f64>| {
+        vals.filter(|v| v.is_finite())
+            .fold(None, |acc: Option<(f64, f64)>, v| {
+                Some(acc.map_or((v, v), |(a, b)| (a.min(v), b.max(v))))
+            })
     };
+    let full = bounds(&mut curves.iter().flat_map(|c| {
+        c.points
+            .iter()
+            .filter_map(|&(y, p)| p.map(|p| [y, p]))
+            .flatten()
+    }));
+    match zoom {
+        Zoom::Range(a, b) => Some((a, b)),
+        Zoom::Full => full,
+        Zoom::Auto => {
+            let near = bounds(
+                &mut curves
+                    .iter()
+                    .flat_map(|c| c.cobweb.iter().copied().chain(c.fixed.iter().map(|f| f.0))),
+            );
+            let Some((lo, hi)) = near else {
+                return full;
+            };
+            let full_span = full.map_or(hi - lo, |(a, b)| b - a);
+            let m = (0.15 * (hi - lo)).max(0.03 * full_span).max(1e-6);
+            let (mut a, mut b) = (lo - m, hi + m);
+            if let Some((fa, fb)) = full {
+                (a, b) = (a.max(fa - 0.03 * full_span), b.min(fb + 0.03 * full_span));
+            }
+            (a < b).then_some((a, b))
+        }
+    }
+}
+
+/// A colour darkened towards black by `f` (0 to 1).
+fn darker((r, g, b): (u8, u8, u8), f: f64) -> (u8, u8, u8) {
+    let d = |c: u8| (f64::from(c) * (1.0 - f)).round() as u8;
+    (d(r), d(g), d(b))
+}
+
+/// `P_e(y)` against `y` (m) with the diagonal, the fixed points and the cobweb, on square axes
+/// with equal scales over the `zoom` range.
+pub(crate) fn chart(meta: &MapMeta, curves: &[MapCurve], zoom: Zoom) -> LineChart {
+    let range = zoom_range(curves, zoom);
+    let many = curves.len() > 1;
+    let mut series = Vec::new();
+    if let Some((a, b)) = range.or(Some((0.0, 1.0))) {
+        let mut d = Series::dashed("next = y", vec![(a, a), (b, b)]).with_color((120, 120, 120));
+        d.width = 1;
+        series.push(d);
+    }
     let mut markers = Vec::new();
-    for c in curves {
+    for (i, c) in curves.iter().enumerate() {
         let color = dynamics_color(c.dynamics);
+        let name = |what: &str| {
+            if many {
+                format!("{what}, {}", c.dynamics)
+            } else {
+                what.to_string()
+            }
+        };
         // Pen up across the points where P_e is undefined.
         let mut pts = Vec::new();
-        for (y, p) in &c.points {
+        for &(y, p) in &c.points {
             match p {
-                Ok(n) => {
-                    extend(y * l0);
-                    pts.push((y * l0, n * l0));
-                }
-                Err(_) => {
+                Some(n) => pts.push((y, n)),
+                None => {
                     if pts.last().is_some_and(|p: &(f64, f64)| p.0.is_finite()) {
                         pts.push((f64::NAN, f64::NAN));
                     }
                 }
             }
         }
-        let label = format!("P_e, {}", c.dynamics);
-        series.push(Series::line(label, pts).with_color(color));
-        let web: Vec<(f64, f64)> = cobweb(&c.orbit.heights())
-            .into_iter()
-            .map(|(a, b)| (a * l0, b * l0))
-            .collect();
-        for p in &web {
-            extend(p.0);
-        }
+        series.push(Series::line(name("P_e"), pts).with_color(color));
         let mut w = Series::line(
-            format!(
-                "cobweb, {} ({} from the start apex)",
-                c.dynamics,
-                plural(c.orbit.apexes.len() - 1, "step")
-            ),
-            web,
+            name(&format!(
+                "cobweb ({})",
+                plural(c.cobweb.len().saturating_sub(1), "step")
+            )),
+            cobweb(&c.cobweb),
         )
-        .with_color(color);
+        .with_color(darker(color, 0.45));
         w.width = 1;
         series.push(w);
+        // Later dynamics get smaller markers, so that coinciding fixed points all show.
+        let width = if many { (4 - i as u32).max(1) } else { 3 };
         for (stable, marker) in [(true, Marker::FilledCircle), (false, Marker::HollowCircle)] {
             let pts: Vec<(f64, f64)> = c
                 .fixed
-                .fixed_points
                 .iter()
-                .filter(|p| p.stable == stable)
-                .map(|p| (p.apex_height_m, p.apex_height_m))
+                .filter(|p| p.1 == stable)
+                .map(|p| (p.0, p.0))
                 .collect();
             if !pts.is_empty() {
                 let label = if stable {
@@ -342,35 +500,27 @@ fn chart(s: &Scenario, m: &MapSetting, curves: &[Curve]) -> LineChart {
                 } else {
                     "unstable fixed point"
                 };
-                markers.push(Series::markers(label, pts, marker).with_color(color));
+                let mut m = Series::markers(label, pts, marker).with_color(darker(color, 0.2));
+                m.width = width;
+                markers.push(m);
             }
         }
-    }
-    if xmin < xmax {
-        series.insert(
-            0,
-            Series::dashed("diagonal (next = y)", vec![(xmin, xmin), (xmax, xmax)])
-                .with_color((127, 127, 127)),
-        );
     }
     series.extend(markers);
     LineChart {
         title: "Apex return map".into(),
         subtitle: format!(
-            "{}, k = {:.1} kN/m, alpha0 = {:.1} deg",
-            s.name,
-            s.body.physical_stiffness(m.k) / 1000.0,
-            hopsim::model::alpha0_deg_from_vertical(m.alpha)
+            "{}, k = {:.1} kN/m, alpha0 = {:.1} deg, energy {:.0} J (e = E/(m g l0) = {:.4})",
+            meta.scenario, meta.k_kn_per_m, meta.alpha0_deg, meta.energy_j, meta.energy
         ),
         x_label: "apex height y (m)".into(),
         y_label: "next apex height (m)".into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
         series,
-        vlines: Vec::new(),
-        x_range: None,
-        y_range: None,
-        equal_aspect: false,
+        x_range: range,
+        y_range: range,
+        equal_aspect: true,
+        square: true,
+        ..Default::default()
     }
 }
 

@@ -2,20 +2,27 @@
 
 use crate::cli::{CliError, RunArgs};
 use crate::commands::{prepare, write};
+use anyhow::anyhow;
 use hopsim::export::{csv_records, json_bytes};
-use hopsim::plot::{self, Figure, LineChart, Marker, Series};
-use hopsim::report::{RunSummary, SampleSi};
+use hopsim::plot::{self, Figure, LineChart, Marker, Series, Style};
+use hopsim::report::RunSummary;
 use hopsim::scenario::Scenario;
 use hopsim::setting::{self, Outcome};
-use hopsim::sim::Phase;
 use std::path::PathBuf;
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
+    let window = a
+        .steps_window
+        .as_deref()
+        .map(|w| parse_window(w).map_err(CliError::input))
+        .transpose()?;
     let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let dir: PathBuf = a.out.join(&scenario.name);
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;
     let out = setting::simulate(scenario, a.dynamics).map_err(CliError::input)?;
+    let plots = plots.then_some((&style, window));
     write_outputs(&out, &dir, plots)?;
     if a.json {
         let bytes = json_bytes(&out.summary).map_err(CliError::runtime)?;
@@ -63,7 +70,11 @@ pub fn table(s: &RunSummary) -> String {
     t
 }
 
-fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<(), CliError> {
+fn write_outputs(
+    out: &Outcome,
+    dir: &std::path::Path,
+    plots: Option<(&Style, Option<(usize, usize)>)>,
+) -> Result<(), CliError> {
     let s = &out.summary;
     write(
         dir,
@@ -81,96 +92,221 @@ fn write_outputs(out: &Outcome, dir: &std::path::Path, plots: bool) -> Result<()
         "summary.json",
         &json_bytes(s).map_err(CliError::runtime)?,
     )?;
-    if plots {
-        for (name, fig) in figures(out, &samples) {
-            plot::save(&fig, &dir.join(name)).map_err(CliError::runtime)?;
+    if let Some((style, window)) = plots {
+        let meta = RunMeta {
+            setting: setting(&s.scenario, &s.dynamics.to_string(), s.k, s.alpha0_deg),
+            start_apex_height_m: s.start_apex_height_m,
+        };
+        let data = RunData {
+            t: samples.iter().map(|p| p.t_s).collect(),
+            x: samples.iter().map(|p| p.x_m).collect(),
+            y: samples.iter().map(|p| p.y_m).collect(),
+            stance: samples.iter().map(|p| p.phase == "stance").collect(),
+            leg_force: samples.iter().map(|p| p.leg_force_n).collect(),
+            grf_x: samples.iter().map(|p| p.grf_x_n).collect(),
+            grf_y: samples.iter().map(|p| p.grf_y_n).collect(),
+        };
+        let steps: Vec<StepPoint> = s
+            .steps
+            .iter()
+            .map(|st| StepPoint {
+                step: st.step,
+                apex_height_m: st.apex_height_m,
+                apex_time_s: Some(st.apex_time_s),
+            })
+            .collect();
+        let t = time_window(window, &steps).map_err(CliError::input)?;
+        let mut figs = path_figures(&meta, &data, t);
+        figs.push(("apex", apex_figure(&meta, &steps)));
+        for (name, fig) in figs {
+            plot::save_styled(&fig, &dir.join(name), style).map_err(CliError::runtime)?;
         }
     }
     Ok(())
 }
 
-/// Splits samples into pen-up separated polylines per phase (NaN points lift the pen).
+/// The setting line of the run figures.
+pub(crate) fn setting(scenario: &str, dynamics: &str, k: f64, alpha0_deg: f64) -> String {
+    format!(
+        "{scenario}, {dynamics} dynamics, K = {k:.2}, alpha0 = {alpha0_deg:.1} deg from horizontal"
+    )
+}
+
+/// What the run figures show beside the data: the setting and the start apex.
+pub(crate) struct RunMeta {
+    pub setting: String,
+    pub start_apex_height_m: f64,
+}
+
+/// The columns of `trajectory.csv` that the figures draw.
+#[derive(Default)]
+pub(crate) struct RunData {
+    pub t: Vec<f64>,
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub stance: Vec<bool>,
+    pub leg_force: Vec<f64>,
+    pub grf_x: Vec<f64>,
+    pub grf_y: Vec<f64>,
+}
+
+/// A row of `steps.csv` as the figures use it.
+pub(crate) struct StepPoint {
+    pub step: usize,
+    pub apex_height_m: f64,
+    pub apex_time_s: Option<f64>,
+}
+
+/// Parses `--steps-window A:B` (steps counted from 1, A <= B).
+pub(crate) fn parse_window(w: &str) -> anyhow::Result<(usize, usize)> {
+    let bad = || {
+        anyhow!("--steps-window: expected A:B with whole step numbers 1 <= A <= B (e.g. 3:5), got '{w}'")
+    };
+    let (a, b) = w.split_once(':').ok_or_else(bad)?;
+    let a: usize = a.trim().parse().map_err(|_| bad())?;
+    let b: usize = b.trim().parse().map_err(|_| bad())?;
+    if a == 0 || b < a {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// The time span of steps A..=B: from the apex before step A (the start for A = 1) to the apex
+/// after step B (the end of the run if it has none). `None` for no window.
+pub(crate) fn time_window(
+    window: Option<(usize, usize)>,
+    steps: &[StepPoint],
+) -> anyhow::Result<Option<(f64, f64)>> {
+    let Some((a, b)) = window else {
+        return Ok(None);
+    };
+    if a > steps.len() {
+        return Err(anyhow!(
+            "--steps-window {a}:{b}: the run has {} steps",
+            steps.len()
+        ));
+    }
+    let apex = |n: usize| {
+        steps
+            .iter()
+            .find(|s| s.step == n)
+            .and_then(|s| s.apex_time_s)
+    };
+    let t0 = if a <= 1 {
+        0.0
+    } else {
+        apex(a - 1).unwrap_or(0.0)
+    };
+    let t1 = apex(b).unwrap_or(f64::INFINITY);
+    Ok(Some((t0, t1)))
+}
+
+/// The samples of one phase as pen-up separated polylines (NaN points lift the pen), each
+/// piece starting at the last sample of the other phase so that the path has no gap.
 fn phase_polyline(
-    samples: &[SampleSi],
-    phase: Phase,
-    f: impl Fn(&SampleSi) -> (f64, f64),
+    d: &RunData,
+    keep: &[bool],
+    stance: bool,
+    xs: &[f64],
+    ys: &[f64],
 ) -> Vec<(f64, f64)> {
     let mut pts = Vec::new();
     let mut prev_in = false;
-    for (i, p) in samples.iter().enumerate() {
-        let inside = p.phase == phase.name();
-        if inside {
-            if !prev_in && i > 0 {
+    for i in 0..xs.len() {
+        if !keep[i] {
+            if prev_in {
                 pts.push((f64::NAN, f64::NAN));
-                // Start at the last sample of the other phase so the path has no gap.
-                pts.push(f(&samples[i - 1]));
             }
-            pts.push(f(p));
+            prev_in = false;
+            continue;
+        }
+        let inside = d.stance[i] == stance;
+        if inside {
+            if !prev_in && i > 0 && keep[i - 1] {
+                pts.push((f64::NAN, f64::NAN));
+                pts.push((xs[i - 1], ys[i - 1]));
+            }
+            pts.push((xs[i], ys[i]));
         } else if prev_in {
-            pts.push(f(p));
+            pts.push((xs[i], ys[i]));
         }
         prev_in = inside;
     }
     pts
 }
 
-fn figures(out: &Outcome, samples: &[SampleSi]) -> Vec<(&'static str, Figure)> {
-    let s = &out.summary;
-    // Short titles; the setting goes into the subtitle.
-    let setting = format!(
-        "{}, {} dynamics, K = {:.2}, alpha0 = {:.1} deg from horizontal",
-        s.scenario, s.dynamics, s.k, s.alpha0_deg
-    );
-    let xy = |p: &SampleSi| (p.x_m, p.y_m);
-    let flight = Series::line("flight", phase_polyline(samples, Phase::Flight, xy))
+/// `trajectory` and `forces` of a run, over the time window `t` (all of it for `None`).
+pub(crate) fn path_figures(
+    meta: &RunMeta,
+    d: &RunData,
+    t: Option<(f64, f64)>,
+) -> Vec<(&'static str, Figure)> {
+    let keep: Vec<bool> =
+        d.t.iter()
+            .map(|&ti| t.is_none_or(|(a, b)| ti >= a - 1e-12 && ti <= b + 1e-12))
+            .collect();
+    let subtitle = match t {
+        Some((a, b)) if b.is_finite() => format!("{}; t = {a:.3} to {b:.3} s", meta.setting),
+        Some((a, _)) => format!("{}; from t = {a:.3} s", meta.setting),
+        None => meta.setting.clone(),
+    };
+    let flight = Series::line("flight", phase_polyline(d, &keep, false, &d.x, &d.y))
         .with_color((31, 119, 180));
-    let mut stance = Series::line("stance", phase_polyline(samples, Phase::Stance, xy))
+    let stance = Series::line("stance", phase_polyline(d, &keep, true, &d.x, &d.y))
         .with_color((214, 39, 40));
-    stance.width = 3;
     let trajectory = LineChart {
         title: "Centre-of-mass path".into(),
-        subtitle: setting.clone(),
+        subtitle: subtitle.clone(),
         x_label: "forward position x (m)".into(),
         y_label: "height y (m)".into(),
         series: vec![flight, stance],
         ..Default::default()
     };
+    let pick = |v: &[f64]| -> Vec<(f64, f64)> {
+        (0..d.t.len())
+            .filter(|&i| keep[i])
+            .map(|i| (d.t[i], v[i]))
+            .collect()
+    };
+    // The vertical force wide and light underneath, the leg force (nearly equal to it) as a
+    // narrower dark dashed line on top, so that both show.
+    let mut vertical = Series::line("vertical", pick(&d.grf_y)).with_color((158, 202, 225));
+    vertical.width = 5;
+    let mut leg =
+        Series::dashed("leg force (along the leg)", pick(&d.leg_force)).with_color((8, 48, 107));
+    leg.width = 2;
+    let mut horizontal =
+        Series::line("horizontal (positive forward)", pick(&d.grf_x)).with_color((230, 85, 13));
+    horizontal.width = 2;
     let forces = LineChart {
         title: "Ground reaction force".into(),
-        subtitle: setting.clone(),
+        subtitle,
         x_label: "time t (s)".into(),
-        y_label: "ground reaction force (N)".into(),
-        series: vec![
-            Series::line(
-                "leg force",
-                samples.iter().map(|p| (p.t_s, p.leg_force_n)).collect(),
-            ),
-            Series::line(
-                "vertical",
-                samples.iter().map(|p| (p.t_s, p.grf_y_n)).collect(),
-            ),
-            Series::dashed(
-                "horizontal (positive forward)",
-                samples.iter().map(|p| (p.t_s, p.grf_x_n)).collect(),
-            ),
-        ],
-        ..Default::default()
-    };
-    let mut apex_pts = vec![(0.0, s.start_apex_height_m)];
-    apex_pts.extend(s.steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
-    let mut apex_series = Series::line("apex height", apex_pts);
-    apex_series.marker = Marker::FilledCircle;
-    let apex = LineChart {
-        title: "Apex height per step".into(),
-        subtitle: setting,
-        x_label: "step (0 = start)".into(),
-        y_label: "apex height (m)".into(),
-        series: vec![apex_series],
+        y_label: "force (N)".into(),
+        series: vec![vertical, horizontal, leg],
         ..Default::default()
     };
     vec![
         ("trajectory", Figure::Lines(trajectory)),
         ("forces", Figure::Lines(forces)),
-        ("apex", Figure::Lines(apex)),
     ]
+}
+
+/// `apex`: the apex height of every step, the start apex as step 0.
+pub(crate) fn apex_figure(meta: &RunMeta, steps: &[StepPoint]) -> Figure {
+    let mut apex_pts = vec![(0.0, meta.start_apex_height_m)];
+    apex_pts.extend(steps.iter().map(|st| (st.step as f64, st.apex_height_m)));
+    let mut apex_series = Series::line("apex height", apex_pts);
+    apex_series.marker = Marker::FilledCircle;
+    apex_series.width = 1;
+    Figure::Lines(LineChart {
+        title: "Apex height per step".into(),
+        subtitle: meta.setting.clone(),
+        x_label: "step (0 = start)".into(),
+        y_label: "apex height (m)".into(),
+        series: vec![apex_series],
+        // a periodic gait: +-1 mm at least around its constant apex
+        min_y_half_span: Some(1e-3),
+        ..Default::default()
+    })
 }

@@ -269,6 +269,7 @@ impl Progress for Bar {
 }
 
 pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let grid = resolve_grid(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
@@ -297,13 +298,17 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         )?;
         if plots {
             let fig = heat_maps(&s, &axes, *d, r, &measure);
-            plot::save(&Figure::Heats(fig), &dir.join(format!("stability_{d}")))
-                .map_err(CliError::runtime)?;
+            plot::save_styled(
+                &Figure::Heats(fig),
+                &dir.join(format!("stability_{d}")),
+                &style,
+            )
+            .map_err(CliError::runtime)?;
         }
     }
     if plots && results.len() > 1 {
         let fig = compare(&s, &axes, &results, &measure);
-        plot::save(&Figure::Lines(fig), &dir.join("stability_compare"))
+        plot::save_styled(&Figure::Lines(fig), &dir.join("stability_compare"), &style)
             .map_err(CliError::runtime)?;
     }
 
@@ -440,6 +445,15 @@ pub(crate) fn setting(s: &Scenario) -> String {
     )
 }
 
+/// What a grey cell of the steps map means: no run could be made there.
+pub(crate) const MISSING_RUN: &str = "no run (setting not computable)";
+/// What a grey cell of the fixed-point and basin maps means.
+pub(crate) const MISSING_FIXED_POINT: &str = "no stable fixed point";
+/// What a grey cell of the speed maps means.
+pub(crate) const MISSING_SPEED: &str = "no stable speed in the range";
+/// What a grey cell of the full-state map means.
+pub(crate) const MISSING_FULL_STATE: &str = "no stable full-state fixed point";
+
 /// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
 /// the stable region's outline on each.
 fn heat_maps(
@@ -453,13 +467,13 @@ fn heat_maps(
     let max_steps = measure.steps.max_steps;
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
     let region = match measure.criterion {
-        Criterion::Steps => format!("stable region (survived {max_steps} steps)"),
-        Criterion::Basin => "stable region (start apex in the basin)".to_string(),
-        Criterion::MinSpeed => "stable region (a stable speed in the range)".to_string(),
-        Criterion::FullState => "stable region (stable full-state fixed point)".to_string(),
-        _ => "stable region (stable fixed point)".to_string(),
+        Criterion::Steps => format!("stable: survived {max_steps} steps"),
+        Criterion::Basin => "stable: start apex in the basin".to_string(),
+        Criterion::MinSpeed => "stable: a stable speed in range".to_string(),
+        Criterion::FullState => "stable: full-state fixed point".to_string(),
+        _ => "stable: a stable fixed point".to_string(),
     };
-    let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
+    let overlay = Series::outline_with_halo(region, &outline).to_vec();
     let base = HeatMap {
         x_label: axes.x_label().into(),
         y_label: axes.y_label().into(),
@@ -479,6 +493,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "steps survived".into(),
             value_range: Some((0.0, max_steps as f64)),
+            missing_label: MISSING_RUN.into(),
             ..base.clone()
         });
     }
@@ -492,6 +507,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FIXED_POINT.into(),
             ..base.clone()
         });
     }
@@ -510,6 +526,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "basin width / admissible range of apex heights".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FIXED_POINT.into(),
             ..base.clone()
         });
     }
@@ -538,6 +555,7 @@ fn heat_maps(
                 values,
                 colorbar_label: label.into(),
                 value_range: Some((lo, hi)),
+                missing_label: MISSING_SPEED.into(),
                 ..base.clone()
             });
         }
@@ -558,6 +576,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "largest |eigenvalue| (the neutral one aside)".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FULL_STATE.into(),
             ..base.clone()
         });
     }
@@ -602,6 +621,8 @@ fn compare(
         })
         .collect();
     LineChart {
+        square: false,
+        min_y_half_span: None,
         title: "Stable regions by dynamics".into(),
         subtitle: setting(s),
         x_label: axes.x_label().into(),

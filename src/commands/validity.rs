@@ -122,6 +122,7 @@ struct Summary {
 type Swept = SweepResult<ValidityOutput>;
 
 pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let dynamics = resolve_dynamics(a.dynamics)?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let grid = resolve_grid(a, &s)?;
@@ -149,8 +150,12 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
         )?;
         if plots {
             let fig = heat_maps(&s, &axes, *d, r);
-            plot::save(&Figure::Heats(fig), &dir.join(format!("validity_{d}")))
-                .map_err(CliError::runtime)?;
+            plot::save_styled(
+                &Figure::Heats(fig),
+                &dir.join(format!("validity_{d}")),
+                &style,
+            )
+            .map_err(CliError::runtime)?;
         }
     }
 
@@ -343,22 +348,20 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
         .map(|c| c.output.numerical.is_some())
         .collect();
     let model: Vec<bool> = r.cells.iter().map(|c| c.output.model.is_some()).collect();
-    let mut overlay = vec![
-        Series::segments(
-            "numerical stable region",
-            &mask_outline(&axes.k_axis, &axes.a_axis, &numerical),
+    let mut overlay = Series::outline_with_halo(
+        "numerical stable region",
+        &mask_outline(&axes.k_axis, &axes.a_axis, &numerical),
+    )
+    .to_vec();
+    overlay.extend([{
+        let mut o = Series::segments(
+            format!("{d} stable region"),
+            &mask_outline(&axes.k_axis, &axes.a_axis, &model),
         )
-        .with_color((255, 255, 255)),
-        {
-            let mut o = Series::segments(
-                format!("{d} stable region"),
-                &mask_outline(&axes.k_axis, &axes.a_axis, &model),
-            )
-            .with_color(dynamics_color(d));
-            o.width = 2;
-            o
-        },
-    ];
+        .with_color(dynamics_color(d));
+        o.width = 2;
+        o
+    }]);
     overlay.extend(paper_lines(s, axes, s.start_apex()));
     let base = HeatMap {
         x_label: axes.x_label().into(),
@@ -388,18 +391,21 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
             title: "largest relative error of P_e over the admissible range".into(),
             values: log(&|o| o.map.max_rel_err),
             colorbar_label: "log10 max |P~(y) - P(y)| / P(y)".into(),
+            missing_label: "P_e not comparable (undefined for one)".into(),
             ..base.clone()
         },
         HeatMap {
             title: fp_title("height"),
             values: log(&|o| o.fixed_point_err().map(|e| e * l0)),
             colorbar_label: "log10 |y~* - y*| (m)".into(),
+            missing_label: "no stable fixed point for one or both".into(),
             ..base.clone()
         },
         HeatMap {
             title: fp_title("slope"),
             values: log(&|o| o.slope_err()),
             colorbar_label: "log10 |P~'(y~*) - P'(y*)|".into(),
+            missing_label: "no stable fixed point for one or both".into(),
             ..base
         },
     ];

@@ -42,6 +42,8 @@ pub struct ViabilityArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figure: crate::cli::FigureArgs,
 }
 
 #[derive(Serialize)]
@@ -113,6 +115,7 @@ fn resolve(a: &ViabilityArgs, s: &Scenario) -> Result<ViabilitySpec, CliError> {
 }
 
 pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let spec = resolve(a, &s)?;
     let d = s.dynamics;
@@ -150,7 +153,8 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&s, &m, &v, &alpha_deg, start_s);
-        plot::save(&Figure::Heat(fig), &dir.join("viability")).map_err(CliError::runtime)?;
+        plot::save_styled(&Figure::Heat(fig), &dir.join("viability"), &style)
+            .map_err(CliError::runtime)?;
     }
 
     let k = &v.kernel;
@@ -284,6 +288,7 @@ fn figure(s: &Scenario, m: &MapSetting, v: &Viability, alpha_deg: &[f64], start_
         .with_color((255, 0, 0)),
     );
     HeatMap {
+        missing_label: String::new(),
         title: format!("Viable set, {} failure set", v.failure_set),
         subtitle: format!(
             "{}, {} dynamics, K = {:.2}, energy e = {:.4} (m g l0)",

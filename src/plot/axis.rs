@@ -364,6 +364,27 @@ pub(crate) fn resolve_range(
     }
 }
 
+/// The range shown for a series whose values `lo..=hi` are constant up to float noise (a
+/// spread of at most a millionth of their magnitude): centred on them, with a half-height of
+/// 1 % of the value or `floor`, whichever is larger (±1 around zero with no floor). `None` for
+/// a series that really varies, or for no values.
+pub(crate) fn near_constant_range(lo: f64, hi: f64, floor: f64) -> Option<(f64, f64)> {
+    if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+        return None;
+    }
+    let mag = lo.abs().max(hi.abs());
+    if hi - lo > 1e-6 * mag {
+        return None;
+    }
+    let c = lo + (hi - lo) / 2.0;
+    let mut half = (0.01 * c.abs()).max(if floor.is_finite() { floor } else { 0.0 });
+    if half <= 0.0 {
+        half = 1.0;
+    }
+    let (a, b) = (c - half, c + half);
+    (a < b && a.is_finite() && b.is_finite()).then_some((a, b))
+}
+
 fn pad_degenerate(v: f64, log: bool) -> (f64, f64) {
     if log {
         (v / 2.0, v * 2.0)
@@ -554,6 +575,34 @@ mod tests {
         // unusable given range for a log axis falls back to the data
         let (a, _) = resolve_range([5.0, 50.0].into_iter(), Scale::Log, Some((-1.0, 10.0)));
         assert!(a > 0.0);
+    }
+
+    #[test]
+    fn a_constant_series_gets_a_sensible_range_and_plain_ticks() {
+        // an apex height repeated with 1e-11 m of float noise
+        let (lo, hi) = (0.9405270671946185, 0.9405270671946185 + 1.3e-11);
+        let (a, b) = near_constant_range(lo, hi, 1e-3).unwrap();
+        assert!((a - (lo - 0.009405270671946185)).abs() < 1e-12, "{a}");
+        assert!((b - (lo + 0.009405270671946185)).abs() < 1e-12, "{b}");
+        let ax = Axis::new(a, b, false, 5);
+        for &t in ax.major_ticks() {
+            let label = ax.format(t);
+            assert!(label.len() <= 5, "{label}");
+        }
+        // the floor wins for a small value: 0.05 m +- 1 mm
+        let (a, b) = near_constant_range(0.05, 0.05, 1e-3).unwrap();
+        assert!(
+            (a - 0.049).abs() < 1e-15 && (b - 0.051).abs() < 1e-15,
+            "{a} {b}"
+        );
+        // zero without a floor: +-1
+        assert_eq!(near_constant_range(0.0, 0.0, 0.0), Some((-1.0, 1.0)));
+        // a series that varies (1e-5 relative) is left alone, as is no data
+        assert_eq!(near_constant_range(1.0, 1.00001, 1e-3), None);
+        assert_eq!(
+            near_constant_range(f64::INFINITY, f64::NEG_INFINITY, 1e-3),
+            None
+        );
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! and axis descriptions, over our [`Axis`]), clipped series and reference lines registered for
 //! plotters' legend box, and the choice of the plot corner the legend covers least data in.
 
+use std::cell::Cell;
 use std::ops::Add;
 
 use plotters::chart::SeriesAnno;
@@ -23,14 +24,15 @@ type Px = (i32, i32);
 /// A chart on our axes.
 pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 
-// Font sizes are plotters sizes: the SVG gets `font-size` = size / 1.24, so 20 gives the
-// 16 px minimum asked for tick labels and legend text.
+// Font sizes are plotters sizes in design units: the SVG gets `font-size` = size / 1.24, and
+// a design unit is half a point at font scale 1, so tick labels (20) are 8 pt, legend text
+// (18) 7.3 pt, axis descriptions (22) 8.9 pt.
 /// Font size of axis descriptions.
-pub(crate) const AXIS_LABEL_SIZE: u32 = 24;
+pub(crate) const AXIS_LABEL_SIZE: u32 = 22;
 /// Font size of tick labels.
 pub(crate) const TICK_SIZE: u32 = 20;
 /// Font size of legend labels.
-pub(crate) const LEGEND_SIZE: u32 = 20;
+pub(crate) const LEGEND_SIZE: u32 = 18;
 
 /// Font sizes of a header: bold title, regular subtitle.
 #[derive(Clone, Copy, Debug)]
@@ -41,13 +43,13 @@ pub(crate) struct HeaderStyle {
 
 /// The header of a whole figure.
 pub(crate) const FIGURE_HEADER: HeaderStyle = HeaderStyle {
-    title: 32,
-    subtitle: 22,
+    title: 28,
+    subtitle: 20,
 };
 /// The header of one panel (or one map) inside a figure.
 pub(crate) const PANEL_HEADER: HeaderStyle = HeaderStyle {
-    title: 26,
-    subtitle: 20,
+    title: 23,
+    subtitle: 19,
 };
 
 /// Margins of a figure around its content, in pixels: `(top, sides and bottom)`.
@@ -79,18 +81,60 @@ const VLINE_COLORS: [RGBColor; 4] = [
     RGBColor(23, 190, 207),
 ];
 
+thread_local! {
+    /// Pixels per design unit of the figure being laid out (see [`with_scale`]).
+    static SCALE: Cell<f64> = const { Cell::new(1.0) };
+}
+
+/// Runs `f` with `scale` pixels per design unit. Every size in this layer (fonts, margins,
+/// strokes, markers, label areas) is given in design units, a design unit being half a point
+/// at font scale 1: [`sc`] turns it into pixels of the figure being drawn.
+pub(crate) fn with_scale<T>(scale: f64, f: impl FnOnce() -> T) -> T {
+    struct Restore(f64);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            SCALE.with(|s| s.set(self.0));
+        }
+    }
+    let _restore = Restore(SCALE.with(|s| s.replace(scale)));
+    f()
+}
+
+/// Pixels per design unit of the figure being laid out.
+pub(crate) fn scale() -> f64 {
+    SCALE.with(Cell::get)
+}
+
+/// A size in design units as pixels (rounded, at least 1 for a non-zero size).
+pub(crate) fn sc(v: u32) -> u32 {
+    if v == 0 {
+        return 0;
+    }
+    ((f64::from(v) * scale()).round() as u32).max(1)
+}
+
+/// A signed size in design units as pixels.
+pub(crate) fn sci(v: i32) -> i32 {
+    (f64::from(v) * scale()).round() as i32
+}
+
 /// A drawing error as the message of a [`DResult`].
 pub(crate) fn de<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
 
 /// Regular text of plotters size `size`.
+/// (`size` in design units.)
 pub(crate) fn font(size: u32) -> TextStyle<'static> {
-    (FAMILY, size).into_font().color(&BLACK)
+    (FAMILY, f64::from(size) * scale())
+        .into_font()
+        .color(&BLACK)
 }
 
 fn bold_font(size: u32) -> TextStyle<'static> {
-    (FAMILY, size, FontStyle::Bold).into_font().color(&BLACK)
+    (FAMILY, f64::from(size) * scale(), FontStyle::Bold)
+        .into_font()
+        .color(&BLACK)
 }
 
 /// Size in pixels of `text` in `style`, as the backends lay it out (0 if the font is missing).
@@ -134,7 +178,7 @@ fn header_lines(
     style: HeaderStyle,
 ) -> Vec<(String, TextStyle<'static>)> {
     super::font::ensure_registered();
-    let max_w = width.saturating_sub(2 * HEADER_PAD).max(1);
+    let max_w = width.saturating_sub(2 * sc(HEADER_PAD)).max(1);
     let mut out = Vec::new();
     for (text, st) in [
         (title, bold_font(style.title)),
@@ -167,7 +211,7 @@ pub(crate) fn header_height(title: &str, subtitle: &str, width: u32, style: Head
         .iter()
         .map(|(t, st)| titled_height(st, t))
         .sum::<u32>()
-        + HEADER_GAP
+        + sc(HEADER_GAP)
 }
 
 /// Draws the title and subtitle lines (if any) at the top of `area`, centred, with plotters'
@@ -186,7 +230,7 @@ pub(crate) fn draw_header<DB: DrawingBackend>(
     for (text, st) in &lines {
         rest = rest.titled(text, st.clone()).map_err(de)?;
     }
-    Ok(rest.margin(HEADER_GAP, 0, 0, 0))
+    Ok(rest.margin(sc(HEADER_GAP), 0, 0, 0))
 }
 
 /// Margins of a chart inside its area: `(top, right, bottom, left)`. The right margin leaves
@@ -215,10 +259,45 @@ impl LabelAreas {
             .max()
             .unwrap_or(0);
         LabelAreas {
-            x: if x_desc { 72 } else { 40 },
-            y: tick_w + 22 + if y_desc { 38 } else { 0 },
+            x: sc(if x_desc { 64 } else { 36 }),
+            y: tick_w + sc(18) + if y_desc { sc(34) } else { 0 },
         }
     }
+}
+
+/// Extra width of the y label area for a second line of the y axis description.
+const DESC_EXTRA_LINE: u32 = 24;
+
+impl LabelAreas {
+    /// Makes room for a second line of the y axis description `desc` if it is longer than
+    /// the plot in an area `area_h` pixels high is tall (see [`draw_mesh`]).
+    pub fn fit_y_desc(&mut self, desc: &str, area_h: u32) {
+        let (top, _, bottom, _) = CHART_MARGINS;
+        let plot_h = area_h.saturating_sub(self.x + sc(top) + sc(bottom));
+        if y_desc_lines(desc, plot_h).len() > 1 {
+            self.y += sc(DESC_EXTRA_LINE);
+        }
+    }
+}
+
+/// The y axis description `desc` in lines no longer than a plot `plot_h` pixels high (one
+/// line if it fits; at most two, the second one possibly longer).
+fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
+    let desc = desc.trim();
+    if desc.is_empty() {
+        return Vec::new();
+    }
+    let style = font(AXIS_LABEL_SIZE);
+    if text_size(&style, desc).0 <= plot_h {
+        return vec![desc.to_string()];
+    }
+    let words: Vec<&str> = desc.split_whitespace().collect();
+    // the most balanced split into two lines
+    (1..words.len())
+        .map(|i| (words[..i].join(" "), words[i..].join(" ")))
+        .min_by_key(|(a, b)| text_size(&style, a).0.max(text_size(&style, b).0))
+        .map(|(a, b)| vec![a, b])
+        .unwrap_or_else(|| vec![desc.to_string()])
 }
 
 /// Builds a chart on the axes `x` and `y` in `area`. Nothing is drawn yet, so a chart can be
@@ -230,11 +309,12 @@ pub(crate) fn build_chart<'a, DB: DrawingBackend>(
     y: Axis,
 ) -> DResult<Chart<'a, DB>> {
     let (top, right, bottom, left) = CHART_MARGINS;
+    Y_AREA.with(|c| c.set(Some(areas.y as i32)));
     ChartBuilder::on(area)
-        .margin_top(top)
-        .margin_right(right)
-        .margin_bottom(bottom)
-        .margin_left(left)
+        .margin_top(sc(top))
+        .margin_right(sc(right))
+        .margin_bottom(sc(bottom))
+        .margin_left(sc(left))
         .x_label_area_size(areas.x)
         .y_label_area_size(areas.y)
         .build_cartesian_2d(x, y)
@@ -264,6 +344,8 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
     x_desc: &str,
     y_desc: &str,
 ) -> DResult {
+    let plot_h = chart.plotting_area().dim_in_pixel().1;
+    let lines = y_desc_lines(y_desc, plot_h);
     let mut mesh = chart.configure_mesh();
     mesh.x_labels(50)
         .y_labels(50)
@@ -271,14 +353,53 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
         .axis_desc_style(font(AXIS_LABEL_SIZE))
         .bold_line_style(RGBColor(214, 214, 214))
         .light_line_style(RGBColor(240, 240, 240))
-        .axis_style(BLACK.stroke_width(1));
+        .axis_style(BLACK.stroke_width(sc(1)))
+        .set_all_tick_mark_size(sc(5))
+        .x_label_offset(0)
+        .bold_line_style(RGBColor(214, 214, 214).stroke_width(sc(1).div_ceil(2)))
+        .light_line_style(RGBColor(240, 240, 240).stroke_width(sc(1).div_ceil(2)));
     if !x_desc.trim().is_empty() {
         mesh.x_desc(x_desc.trim());
     }
-    if !y_desc.trim().is_empty() {
+    if lines.len() == 1 {
         mesh.y_desc(y_desc.trim());
     }
-    mesh.draw().map_err(de)
+    mesh.draw().map_err(de)?;
+    if lines.len() > 1 {
+        // two rotated lines at the left edge of the label area, centred on the plot
+        let ((x0, _), (y0, y1)) = {
+            let (xr, yr) = chart.plotting_area().get_pixel_range();
+            ((xr.start, xr.end), (yr.start, yr.end))
+        };
+        let area_left = x0 - chart_y_area(chart);
+        let style = font(AXIS_LABEL_SIZE)
+            .transform(plotters::style::FontTransform::Rotate270)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ));
+        let line_h = sc(DESC_EXTRA_LINE) as i32;
+        let root = chart.plotting_area().strip_coord_spec();
+        let (bx, by) = root.get_base_pixel();
+        for (i, line) in lines.iter().enumerate() {
+            let x = area_left + sci(2) + i as i32 * line_h;
+            root.draw_text(line, &style, (x - bx, (y0 + y1) / 2 - by))
+                .map_err(de)?;
+        }
+    }
+    Ok(())
+}
+
+/// Width of the y label area of `chart` (the plot's left edge minus the chart's left margin).
+fn chart_y_area<'a, DB: DrawingBackend + 'a>(chart: &Chart<'a, DB>) -> i32 {
+    Y_AREA
+        .with(Cell::get)
+        .unwrap_or_else(|| chart.plotting_area().get_pixel_range().0.start)
+}
+
+thread_local! {
+    /// The y label area width of the chart being built (set by [`build_chart`]).
+    static Y_AREA: Cell<Option<i32>> = const { Cell::new(None) };
 }
 
 /// The two axes of a chart.
@@ -290,7 +411,7 @@ fn axes<'c, 'a, DB: DrawingBackend + 'a>(chart: &'c Chart<'a, DB>) -> (&'c Axis,
 /// Draws the frame rectangle around the plot (after the data, so it stays on top).
 pub(crate) fn draw_border<'a, DB: DrawingBackend + 'a>(chart: &Chart<'a, DB>) -> DResult {
     let (x, y) = axes(chart);
-    let frame = Rectangle::new([(x.lo, y.hi), (x.hi, y.lo)], BLACK.stroke_width(1));
+    let frame = Rectangle::new([(x.lo, y.hi), (x.hi, y.lo)], BLACK.stroke_width(sc(1)));
     chart.plotting_area().draw(&frame).map_err(de)
 }
 
@@ -315,12 +436,12 @@ pub(crate) fn series_colors(series: &[Series], cycle: &[(u8, u8, u8)]) -> Vec<RG
 }
 
 fn marker_radius(width: u32) -> i32 {
-    (3 + width as i32).clamp(4, 12)
+    sci((3 + width as i32).clamp(4, 12))
 }
 
 /// Dash and gap lengths of a dashed line of width `width`.
-fn dash_pattern(width: u32) -> (i32, i32) {
-    (8 + 2 * width as i32, 4 + 2 * width as i32)
+fn dash_pattern(width: u32) -> (u32, u32) {
+    (sc(8 + 2 * width), sc(4 + 2 * width))
 }
 
 /// Width of the line sample in the legend.
@@ -336,8 +457,9 @@ fn set_legend_key<'a, DB: DrawingBackend + 'a>(
     color: RGBColor,
     width: u32,
 ) {
-    let style = color.stroke_width(width.max(1));
-    let ends = || vec![(0, 0), (LEGEND_KEY_W, 0)];
+    let style = color.stroke_width(sc(width.max(1)));
+    let key_w = sci(LEGEND_KEY_W);
+    let ends = move || vec![(0, 0), (key_w, 0)];
     match line {
         LineStyle::None if marker != Marker::None => {
             with_marker(anno, EmptyElement::at, marker, color, width)
@@ -376,9 +498,9 @@ fn with_marker<'a, DB, L, F>(
     <L as Add<Circle<Px, i32>>>::Output: IntoDynElement<'a, DB, Px>,
     <L as Add<Cross<Px, i32>>>::Output: IntoDynElement<'a, DB, Px>,
 {
-    let at = (LEGEND_KEY_W / 2, 0);
+    let at = (sci(LEGEND_KEY_W) / 2, 0);
     let r = marker_radius(width);
-    let stroke = color.stroke_width(width.clamp(1, 4));
+    let stroke = color.stroke_width(sc(width.clamp(1, 4)));
     match marker {
         Marker::None => anno.legend(base),
         Marker::FilledCircle => anno.legend(move |p| base(p) + Circle::new(at, r, color.filled())),
@@ -396,7 +518,7 @@ fn draw_markers<'a, DB: DrawingBackend + 'a>(
     width: u32,
 ) -> DResult {
     let r = marker_radius(width);
-    let stroke = color.stroke_width(width.clamp(1, 4));
+    let stroke = color.stroke_width(sc(width.clamp(1, 4)));
     let pts = points.into_iter();
     match marker {
         Marker::None => return Ok(()),
@@ -419,7 +541,7 @@ pub(crate) fn draw_series<'a, DB: DrawingBackend + 'a>(
     let (x, y) = axes(chart);
     let pieces = visible_polylines(&s.points, x, y);
     let points = visible_points(&s.points, x, y);
-    let style = color.stroke_width(s.width.max(1));
+    let style = color.stroke_width(sc(s.width.max(1)));
     let anno = match s.line {
         LineStyle::Solid => {
             chart.draw_series(pieces.into_iter().map(|p| PathElement::new(p, style)))
@@ -441,6 +563,39 @@ pub(crate) fn draw_series<'a, DB: DrawingBackend + 'a>(
         set_legend_key(anno, s.line, s.marker, color, s.width);
     }
     draw_markers(chart, points, s.marker, color, s.width)
+}
+
+/// Draws the sample of series `s` (its line from `x0` to `x1` at height `y`, its marker in the
+/// middle) on `area`, e.g. for a key outside the plot.
+pub(crate) fn draw_sample<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    (x0, x1, y): (i32, i32, i32),
+    s: &Series,
+    color: RGBColor,
+) -> DResult {
+    let style = color.stroke_width(sc(s.width.max(1)));
+    let ends = vec![(x0, y), (x1, y)];
+    match s.line {
+        LineStyle::Solid => area.draw(&PathElement::new(ends, style)).map_err(de)?,
+        LineStyle::Dashed => {
+            let (dash, gap) = dash_pattern(s.width);
+            area.draw(&DashedPathElement::new(ends, dash, gap, style))
+                .map_err(de)?
+        }
+        LineStyle::None if s.marker == Marker::None => {
+            area.draw(&PathElement::new(ends, style)).map_err(de)?
+        }
+        LineStyle::None => {}
+    }
+    let at = ((x0 + x1) / 2, y);
+    let r = marker_radius(s.width);
+    let stroke = color.stroke_width(sc(s.width.clamp(1, 4)));
+    match s.marker {
+        Marker::None => Ok(()),
+        Marker::FilledCircle => area.draw(&Circle::new(at, r, color.filled())).map_err(de),
+        Marker::HollowCircle => area.draw(&Circle::new(at, r, stroke)).map_err(de),
+        Marker::Cross => area.draw(&Cross::new(at, r, stroke)).map_err(de),
+    }
 }
 
 /// Whether each series gets a legend entry: labelled, and the first with its label.
@@ -476,12 +631,12 @@ pub(crate) fn draw_vlines<'a, DB: DrawingBackend + 'a>(
     let (x, y) = axes(chart);
     let (lo, hi) = (y.lo, y.hi);
     for (vl, color) in visible_vlines(x, vlines) {
-        let (dash, gap) = (10, 6);
+        let (dash, gap) = (sc(8), sc(5));
         let line = DashedPathElement::new(
             vec![(vl.x, lo), (vl.x, hi)],
             dash,
             gap,
-            color.stroke_width(2),
+            color.stroke_width(sc(2)),
         );
         let anno = chart.draw_series(std::iter::once(line)).map_err(de)?;
         if !vl.label.trim().is_empty() {
@@ -526,21 +681,23 @@ pub(crate) fn legend_size(labels: &[String]) -> (i32, i32) {
     }
     let (w, h) = text.estimate_dimension().unwrap_or((0, 0));
     (
-        w + LEGEND_KEY_AREA + 2 * LEGEND_MARGIN,
-        h + 2 * LEGEND_MARGIN,
+        w + sci(LEGEND_KEY_AREA) + 2 * sci(LEGEND_MARGIN),
+        h + 2 * sci(LEGEND_MARGIN),
     )
 }
 
 /// The legend corners in order of preference (upper right, upper left, lower right, lower
 /// left), each with the legend's top-left corner relative to the plot as plotters puts it.
 fn corners((w, h): Px, (pw, ph): Px) -> [(SeriesLabelPosition, Px); 4] {
-    let (right, bottom) = (pw - w - LEGEND_INSET, ph - h - LEGEND_INSET);
+    let inset = sci(LEGEND_INSET);
+    let (right, bottom) = (pw - w - inset, ph - h - inset);
     [
-        (SeriesLabelPosition::UpperRight, (right, LEGEND_INSET)),
-        (SeriesLabelPosition::UpperLeft, (LEGEND_INSET, LEGEND_INSET)),
-        (SeriesLabelPosition::LowerRight, (right, bottom)),
-        (SeriesLabelPosition::LowerLeft, (LEGEND_INSET, bottom)),
+        (right, inset),
+        (inset, inset),
+        (right, bottom),
+        (inset, bottom),
     ]
+    .map(|(x, y)| (SeriesLabelPosition::Coordinate(x, y), (x, y)))
 }
 
 /// The corner where a legend of `size` covers the fewest data samples, and that count. Among
@@ -602,7 +759,7 @@ fn pixel_samples<'a, DB: DrawingBackend + 'a>(
         let pl: Vec<Px> = pl.iter().map(px).collect();
         for w in pl.windows(2) {
             let (a, b) = (w[0], w[1]);
-            let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 6).clamp(1, 400);
+            let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / sci(6).max(1)).clamp(1, 400);
             out.extend((0..=n).map(|k| {
                 let t = f64::from(k) / f64::from(n);
                 (
@@ -628,11 +785,11 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
     chart
         .configure_series_labels()
         .position(pos)
-        .margin(LEGEND_MARGIN)
-        .legend_area_size(LEGEND_KEY_AREA)
+        .margin(sc(LEGEND_MARGIN as u32))
+        .legend_area_size(sc(LEGEND_KEY_AREA as u32))
         .label_font(font(LEGEND_SIZE))
         .background_style(bg.mix(0.88).filled())
-        .border_style(RGBColor(150, 150, 150).stroke_width(1))
+        .border_style(RGBColor(150, 150, 150).stroke_width(sc(1).div_ceil(2)))
         .draw()
         .map_err(de)
 }

@@ -5,6 +5,9 @@ use std::sync::OnceLock;
 /// Font family name used for all text in the figures.
 pub(crate) const FAMILY: &str = "sans-serif";
 
+/// The family name of the bundled font, as the PNG and PDF renderers know it.
+pub(crate) const PDF_FAMILY: &str = "DejaVu Sans";
+
 static REGISTERED: OnceLock<bool> = OnceLock::new();
 
 /// Registers DejaVu Sans (regular and bold) as `sans-serif` exactly once.

@@ -8,17 +8,19 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::Axis;
 use super::draw::{
-    best_corner, build_chart, de, draw_border, draw_header, draw_legend, draw_mesh, draw_series,
-    font, header_height, legend_flags, legend_labels, legend_size, measure_plot, series_colors,
-    text_size, unit_axis, Chart, DResult, HeaderStyle, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS,
-    FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
+    build_chart, de, draw_border, draw_header, draw_mesh, draw_sample, draw_series, font,
+    header_height, legend_flags, measure_plot, sc, scale, sci, series_colors, text_size, unit_axis,
+    Chart, DResult, HeaderStyle, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS, FIGURE_HEADER,
+    FIGURE_MARGIN, LEGEND_SIZE, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
 };
+use super::output::Canvas;
 use super::{HeatMap, Heatmaps, Series};
 
-/// Pixel size of a single heat map figure below its header (see [`heat_size`]).
-pub(crate) const HEAT_BODY: (u32, u32) = (1000, 716);
-/// Pixel width of one map in a [`Heatmaps`] figure.
-const HEATS_CELL_W: u32 = 900;
+/// Height of a heat map below its header, in mm.
+pub(crate) const HEAT_BODY_MM: f64 = 66.0;
+/// Narrowest map (colour bar included) of a [`Heatmaps`] figure, in design units: the maps
+/// are put on more rows when the figure is narrower.
+const MIN_MAP_W: f64 = 420.0;
 
 /// Colour of cells without data.
 const NO_DATA: RGBColor = RGBColor(222, 222, 222);
@@ -140,47 +142,166 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     header: HeaderStyle,
 ) -> DResult {
     let area = draw_header(area, &h.title, &h.subtitle, header)?;
+    let entries = key_entries(h);
+    let (full_w, full_h) = area.dim_in_pixel();
+    let rows = key_rows(h, &entries, full_w.saturating_sub(sc(8)));
+    let (area, key) = if rows.is_empty() {
+        (area.clone(), None)
+    } else {
+        let key_h = sc(KEY_ROW_H) * rows.len() as u32 + sc(4);
+        let (a, k) = area.split_vertically(full_h.saturating_sub(key_h));
+        (a, Some(k))
+    };
     let (w, hgt) = area.dim_in_pixel();
     let bar = ColorBar::new(h, hgt);
     let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
-    let (areas, any_missing) = draw_map(&main, h, bar.range)?;
-    bar.draw(&cb, &areas, any_missing)
+    let areas = draw_map(&main, h, bar.range)?;
+    bar.draw(&cb, &areas)?;
+    match key {
+        Some(k) => draw_key(&k, h, &entries, &rows),
+        None => Ok(()),
+    }
+}
+
+/// Height of a row of the key below a map (design units).
+const KEY_ROW_H: u32 = 24;
+/// Length of a line sample in the key, and the gaps after a sample and after an entry.
+const KEY_SAMPLE_W: u32 = 24;
+const KEY_GAP: u32 = 6;
+const KEY_ENTRY_GAP: u32 = 16;
+
+/// An entry of the key below a map: a labelled overlay series, or the grey cells.
+enum KeyEntry {
+    Series(usize),
+    Missing,
+}
+
+/// The key's entries: the labelled overlay series (each label once), then the grey cells'
+/// meaning if any cell is grey. (A heat map is data everywhere: its key is drawn below it,
+/// not over it.)
+fn key_entries(h: &HeatMap) -> Vec<KeyEntry> {
+    let mut out: Vec<KeyEntry> = legend_flags(&h.overlay)
+        .into_iter()
+        .enumerate()
+        .filter(|(_, f)| *f)
+        .map(|(i, _)| KeyEntry::Series(i))
+        .collect();
+    if h.values.iter().any(|v| !v.is_some_and(f64::is_finite)) {
+        out.push(KeyEntry::Missing);
+    }
+    out
+}
+
+fn entry_text<'h>(h: &'h HeatMap, e: &KeyEntry) -> &'h str {
+    match e {
+        KeyEntry::Series(i) => h.overlay[*i].label.trim(),
+        KeyEntry::Missing => missing_text(h),
+    }
+}
+
+/// The entries (indices) on each row of a key `width` pixels wide, filled greedily.
+fn key_rows(h: &HeatMap, entries: &[KeyEntry], width: u32) -> Vec<Vec<usize>> {
+    let style = font(LEGEND_SIZE);
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut used = 0;
+    for (i, e) in entries.iter().enumerate() {
+        let w = sc(KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP) + text_size(&style, entry_text(h, e)).0;
+        match rows.last_mut() {
+            Some(row) if used + w <= width => {
+                row.push(i);
+                used += w;
+            }
+            _ => {
+                rows.push(vec![i]);
+                used = sc(4) + w;
+            }
+        }
+    }
+    rows
+}
+
+/// Draws the key rows into the strip `key`.
+fn draw_key<DB: DrawingBackend>(
+    key: &DrawingArea<DB, Shift>,
+    h: &HeatMap,
+    entries: &[KeyEntry],
+    rows: &[Vec<usize>],
+) -> DResult {
+    let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
+    let style = font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
+    for (r, row) in rows.iter().enumerate() {
+        let yc = sci(KEY_ROW_H as i32) * r as i32 + sci(KEY_ROW_H as i32) / 2 + sci(2);
+        let mut x = sci(4);
+        for &i in row {
+            let e = &entries[i];
+            let x1 = x + sci(KEY_SAMPLE_W as i32);
+            match e {
+                KeyEntry::Series(j) => {
+                    let s = &h.overlay[*j];
+                    // the halo of an outline (same points, drawn first) under its sample
+                    if let Some(halo) = h.overlay[..*j]
+                        .iter()
+                        .zip(&colors)
+                        .find(|(o, _)| o.label.trim().is_empty() && o.points == s.points)
+                    {
+                        draw_sample(key, (x, x1, yc), halo.0, *halo.1)?;
+                    }
+                    draw_sample(key, (x, x1, yc), s, colors[*j])?;
+                }
+                KeyEntry::Missing => {
+                    let sw = [(x, yc - sci(7)), (x1, yc + sci(7))];
+                    key.draw(&Rectangle::new(sw, NO_DATA.filled()))
+                        .map_err(de)?;
+                    key.draw(&Rectangle::new(
+                        sw,
+                        RGBColor(90, 90, 90).stroke_width(sc(1)),
+                    ))
+                    .map_err(de)?;
+                }
+            }
+            let text = entry_text(h, e);
+            let tx = x1 + sci(KEY_GAP as i32);
+            key.draw_text(text, &style, (tx, yc)).map_err(de)?;
+            x = tx + text_size(&font(LEGEND_SIZE), text).0 as i32 + sci(KEY_ENTRY_GAP as i32);
+        }
+    }
+    Ok(())
 }
 
 /// The map: cells, clipped overlays, frame and legend. Returns the label areas (for the colour
-/// bar to line up with the plot) and whether any cell has no data.
+/// bar to line up with the plot).
 fn draw_map<DB: DrawingBackend>(
     main: &DrawingArea<DB, Shift>,
     h: &HeatMap,
     range: (f64, f64),
-) -> DResult<(LabelAreas, bool)> {
+) -> DResult<LabelAreas> {
     let (xe, ye) = (cell_edges(&h.x_values), cell_edges(&h.y_values));
     let (xr, yr) = (edge_span(&xe), edge_span(&ye));
-    let ph_guess = f64::from(main.dim_in_pixel().1) - 80.0;
+    let ph_guess = (f64::from(main.dim_in_pixel().1) - 80.0 * scale()) / scale();
     let y = Axis::new(
         yr.0,
         yr.1,
         false,
         (ph_guess / 70.0).clamp(3.0, 10.0) as usize,
     );
-    let areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
+    let mut areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
+    areas.fit_y_desc(&h.y_label, main.dim_in_pixel().1);
     let (pw, _) = measure_plot(main, &areas)?;
-    let x = Axis::new(xr.0, xr.1, false, (pw / 120.0).clamp(3.0, 10.0) as usize);
+    let x = Axis::new(
+        xr.0,
+        xr.1,
+        false,
+        (pw / scale() / 120.0).clamp(3.0, 10.0) as usize,
+    );
     let mut chart = build_chart(main, &areas, x, y)?;
     draw_mesh(&mut chart, &h.x_label, &h.y_label)?;
-    let any_missing = draw_cells(&mut chart, h, &xe, &ye, range)?;
+    draw_cells(&mut chart, h, &xe, &ye, range)?;
     let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
-    let flags = legend_flags(&h.overlay);
-    for ((s, &c), &labelled) in h.overlay.iter().zip(&colors).zip(&flags) {
-        draw_series(&mut chart, s, c, labelled)?;
+    for (s, &c) in h.overlay.iter().zip(&colors) {
+        draw_series(&mut chart, s, c, false)?;
     }
     draw_border(&chart)?;
-    if flags.contains(&true) {
-        let size = legend_size(&legend_labels(&h.overlay, &[]));
-        let (corner, _) = best_corner(&chart, size, &h.overlay, &[]);
-        draw_legend(&mut chart, corner, RGBColor(200, 200, 200))?;
-    }
-    Ok((areas, any_missing))
+    Ok(areas)
 }
 
 /// The span of cell edges (a unit range when there are none).
@@ -191,25 +312,21 @@ fn edge_span(e: &[f64]) -> (f64, f64) {
     }
 }
 
-/// Fills the cells (edges `xe` × `ye`) with their colours; returns whether any has no data.
+/// Fills the cells (edges `xe` × `ye`) with their colours.
 fn draw_cells<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     h: &HeatMap,
     xe: &[f64],
     ye: &[f64],
     range: (f64, f64),
-) -> DResult<bool> {
+) -> DResult {
     let nx = h.x_values.len();
-    let mut any_missing = false;
     let mut cells = Vec::with_capacity(h.values.len());
     for (iy, yw) in ye.windows(2).enumerate() {
         for (ix, xw) in xe.windows(2).enumerate() {
             let color = match h.values.get(iy * nx + ix).copied().flatten() {
                 Some(v) if v.is_finite() => color_of(v, range),
-                _ => {
-                    any_missing = true;
-                    NO_DATA
-                }
+                _ => NO_DATA,
             };
             cells.push(Rectangle::new(
                 [(xw[0], yw[0]), (xw[1], yw[1])],
@@ -218,16 +335,23 @@ fn draw_cells<'a, DB: DrawingBackend + 'a>(
         }
     }
     chart.draw_series(cells).map_err(de)?;
-    Ok(any_missing)
+    Ok(())
 }
 
-/// Width of the colour bar itself, and the gap on its left.
-const BAR_W: u32 = 28;
-const BAR_GAP: u32 = 18;
+/// Width of the colour bar itself, and the gap on its left (design units).
+const BAR_W: u32 = 22;
+const BAR_GAP: u32 = 14;
+
+/// The key text of a map's grey cells.
+fn missing_text(h: &HeatMap) -> &str {
+    match h.missing_label.trim() {
+        "" => NO_DATA_TEXT,
+        t => t,
+    }
+}
 
 /// The colour bar of a map: a viridis gradient beside the map with the value axis on its
-/// right (plotters' right label area and axis description), and a "no data" key below it
-/// when some cells have no data.
+/// right (plotters' right label area and axis description).
 struct ColorBar<'h> {
     range: (f64, f64),
     axis: Axis,
@@ -240,7 +364,8 @@ impl<'h> ColorBar<'h> {
     /// The bar of `h` for an area `height` pixels high.
     fn new(h: &'h HeatMap, height: u32) -> ColorBar<'h> {
         let range = color_range(h);
-        let axis = Axis::new(range.0, range.1, false, (height / 80).clamp(3, 10) as usize);
+        let rows = f64::from(height) / scale() / 80.0;
+        let axis = Axis::new(range.0, range.1, false, rows.clamp(3.0, 10.0) as usize);
         let tick_w = axis
             .major_ticks()
             .iter()
@@ -248,7 +373,7 @@ impl<'h> ColorBar<'h> {
             .max()
             .unwrap_or(0);
         let label = h.colorbar_label.trim();
-        let label_area = tick_w + 22 + if label.is_empty() { 0 } else { 38 };
+        let label_area = tick_w + sc(18) + if label.is_empty() { 0 } else { sc(34) };
         ColorBar {
             range,
             axis,
@@ -257,26 +382,19 @@ impl<'h> ColorBar<'h> {
         }
     }
 
-    /// Width of the bar's column: the bar and its axis, or the "no data" key if wider.
+    /// Width of the bar's column: the bar and its axis.
     fn width(&self) -> u32 {
-        let axis = BAR_GAP + BAR_W + self.label_area + 8;
-        let key = BAR_GAP + BAR_W + 8 + text_size(&font(TICK_SIZE), NO_DATA_TEXT).0 + 8;
-        axis.max(key)
+        sc(BAR_GAP + BAR_W + 6) + self.label_area
     }
 
     /// Draws the bar into `cb`, its ends level with the plot of a map laid out with `areas`.
-    fn draw<DB: DrawingBackend>(
-        &self,
-        cb: &DrawingArea<DB, Shift>,
-        areas: &LabelAreas,
-        any_missing: bool,
-    ) -> DResult {
+    fn draw<DB: DrawingBackend>(&self, cb: &DrawingArea<DB, Shift>, areas: &LabelAreas) -> DResult {
         let (top, _, bottom, _) = CHART_MARGINS;
         let mut chart = ChartBuilder::on(cb)
-            .margin_top(top)
-            .margin_bottom(bottom + areas.x)
-            .margin_left(BAR_GAP)
-            .margin_right(8)
+            .margin_top(sc(top))
+            .margin_bottom(sc(bottom) + areas.x)
+            .margin_left(sc(BAR_GAP))
+            .margin_right(sc(6))
             .right_y_label_area_size(self.label_area)
             .build_cartesian_2d(unit_axis(), self.axis.clone())
             .map_err(de)?;
@@ -286,16 +404,13 @@ impl<'h> ColorBar<'h> {
             .y_labels(50)
             .label_style(font(TICK_SIZE))
             .axis_desc_style(font(AXIS_LABEL_SIZE))
-            .axis_style(BLACK.stroke_width(1));
+            .axis_style(BLACK.stroke_width(sc(1)))
+            .set_all_tick_mark_size(sc(5));
         if !self.label.is_empty() {
             mesh.y_desc(self.label);
         }
         mesh.draw().map_err(de)?;
-        self.draw_gradient(&mut chart)?;
-        if any_missing {
-            draw_no_data_key(cb, &chart)?;
-        }
-        Ok(())
+        self.draw_gradient(&mut chart)
     }
 
     /// The gradient, one band per pixel row, and its frame.
@@ -319,58 +434,59 @@ impl<'h> ColorBar<'h> {
 /// Label of the key for cells without data.
 const NO_DATA_TEXT: &str = "no data";
 
-/// The "no data" key: a swatch of the no-data colour under the bar, labelled.
-fn draw_no_data_key<'a, DB: DrawingBackend + 'a>(
-    cb: &DrawingArea<DB, Shift>,
-    bar: &Chart<'a, DB>,
-) -> DResult {
-    let (bx, by) = cb.get_base_pixel();
-    let (l, b) = bar.backend_coord(&(0.0, bar.as_coord_spec().y_spec().lo));
-    let (r, _) = bar.backend_coord(&(1.0, 0.0));
-    let (l, r, y) = (l - bx, r - bx, b - by + 18);
-    let swatch = [(l, y), (r, y + 20)];
-    cb.draw(&Rectangle::new(swatch, NO_DATA.filled()))
-        .map_err(de)?;
-    cb.draw(&Rectangle::new(swatch, BLACK.stroke_width(1)))
-        .map_err(de)?;
-    let style = font(TICK_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
-    cb.draw_text(NO_DATA_TEXT, &style, (r + 8, y + 10))
-        .map_err(de)
-}
-
-/// Pixel size of a single heat map: [`HEAT_BODY`] below a header as high as its title and
-/// subtitle need.
-pub(crate) fn heat_size(h: &HeatMap) -> (u32, u32) {
-    let (w, body) = HEAT_BODY;
+/// Pixel size of a single heat map: the canvas width, and its height or the default body
+/// below a header as high as its title and subtitle need.
+pub(crate) fn heat_size(h: &HeatMap, cv: &Canvas) -> (u32, u32) {
+    let w = cv.width;
     let header = header_height(
         &h.title,
         &h.subtitle,
-        w - 2 * FIGURE_MARGIN.1,
+        w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    (w, body + FIGURE_MARGIN.0 + header)
+    (
+        w,
+        cv.height
+            .unwrap_or(cv.mm(HEAT_BODY_MM) + sc(FIGURE_MARGIN.0) + header),
+    )
 }
 
-/// Pixel size of a [`Heatmaps`] figure: the maps (each with its own header) side by side
-/// below the figure's header.
-pub(crate) fn heatmaps_size(h: &Heatmaps) -> (u32, u32) {
-    let w = HEATS_CELL_W * h.maps.len().max(1) as u32;
+/// Rows and columns of the maps of a [`Heatmaps`] figure `width` pixels wide: side by side
+/// when each map gets at least [`MIN_MAP_W`], else on as many rows as needed.
+fn heat_grid(n: usize, width: u32) -> (usize, usize) {
+    let n = n.max(1);
+    let fit = ((f64::from(width) / scale() / MIN_MAP_W) as usize).max(1);
+    let cols = n.min(fit);
+    (n.div_ceil(cols), cols)
+}
+
+/// Pixel size of a [`Heatmaps`] figure: the maps (each with its own header) on a grid below
+/// the figure's header.
+pub(crate) fn heatmaps_size(h: &Heatmaps, cv: &Canvas) -> (u32, u32) {
+    let w = cv.width;
+    let (rows, cols) = heat_grid(h.maps.len(), w);
     let header = header_height(
         &h.title,
         &h.subtitle,
-        w - 2 * FIGURE_MARGIN.1,
+        w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
+    let cell_w = (w / cols as u32).saturating_sub(sc(8));
     let map_header = h
         .maps
         .iter()
-        .map(|m| header_height(&m.title, &m.subtitle, HEATS_CELL_W - 8, PANEL_HEADER))
+        .map(|m| header_height(&m.title, &m.subtitle, cell_w, PANEL_HEADER))
         .max()
         .unwrap_or(0);
-    (w, HEAT_BODY.1 + map_header + 8 + FIGURE_MARGIN.0 + header)
+    let row = cv.mm(HEAT_BODY_MM) + map_header + sc(8);
+    (
+        w,
+        cv.height
+            .unwrap_or(row * rows as u32 + sc(FIGURE_MARGIN.0) + header),
+    )
 }
 
-/// Draws heat maps side by side under a common header.
+/// Draws heat maps on a grid (side by side if they fit) under a common header.
 pub(crate) fn draw_heatmaps<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     h: &Heatmaps,
@@ -379,9 +495,11 @@ pub(crate) fn draw_heatmaps<DB: DrawingBackend>(
     if h.maps.is_empty() {
         return Ok(());
     }
-    let cells = area.split_evenly((1, h.maps.len()));
+    let grid = heat_grid(h.maps.len(), area.dim_in_pixel().0);
+    let cells = area.split_evenly(grid);
     for (cell, map) in cells.iter().zip(&h.maps) {
-        draw_heatmap(&cell.margin(4, 4, 4, 4), map, PANEL_HEADER)?;
+        let m = sc(4);
+        draw_heatmap(&cell.margin(m, m, m, m), map, PANEL_HEADER)?;
     }
     Ok(())
 }
@@ -449,6 +567,19 @@ impl Series {
             width: 3,
             ..Series::line(label, points)
         }
+    }
+
+    /// An outline drawn so that it shows on any colour: `segments` in dark grey (width 2)
+    /// over a white halo (width 5, no legend entry). Returns the halo first.
+    pub fn outline_with_halo(
+        label: impl Into<String>,
+        segments: &[[(f64, f64); 2]],
+    ) -> [Series; 2] {
+        let mut halo = Series::segments("", segments).with_color((255, 255, 255));
+        halo.width = 5;
+        let mut line = Series::segments(label, segments).with_color((20, 20, 20));
+        line.width = 2;
+        [halo, line]
     }
 }
 

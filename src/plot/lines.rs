@@ -4,36 +4,45 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{equalize, resolve_range, Axis};
+use super::axis::{equalize, near_constant_range, resolve_range, Axis};
 use super::draw::{
     best_corner, build_chart, draw_border, draw_header, draw_legend, draw_mesh, draw_series,
     draw_vlines, header_height, legend_flags, legend_labels, legend_size, measure_plot, plot_size,
-    series_colors, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET,
-    PANEL_HEADER, TABLEAU10,
+    sc, scale, series_colors, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN,
+    LEGEND_INSET, PANEL_HEADER, TABLEAU10,
 };
+use super::output::Canvas;
 use super::{LineChart, Panels, Scale};
 
-/// Pixel size of a single line chart below its header (see [`chart_size`]).
-pub(crate) const CHART_BODY: (u32, u32) = (1000, 650);
-/// Pixel size of one cell of a [`Panels`] figure (the panel's own title included).
-const PANEL_SIZE: (u32, u32) = (720, 540);
+/// Height of the body (below the header) of a single line chart, in mm.
+pub(crate) const CHART_BODY_MM: f64 = 60.0;
+/// Height of one row of a [`Panels`] figure (the panels' own titles included), in mm.
+const PANEL_ROW_MM: f64 = 58.0;
+/// Narrowest panel, in design units: fewer columns are used when the figure is narrower.
+const MIN_PANEL_W: f64 = 300.0;
 
-/// Pixel size of a single line chart: [`CHART_BODY`] below a header as high as its title and
-/// subtitle need, so that the plot keeps its size.
-pub(crate) fn chart_size(c: &LineChart) -> (u32, u32) {
-    let (w, h) = CHART_BODY;
+/// Pixel size of a single line chart: the canvas width, and its height or the default body
+/// below a header as high as its title and subtitle need, so that the plot keeps its size. A
+/// square chart gets a body about as high as its plot is wide.
+pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
+    let w = cv.width;
     let header = header_height(
         &c.title,
         &c.subtitle,
-        w - 2 * FIGURE_MARGIN.1,
+        w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    (w, h + FIGURE_MARGIN.0 + header)
+    let body = if c.square {
+        w.saturating_sub(sc(40))
+    } else {
+        cv.mm(CHART_BODY_MM)
+    };
+    (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
 
-/// A tick count for an axis `px` pixels long with about `per_tick` pixels per tick.
+/// A tick count for an axis `px` pixels long with about `per_tick` design units per tick.
 fn ticks_for(px: f64, per_tick: f64) -> usize {
-    ((px / per_tick) as usize).clamp(3, 10)
+    ((px / scale() / per_tick) as usize).clamp(3, 10)
 }
 
 /// Whether the chart shows a legend: for more than one series, or for labelled reference
@@ -48,7 +57,10 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     c: &LineChart,
     header: HeaderStyle,
 ) -> DResult {
-    let area = draw_header(area, &c.title, &c.subtitle, header)?;
+    let mut area = draw_header(area, &c.title, &c.subtitle, header)?;
+    if c.square {
+        area = square_area(&area, c)?;
+    }
     let legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
     let (x, y, areas) = plan_axes(&area, c, legend)?;
     let mut chart = build_chart(&area, &areas, x, y)?;
@@ -66,6 +78,29 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The part of `area` (centred horizontally, or at the top) in which the plot of `c` is
+/// square.
+fn square_area<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    c: &LineChart,
+) -> DResult<DrawingArea<DB, Shift>> {
+    let (_, yr) = data_ranges(c);
+    let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 6);
+    let descs = (!c.x_label.trim().is_empty(), !c.y_label.trim().is_empty());
+    let mut areas = LabelAreas::new(&y, descs.0, descs.1);
+    areas.y += sc(12);
+    areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
+    let (pw, ph) = measure_plot(area, &areas)?;
+    let h = area.dim_in_pixel().1;
+    Ok(if pw > ph {
+        let cut = (pw - ph) as u32;
+        area.margin(0, cut - cut / 2, 0, cut / 2)
+    } else {
+        let cut = (ph - pw) as u32;
+        area.margin(0, 0, cut.min(h.saturating_sub(1)), 0)
+    })
+}
+
 /// The data ranges of a chart: given limits, or the data (and reference lines) with a margin;
 /// with only `x_range` given the y range spans the points inside it.
 fn data_ranges(c: &LineChart) -> ((f64, f64), (f64, f64)) {
@@ -78,11 +113,17 @@ fn data_ranges(c: &LineChart) -> ((f64, f64), (f64, f64)) {
     let x_ok = |x: f64| {
         c.x_range.is_none() || (x >= xr.0 && x <= xr.1) || (c.x_scale == Scale::Log && x <= 0.0)
     };
-    let yr = resolve_range(
-        pts().filter(|p| x_ok(p.0)).map(|p| p.1),
-        c.y_scale,
-        c.y_range,
-    );
+    let ys = || pts().filter(|p| x_ok(p.0)).map(|p| p.1);
+    let mut yr = resolve_range(ys(), c.y_scale, c.y_range);
+    if c.y_range.is_none() && c.y_scale == Scale::Linear {
+        let finite = ys().filter(|v| v.is_finite());
+        let (lo, hi) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+        if let Some(r) = near_constant_range(lo, hi, c.min_y_half_span.unwrap_or(0.0)) {
+            yr = r;
+        }
+    }
     (xr, yr)
 }
 
@@ -95,16 +136,24 @@ fn plan_axes<DB: DrawingBackend>(
     let (xr, yr) = data_ranges(c);
     let (x_log, y_log) = (c.x_scale == Scale::Log, c.y_scale == Scale::Log);
     let descs = (!c.x_label.trim().is_empty(), !c.y_label.trim().is_empty());
-    let ph_guess = f64::from(area.dim_in_pixel().1) - 80.0;
+    let ph_guess = f64::from(area.dim_in_pixel().1) - 80.0 * scale();
     let y = Axis::new(yr.0, yr.1, y_log, ticks_for(ph_guess, 70.0));
     let mut areas = LabelAreas::new(&y, descs.0, descs.1);
+    areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
     if c.equal_aspect && !x_log && !y_log {
         // tick labels of the widened range may be longer; the areas stay as they are
-        areas.y += 12;
+        areas.y += sc(12);
         let (pw, ph) = measure_plot(area, &areas)?;
         let (xr, yr) = equalize(xr, yr, pw, ph);
-        let x = Axis::new(xr.0, xr.1, false, ticks_for(pw, 120.0));
-        let y = Axis::new(yr.0, yr.1, false, ticks_for(ph, 70.0));
+        // the same spacing on both axes, so that equal scales get equal tick steps
+        let per_tick = if c.square { 90.0 } else { 120.0 };
+        let x = Axis::new(xr.0, xr.1, false, ticks_for(pw, per_tick));
+        let y = Axis::new(
+            yr.0,
+            yr.1,
+            false,
+            ticks_for(ph, if c.square { 90.0 } else { 70.0 }),
+        );
         return Ok((x, y, areas));
     }
     let (pw, _) = measure_plot(area, &areas)?;
@@ -114,7 +163,8 @@ fn plan_axes<DB: DrawingBackend>(
         _ => y,
     };
     // final label areas for the final y tick labels; re-measure the plot width
-    let areas = LabelAreas::new(&y, descs.0, descs.1);
+    let mut areas = LabelAreas::new(&y, descs.0, descs.1);
+    areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
     let (pw, _) = measure_plot(area, &areas)?;
     let x = Axis::new(x.lo, x.hi, x_log, ticks_for(pw, 120.0));
     Ok((x, y, areas))
@@ -133,7 +183,7 @@ fn make_room_for_legend<DB: DrawingBackend>(
     let chart = build_chart(area, areas, x.clone(), y.clone())?;
     let (_, covered) = best_corner(&chart, size, &c.series, &c.vlines);
     let (_, ph) = plot_size(&chart);
-    let band = f64::from(size.1 + 2 * LEGEND_INSET);
+    let band = f64::from(size.1) + 2.0 * f64::from(LEGEND_INSET) * scale();
     if covered == 0 || band > 0.4 * ph {
         return Ok(y);
     }
@@ -145,24 +195,27 @@ fn make_room_for_legend<DB: DrawingBackend>(
     Ok(Axis::new(y.lo, hi, y.log, ticks_for(ph, 70.0)))
 }
 
-/// Rows and columns of the panel grid.
-fn grid(p: &Panels) -> (usize, usize) {
+/// Rows and columns of the panel grid in a figure `width` pixels wide: the figure's columns,
+/// fewer if the panels would be narrower than [`MIN_PANEL_W`].
+fn grid(p: &Panels, width: u32) -> (usize, usize) {
     let n = p.panels.len().max(1);
-    let cols = p.columns.clamp(1, n);
+    let fit = ((f64::from(width) / scale() / MIN_PANEL_W) as usize).max(1);
+    let cols = p.columns.clamp(1, n).min(fit);
     (n.div_ceil(cols), cols)
 }
 
 /// Pixel size of a [`Panels`] figure: the grid of cells below the figure's header.
-pub(crate) fn panels_size(p: &Panels) -> (u32, u32) {
-    let (rows, cols) = grid(p);
-    let w = PANEL_SIZE.0 * cols as u32;
+pub(crate) fn panels_size(p: &Panels, cv: &Canvas) -> (u32, u32) {
+    let w = cv.width;
+    let (rows, _) = grid(p, w);
     let header = header_height(
         &p.title,
         &p.subtitle,
-        w - 2 * FIGURE_MARGIN.1,
+        w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    (w, PANEL_SIZE.1 * rows as u32 + FIGURE_MARGIN.0 + header)
+    let body = cv.mm(PANEL_ROW_MM) * rows as u32;
+    (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
 
 /// Draws a grid of charts under a common header.
@@ -171,10 +224,10 @@ pub(crate) fn draw_panels<DB: DrawingBackend>(
     p: &Panels,
 ) -> DResult {
     let area = draw_header(area, &p.title, &p.subtitle, FIGURE_HEADER)?;
-    let (rows, cols) = grid(p);
+    let (rows, cols) = grid(p, area.dim_in_pixel().0);
     let cells = area.split_evenly((rows, cols));
     for (cell, chart) in cells.iter().zip(&p.panels) {
-        let cell = cell.margin(4, 10, 6, 6);
+        let cell = cell.margin(sc(4), sc(10), sc(6), sc(6));
         draw_line_chart(&cell, chart, PANEL_HEADER)?;
     }
     Ok(())

@@ -1,5 +1,12 @@
 //! Plotting layer: turns plain data (point series, value grids) into publication figures,
-//! each written atomically as both PNG and SVG. It knows nothing about the physics.
+//! each written atomically as PNG, SVG and PDF. It knows nothing about the physics.
+//!
+//! A figure is laid out once, on a canvas of pixels at the [`Style`]'s resolution (300 dpi by
+//! default) and of its physical size (one journal column, 85 mm wide, by default). Plotters
+//! draws it as SVG (sized in mm, the canvas as its view box); the PNG is that SVG rendered
+//! by resvg, the PDF that SVG converted by svg2pdf, both with the bundled DejaVu Sans, so
+//! the three files show the same figure. Text sizes are set in points: tick labels are
+//! 8 pt at font scale 1, and never below 7 pt.
 //!
 //! Layout is plotters' own: titles are drawn with its caption mechanism
 //! ([`plotters::prelude::DrawingArea::titled`]), axis labels are its axis descriptions, the
@@ -30,7 +37,7 @@ mod output;
 use std::path::{Path, PathBuf};
 
 pub use heatmap::{heat_color, mask_outline};
-pub use output::save;
+pub use output::{save, save_styled, Formats, Style};
 
 /// Axis scale. `Log` needs positive values; non-positive points are dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -168,6 +175,12 @@ pub struct LineChart {
     pub y_range: Option<(f64, f64)>,
     /// One data unit equally long on both axes.
     pub equal_aspect: bool,
+    /// A square plot (with `equal_aspect` and equal ranges: equal scales); the figure's default
+    /// height follows its width.
+    pub square: bool,
+    /// Smallest half-height of an automatic linear y range around a series that is constant up
+    /// to float noise (otherwise 1 % of its value); see the module documentation.
+    pub min_y_half_span: Option<f64>,
 }
 
 /// Several charts in one figure, laid out row by row on a grid with `columns` columns
@@ -189,7 +202,8 @@ pub struct Panels {
 /// `x_values` / `y_values` are the cell centres, strictly ascending (non-uniform spacing is
 /// fine: cell edges lie half-way between centres; a single centre gets a cell of width 1, or
 /// 20 % of its magnitude). `values[iy * nx + ix]`; `None` or a non-finite value is drawn in light
-/// grey ("no data"). Values outside `value_range` saturate at the ends of the colour scale.
+/// grey, keyed under the colour bar as `missing_label` ("no data" when empty). Values outside
+/// `value_range` saturate at the ends of the colour scale.
 /// Overlay series are clipped to the map; a legend is drawn if any overlay has a label.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct HeatMap {
@@ -213,6 +227,8 @@ pub struct HeatMap {
     pub value_range: Option<(f64, f64)>,
     /// Series drawn over the map (clipped to it).
     pub overlay: Vec<Series>,
+    /// What grey cells mean (e.g. "no stable fixed point"); empty for "no data".
+    pub missing_label: String,
 }
 
 /// Several heat maps side by side, each with its own colour bar.

@@ -1,29 +1,204 @@
-//! Writing figures: rendering to PNG (plotters' bitmap backend drawing into a buffer, encoded
-//! in memory) and to SVG (plotters' SVG backend drawing into a string), each with the figure's
-//! title and subtitle as metadata, then put on disk with the shared atomic writer
-//! [`crate::export::write_atomic`].
+//! Writing figures: the figure drawn once by plotters' SVG backend on a canvas of pixels at
+//! the style's resolution, then written as SVG (sized in mm, the canvas as its view box), as
+//! PNG (that SVG rendered by resvg at one pixel per canvas pixel, with its resolution in the
+//! `pHYs` chunk) and as PDF (that SVG converted by svg2pdf, with the text as embedded DejaVu
+//! Sans). Each file carries the figure's title and subtitle as metadata and is put on disk with
+//! the shared atomic writer [`crate::export::write_atomic`].
 
 use std::ffi::OsString;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, OnceLock};
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use resvg::usvg;
 
-use super::draw::{de, DResult, FIGURE_HEADER, FIGURE_MARGIN};
+use super::draw::{de, sc, with_scale, DResult, FIGURE_HEADER, FIGURE_MARGIN, TICK_SIZE};
 use super::heatmap::{draw_heatmap, draw_heatmaps, heat_size, heatmaps_size, validate};
 use super::lines::{chart_size, draw_line_chart, draw_panels, panels_size};
 use super::{font, Figure, PlotError};
 use crate::export::{write_atomic, ExportError};
 
+/// The files a figure is written as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Formats {
+    /// `BASE.png`.
+    pub png: bool,
+    /// `BASE.svg`.
+    pub svg: bool,
+    /// `BASE.pdf`.
+    pub pdf: bool,
+}
+
+impl Default for Formats {
+    /// All three.
+    fn default() -> Formats {
+        Formats {
+            png: true,
+            svg: true,
+            pdf: true,
+        }
+    }
+}
+
+impl std::str::FromStr for Formats {
+    type Err = String;
+
+    /// A comma-separated list of `png`, `svg` and `pdf` (at least one).
+    fn from_str(s: &str) -> Result<Formats, String> {
+        let mut f = Formats {
+            png: false,
+            svg: false,
+            pdf: false,
+        };
+        for part in s.split(',').map(str::trim) {
+            match part.to_ascii_lowercase().as_str() {
+                "png" => f.png = true,
+                "svg" => f.svg = true,
+                "pdf" => f.pdf = true,
+                _ => {
+                    return Err(format!(
+                        "unknown figure format '{part}': expected a comma-separated list of png, svg and pdf"
+                    ))
+                }
+            }
+        }
+        Ok(f)
+    }
+}
+
+/// How a figure is sized and written: its physical size, text size, resolution, whether the
+/// title is drawn, and the files written.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Style {
+    /// Width in mm (default 85: one journal column).
+    pub width_mm: f64,
+    /// Height in mm; `None` for the figure kind's default (which grows with its title).
+    pub height_mm: Option<f64>,
+    /// Factor on every text size, and with it on strokes and spacing (default 1: tick labels
+    /// of 8 pt).
+    pub font_scale: f64,
+    /// Whether the figure's title and subtitle are drawn (they stay in the metadata).
+    pub titles: bool,
+    /// Resolution of the PNG, in dots per inch (default 300); the layout is made on this grid.
+    pub dpi: f64,
+    /// The files written.
+    pub formats: Formats,
+}
+
+impl Default for Style {
+    fn default() -> Style {
+        Style {
+            width_mm: 85.0,
+            height_mm: None,
+            font_scale: 1.0,
+            titles: true,
+            dpi: 300.0,
+            formats: Formats::default(),
+        }
+    }
+}
+
+/// Size of a design unit (the unit of every size in the layout) at font scale 1, in points.
+pub(crate) const DESIGN_UNIT_PT: f64 = 0.5;
+/// The SVG `font-size` of a plotters font size (plotters' SVG backend divides by 1.24).
+const SVG_FONT_FACTOR: f64 = 1.0 / 1.24;
+/// Smallest tick-label size, in points.
+pub const MIN_TICK_PT: f64 = 7.0;
+/// Accepted figure sizes in mm, and resolutions in dpi.
+const MM_RANGE: (f64, f64) = (20.0, 1000.0);
+const DPI_RANGE: (f64, f64) = (50.0, 1200.0);
+
+impl Style {
+    /// The tick-label size in points.
+    pub fn tick_label_pt(&self) -> f64 {
+        f64::from(TICK_SIZE) * SVG_FONT_FACTOR * DESIGN_UNIT_PT * self.font_scale
+    }
+
+    /// Checks the style; the message names the option (as `--width-mm` etc.) and the
+    /// accepted values.
+    pub fn validate(&self) -> Result<(), String> {
+        let in_range = |v: f64, (lo, hi): (f64, f64)| v.is_finite() && v >= lo && v <= hi;
+        if !in_range(self.width_mm, MM_RANGE) {
+            return Err(format!(
+                "--width-mm: expected a width from {} to {} mm, got {}",
+                MM_RANGE.0, MM_RANGE.1, self.width_mm
+            ));
+        }
+        if let Some(h) = self.height_mm {
+            if !in_range(h, MM_RANGE) {
+                return Err(format!(
+                    "--height-mm: expected a height from {} to {} mm, got {h}",
+                    MM_RANGE.0, MM_RANGE.1
+                ));
+            }
+        }
+        if !in_range(self.dpi, DPI_RANGE) {
+            return Err(format!(
+                "--dpi: expected a resolution from {} to {} dpi, got {}",
+                DPI_RANGE.0, DPI_RANGE.1, self.dpi
+            ));
+        }
+        let min_scale = MIN_TICK_PT / Style::default().tick_label_pt();
+        if !(self.font_scale.is_finite() && self.font_scale >= min_scale - 1e-12)
+            || self.font_scale > 4.0
+        {
+            return Err(format!(
+                "--font-scale: expected a factor from {min_scale:.3} (tick labels of {MIN_TICK_PT} pt) to 4, got {}",
+                self.font_scale
+            ));
+        }
+        if !(self.formats.png || self.formats.svg || self.formats.pdf) {
+            return Err("--format: expected at least one of png, svg and pdf".into());
+        }
+        Ok(())
+    }
+
+    /// Canvas pixels per mm.
+    fn px_per_mm(&self) -> f64 {
+        self.dpi / 25.4
+    }
+
+    /// Canvas pixels per design unit.
+    fn scale(&self) -> f64 {
+        self.dpi / 72.0 * DESIGN_UNIT_PT * self.font_scale
+    }
+
+    /// The canvas of a figure in this style.
+    fn canvas(&self) -> Canvas {
+        let px = |mm: f64| ((mm * self.px_per_mm()).round() as u32).max(1);
+        Canvas {
+            width: px(self.width_mm),
+            height: self.height_mm.map(px),
+            px_per_mm: self.px_per_mm(),
+        }
+    }
+}
+
+/// The pixel grid a figure is laid out on: its width, and its height if given.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Canvas {
+    pub width: u32,
+    pub height: Option<u32>,
+    px_per_mm: f64,
+}
+
+impl Canvas {
+    /// A length in mm as pixels.
+    pub fn mm(&self, mm: f64) -> u32 {
+        (mm * self.px_per_mm).round() as u32
+    }
+}
+
 impl Figure {
-    /// Pixel size of the figure (the SVG uses the same size in user units).
-    fn size(&self) -> (u32, u32) {
+    /// Pixel size of the figure on the canvas.
+    fn size(&self, cv: &Canvas) -> (u32, u32) {
         match self {
-            Figure::Lines(c) => chart_size(c),
-            Figure::Panels(p) => panels_size(p),
-            Figure::Heat(h) => heat_size(h),
-            Figure::Heats(h) => heatmaps_size(h),
+            Figure::Lines(c) => chart_size(c, cv),
+            Figure::Panels(p) => panels_size(p, cv),
+            Figure::Heat(h) => heat_size(h, cv),
+            Figure::Heats(h) => heatmaps_size(h, cv),
         }
     }
 
@@ -37,6 +212,18 @@ impl Figure {
         }
     }
 
+    /// The figure without its title and subtitle (panel and map captions stay).
+    fn untitled(&self) -> Figure {
+        let mut f = self.clone();
+        match &mut f {
+            Figure::Lines(c) => (c.title, c.subtitle) = (String::new(), String::new()),
+            Figure::Panels(p) => (p.title, p.subtitle) = (String::new(), String::new()),
+            Figure::Heat(h) => (h.title, h.subtitle) = (String::new(), String::new()),
+            Figure::Heats(h) => (h.title, h.subtitle) = (String::new(), String::new()),
+        }
+        f
+    }
+
     fn validate(&self) -> Result<(), String> {
         match self {
             Figure::Lines(_) | Figure::Panels(_) => Ok(()),
@@ -48,7 +235,7 @@ impl Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DResult {
         root.fill(&WHITE).map_err(de)?;
         let (top, side) = FIGURE_MARGIN;
-        let inner = root.margin(top, side, side, side);
+        let inner = root.margin(sc(top), sc(side), sc(side), sc(side));
         match self {
             Figure::Lines(c) => draw_line_chart(&inner, c, FIGURE_HEADER)?,
             Figure::Panels(p) => draw_panels(&inner, p)?,
@@ -74,24 +261,147 @@ fn guarded<T>(f: impl FnOnce() -> DResult<T>) -> DResult<T> {
     }
 }
 
-/// The figure as PNG bytes.
-fn render_png(fig: &Figure) -> DResult<Vec<u8>> {
-    let (w, h) = fig.size();
-    let mut rgb = vec![0u8; w as usize * h as usize * 3];
-    guarded(|| {
-        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
-        fig.draw(&root)
-    })?;
-    encode_png(&rgb, (w, h), fig.caption())
+/// A figure drawn on its canvas: the SVG body (everything inside the root element), its
+/// pixel size and the style.
+struct Drawn {
+    body: String,
+    size: (u32, u32),
+    dpi: f64,
+    /// The size in mm the style asked for (`None`: from the pixels).
+    mm: (Option<f64>, Option<f64>),
 }
 
-/// Encodes an RGB buffer as PNG, with the title and subtitle as the standard `Title` and
-/// `Description` text chunks (`tEXt` if Latin-1, else UTF-8 `iTXt`).
-fn encode_png(rgb: &[u8], (w, h): (u32, u32), (title, subtitle): (&str, &str)) -> DResult<Vec<u8>> {
+impl Drawn {
+    /// The SVG document, its root sized in `width` and `height` (e.g. `85mm`).
+    fn document(&self, width: &str, height: &str, caption: (&str, &str)) -> String {
+        let (w, h) = self.size;
+        let mut out = format!(
+            "<svg width=\"{width}\" height=\"{height}\" viewBox=\"0 0 {w} {h}\" xmlns=\"http://www.w3.org/2000/svg\">"
+        );
+        for (tag, text) in [("title", caption.0), ("desc", caption.1)] {
+            if !text.trim().is_empty() {
+                out.push_str(&format!("\n<{tag}>{}</{tag}>", xml_escape(text.trim())));
+            }
+        }
+        out.push_str(&self.body);
+        out
+    }
+
+    /// The SVG file: sized in mm.
+    fn svg(&self, caption: (&str, &str)) -> String {
+        let mm = |given: Option<f64>, px: u32| {
+            fmt_mm(given.unwrap_or_else(|| f64::from(px) / self.dpi * 25.4))
+        };
+        let (w, h) = (mm(self.mm.0, self.size.0), mm(self.mm.1, self.size.1));
+        self.document(&w, &h, caption)
+    }
+}
+
+/// A length in mm for an SVG attribute: at most four decimals, no trailing zeros.
+fn fmt_mm(mm: f64) -> String {
+    let s = format!("{mm:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    format!("{s}mm")
+}
+
+/// Draws `fig` with plotters' SVG backend on a canvas `size` pixels large.
+fn draw_svg(fig: &Figure, size: (u32, u32), dpi: f64) -> DResult<Drawn> {
+    let mut out = String::new();
+    guarded(|| {
+        let root = SVGBackend::with_string(&mut out, size).into_drawing_area();
+        fig.draw(&root)
+    })?;
+    // plotters' own root element is replaced by ours (sized in mm, with metadata)
+    let body = match out.find('>') {
+        Some(i) if out.starts_with("<svg") => out[i + 1..].to_string(),
+        _ => return Err("unexpected SVG from the drawing library".into()),
+    };
+    Ok(Drawn {
+        body,
+        size,
+        dpi,
+        mm: (None, None),
+    })
+}
+
+/// The font database of the PNG and PDF: the bundled DejaVu Sans (regular and bold), also
+/// as the generic `sans-serif` family plotters writes.
+fn fontdb() -> Arc<usvg::fontdb::Database> {
+    static DB: OnceLock<Arc<usvg::fontdb::Database>> = OnceLock::new();
+    DB.get_or_init(|| {
+        let mut db = usvg::fontdb::Database::new();
+        db.load_font_data(dejavu::sans::regular().to_vec());
+        db.load_font_data(dejavu::sans::bold().to_vec());
+        db.set_sans_serif_family(font::PDF_FAMILY);
+        Arc::new(db)
+    })
+    .clone()
+}
+
+/// Parses an SVG document with the bundled fonts.
+fn parse_svg(svg: &str) -> DResult<usvg::Tree> {
+    let opts = usvg::Options {
+        font_family: font::PDF_FAMILY.to_string(),
+        fontdb: fontdb(),
+        ..Default::default()
+    };
+    usvg::Tree::from_str(svg, &opts).map_err(|e| format!("SVG not readable: {e}"))
+}
+
+/// The figure as PNG bytes: the SVG rendered at one pixel per canvas pixel.
+fn render_png(d: &Drawn, caption: (&str, &str)) -> DResult<Vec<u8>> {
+    let (w, h) = d.size;
+    let doc = d.document(&w.to_string(), &h.to_string(), ("", ""));
+    let tree = parse_svg(&doc)?;
+    let mut pixmap =
+        resvg::tiny_skia::Pixmap::new(w, h).ok_or_else(|| format!("no {w}x{h} image"))?;
+    pixmap.fill(resvg::tiny_skia::Color::WHITE);
+    guarded(|| {
+        resvg::render(
+            &tree,
+            resvg::tiny_skia::Transform::identity(),
+            &mut pixmap.as_mut(),
+        );
+        Ok(())
+    })?;
+    // opaque (white background): premultiplied RGBA is plain RGBA
+    let rgb: Vec<u8> = pixmap
+        .data()
+        .chunks_exact(4)
+        .flat_map(|p| [p[0], p[1], p[2]])
+        .collect();
+    encode_png(&rgb, (w, h), d.dpi, caption)
+}
+
+/// The figure as PDF bytes: the SVG (sized in mm) converted, text as embedded fonts.
+fn render_pdf(svg: &str) -> DResult<Vec<u8>> {
+    let tree = parse_svg(svg)?;
+    // usvg reads mm at 96 px per inch: the same for the page gives the size in mm
+    let page = svg2pdf::PageOptions { dpi: 96.0 };
+    guarded(|| {
+        svg2pdf::to_pdf(&tree, svg2pdf::ConversionOptions::default(), page)
+            .map_err(|e| format!("PDF conversion failed: {e:?}"))
+    })
+}
+
+/// Encodes an RGB buffer as PNG, with the resolution (`pHYs`) and the title and subtitle as
+/// the standard `Title` and `Description` text chunks (`tEXt` if Latin-1, else UTF-8 `iTXt`).
+fn encode_png(
+    rgb: &[u8],
+    (w, h): (u32, u32),
+    dpi: f64,
+    (title, subtitle): (&str, &str),
+) -> DResult<Vec<u8>> {
     let mut out = Vec::new();
     let mut enc = png::Encoder::new(&mut out, w, h);
     enc.set_color(png::ColorType::Rgb);
     enc.set_depth(png::BitDepth::Eight);
+    let per_metre = (dpi / 0.0254).round() as u32;
+    enc.set_pixel_dims(Some(png::PixelDimensions {
+        xppu: per_metre,
+        yppu: per_metre,
+        unit: png::Unit::Meter,
+    }));
     for (key, text) in [("Title", title), ("Description", subtitle)] {
         let text = text.trim();
         if text.is_empty() {
@@ -108,32 +418,6 @@ fn encode_png(rgb: &[u8], (w, h): (u32, u32), (title, subtitle): (&str, &str)) -
     writer.write_image_data(rgb).map_err(de)?;
     writer.finish().map_err(de)?;
     Ok(out)
-}
-
-/// The figure as SVG text, with `<title>` and `<desc>` elements.
-fn render_svg(fig: &Figure) -> DResult<String> {
-    let mut out = String::new();
-    guarded(|| {
-        let root = SVGBackend::with_string(&mut out, fig.size()).into_drawing_area();
-        fig.draw(&root)
-    })?;
-    Ok(with_svg_metadata(out, fig.caption()))
-}
-
-/// Inserts `<title>` and `<desc>` (when not empty) right after the opening `<svg ...>` tag.
-fn with_svg_metadata(svg: String, (title, subtitle): (&str, &str)) -> String {
-    let Some(end) = svg.find('>') else {
-        return svg;
-    };
-    let mut meta = String::new();
-    for (tag, text) in [("title", title), ("desc", subtitle)] {
-        if !text.trim().is_empty() {
-            meta.push_str(&format!("\n<{tag}>{}</{tag}>", xml_escape(text.trim())));
-        }
-    }
-    let mut out = svg;
-    out.insert_str(end + 1, &meta);
-    out
 }
 
 fn xml_escape(s: &str) -> String {
@@ -164,29 +448,44 @@ fn write_error(path: &Path, e: ExportError) -> PlotError {
     }
 }
 
-/// Writes `fig` as `base.png` and `base.svg` (`base` is the path without extension) and returns
-/// both paths, PNG first.
-///
-/// Missing parent directories are created. Both files are rendered in memory first and then
-/// each is written with [`write_atomic`] (a temporary file, fsync'd, renamed over the target),
-/// so a reader never sees a partial figure; on error no temporary file is left and an existing
-/// target is left untouched.
+/// Writes `fig` in the default [`Style`] (85 mm wide, PNG, SVG and PDF); see [`save_styled`].
 pub fn save(fig: &Figure, base: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    save_styled(fig, base, &Style::default())
+}
+
+/// Writes `fig` as `base.png`, `base.svg` and `base.pdf` (those of `style.formats`; `base` is
+/// the path without extension) and returns their paths in that order.
+///
+/// Missing parent directories are created. Every file is rendered in memory first and then
+/// written with [`write_atomic`] (a temporary file, fsync'd, renamed over the target), so a
+/// reader never sees a partial figure; on error no temporary file is left and an existing
+/// target is left untouched.
+pub fn save_styled(fig: &Figure, base: &Path, style: &Style) -> Result<Vec<PathBuf>, PlotError> {
     let png = with_suffix(base, "png");
     let svg = with_suffix(base, "svg");
+    let pdf = with_suffix(base, "pdf");
+    let first = if style.formats.png {
+        png.clone()
+    } else if style.formats.svg {
+        svg.clone()
+    } else {
+        pdf.clone()
+    };
     if base.file_name().is_none() {
         return Err(PlotError::InvalidData {
-            path: png,
+            path: first,
             message: "the output path has no file name".into(),
         });
     }
-    fig.validate().map_err(|message| PlotError::InvalidData {
-        path: png.clone(),
+    let invalid = |message| PlotError::InvalidData {
+        path: first.clone(),
         message,
-    })?;
+    };
+    style.validate().map_err(invalid)?;
+    fig.validate().map_err(invalid)?;
     if !font::ensure_registered() {
         return Err(PlotError::Render {
-            path: png,
+            path: first,
             message: "the bundled DejaVu Sans font could not be loaded".into(),
         });
     }
@@ -194,17 +493,44 @@ pub fn save(fig: &Figure, base: &Path) -> Result<Vec<PathBuf>, PlotError> {
         let path = path.to_path_buf();
         move |message| PlotError::Render { path, message }
     };
-    let png_bytes = render_png(fig).map_err(render_error(&png))?;
-    let svg_text = render_svg(fig).map_err(render_error(&svg))?;
+    let caption = fig.caption();
+    let shown = if style.titles {
+        fig.clone()
+    } else {
+        fig.untitled()
+    };
+    let drawn = with_scale(style.scale(), || {
+        let size = shown.size(&style.canvas());
+        draw_svg(&shown, size, style.dpi)
+    })
+    .map_err(render_error(&first))?;
+    let drawn = Drawn {
+        mm: (Some(style.width_mm), style.height_mm),
+        ..drawn
+    };
+    let svg_text = drawn.svg(caption);
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    if style.formats.png {
+        let bytes = render_png(&drawn, caption).map_err(render_error(&png))?;
+        files.push((png, bytes));
+    }
+    if style.formats.svg {
+        files.push((svg, svg_text.clone().into_bytes()));
+    }
+    if style.formats.pdf {
+        let bytes = render_pdf(&svg_text).map_err(render_error(&pdf))?;
+        files.push((pdf, bytes));
+    }
     if let Some(dir) = base.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|source| PlotError::Io {
-            path: png.clone(),
+            path: files[0].0.clone(),
             source,
         })?;
     }
-    write_atomic(&png, &png_bytes).map_err(|e| write_error(&png, e))?;
-    write_atomic(&svg, svg_text.as_bytes()).map_err(|e| write_error(&svg, e))?;
-    Ok(vec![png, svg])
+    for (path, bytes) in &files {
+        write_atomic(path, bytes).map_err(|e| write_error(path, e))?;
+    }
+    Ok(files.into_iter().map(|(p, _)| p).collect())
 }
 
 #[cfg(test)]

@@ -1,0 +1,471 @@
+//! `hopsim plot FILE.csv`: redraws a figure from the CSV a command wrote, with the figure
+//! options (size, font scale, title, formats, zoom, steps window), without recomputing.
+//!
+//! The kind of figure comes from the CSV's columns (or `--kind`): `trajectory.csv` of `run`
+//! gives `trajectory` and `forces`, `steps.csv` gives `apex` (the setting and start apex from
+//! `summary.json` beside it), `return_map.csv` gives `return_map` (with `cobweb.csv` and
+//! `return_map.json` beside it), `stability_D.csv` gives `stability_D`. The figures of `run`
+//! and `return-map` come out exactly as the command draws them.
+
+use crate::cli::{CliError, FigureArgs};
+use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
+use crate::commands::run::{
+    apex_figure, parse_window, path_figures, time_window, RunData, RunMeta, StepPoint,
+};
+use anyhow::{anyhow, Context};
+use clap::Args;
+use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, Series};
+use hopsim::stance::Dynamics;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv.
+    pub csv: PathBuf,
+    /// The figure to draw: trajectory, forces, apex, return-map or stability (default: from
+    /// the CSV's columns; trajectory.csv gives both trajectory and forces).
+    #[arg(long, value_name = "KIND")]
+    pub kind: Option<String>,
+    /// Output path without extension (default: the figure's own name beside the CSV).
+    #[arg(long, value_name = "BASE")]
+    pub out: Option<PathBuf>,
+    /// Return map: `auto`, `full` or A:B (apex heights in m).
+    #[arg(long, value_name = "auto|full|A:B", default_value = "auto")]
+    pub zoom: String,
+    /// Trajectory and forces: steps A:B.
+    #[arg(long, value_name = "A:B")]
+    pub steps_window: Option<String>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+}
+
+/// The figure kinds `hopsim plot` draws.
+const KINDS: [&str; 5] = ["trajectory", "forces", "apex", "return-map", "stability"];
+
+/// A CSV file read as text columns.
+struct Csv {
+    path: PathBuf,
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    fn read(path: &Path) -> anyhow::Result<Csv> {
+        let meta =
+            std::fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
+        if !meta.is_file() {
+            return Err(anyhow!("{}: not a regular file", path.display()));
+        }
+        let mut r = csv::Reader::from_path(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let header = r
+            .headers()
+            .with_context(|| format!("{}: no CSV header", path.display()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        let mut rows = Vec::new();
+        for (i, rec) in r.records().enumerate() {
+            let rec = rec.with_context(|| format!("{}: row {}", path.display(), i + 2))?;
+            rows.push(rec.iter().map(String::from).collect());
+        }
+        Ok(Csv {
+            path: path.to_path_buf(),
+            header,
+            rows,
+        })
+    }
+
+    fn has(&self, name: &str) -> bool {
+        self.header.iter().any(|h| h == name)
+    }
+
+    fn index(&self, name: &str) -> anyhow::Result<usize> {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| anyhow!("{}: no column '{name}'", self.path.display()))
+    }
+
+    fn text(&self, name: &str) -> anyhow::Result<Vec<String>> {
+        let i = self.index(name)?;
+        Ok(self
+            .rows
+            .iter()
+            .map(|r| r.get(i).cloned().unwrap_or_default())
+            .collect())
+    }
+
+    /// A numeric column; empty cells are `None`.
+    fn opt(&self, name: &str) -> anyhow::Result<Vec<Option<f64>>> {
+        let i = self.index(name)?;
+        self.rows
+            .iter()
+            .enumerate()
+            .map(|(row, r)| {
+                let v = r.get(i).map(|s| s.trim()).unwrap_or("");
+                if v.is_empty() {
+                    return Ok(None);
+                }
+                v.parse::<f64>().map(Some).map_err(|_| {
+                    anyhow!(
+                        "{}: row {}, column '{name}': expected a number, got '{v}'",
+                        self.path.display(),
+                        row + 2
+                    )
+                })
+            })
+            .collect()
+    }
+
+    /// A numeric column without empty cells (NaN where empty).
+    fn num(&self, name: &str) -> anyhow::Result<Vec<f64>> {
+        Ok(self
+            .opt(name)?
+            .into_iter()
+            .map(|v| v.unwrap_or(f64::NAN))
+            .collect())
+    }
+}
+
+/// The kind of figure a CSV is drawn as, from its columns.
+fn detect(c: &Csv) -> Option<&'static str> {
+    let starts = |cols: &[&str]| {
+        c.header.len() >= cols.len() && c.header.iter().zip(cols).all(|(a, b)| a == b)
+    };
+    if starts(&["t_s", "x_m", "y_m"]) {
+        Some("trajectory")
+    } else if starts(&["step", "apex_height_m"]) {
+        Some("apex")
+    } else if starts(&[
+        "dynamics",
+        "apex_height_m",
+        "apex_height",
+        "next_apex_height_m",
+    ]) {
+        Some("return-map")
+    } else if c.has("in_stable_region") && c.has("alpha_rad") && c.has("K") {
+        Some("stability")
+    } else {
+        None
+    }
+}
+
+pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
+    let zoom: Zoom = a.zoom.parse().map_err(CliError::input)?;
+    let window = a
+        .steps_window
+        .as_deref()
+        .map(|w| parse_window(w).map_err(CliError::input))
+        .transpose()?;
+    if let Some(k) = &a.kind {
+        if !KINDS.contains(&k.as_str()) {
+            return Err(CliError::input(anyhow!(
+                "--kind: unknown figure '{k}': expected {}",
+                hopsim::choice::list_or(&KINDS)
+            )));
+        }
+    }
+    let csv = Csv::read(&a.csv).map_err(CliError::input)?;
+    let detected = detect(&csv);
+    let Some(found) = detected else {
+        return Err(CliError::input(anyhow!(
+            "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
+             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv)",
+            a.csv.display(),
+            csv.header.join(", ")
+        )));
+    };
+    let kinds: Vec<&str> = match a.kind.as_deref() {
+        None if found == "trajectory" => vec!["trajectory", "forces"],
+        None => vec![found],
+        Some(k) => {
+            let fits = match k {
+                "trajectory" | "forces" => found == "trajectory",
+                other => other == found,
+            };
+            if !fits {
+                return Err(CliError::input(anyhow!(
+                    "--kind {k}: {} holds the data of a {found} figure",
+                    a.csv.display()
+                )));
+            }
+            vec![k]
+        }
+    };
+    let dir = a.csv.parent().map(Path::to_path_buf).unwrap_or_default();
+    let figs = figures(&csv, &dir, &kinds, zoom, window).map_err(CliError::input)?;
+    let single = figs.len() == 1;
+    for (name, fig) in figs {
+        let base = match &a.out {
+            Some(o) if single => o.clone(),
+            Some(o) => PathBuf::from(format!("{}_{name}", o.display())),
+            None => dir.join(&name),
+        };
+        let files = plot::save_styled(&fig, &base, &style).map_err(CliError::runtime)?;
+        for f in files {
+            println!("{}", f.display());
+        }
+    }
+    Ok(())
+}
+
+/// The run's setting from `summary.json` beside the CSV (a plain line without it).
+fn run_meta(dir: &Path) -> anyhow::Result<RunMeta> {
+    let path = dir.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(RunMeta {
+            setting: String::new(),
+            start_apex_height_m: f64::NAN,
+        });
+    };
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+    let num = |k: &str| {
+        v[k].as_f64()
+            .ok_or_else(|| anyhow!("{}: no number '{k}'", path.display()))
+    };
+    let txt = |k: &str| v[k].as_str().unwrap_or_default().to_string();
+    Ok(RunMeta {
+        setting: crate::commands::run::setting(
+            &txt("scenario"),
+            &txt("dynamics"),
+            num("K")?,
+            num("alpha0_deg")?,
+        ),
+        start_apex_height_m: num("start_apex_height_m")?,
+    })
+}
+
+fn steps_of(c: &Csv) -> anyhow::Result<Vec<StepPoint>> {
+    let step = c.num("step")?;
+    let h = c.num("apex_height_m")?;
+    let t = if c.has("apex_time_s") {
+        c.opt("apex_time_s")?
+    } else {
+        vec![None; step.len()]
+    };
+    Ok(step
+        .iter()
+        .zip(h)
+        .zip(t)
+        .map(|((&s, h), t)| StepPoint {
+            step: s as usize,
+            apex_height_m: h,
+            apex_time_s: t,
+        })
+        .collect())
+}
+
+fn figures(
+    c: &Csv,
+    dir: &Path,
+    kinds: &[&str],
+    zoom: Zoom,
+    window: Option<(usize, usize)>,
+) -> anyhow::Result<Vec<(String, Figure)>> {
+    let mut out = Vec::new();
+    match kinds[0] {
+        "trajectory" | "forces" => {
+            let meta = run_meta(dir)?;
+            let data = RunData {
+                t: c.num("t_s")?,
+                x: c.num("x_m")?,
+                y: c.num("y_m")?,
+                stance: c.text("phase")?.iter().map(|p| p == "stance").collect(),
+                leg_force: c.num("leg_force_n")?,
+                grf_x: c.num("grf_x_n")?,
+                grf_y: c.num("grf_y_n")?,
+            };
+            let t = match window {
+                Some(_) => {
+                    let steps_path = dir.join("steps.csv");
+                    let steps = Csv::read(&steps_path).context(
+                        "--steps-window needs the run's steps.csv beside the trajectory",
+                    )?;
+                    time_window(window, &steps_of(&steps)?)?
+                }
+                None => None,
+            };
+            for (name, fig) in path_figures(&meta, &data, t) {
+                if kinds.contains(&name) {
+                    out.push((name.to_string(), fig));
+                }
+            }
+        }
+        "apex" => {
+            let meta = run_meta(dir)?;
+            out.push(("apex".into(), apex_figure(&meta, &steps_of(c)?)));
+        }
+        "return-map" => out.push(("return_map".into(), return_map(c, dir, zoom)?)),
+        _ => {
+            let name = c
+                .path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "stability".into());
+            out.push((name.clone(), stability(c, &name)?));
+        }
+    }
+    Ok(out)
+}
+
+/// The return map from `return_map.csv`, `cobweb.csv` and `return_map.json`.
+fn return_map(c: &Csv, dir: &Path, zoom: Zoom) -> anyhow::Result<Figure> {
+    let json_path = dir.join("return_map.json");
+    let text = std::fs::read_to_string(&json_path).with_context(|| {
+        format!(
+            "the return map needs {} (written by return-map)",
+            json_path.display()
+        )
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not JSON", json_path.display()))?;
+    let num = |k: &str| {
+        v[k].as_f64()
+            .ok_or_else(|| anyhow!("{}: no number '{k}'", json_path.display()))
+    };
+    let meta = MapMeta {
+        scenario: v["scenario"].as_str().unwrap_or_default().to_string(),
+        k_kn_per_m: num("k_kn_per_m")?,
+        alpha0_deg: num("alpha0_deg")?,
+        energy: num("energy")?,
+        energy_j: num("system_energy_j")?,
+    };
+    let web_path = dir.join("cobweb.csv");
+    let web = Csv::read(&web_path).ok();
+    let dyn_col = c.text("dynamics")?;
+    let y = c.num("apex_height_m")?;
+    let next = c.opt("next_apex_height_m")?;
+    let results = v["results"].as_array().cloned().unwrap_or_default();
+    let mut curves = Vec::new();
+    for r in &results {
+        let name = r["dynamics"].as_str().unwrap_or_default();
+        let Ok(d) = name.parse::<Dynamics>() else {
+            continue;
+        };
+        let cobweb = match &web {
+            Some(w) => {
+                let wd = w.text("dynamics")?;
+                let h = w.opt("apex_height_m")?;
+                wd.iter()
+                    .zip(h)
+                    .filter(|(x, _)| *x == name)
+                    .filter_map(|(_, h)| h)
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let fixed = r["fixed_points"]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(|p| Some((p["apex_height_m"].as_f64()?, p["stable"].as_bool()?)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        curves.push(MapCurve {
+            dynamics: d,
+            points: dyn_col
+                .iter()
+                .zip(y.iter().zip(&next))
+                .filter(|(x, _)| *x == name)
+                .map(|(_, (&y, &n))| (y, n))
+                .collect(),
+            cobweb,
+            fixed,
+        });
+    }
+    Ok(Figure::Lines(chart(&meta, &curves, zoom)))
+}
+
+/// A stability figure from `stability_D.csv`: steps survived and |slope| of the stable fixed
+/// point (the maps whose columns are present), the stable region outlined.
+fn stability(c: &Csv, name: &str) -> anyhow::Result<Figure> {
+    let k = c.num("k_kn_per_m")?;
+    let a = c.num("alpha0_deg")?;
+    let uniq = |v: &[f64]| {
+        let mut u: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        u.sort_by(f64::total_cmp);
+        u.dedup();
+        u
+    };
+    let (xs, ys) = (uniq(&k), uniq(&a));
+    if xs.len() * ys.len() != c.rows.len() {
+        return Err(anyhow!(
+            "{}: {} rows are not a grid of {} stiffness x {} angle values",
+            c.path.display(),
+            c.rows.len(),
+            xs.len(),
+            ys.len()
+        ));
+    }
+    let cell = |i: usize| {
+        let ix = xs.iter().position(|&x| x == k[i]).unwrap_or(0);
+        let iy = ys.iter().position(|&y| y == a[i]).unwrap_or(0);
+        iy * xs.len() + ix
+    };
+    let grid = |v: Vec<Option<f64>>| {
+        let mut out = vec![None; xs.len() * ys.len()];
+        for (i, v) in v.into_iter().enumerate() {
+            out[cell(i)] = v;
+        }
+        out
+    };
+    let mut mask = vec![false; xs.len() * ys.len()];
+    for (i, s) in c.text("in_stable_region")?.iter().enumerate() {
+        mask[cell(i)] = s == "true";
+    }
+    let outline = mask_outline(&xs, &ys, &mask);
+    let base = HeatMap {
+        x_label: "leg stiffness k (kN/m)".into(),
+        y_label: "angle of attack alpha0 (deg, from horizontal)".into(),
+        x_values: xs.clone(),
+        y_values: ys.clone(),
+        overlay: Series::outline_with_halo("stable region", &outline).to_vec(),
+        ..Default::default()
+    };
+    let mut maps = Vec::new();
+    if c.has("steps") {
+        let steps = c.opt("steps")?;
+        let max = steps.iter().flatten().copied().fold(0.0, f64::max);
+        maps.push(HeatMap {
+            title: format!("steps survived from the start apex (of {max})"),
+            values: grid(steps),
+            colorbar_label: "steps survived".into(),
+            value_range: Some((0.0, max.max(1.0))),
+            missing_label: super::stability::MISSING_RUN.into(),
+            ..base.clone()
+        });
+    }
+    if c.has("slope") && c.has("stable") {
+        let slope = c.opt("slope")?;
+        let stable = c.text("stable")?;
+        let v = slope
+            .into_iter()
+            .zip(stable)
+            .map(|(s, st)| if st == "true" { s.map(f64::abs) } else { None })
+            .collect();
+        maps.push(HeatMap {
+            title: "stable fixed point of the apex map".into(),
+            values: grid(v),
+            colorbar_label: "|slope| of P_e at the stable fixed point".into(),
+            value_range: Some((0.0, 1.0)),
+            missing_label: super::stability::MISSING_FIXED_POINT.into(),
+            ..base.clone()
+        });
+    }
+    if maps.is_empty() {
+        return Err(anyhow!(
+            "{}: neither 'steps' nor 'slope' and 'stable' columns: nothing to draw",
+            c.path.display()
+        ));
+    }
+    let d = name.strip_prefix("stability_").unwrap_or(name);
+    Ok(Figure::Heats(Heatmaps {
+        title: format!("Stability, {d} dynamics"),
+        subtitle: String::new(),
+        maps,
+    }))
+}
