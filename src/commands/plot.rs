@@ -167,6 +167,16 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
             )));
         }
     }
+    if !a
+        .csv
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        return Err(CliError::input(anyhow!(
+            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv)",
+            a.csv.display()
+        )));
+    }
     let csv = Csv::read(&a.csv).map_err(CliError::input)?;
     let detected = detect(&csv);
     let Some(found) = detected else {

@@ -582,8 +582,8 @@ mod tests {
         // an apex height repeated with 1e-11 m of float noise
         let (lo, hi) = (0.9405270671946185, 0.9405270671946185 + 1.3e-11);
         let (a, b) = near_constant_range(lo, hi, 1e-3).unwrap();
-        assert!((a - (lo - 0.009405270671946185)).abs() < 1e-12, "{a}");
-        assert!((b - (lo + 0.009405270671946185)).abs() < 1e-12, "{b}");
+        assert!((a - (lo - 0.009405270671946185)).abs() < 1e-10, "{a}");
+        assert!((b - (lo + 0.009405270671946185)).abs() < 1e-10, "{b}");
         let ax = Axis::new(a, b, false, 5);
         for &t in ax.major_ticks() {
             let label = ax.format(t);

@@ -875,7 +875,8 @@ mod tests {
         assert!(one.0 > LEGEND_KEY_AREA + 2 * LEGEND_MARGIN);
         assert!(two.0 > one.0 && two.1 > one.1, "{one:?} {two:?}");
         // each row is plotters' line height: 1.25 times the font size
-        assert!((two.1 - one.1 - 25).abs() <= 1, "{one:?} {two:?}");
+        let row = (f64::from(LEGEND_SIZE) * 1.25) as i32;
+        assert!((two.1 - one.1 - row).abs() <= 1, "{one:?} {two:?}");
     }
 
     #[test]
@@ -887,22 +888,25 @@ mod tests {
         let unit = || Axis::new(0.0, 1.0, false, 5);
         let chart = build_chart(&root, &areas, unit(), unit()).unwrap();
         let size = legend_size(&["a".to_string(), "b".to_string()]);
+        let (pw, ph) = plot_size(&chart);
+        let c = corners(size, (pw as i32, ph as i32));
+        let (lower_right, lower_left) = (c[2].0.clone(), c[3].0.clone());
         // a line along the top covers both upper corners
         let top = vec![Series::line("top", vec![(0.0, 0.95), (1.0, 0.95)])];
         let corner = best_corner(&chart, size, &top, &[]);
-        assert_eq!(corner, (SeriesLabelPosition::LowerRight, 0));
+        assert_eq!(corner, (lower_right, 0));
         // a marker in the lower right leaves the lower left
         let mut two = top.clone();
         two.push(Series::markers("m", vec![(0.97, 0.03)], Marker::Cross));
         let corner = best_corner(&chart, size, &two, &[]);
-        assert_eq!(corner, (SeriesLabelPosition::LowerLeft, 0));
+        assert_eq!(corner, (lower_left.clone(), 0));
         // a reference line on the right only breaks the tie
         let vl = [VLine {
             x: 0.97,
             label: "v".into(),
         }];
         let corner = best_corner(&chart, size, &top, &vl);
-        assert_eq!(corner, (SeriesLabelPosition::LowerLeft, 0));
+        assert_eq!(corner, (lower_left.clone(), 0));
         // data in every corner: the least covered one, with its count
         let mut all = two.clone();
         all.push(Series::line("bottom", vec![(0.0, 0.05), (0.5, 0.05)]));
@@ -913,9 +917,12 @@ mod tests {
     #[test]
     fn corners_are_where_plotters_puts_the_legend() {
         let c = corners((100, 50), (600, 400));
-        assert_eq!(c[0], (SeriesLabelPosition::UpperRight, (495, 5)));
-        assert_eq!(c[1], (SeriesLabelPosition::UpperLeft, (5, 5)));
-        assert_eq!(c[2], (SeriesLabelPosition::LowerRight, (495, 345)));
-        assert_eq!(c[3], (SeriesLabelPosition::LowerLeft, (5, 345)));
+        // upper right, upper left, lower right, lower left, 5 pixels in (at scale 1)
+        for (i, at) in [(495, 5), (5, 5), (495, 345), (5, 345)]
+            .into_iter()
+            .enumerate()
+        {
+            assert_eq!(c[i], (SeriesLabelPosition::Coordinate(at.0, at.1), at));
+        }
     }
 }

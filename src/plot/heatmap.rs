@@ -585,7 +585,7 @@ impl Series {
 
 #[cfg(test)]
 mod tests {
-    use super::super::testutil::{assert_outputs, assert_png, assert_svg_has};
+    use super::super::testutil::{assert_outputs, assert_png, assert_svg_has, size_of, DEFAULT_W};
     use super::super::*;
     use super::*;
 
@@ -618,6 +618,7 @@ mod tests {
                 Series::segments("stable region", &outline),
                 Series::markers("chosen", vec![(0.5, 20.0)], Marker::Cross),
             ],
+            missing_label: String::new(),
         }
     }
 
@@ -627,9 +628,12 @@ mod tests {
         let base = dir.path().join("heat");
         let mut map = sample_map("Return map");
         map.subtitle = "seyfarth2002, 20 x 15 grid".into();
-        let size = heat_size(&map);
-        assert_eq!(size.0, HEAT_BODY.0);
-        assert!(size.1 > HEAT_BODY.1 + 60, "{size:?}");
+        let size = size_of(&Figure::Heat(map.clone()));
+        assert_eq!(size.0, DEFAULT_W);
+        let mut untitled = map.clone();
+        untitled.subtitle.clear();
+        let short = size_of(&Figure::Heat(untitled));
+        assert!(size.1 > short.1 + 40, "{size:?} {short:?}");
         let files = save(&Figure::Heat(map), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
         assert_png(&png, size);
@@ -654,11 +658,18 @@ mod tests {
             subtitle: String::new(),
             maps: vec![sample_map("left map"), sample_map("right map")],
         };
-        let size = heatmaps_size(&h);
-        assert_eq!(size.0, 2 * HEATS_CELL_W);
-        // below the figure title and the maps' titles, one line each
-        let headers = size.1 - HEAT_BODY.1;
-        assert!((60..=110).contains(&headers), "{size:?}");
+        let size = size_of(&Figure::Heats(h.clone()));
+        assert_eq!(size.0, DEFAULT_W);
+        // one column at 85 mm: two maps stacked, each 66 mm high (779 px) and its title
+        assert!(size.1 > 2 * 779 && size.1 < 2 * 779 + 400, "{size:?}");
+        // side by side at 200 mm
+        let wide = Style {
+            width_mm: 200.0,
+            ..Style::default()
+        };
+        let size2 = super::super::testutil::size_in(&Figure::Heats(h.clone()), &wide);
+        assert_eq!(size2.0, 2362);
+        assert!(size2.1 < 779 + 400, "{size2:?}");
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("heats");
         let files = save(&Figure::Heats(h), &base).unwrap();
@@ -676,9 +687,9 @@ mod tests {
                      spring-mass model with damping (numerical dynamics, 201 x 201 grid)";
         let dir = tempfile::tempdir().unwrap();
         let map = sample_map(title);
-        let size = heat_size(&map);
+        let size = size_of(&Figure::Heat(map.clone()));
         assert!(
-            size.1 > heat_size(&sample_map("short")).1,
+            size.1 > size_of(&Figure::Heat(sample_map("short"))).1,
             "room for the wrapped title"
         );
         let base = dir.path().join("heat-long");
@@ -730,7 +741,7 @@ mod tests {
         ];
         for (i, m) in maps.into_iter().enumerate() {
             let base = dir.path().join(format!("deg{i}"));
-            let size = heat_size(&m);
+            let size = size_of(&Figure::Heat(m.clone()));
             let files = save(&Figure::Heat(m), &base).unwrap();
             let (png, _) = assert_outputs(&base, &files);
             assert_png(&png, size);

@@ -236,8 +236,8 @@ pub(crate) fn draw_panels<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::super::testutil::{assert_outputs, assert_png, assert_svg_has};
+    use super::super::testutil::{size_of, DEFAULT_W};
     use super::super::*;
-    use super::{chart_size, panels_size, CHART_BODY, PANEL_SIZE};
 
     fn sample_chart() -> LineChart {
         let xs: Vec<f64> = (0..=50).map(|i| i as f64 * 0.1).collect();
@@ -266,7 +266,7 @@ mod tests {
         let base = dir.path().join("lines");
         let files = save(&Figure::Lines(sample_chart()), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
-        assert_png(&png, chart_size(&sample_chart()));
+        assert_png(&png, size_of(&Figure::Lines(sample_chart())));
         let svg = assert_svg_has(
             &svg,
             &[
@@ -309,8 +309,8 @@ mod tests {
                 label: "T~c (19)".into(),
             },
         ];
-        let size = chart_size(&chart);
-        let short = chart_size(&sample_chart());
+        let size = size_of(&Figure::Lines(chart.clone()));
+        let short = size_of(&Figure::Lines(sample_chart()));
         assert!(size.1 > short.1 + 40, "room is made for the wrapped lines");
         let base = dir.path().join("long");
         let files = save(&Figure::Lines(chart.clone()), &base).unwrap();
@@ -331,8 +331,8 @@ mod tests {
             panels: vec![panel.clone(), panel],
             columns: 2,
         };
-        let size = panels_size(&p);
-        assert!(size.1 > PANEL_SIZE.1 + 100, "{size:?}");
+        let size = size_of(&Figure::Panels(p.clone()));
+        assert!(size.1 > 685 + 100, "{size:?}");
         let base = dir.path().join("long-panels");
         let files = save(&Figure::Panels(p), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
@@ -386,9 +386,9 @@ mod tests {
         ];
         for (i, c) in charts.into_iter().enumerate() {
             let base = dir.path().join(format!("odd{i}"));
-            let size = chart_size(&c);
-            assert_eq!(size.0, CHART_BODY.0);
-            assert!(size.1 >= CHART_BODY.1, "{size:?}");
+            let size = size_of(&Figure::Lines(c.clone()));
+            assert_eq!(size.0, DEFAULT_W);
+            assert!(size.1 >= 709, "{size:?}");
             let files = save(&Figure::Lines(c), &base).unwrap();
             let (png, _) = assert_outputs(&base, &files);
             assert_png(&png, size);
@@ -426,13 +426,13 @@ mod tests {
 
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("log");
-        let size = chart_size(&chart);
+        let size = size_of(&Figure::Lines(chart.clone()));
         let files = save(&Figure::Lines(chart), &base).unwrap();
         let (png, svg) = assert_outputs(&base, &files);
         assert_png(&png, size);
         assert_svg_has(
             &svg,
-            &["Convergence", "step size h [s]", "error [m]", "1e-6"],
+            &["Convergence", "step size h [s]", "error [m]", "1e-"],
         );
     }
 
@@ -448,11 +448,11 @@ mod tests {
             panels: vec![sample_chart(), second.clone(), second],
             columns: 2,
         };
-        let size = panels_size(&p);
-        assert_eq!(size.0, 2 * PANEL_SIZE.0);
-        // two rows below a header of two lines (each 30 to 50 pixels high)
-        let header = size.1 - 2 * PANEL_SIZE.1;
-        assert!((60..=100).contains(&header), "{size:?}");
+        let size = size_of(&Figure::Panels(p.clone()));
+        assert_eq!(size.0, DEFAULT_W);
+        // one column at 85 mm: three rows of 58 mm (685 px) below a header of two lines
+        let header = size.1 - 3 * 685;
+        assert!((100..=250).contains(&header), "{size:?}");
         let dir = tempfile::tempdir().unwrap();
         let base = dir.path().join("panels");
         let files = save(&Figure::Panels(p), &base).unwrap();

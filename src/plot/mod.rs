@@ -341,13 +341,28 @@ pub(crate) mod testutil {
         drawing
     }
 
-    /// Checks that `save` returned exactly `base.png` and `base.svg` and that no temporary
-    /// (hidden) file is left.
+    /// Pixel size of `fig` in `style`.
+    pub fn size_in(fig: &super::Figure, style: &super::Style) -> (u32, u32) {
+        super::output::figure_size(fig, style)
+    }
+
+    /// Pixel size of `fig` in the default style.
+    pub fn size_of(fig: &super::Figure) -> (u32, u32) {
+        size_in(fig, &super::Style::default())
+    }
+
+    /// Width of a figure in the default style: 85 mm at 300 dpi.
+    pub const DEFAULT_W: u32 = 1004;
+
+    /// Checks that `save` returned exactly `base.png`, `base.svg` and `base.pdf` (the PDF
+    /// starting with `%PDF`) and that no temporary (hidden) file is left.
     pub fn assert_outputs(base: &Path, files: &[PathBuf]) -> (PathBuf, PathBuf) {
         let png = PathBuf::from(format!("{}.png", base.display()));
         let svg = PathBuf::from(format!("{}.svg", base.display()));
-        assert_eq!(files, &[png.clone(), svg.clone()]);
+        let pdf = PathBuf::from(format!("{}.pdf", base.display()));
+        assert_eq!(files, &[png.clone(), svg.clone(), pdf.clone()]);
         assert!(png.is_file() && svg.is_file());
+        assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"));
         let dir = base.parent().unwrap();
         for e in std::fs::read_dir(dir).unwrap() {
             let name = e.unwrap().file_name();
@@ -518,6 +533,7 @@ mod examples {
                 Series::markers("nominal", vec![(68.0, 25.0)], Marker::Cross)
                     .with_color((255, 255, 255)),
             ],
+            missing_label: "no stable fixed point".into(),
         }
     }
 

@@ -246,6 +246,17 @@ impl Figure {
     }
 }
 
+/// Pixel size of `fig` laid out in `style` (titles as the style says).
+#[cfg(test)]
+pub(crate) fn figure_size(fig: &Figure, style: &Style) -> (u32, u32) {
+    let shown = if style.titles {
+        fig.clone()
+    } else {
+        fig.untitled()
+    };
+    with_scale(style.scale(), || shown.size(&style.canvas()))
+}
+
 /// Runs a renderer, turning an unexpected panic inside the drawing library into an error.
 fn guarded<T>(f: impl FnOnce() -> DResult<T>) -> DResult<T> {
     match catch_unwind(AssertUnwindSafe(f)) {
@@ -612,6 +623,162 @@ mod tests {
         assert!(png_text_chunks(&std::fs::read(&files[0]).unwrap()).is_empty());
         let svg = std::fs::read_to_string(&files[1]).unwrap();
         assert!(!svg.contains("<title>") && !svg.contains("<desc>"));
+    }
+
+    fn chart() -> LineChart {
+        LineChart {
+            title: "Apex height per step".into(),
+            subtitle: "a setting".into(),
+            x_label: "step".into(),
+            y_label: "apex height (m)".into(),
+            series: vec![Series::line("a", vec![(0.0, 1.0), (1.0, 2.0)])],
+            ..Default::default()
+        }
+    }
+
+    fn png_size(bytes: &[u8]) -> (u32, u32) {
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        (w, h)
+    }
+
+    #[test]
+    fn sizes_come_from_mm_and_dpi_and_every_format_is_written() {
+        let dir = tempfile::tempdir().unwrap();
+        let style = Style {
+            width_mm: 120.0,
+            height_mm: Some(60.0),
+            dpi: 200.0,
+            ..Style::default()
+        };
+        let files = save_styled(&Figure::Lines(chart()), &dir.path().join("f"), &style).unwrap();
+        assert_eq!(files.len(), 3);
+        let png = std::fs::read(&files[0]).unwrap();
+        // 120 mm and 60 mm at 200 dpi
+        assert_eq!(png_size(&png), (945, 472));
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        assert!(
+            svg.starts_with(r#"<svg width="120mm" height="60mm" viewBox="0 0 945 472""#),
+            "{}",
+            &svg[..120]
+        );
+        let pdf = std::fs::read(&files[2]).unwrap();
+        assert!(pdf.starts_with(b"%PDF-"));
+        let text = String::from_utf8_lossy(&pdf);
+        assert!(text.contains("DejaVuSans"), "the font is embedded");
+        // the page is 120 x 60 mm: 340.16 x 170.08 pt
+        let mb = text.find("/MediaBox").expect("a media box");
+        let nums: Vec<f64> = text[mb + 9..]
+            .trim_start_matches([' ', '['])
+            .split([' ', ']'])
+            .take(4)
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert!(
+            (nums[2] - 340.157).abs() < 0.1 && (nums[3] - 170.079).abs() < 0.1,
+            "{nums:?}"
+        );
+        // the default: 85 mm at 300 dpi, height from the kind
+        let files = save(&Figure::Lines(chart()), &dir.path().join("d")).unwrap();
+        assert_eq!(png_size(&std::fs::read(&files[0]).unwrap()).0, 1004);
+    }
+
+    #[test]
+    fn tick_labels_are_at_least_7_pt_at_the_chosen_size() {
+        let dir = tempfile::tempdir().unwrap();
+        for (scale, width) in [(1.0, 85.0), (0.875, 170.0), (1.5, 60.0)] {
+            let style = Style {
+                width_mm: width,
+                font_scale: scale,
+                ..Style::default()
+            };
+            let files =
+                save_styled(&Figure::Lines(chart()), &dir.path().join("t"), &style).unwrap();
+            let svg = std::fs::read_to_string(&files[1]).unwrap();
+            let vb_w: f64 = svg
+                .split("viewBox=\"0 0 ")
+                .nth(1)
+                .unwrap()
+                .split(' ')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            let pt_per_unit = width / 25.4 * 72.0 / vb_w;
+            // the smallest font-size in the drawing, in points
+            let smallest = svg
+                .split("font-size=\"")
+                .skip(1)
+                .map(|r| r.split('"').next().unwrap().parse::<f64>().unwrap())
+                .fold(f64::INFINITY, f64::min)
+                * pt_per_unit;
+            assert!(smallest >= 7.0 - 1e-9, "{scale} {width}: {smallest} pt");
+            assert!((style.tick_label_pt() - 8.0645 * scale).abs() < 1e-3);
+        }
+        let small = Style {
+            font_scale: 0.8,
+            ..Style::default()
+        };
+        let err = small.validate().unwrap_err();
+        assert!(
+            err.contains("--font-scale") && err.contains("7 pt"),
+            "{err}"
+        );
+        for bad in [
+            Style {
+                width_mm: 5.0,
+                ..Style::default()
+            },
+            Style {
+                height_mm: Some(f64::NAN),
+                ..Style::default()
+            },
+            Style {
+                dpi: 10.0,
+                ..Style::default()
+            },
+        ] {
+            assert!(bad.validate().is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn formats_parse_and_select_the_files() {
+        assert_eq!(
+            "png,svg,pdf".parse::<Formats>().unwrap(),
+            Formats::default()
+        );
+        let f: Formats = " PDF ".parse().unwrap();
+        assert!(f.pdf && !f.png && !f.svg);
+        assert!("png,jpeg"
+            .parse::<Formats>()
+            .unwrap_err()
+            .contains("'jpeg'"));
+        let dir = tempfile::tempdir().unwrap();
+        let style = Style {
+            formats: f,
+            ..Style::default()
+        };
+        let files = save_styled(&Figure::Lines(chart()), &dir.path().join("only"), &style).unwrap();
+        assert_eq!(files, vec![dir.path().join("only.pdf")]);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn no_title_leaves_the_title_out_of_the_drawing_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let style = Style {
+            titles: false,
+            ..Style::default()
+        };
+        let files = save_styled(&Figure::Lines(chart()), &dir.path().join("n"), &style).unwrap();
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        let drawing = &svg[svg.find("</desc>").unwrap()..];
+        assert!(!drawing.contains("Apex height per step") && drawing.contains("apex height (m)"));
+        assert!(svg.contains("<title>Apex height per step</title>"));
+        let titled = super::figure_size(&Figure::Lines(chart()), &Style::default());
+        let untitled = super::figure_size(&Figure::Lines(chart()), &style);
+        assert!(untitled.1 + 60 < titled.1, "{titled:?} {untitled:?}");
     }
 
     #[test]
