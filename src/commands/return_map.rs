@@ -475,14 +475,16 @@ pub(crate) fn chart(meta: &MapMeta, curves: &[MapCurve], zoom: Zoom) -> LineChar
             }
         }
         series.push(Series::line(name("P_e"), pts).with_color(color));
-        let mut w = Series::line(
-            name(&format!(
+        // one legend entry for the cobwebs of several dynamics (each in its curve's colour)
+        let web_label = if many {
+            "cobweb (thin, in the curve's colour)".to_string()
+        } else {
+            format!(
                 "cobweb ({})",
                 plural(c.cobweb.len().saturating_sub(1), "step")
-            )),
-            cobweb(&c.cobweb),
-        )
-        .with_color(darker(color, 0.45));
+            )
+        };
+        let mut w = Series::line(web_label, cobweb(&c.cobweb)).with_color(darker(color, 0.45));
         w.width = 1;
         series.push(w);
         // Later dynamics get smaller markers, so that coinciding fixed points all show.

@@ -10,6 +10,7 @@ use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::element::{DashedPathElement, IntoDynElement, MultiLineText};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::{visible_points, visible_polylines, Axis};
 use super::font::FAMILY;
@@ -281,7 +282,8 @@ impl LabelAreas {
 }
 
 /// The y axis description `desc` in lines no longer than a plot `plot_h` pixels high (one
-/// line if it fits; at most two, the second one possibly longer).
+/// line if it fits; at most two, the second one possibly longer; one if it has no break
+/// between two plain words).
 fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
     let desc = desc.trim();
     if desc.is_empty() {
@@ -292,8 +294,11 @@ fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
         return vec![desc.to_string()];
     }
     let words: Vec<&str> = desc.split_whitespace().collect();
-    // the most balanced split into two lines
+    // the most balanced split into two lines, between two plain words only, so that a
+    // symbol, a formula or a unit in parentheses stays whole with what follows it
+    let plain = |w: &str| w.len() >= 2 && w.chars().all(char::is_alphabetic);
     (1..words.len())
+        .filter(|&i| plain(words[i - 1]) && plain(words[i]))
         .map(|i| (words[..i].join(" "), words[i..].join(" ")))
         .min_by_key(|(a, b)| text_size(&style, a).0.max(text_size(&style, b).0))
         .map(|(a, b)| vec![a, b])
@@ -598,6 +603,148 @@ pub(crate) fn draw_sample<DB: DrawingBackend>(
     }
 }
 
+/// Height of a row of a key drawn outside a plot (design units).
+const KEY_ROW_H: u32 = 24;
+/// Length of a line sample in such a key, and the gaps after a sample and after an entry.
+const KEY_SAMPLE_W: u32 = 24;
+const KEY_GAP: u32 = 6;
+const KEY_ENTRY_GAP: u32 = 16;
+
+/// The sample of a key entry.
+pub(crate) enum KeySample {
+    /// A series' line and marker in its colour, over a halo (an unlabelled series with the
+    /// same points drawn before it) if any.
+    Series(Series, RGBColor, Option<(Series, RGBColor)>),
+    /// A dashed reference line.
+    VLine(RGBColor),
+    /// A filled swatch (e.g. of a heat map's grey cells).
+    Swatch(RGBColor),
+}
+
+/// An entry of a key drawn outside a plot.
+pub(crate) struct KeyItem {
+    pub label: String,
+    pub sample: KeySample,
+}
+
+/// The key entries of the labelled `series` (each label once) with their `colors`.
+pub(crate) fn series_key_items(series: &[Series], colors: &[RGBColor]) -> Vec<KeyItem> {
+    legend_flags(series)
+        .into_iter()
+        .enumerate()
+        .filter(|(_, f)| *f)
+        .map(|(i, _)| {
+            let s = &series[i];
+            let halo = series[..i]
+                .iter()
+                .zip(colors)
+                .find(|(o, _)| o.label.trim().is_empty() && o.points == s.points)
+                .map(|(o, &c)| (o.clone(), c));
+            KeyItem {
+                label: s.label.trim().to_string(),
+                sample: KeySample::Series(s.clone(), colors[i], halo),
+            }
+        })
+        .collect()
+}
+
+/// The key entries of the labelled reference lines, in their colours.
+pub(crate) fn vline_key_items(vlines: &[VLine]) -> Vec<KeyItem> {
+    vlines
+        .iter()
+        .zip(VLINE_COLORS.iter().cycle())
+        .filter(|(v, _)| !v.label.trim().is_empty())
+        .map(|(v, &c)| KeyItem {
+            label: v.label.trim().to_string(),
+            sample: KeySample::VLine(c),
+        })
+        .collect()
+}
+
+/// The entries (indices) on each row of a key `width` pixels wide, filled greedily.
+pub(crate) fn key_rows(items: &[KeyItem], width: u32) -> Vec<Vec<usize>> {
+    let style = font(LEGEND_SIZE);
+    let mut rows: Vec<Vec<usize>> = Vec::new();
+    let mut used = 0;
+    for (i, it) in items.iter().enumerate() {
+        let w = sc(KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP) + text_size(&style, &it.label).0;
+        match rows.last_mut() {
+            Some(row) if used + w <= width => {
+                row.push(i);
+                used += w;
+            }
+            _ => {
+                rows.push(vec![i]);
+                used = sc(4) + w;
+            }
+        }
+    }
+    rows
+}
+
+/// `area` split into what stays above and a strip at its bottom for a key of `rows` (none
+/// for no rows).
+pub(crate) fn split_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    rows: &[Vec<usize>],
+) -> (DrawingArea<DB, Shift>, Option<DrawingArea<DB, Shift>>) {
+    if rows.is_empty() {
+        return (area.clone(), None);
+    }
+    let h = area.dim_in_pixel().1;
+    let key_h = sc(KEY_ROW_H) * rows.len() as u32 + sc(4);
+    let (a, k) = area.split_vertically(h.saturating_sub(key_h));
+    (a, Some(k))
+}
+
+/// Draws the key `rows` of `items` into the strip `key`.
+pub(crate) fn draw_key<DB: DrawingBackend>(
+    key: &DrawingArea<DB, Shift>,
+    items: &[KeyItem],
+    rows: &[Vec<usize>],
+) -> DResult {
+    let style = font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
+    let row_h = sc(KEY_ROW_H) as i32;
+    for (r, row) in rows.iter().enumerate() {
+        let yc = row_h * r as i32 + row_h / 2 + sci(2);
+        let mut x = sci(4);
+        for &i in row {
+            let it = &items[i];
+            let x1 = x + sci(KEY_SAMPLE_W as i32);
+            match &it.sample {
+                KeySample::Series(s, c, halo) => {
+                    if let Some((h, hc)) = halo {
+                        draw_sample(key, (x, x1, yc), h, *hc)?;
+                    }
+                    draw_sample(key, (x, x1, yc), s, *c)?;
+                }
+                KeySample::VLine(c) => {
+                    let line = DashedPathElement::new(
+                        vec![(x, yc), (x1, yc)],
+                        sc(8),
+                        sc(5),
+                        c.stroke_width(sc(2)),
+                    );
+                    key.draw(&line).map_err(de)?;
+                }
+                KeySample::Swatch(c) => {
+                    let sw = [(x, yc - sci(7)), (x1, yc + sci(7))];
+                    key.draw(&Rectangle::new(sw, c.filled())).map_err(de)?;
+                    key.draw(&Rectangle::new(
+                        sw,
+                        RGBColor(90, 90, 90).stroke_width(sc(1)),
+                    ))
+                    .map_err(de)?;
+                }
+            }
+            let tx = x1 + sci(KEY_GAP as i32);
+            key.draw_text(&it.label, &style, (tx, yc)).map_err(de)?;
+            x = tx + text_size(&font(LEGEND_SIZE), &it.label).0 as i32 + sci(KEY_ENTRY_GAP as i32);
+        }
+    }
+    Ok(())
+}
+
 /// Whether each series gets a legend entry: labelled, and the first with its label.
 pub(crate) fn legend_flags(series: &[Series]) -> Vec<bool> {
     let mut seen: Vec<&str> = Vec::new();
@@ -627,6 +774,7 @@ fn visible_vlines<'v>(x: &Axis, vlines: &'v [VLine]) -> Vec<(&'v VLine, RGBColor
 pub(crate) fn draw_vlines<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     vlines: &[VLine],
+    in_legend: bool,
 ) -> DResult {
     let (x, y) = axes(chart);
     let (lo, hi) = (y.lo, y.hi);
@@ -639,7 +787,7 @@ pub(crate) fn draw_vlines<'a, DB: DrawingBackend + 'a>(
             color.stroke_width(sc(2)),
         );
         let anno = chart.draw_series(std::iter::once(line)).map_err(de)?;
-        if !vl.label.trim().is_empty() {
+        if in_legend && !vl.label.trim().is_empty() {
             anno.label(vl.label.trim());
             set_legend_key(anno, LineStyle::Dashed, Marker::None, color, 2);
         }
@@ -848,6 +996,23 @@ mod tests {
         let two = header_height("Overview", "seyfarth2002, K = 25.48", 1000, FIGURE_HEADER);
         assert!(one > 32 && two > one + 20, "{one} {two}");
         assert_eq!(header_height("", " ", 1000, FIGURE_HEADER), 0);
+    }
+
+    #[test]
+    fn long_y_descriptions_break_between_plain_words_only() {
+        assert!(super::super::font::ensure_registered());
+        let lines = |d: &str| y_desc_lines(d, 200);
+        assert_eq!(
+            lines("angle of attack alpha0 (deg, from horizontal)"),
+            vec!["angle of", "attack alpha0 (deg, from horizontal)"]
+        );
+        assert_eq!(
+            lines("dimensionless stiffness K = k l0 / (m g)"),
+            vec!["dimensionless", "stiffness K = k l0 / (m g)"]
+        );
+        assert_eq!(lines("height y (m)"), vec!["height y (m)"]);
+        assert_eq!(lines("K = k l0 / (m g) x"), vec!["K = k l0 / (m g) x"]);
+        assert!(lines(" ").is_empty());
     }
 
     #[test]

@@ -4,14 +4,14 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axis::Axis;
 use super::draw::{
-    build_chart, de, draw_border, draw_header, draw_mesh, draw_sample, draw_series, font,
-    header_height, legend_flags, measure_plot, sc, scale, sci, series_colors, text_size, unit_axis,
-    Chart, DResult, HeaderStyle, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS, FIGURE_HEADER,
-    FIGURE_MARGIN, LEGEND_SIZE, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
+    build_chart, de, draw_border, draw_header, draw_key, draw_mesh, draw_series, font,
+    header_height, key_rows, measure_plot, sc, scale, series_colors, series_key_items, split_key,
+    text_size, unit_axis, Chart, DResult, HeaderStyle, KeyItem, KeySample, LabelAreas,
+    AXIS_LABEL_SIZE, CHART_MARGINS, FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER,
+    TICK_SIZE,
 };
 use super::output::Canvas;
 use super::{HeatMap, Heatmaps, Series};
@@ -142,130 +142,34 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     header: HeaderStyle,
 ) -> DResult {
     let area = draw_header(area, &h.title, &h.subtitle, header)?;
-    let entries = key_entries(h);
-    let (full_w, full_h) = area.dim_in_pixel();
-    let rows = key_rows(h, &entries, full_w.saturating_sub(sc(8)));
-    let (area, key) = if rows.is_empty() {
-        (area.clone(), None)
-    } else {
-        let key_h = sc(KEY_ROW_H) * rows.len() as u32 + sc(4);
-        let (a, k) = area.split_vertically(full_h.saturating_sub(key_h));
-        (a, Some(k))
-    };
+    let items = key_items(h);
+    let full_w = area.dim_in_pixel().0;
+    let rows = key_rows(&items, full_w.saturating_sub(sc(8)));
+    let (area, key) = split_key(&area, &rows);
     let (w, hgt) = area.dim_in_pixel();
     let bar = ColorBar::new(h, hgt);
     let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
     let areas = draw_map(&main, h, bar.range)?;
     bar.draw(&cb, &areas)?;
     match key {
-        Some(k) => draw_key(&k, h, &entries, &rows),
+        Some(k) => draw_key(&k, &items, &rows),
         None => Ok(()),
     }
 }
 
-/// Height of a row of the key below a map (design units).
-const KEY_ROW_H: u32 = 24;
-/// Length of a line sample in the key, and the gaps after a sample and after an entry.
-const KEY_SAMPLE_W: u32 = 24;
-const KEY_GAP: u32 = 6;
-const KEY_ENTRY_GAP: u32 = 16;
-
-/// An entry of the key below a map: a labelled overlay series, or the grey cells.
-enum KeyEntry {
-    Series(usize),
-    Missing,
-}
-
-/// The key's entries: the labelled overlay series (each label once), then the grey cells'
-/// meaning if any cell is grey. (A heat map is data everywhere: its key is drawn below it,
-/// not over it.)
-fn key_entries(h: &HeatMap) -> Vec<KeyEntry> {
-    let mut out: Vec<KeyEntry> = legend_flags(&h.overlay)
-        .into_iter()
-        .enumerate()
-        .filter(|(_, f)| *f)
-        .map(|(i, _)| KeyEntry::Series(i))
-        .collect();
+/// The key's entries below a map: the labelled overlay series (each label once, an outline
+/// over its halo), then the grey cells' meaning if any cell is grey. (A heat map is data
+/// everywhere: its key is drawn below it, not over it.)
+fn key_items(h: &HeatMap) -> Vec<KeyItem> {
+    let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
+    let mut out = series_key_items(&h.overlay, &colors);
     if h.values.iter().any(|v| !v.is_some_and(f64::is_finite)) {
-        out.push(KeyEntry::Missing);
+        out.push(KeyItem {
+            label: missing_text(h).to_string(),
+            sample: KeySample::Swatch(NO_DATA),
+        });
     }
     out
-}
-
-fn entry_text<'h>(h: &'h HeatMap, e: &KeyEntry) -> &'h str {
-    match e {
-        KeyEntry::Series(i) => h.overlay[*i].label.trim(),
-        KeyEntry::Missing => missing_text(h),
-    }
-}
-
-/// The entries (indices) on each row of a key `width` pixels wide, filled greedily.
-fn key_rows(h: &HeatMap, entries: &[KeyEntry], width: u32) -> Vec<Vec<usize>> {
-    let style = font(LEGEND_SIZE);
-    let mut rows: Vec<Vec<usize>> = Vec::new();
-    let mut used = 0;
-    for (i, e) in entries.iter().enumerate() {
-        let w = sc(KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP) + text_size(&style, entry_text(h, e)).0;
-        match rows.last_mut() {
-            Some(row) if used + w <= width => {
-                row.push(i);
-                used += w;
-            }
-            _ => {
-                rows.push(vec![i]);
-                used = sc(4) + w;
-            }
-        }
-    }
-    rows
-}
-
-/// Draws the key rows into the strip `key`.
-fn draw_key<DB: DrawingBackend>(
-    key: &DrawingArea<DB, Shift>,
-    h: &HeatMap,
-    entries: &[KeyEntry],
-    rows: &[Vec<usize>],
-) -> DResult {
-    let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
-    let style = font(LEGEND_SIZE).pos(Pos::new(HPos::Left, VPos::Center));
-    for (r, row) in rows.iter().enumerate() {
-        let yc = sci(KEY_ROW_H as i32) * r as i32 + sci(KEY_ROW_H as i32) / 2 + sci(2);
-        let mut x = sci(4);
-        for &i in row {
-            let e = &entries[i];
-            let x1 = x + sci(KEY_SAMPLE_W as i32);
-            match e {
-                KeyEntry::Series(j) => {
-                    let s = &h.overlay[*j];
-                    // the halo of an outline (same points, drawn first) under its sample
-                    if let Some(halo) = h.overlay[..*j]
-                        .iter()
-                        .zip(&colors)
-                        .find(|(o, _)| o.label.trim().is_empty() && o.points == s.points)
-                    {
-                        draw_sample(key, (x, x1, yc), halo.0, *halo.1)?;
-                    }
-                    draw_sample(key, (x, x1, yc), s, colors[*j])?;
-                }
-                KeyEntry::Missing => {
-                    let sw = [(x, yc - sci(7)), (x1, yc + sci(7))];
-                    key.draw(&Rectangle::new(sw, NO_DATA.filled()))
-                        .map_err(de)?;
-                    key.draw(&Rectangle::new(
-                        sw,
-                        RGBColor(90, 90, 90).stroke_width(sc(1)),
-                    ))
-                    .map_err(de)?;
-                }
-            }
-            let text = entry_text(h, e);
-            let tx = x1 + sci(KEY_GAP as i32);
-            key.draw_text(text, &style, (tx, yc)).map_err(de)?;
-            x = tx + text_size(&font(LEGEND_SIZE), text).0 as i32 + sci(KEY_ENTRY_GAP as i32);
-        }
-    }
-    Ok(())
 }
 
 /// The map: cells, clipped overlays, frame and legend. Returns the label areas (for the colour

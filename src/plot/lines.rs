@@ -6,10 +6,11 @@ use plotters::prelude::*;
 
 use super::axis::{equalize, near_constant_range, resolve_range, Axis};
 use super::draw::{
-    best_corner, build_chart, draw_border, draw_header, draw_legend, draw_mesh, draw_series,
-    draw_vlines, header_height, legend_flags, legend_labels, legend_size, measure_plot, plot_size,
-    sc, scale, series_colors, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN,
-    LEGEND_INSET, PANEL_HEADER, TABLEAU10,
+    best_corner, build_chart, draw_border, draw_header, draw_key, draw_legend, draw_mesh,
+    draw_series, draw_vlines, header_height, key_rows, legend_flags, legend_labels, legend_size,
+    measure_plot, plot_size, sc, scale, series_colors, series_key_items, split_key,
+    vline_key_items, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET,
+    PANEL_HEADER, TABLEAU10,
 };
 use super::output::Canvas;
 use super::{LineChart, Panels, Scale};
@@ -33,7 +34,17 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
         FIGURE_HEADER,
     );
     let body = if c.square {
-        w.saturating_sub(sc(40))
+        // a plot as high as it is wide, and room for a key below it if the legend is long
+        let entries = legend_labels(&c.series, &c.vlines).len();
+        let key = if entries > 5 {
+            let colors = series_colors(&c.series, &TABLEAU10);
+            let mut items = series_key_items(&c.series, &colors);
+            items.extend(vline_key_items(&c.vlines));
+            key_rows(&items, w.saturating_sub(sc(60))).len() as u32 * sc(24) + sc(4)
+        } else {
+            0
+        };
+        w.saturating_sub(sc(40)) + key
     } else {
         cv.mm(CHART_BODY_MM)
     };
@@ -57,48 +68,47 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     c: &LineChart,
     header: HeaderStyle,
 ) -> DResult {
-    let mut area = draw_header(area, &c.title, &c.subtitle, header)?;
-    if c.square {
-        area = square_area(&area, c)?;
+    let full = draw_header(area, &c.title, &c.subtitle, header)?;
+    let colors = series_colors(&c.series, &TABLEAU10);
+    let mut legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
+    // A large legend that would cover data in every corner goes below the plot instead.
+    let mut key = None;
+    if let Some(size) = legend {
+        let (x, y, areas) = plan_axes(&full, c, legend)?;
+        let trial = build_chart(&full, &areas, x, y)?;
+        let (pw, ph) = plot_size(&trial);
+        let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
+        if big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0 {
+            let mut items = series_key_items(&c.series, &colors);
+            items.extend(vline_key_items(&c.vlines));
+            let rows = key_rows(&items, full.dim_in_pixel().0.saturating_sub(sc(8)));
+            key = Some((items, rows));
+            legend = None;
+        }
     }
-    let legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
+    let (area, strip) = match &key {
+        Some((_, rows)) => split_key(&full, rows),
+        None => (full.clone(), None),
+    };
     let (x, y, areas) = plan_axes(&area, c, legend)?;
     let mut chart = build_chart(&area, &areas, x, y)?;
     draw_mesh(&mut chart, &c.x_label, &c.y_label)?;
-    let colors = series_colors(&c.series, &TABLEAU10);
     for ((s, &col), labelled) in c.series.iter().zip(&colors).zip(legend_flags(&c.series)) {
-        draw_series(&mut chart, s, col, labelled)?;
+        draw_series(&mut chart, s, col, labelled && legend.is_some())?;
     }
-    draw_vlines(&mut chart, &c.vlines)?;
+    draw_vlines(&mut chart, &c.vlines, legend.is_some())?;
     draw_border(&chart)?;
     if let Some(size) = legend {
         let (corner, _) = best_corner(&chart, size, &c.series, &c.vlines);
         draw_legend(&mut chart, corner, WHITE)?;
     }
+    if let (Some((items, rows)), Some(strip)) = (&key, strip) {
+        // the key starts under the plot's left edge
+        let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+        let strip = strip.margin(0, 0, 0, left);
+        draw_key(&strip, items, rows)?;
+    }
     Ok(())
-}
-
-/// The part of `area` (centred horizontally, or at the top) in which the plot of `c` is
-/// square.
-fn square_area<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    c: &LineChart,
-) -> DResult<DrawingArea<DB, Shift>> {
-    let (_, yr) = data_ranges(c);
-    let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 6);
-    let descs = (!c.x_label.trim().is_empty(), !c.y_label.trim().is_empty());
-    let mut areas = LabelAreas::new(&y, descs.0, descs.1);
-    areas.y += sc(12);
-    areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
-    let (pw, ph) = measure_plot(area, &areas)?;
-    let h = area.dim_in_pixel().1;
-    Ok(if pw > ph {
-        let cut = (pw - ph) as u32;
-        area.margin(0, cut - cut / 2, 0, cut / 2)
-    } else {
-        let cut = (ph - pw) as u32;
-        area.margin(0, 0, cut.min(h.saturating_sub(1)), 0)
-    })
 }
 
 /// The data ranges of a chart: given limits, or the data (and reference lines) with a margin;

@@ -23,7 +23,8 @@
 //! - Non-finite points are skipped; on a log axis non-positive values are skipped too.
 //! - A point `(f64::NAN, f64::NAN)` inside [`Series::points`] means "pen up": the line is split
 //!   there into separate polylines (in line charts and in heat-map overlays alike).
-//! - Degenerate ranges (empty data, all-equal values) are padded, never rejected; only
+//! - Degenerate ranges (empty data, all-equal values, a series constant up to float noise) are
+//!   padded, never rejected; only
 //!   structurally inconsistent input (e.g. a heat-map grid whose size does not match its values)
 //!   is an error.
 
@@ -150,7 +151,8 @@ pub struct VLine {
 /// one series or a labelled reference line; it lists the labelled series (same label listed
 /// once), then the labelled reference lines, and is placed in the plot corner covering the
 /// least data. If every corner covers data and `y_range` is automatic, the top of the y range
-/// is raised to leave a free band for the legend.
+/// is raised to leave a free band for the legend; a legend that still covers data and takes
+/// more than a fifth of the plot is drawn as a key below the plot instead.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LineChart {
     /// Short title (bold).
@@ -175,8 +177,8 @@ pub struct LineChart {
     pub y_range: Option<(f64, f64)>,
     /// One data unit equally long on both axes.
     pub equal_aspect: bool,
-    /// A square plot (with `equal_aspect` and equal ranges: equal scales); the figure's default
-    /// height follows its width.
+    /// A square plot at the default height (which then follows the width; with `equal_aspect`
+    /// and equal ranges: equal scales). An explicit height keeps the scales equal only.
     pub square: bool,
     /// Smallest half-height of an automatic linear y range around a series that is constant up
     /// to float noise (otherwise 1 % of its value); see the module documentation.
