@@ -713,6 +713,16 @@ pub(crate) fn draw_key<DB: DrawingBackend>(
             let x1 = x + sci(KEY_SAMPLE_W as i32);
             match &it.sample {
                 KeySample::Series(s, c, halo) => {
+                    // a very light sample (e.g. a white line drawn on a map) on a grey ground
+                    let light = |c: &RGBColor| {
+                        0.299 * f64::from(c.0) + 0.587 * f64::from(c.1) + 0.114 * f64::from(c.2)
+                            > 215.0
+                    };
+                    if light(c) && halo.is_none() {
+                        let bg = [(x - sci(2), yc - sci(8)), (x1 + sci(2), yc + sci(8))];
+                        key.draw(&Rectangle::new(bg, RGBColor(120, 120, 120).filled()))
+                            .map_err(de)?;
+                    }
                     if let Some((h, hc)) = halo {
                         draw_sample(key, (x, x1, yc), h, *hc)?;
                     }
