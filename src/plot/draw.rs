@@ -32,6 +32,8 @@ pub(crate) type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
 pub(crate) const AXIS_LABEL_SIZE: u32 = 22;
 /// Font size of tick labels.
 pub(crate) const TICK_SIZE: u32 = 20;
+/// Smallest font size of any text (7 pt).
+pub(crate) const MIN_TEXT_SIZE: u32 = 18;
 /// Font size of legend labels.
 pub(crate) const LEGEND_SIZE: u32 = 18;
 
@@ -377,7 +379,20 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
             ((xr.start, xr.end), (yr.start, yr.end))
         };
         let area_left = x0 - chart_y_area(chart);
-        let style = font(AXIS_LABEL_SIZE)
+        // lines still longer than the plot get a smaller font (down to 7 pt)
+        let longest = lines
+            .iter()
+            .map(|l| text_size(&font(AXIS_LABEL_SIZE), l).0)
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let fit = f64::from(plot_h) / f64::from(longest);
+        let size = if fit < 1.0 {
+            ((f64::from(AXIS_LABEL_SIZE) * fit).floor() as u32).max(MIN_TEXT_SIZE)
+        } else {
+            AXIS_LABEL_SIZE
+        };
+        let style = font(size)
             .transform(plotters::style::FontTransform::Rotate270)
             .pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,

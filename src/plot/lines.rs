@@ -105,7 +105,7 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     if let (Some((items, rows)), Some(strip)) = (&key, strip) {
         // the key starts under the plot's left edge
         let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-        let strip = strip.margin(0, 0, 0, left);
+        let strip = strip.margin(0, 0, left, 0);
         draw_key(&strip, items, rows)?;
     }
     Ok(())
