@@ -184,7 +184,7 @@ struct SummaryFile<'a> {
 pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
     let style = a.figure.style()?;
     let zoom: Zoom = a.zoom.parse().map_err(CliError::input)?;
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let steps = check_args(a, &s)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let m = MapSetting::of(&s, dynamics[0]).map_err(CliError::input)?;

@@ -6,7 +6,6 @@ use anyhow::anyhow;
 use hopsim::export::{csv_records, json_bytes};
 use hopsim::plot::{self, Figure, LineChart, Marker, Series, Style};
 use hopsim::report::RunSummary;
-use hopsim::scenario::Scenario;
 use hopsim::setting::{self, Outcome};
 use std::path::PathBuf;
 
@@ -17,7 +16,7 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|w| parse_window(w).map_err(CliError::input))
         .transpose()?;
-    let scenario = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let scenario = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let dir: PathBuf = a.out.join(&scenario.name);
     prepare(&dir)?;
     let plots = scenario.plots && !a.no_plots;
