@@ -64,7 +64,7 @@ pub struct FigureArgs {
     #[arg(long)]
     pub no_title: bool,
     /// Files written for each figure: a comma-separated list of png, svg and pdf.
-    #[arg(long, value_name = "LIST", default_value = "png,svg,pdf")]
+    #[arg(long, value_name = "LIST", default_value = "png,svg")]
     pub format: String,
     /// Resolution of the PNG in dots per inch.
     #[arg(long, value_name = "DPI", default_value_t = 300.0)]

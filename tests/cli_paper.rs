@@ -52,7 +52,7 @@ fn paper_writes_every_figure_table_and_the_report() {
         "table5.csv".into(),
     ];
     for f in FIGURES {
-        for ext in ["csv", "png", "svg", "pdf"] {
+        for ext in ["csv", "png", "svg"] {
             expected.push(format!("{f}.{ext}"));
         }
     }
@@ -64,7 +64,6 @@ fn paper_writes_every_figure_table_and_the_report() {
     }
     assert_eq!(files_with_extension(d, "png").len(), FIGURES.len());
     assert_eq!(files_with_extension(d, "svg").len(), FIGURES.len());
-    assert_eq!(files_with_extension(d, "pdf").len(), FIGURES.len());
     let png = std::fs::read(d.join("figure2.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     let svg = std::fs::read_to_string(d.join("figure5.svg")).unwrap();
@@ -93,7 +92,6 @@ fn no_plots_writes_the_data_but_no_images() {
     let stdout = paper(dir.path(), &["--no-plots"]);
     assert!(files_with_extension(dir.path(), "png").is_empty());
     assert!(files_with_extension(dir.path(), "svg").is_empty());
-    assert!(files_with_extension(dir.path(), "pdf").is_empty());
     assert_eq!(files_with_extension(dir.path(), "csv").len(), 8);
     assert!(dir.path().join("REPORT.md").is_file());
     assert!(stdout.contains("wrote 9 files"), "{stdout}");

@@ -33,6 +33,8 @@ fn run_figures_follow_the_figure_options_and_plot_redraws_them_byte_for_byte() {
         "--dpi",
         "150",
         "--no-title",
+        "--format",
+        "png,svg,pdf",
     ];
     let mut args = vec!["run", "scenarios/mcmahon_cheng.toml", "--out", out];
     args.extend(opts);
@@ -89,7 +91,16 @@ fn run_figures_follow_the_figure_options_and_plot_redraws_them_byte_for_byte() {
 fn return_map_zoom_and_its_redraw_from_the_csv() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    run(&["return-map", &seyfarth(), "--out", out, "--points", "80"]);
+    run(&[
+        "return-map",
+        &seyfarth(),
+        "--out",
+        out,
+        "--points",
+        "80",
+        "--format",
+        "png,svg,pdf",
+    ]);
     let d = dir.path().join("seyfarth2002");
     let svg = std::fs::read_to_string(d.join("return_map.svg")).unwrap();
     // the energy is stated

@@ -1,5 +1,6 @@
 //! Plotting layer: turns plain data (point series, value grids) into publication figures,
-//! each written atomically as PNG, SVG and PDF. It knows nothing about the physics.
+//! each written atomically as PNG and SVG, and PDF on request. It knows nothing about the
+//! physics.
 //!
 //! A figure is laid out once, on a canvas of pixels at the [`Style`]'s resolution (300 dpi by
 //! default) and of its physical size (one journal column, 85 mm wide, by default). Plotters
@@ -356,15 +357,13 @@ pub(crate) mod testutil {
     /// Width of a figure in the default style: 85 mm at 300 dpi.
     pub const DEFAULT_W: u32 = 1004;
 
-    /// Checks that `save` returned exactly `base.png`, `base.svg` and `base.pdf` (the PDF
-    /// starting with `%PDF`) and that no temporary (hidden) file is left.
+    /// Checks that `save` returned exactly `base.png` and `base.svg` and that no temporary
+    /// (hidden) file is left.
     pub fn assert_outputs(base: &Path, files: &[PathBuf]) -> (PathBuf, PathBuf) {
         let png = PathBuf::from(format!("{}.png", base.display()));
         let svg = PathBuf::from(format!("{}.svg", base.display()));
-        let pdf = PathBuf::from(format!("{}.pdf", base.display()));
-        assert_eq!(files, &[png.clone(), svg.clone(), pdf.clone()]);
+        assert_eq!(files, &[png.clone(), svg.clone()]);
         assert!(png.is_file() && svg.is_file());
-        assert!(std::fs::read(&pdf).unwrap().starts_with(b"%PDF"));
         let dir = base.parent().unwrap();
         for e in std::fs::read_dir(dir).unwrap() {
             let name = e.unwrap().file_name();

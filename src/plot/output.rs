@@ -32,8 +32,20 @@ pub struct Formats {
 }
 
 impl Default for Formats {
-    /// All three.
+    /// PNG and SVG. (PDF on request: svg2pdf orders a PDF's font objects differently from
+    /// run to run, so a PDF is not byte-identical across runs, unlike the PNG and SVG.)
     fn default() -> Formats {
+        Formats {
+            png: true,
+            svg: true,
+            pdf: false,
+        }
+    }
+}
+
+impl Formats {
+    /// PNG, SVG and PDF.
+    pub fn all() -> Formats {
         Formats {
             png: true,
             svg: true,
@@ -459,7 +471,7 @@ fn write_error(path: &Path, e: ExportError) -> PlotError {
     }
 }
 
-/// Writes `fig` in the default [`Style`] (85 mm wide, PNG, SVG and PDF); see [`save_styled`].
+/// Writes `fig` in the default [`Style`] (85 mm wide, PNG and SVG); see [`save_styled`].
 pub fn save(fig: &Figure, base: &Path) -> Result<Vec<PathBuf>, PlotError> {
     save_styled(fig, base, &Style::default())
 }
@@ -649,6 +661,7 @@ mod tests {
             width_mm: 120.0,
             height_mm: Some(60.0),
             dpi: 200.0,
+            formats: Formats::all(),
             ..Style::default()
         };
         let files = save_styled(&Figure::Lines(chart()), &dir.path().join("f"), &style).unwrap();
@@ -744,10 +757,8 @@ mod tests {
 
     #[test]
     fn formats_parse_and_select_the_files() {
-        assert_eq!(
-            "png,svg,pdf".parse::<Formats>().unwrap(),
-            Formats::default()
-        );
+        assert_eq!("png,svg,pdf".parse::<Formats>().unwrap(), Formats::all());
+        assert_eq!("png,svg".parse::<Formats>().unwrap(), Formats::default());
         let f: Formats = " PDF ".parse().unwrap();
         assert!(f.pdf && !f.png && !f.svg);
         assert!("png,jpeg"
