@@ -220,8 +220,9 @@ where
 }
 
 /// Sweeps `grid` with `measure` at the energy of the start apex, in parallel on the current
-/// rayon pool (with [`par_map`]). The results do not depend on the number of threads (each
-/// cell is computed on its own and collected in cell order).
+/// rayon pool, in chunks of consecutive cells ([`Measure::compute_many`]). The results do not
+/// depend on the number of threads (each cell's result is that of the cell on its own,
+/// collected in cell order).
 ///
 /// ```
 /// use hopsim::apex::{sweep, Grid, StepsMeasure, SweepOptions};
@@ -247,20 +248,10 @@ where
     M: StanceModel + Copy,
     X: Measure,
 {
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let cells = par_map(
-        &grid.legs(),
-        |&leg| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg), opts.start),
-        },
-        progress,
-    );
+    let cells = sweep_range(model, grid, opts, measure, 0..grid.len(), progress);
     SweepResult {
         grid: grid.clone(),
-        energy,
+        energy: opts.energy(),
         start: opts.start,
         cells,
     }
@@ -268,7 +259,8 @@ where
 
 /// The cells `cells` (row-major numbers, as in [`Grid`]) of the sweep of `grid`: what
 /// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
-/// current rayon pool, in cell order.
+/// current rayon pool, in chunks of consecutive cells ([`Measure::compute_many`], whose results
+/// are those of the cells one by one, so the chunking changes no result), in cell order.
 pub fn sweep_range<M, X>(
     model: M,
     grid: &Grid,
@@ -281,18 +273,30 @@ where
     M: StanceModel + Copy,
     X: Measure,
 {
-    let energy = opts.energy();
-    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, energy);
-    let legs = grid.legs();
-    par_map(
-        &legs[cells],
-        |&leg| Cell {
-            k: leg.k,
-            alpha_rad: leg.alpha,
-            output: measure.compute(&map.with_leg(leg), opts.start),
-        },
-        progress,
-    )
+    let map = ApexMap::new(model, Leg { k: 0.0, alpha: 0.0 }, opts.energy());
+    let legs = &grid.legs()[cells];
+    let chunk = (legs.len() / (8 * rayon::current_num_threads())).clamp(1, 64);
+    progress.start(legs.len());
+    let chunks: Vec<Vec<Cell<X::Output>>> = legs
+        .par_chunks(chunk)
+        .map(|legs| {
+            let maps: Vec<ApexMap<M>> = legs.iter().map(|&leg| map.with_leg(leg)).collect();
+            let outputs = measure.compute_many(&maps, opts.start);
+            legs.iter()
+                .zip(outputs)
+                .map(|(leg, output)| {
+                    progress.cell_done();
+                    Cell {
+                        k: leg.k,
+                        alpha_rad: leg.alpha,
+                        output,
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    progress.finish();
+    chunks.into_iter().flatten().collect()
 }
 
 /// Intersection over union of two masks of equal length: 1 when both are empty (they agree).
