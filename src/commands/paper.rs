@@ -76,6 +76,7 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
         ),
     };
     let athletes = athletes.map_err(|e| CliError::input(anyhow::anyhow!("--athletes: {e}")))?;
+    let style = a.figure.style()?;
     super::prepare(&a.out)?;
     let staging = super::staged(&a.out);
     let out = paper::generate_for(&staging, &athletes, &athletes_path).map_err(|e| match e {
@@ -85,8 +86,8 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
     let mut written = out.files;
     if !a.no_plots {
         for f in out.data.figures() {
-            let files =
-                plot::save(&to_plot(&f), &staging.join(&f.id)).map_err(CliError::runtime)?;
+            let files = plot::save_styled(&to_plot(&f), &staging.join(&f.id), &style)
+                .map_err(CliError::runtime)?;
             written.extend(files);
         }
     }
