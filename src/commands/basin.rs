@@ -53,6 +53,8 @@ pub struct BasinArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
+    #[command(flatten)]
+    pub figure: crate::cli::FigureArgs,
 }
 
 /// Default number of maps of each run.
@@ -138,6 +140,7 @@ struct Summary {
 }
 
 pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
@@ -212,11 +215,12 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&s, d, &m, &hs, &vs, &cells_out, &basin, a.steps);
-        plot::save(
+        plot::save_styled(
             &Figure::Heat(fig),
             &crate::commands::staged(&dir).join(format!("basin_{d}")),
+            &style,
         )
-        .map_err(CliError::runtime)?;
+            .map_err(CliError::runtime)?;
     }
 
     let count = |o: StartOutcome| cells_out.iter().filter(|c| c.outcome == o).count();
@@ -395,6 +399,7 @@ fn figure(
         .with_color((255, 0, 0)),
     );
     HeatMap {
+        missing_label: String::new(),
         title: format!("Runs from start apexes, {d} dynamics ({steps} steps)"),
         subtitle: format!(
             "{}, K = {:.2}, alpha = {:.1} deg from vertical",

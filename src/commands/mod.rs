@@ -17,6 +17,7 @@ pub mod continuation;
 pub mod fixed_points;
 pub mod merge;
 pub mod paper;
+pub mod plot;
 pub mod return_map;
 pub mod run;
 pub mod solve;

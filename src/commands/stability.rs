@@ -414,6 +414,7 @@ fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
 }
 
 pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
+    let style = a.figure.style()?;
     let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
     let shard = a
@@ -457,7 +458,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     }
     // (With a retraction axis the dynamics differ in their stiffness only, not in the axes
     // the figures draw.)
-    write_outputs(&dir, &s, &axes, &measure, &tables, plots)?;
+    write_outputs_styled(&dir, &s, &axes, &measure, &tables, plots.then_some(&style))?;
 
     let mut summary = summarize(&s, &grid, &measure, &dir, &results);
     if let Some(r) = &rates {
@@ -653,27 +654,42 @@ pub(crate) fn write_outputs(
     tables: &[(Dynamics, Vec<u8>)],
     plots: bool,
 ) -> Result<(), CliError> {
+    let style = hopsim::plot::Style::default();
+    write_outputs_styled(dir, s, axes, measure, tables, plots.then_some(&style))
+}
+
+/// [`write_outputs`] with the figures in `style` (none for `None`).
+pub(crate) fn write_outputs_styled(
+    dir: &Path,
+    s: &Scenario,
+    axes: &Axes,
+    measure: &CriterionMeasure,
+    tables: &[(Dynamics, Vec<u8>)],
+    style: Option<&hopsim::plot::Style>,
+) -> Result<(), CliError> {
     let mut columns = Vec::new();
     for (d, bytes) in tables {
         write(dir, &format!("stability_{d}.csv"), bytes)?;
-        if plots {
+        if let Some(style) = style {
             let cols = Columns::parse(bytes).map_err(CliError::runtime)?;
             let fig = heat_maps(s, axes, *d, &cols, measure);
-            plot::save(
+            plot::save_styled(
                 &Figure::Heats(fig),
                 &crate::commands::staged(dir).join(format!("stability_{d}")),
+                style,
             )
             .map_err(CliError::runtime)?;
             columns.push((*d, cols));
         }
     }
-    if plots && columns.len() > 1 {
+    if let (Some(style), true) = (style, columns.len() > 1) {
         let fig = compare(s, axes, &columns);
-        plot::save(
+        plot::save_styled(
             &Figure::Lines(fig),
             &crate::commands::staged(dir).join("stability_compare"),
+            style,
         )
-        .map_err(CliError::runtime)?;
+            .map_err(CliError::runtime)?;
     }
     Ok(())
 }
@@ -808,6 +824,15 @@ pub(crate) fn setting(s: &Scenario) -> String {
     )
 }
 
+/// What a grey cell of the steps map means: no run could be made there.
+pub(crate) const MISSING_RUN: &str = "no run (setting not computable)";
+/// What a grey cell of the fixed-point and basin maps means.
+pub(crate) const MISSING_FIXED_POINT: &str = "no stable fixed point";
+/// What a grey cell of the speed maps means.
+pub(crate) const MISSING_SPEED: &str = "no stable speed in the range";
+/// What a grey cell of the full-state map means.
+pub(crate) const MISSING_FULL_STATE: &str = "no stable full-state fixed point";
+
 /// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
 /// the stable region's outline on each.
 fn heat_maps(
@@ -821,14 +846,13 @@ fn heat_maps(
     let max_steps = measure.steps.max_steps;
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
     let region = match measure.criterion {
-        Criterion::Steps => format!("stable region (survived {max_steps} steps)"),
-        Criterion::Basin => "stable region (start apex in the basin)".to_string(),
-        Criterion::MinSpeed => "stable region (a stable speed in the range)".to_string(),
-        Criterion::FullState => "stable region (stable full-state fixed point)".to_string(),
-        Criterion::StepDown => "stable region (stable fixed point)".to_string(),
-        _ => "stable region (stable fixed point)".to_string(),
+        Criterion::Steps => format!("stable: survived {max_steps} steps"),
+        Criterion::Basin => "stable: start apex in the basin".to_string(),
+        Criterion::MinSpeed => "stable: a stable speed in range".to_string(),
+        Criterion::FullState => "stable: full-state fixed point".to_string(),
+        _ => "stable: a stable fixed point".to_string(),
     };
-    let overlay = vec![Series::segments(region, &outline).with_color((255, 255, 255))];
+    let overlay = Series::outline_with_halo(region, &outline).to_vec();
     let base = HeatMap {
         x_label: axes.x_label().into(),
         y_label: axes.y_label().into(),
@@ -844,6 +868,7 @@ fn heat_maps(
             values: r.numbers("steps"),
             colorbar_label: "steps survived".into(),
             value_range: Some((0.0, max_steps as f64)),
+            missing_label: MISSING_RUN.into(),
             ..base.clone()
         });
     }
@@ -857,6 +882,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FIXED_POINT.into(),
             ..base.clone()
         });
     }
@@ -872,6 +898,7 @@ fn heat_maps(
                 .collect(),
             colorbar_label: "basin width / admissible range of apex heights".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FIXED_POINT.into(),
             ..base.clone()
         });
     }
@@ -894,6 +921,7 @@ fn heat_maps(
                 values,
                 colorbar_label: label.into(),
                 value_range: Some((lo, hi)),
+                missing_label: MISSING_SPEED.into(),
                 ..base.clone()
             });
         }
@@ -925,6 +953,7 @@ fn heat_maps(
             values: r.numbers("full_state_spectral_radius"),
             colorbar_label: "largest |eigenvalue| (the neutral one aside)".into(),
             value_range: Some((0.0, 1.0)),
+            missing_label: MISSING_FULL_STATE.into(),
             ..base.clone()
         });
     }
@@ -973,6 +1002,8 @@ fn compare(s: &Scenario, axes: &Axes, results: &[(Dynamics, Columns)]) -> LineCh
         })
         .collect();
     LineChart {
+        square: false,
+        min_y_half_span: None,
         title: "Stable regions by dynamics".into(),
         subtitle: setting(s),
         x_label: axes.x_label().into(),

@@ -1,5 +1,13 @@
 //! Plotting layer: turns plain data (point series, value grids) into publication figures,
-//! each written atomically as both PNG and SVG. It knows nothing about the physics.
+//! each written atomically as PNG and SVG, and PDF on request. It knows nothing about the
+//! physics.
+//!
+//! A figure is laid out once, on a canvas of pixels at the [`Style`]'s resolution (300 dpi by
+//! default) and of its physical size (one journal column, 85 mm wide, by default). Plotters
+//! draws it as SVG (sized in mm, the canvas as its view box); the PNG is that SVG rendered
+//! by resvg, the PDF that SVG converted by svg2pdf, both with the bundled DejaVu Sans, so
+//! the three files show the same figure. Text sizes are set in points: tick labels are
+//! 8 pt at font scale 1, and never below 7 pt.
 //!
 //! Layout is plotters' own: titles are drawn with its caption mechanism
 //! ([`plotters::prelude::DrawingArea::titled`]), axis labels are its axis descriptions, the
@@ -16,7 +24,8 @@
 //! - Non-finite points are skipped; on a log axis non-positive values are skipped too.
 //! - A point `(f64::NAN, f64::NAN)` inside [`Series::points`] means "pen up": the line is split
 //!   there into separate polylines (in line charts and in heat-map overlays alike).
-//! - Degenerate ranges (empty data, all-equal values) are padded, never rejected; only
+//! - Degenerate ranges (empty data, all-equal values, a series constant up to float noise) are
+//!   padded, never rejected; only
 //!   structurally inconsistent input (e.g. a heat-map grid whose size does not match its values)
 //!   is an error.
 
@@ -32,7 +41,7 @@ use std::path::{Path, PathBuf};
 
 pub use ground::ground_series;
 pub use heatmap::{heat_color, mask_outline};
-pub use output::save;
+pub use output::{save, save_styled, Formats, Style};
 
 /// Axis scale. `Log` needs positive values; non-positive points are dropped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -145,7 +154,8 @@ pub struct VLine {
 /// one series or a labelled reference line; it lists the labelled series (same label listed
 /// once), then the labelled reference lines, and is placed in the plot corner covering the
 /// least data. If every corner covers data and `y_range` is automatic, the top of the y range
-/// is raised to leave a free band for the legend.
+/// is raised to leave a free band for the legend; a legend that still covers data and takes
+/// more than a fifth of the plot is drawn as a key below the plot instead.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct LineChart {
     /// Short title (bold).
@@ -170,6 +180,12 @@ pub struct LineChart {
     pub y_range: Option<(f64, f64)>,
     /// One data unit equally long on both axes.
     pub equal_aspect: bool,
+    /// A square plot at the default height (which then follows the width; with `equal_aspect`
+    /// and equal ranges: equal scales). An explicit height keeps the scales equal only.
+    pub square: bool,
+    /// Smallest half-height of an automatic linear y range around a series that is constant up
+    /// to float noise (otherwise 1 % of its value); see the module documentation.
+    pub min_y_half_span: Option<f64>,
 }
 
 /// Several charts in one figure, laid out row by row on a grid with `columns` columns
@@ -191,7 +207,8 @@ pub struct Panels {
 /// `x_values` / `y_values` are the cell centres, strictly ascending (non-uniform spacing is
 /// fine: cell edges lie half-way between centres; a single centre gets a cell of width 1, or
 /// 20 % of its magnitude). `values[iy * nx + ix]`; `None` or a non-finite value is drawn in light
-/// grey ("no data"). Values outside `value_range` saturate at the ends of the colour scale.
+/// grey, keyed under the colour bar as `missing_label` ("no data" when empty). Values outside
+/// `value_range` saturate at the ends of the colour scale.
 /// Overlay series are clipped to the map; a legend is drawn if any overlay has a label.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct HeatMap {
@@ -215,6 +232,8 @@ pub struct HeatMap {
     pub value_range: Option<(f64, f64)>,
     /// Series drawn over the map (clipped to it).
     pub overlay: Vec<Series>,
+    /// What grey cells mean (e.g. "no stable fixed point"); empty for "no data".
+    pub missing_label: String,
 }
 
 /// Several heat maps side by side, each with its own colour bar.
@@ -326,6 +345,19 @@ pub(crate) mod testutil {
         }
         drawing
     }
+
+    /// Pixel size of `fig` in `style`.
+    pub fn size_in(fig: &super::Figure, style: &super::Style) -> (u32, u32) {
+        super::output::figure_size(fig, style)
+    }
+
+    /// Pixel size of `fig` in the default style.
+    pub fn size_of(fig: &super::Figure) -> (u32, u32) {
+        size_in(fig, &super::Style::default())
+    }
+
+    /// Width of a figure in the default style: 85 mm at 300 dpi.
+    pub const DEFAULT_W: u32 = 1004;
 
     /// Checks that `save` returned exactly `base.png` and `base.svg` and that no temporary
     /// (hidden) file is left.
@@ -504,6 +536,7 @@ mod examples {
                 Series::markers("nominal", vec![(68.0, 25.0)], Marker::Cross)
                     .with_color((255, 255, 255)),
             ],
+            missing_label: "no stable fixed point".into(),
         }
     }
 
