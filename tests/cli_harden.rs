@@ -481,7 +481,7 @@ fn the_default_criterion_is_the_same_in_code_help_and_readme() {
     assert!(readme.contains(&format!(
         "(default `stability.criterion`, else `{default}`)"
     )));
-    assert!(readme.contains(&format!("| `stability.criterion` | what each cell of the grid computes | `\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"` or `\"full-state\"` | `\"{default}\"` |")));
+    assert!(readme.contains(&format!("| `stability.criterion` | what each cell of the grid computes | `\"steps\"`, `\"fixed-points\"`, `\"both\"`, `\"basin\"`, `\"min-speed\"`, `\"full-state\"` or `\"step-down\"` | `\"{default}\"` |")));
     // The Seyfarth scenario says what its criterion does.
     let sey = std::fs::read_to_string(repo("scenarios/seyfarth2002.toml")).unwrap();
     assert!(sey.contains("criterion = \"both\""));
