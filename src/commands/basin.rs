@@ -220,7 +220,7 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
             &crate::commands::staged(&dir).join(format!("basin_{d}")),
             &style,
         )
-            .map_err(CliError::runtime)?;
+        .map_err(CliError::runtime)?;
     }
 
     let count = |o: StartOutcome| cells_out.iter().filter(|c| c.outcome == o).count();

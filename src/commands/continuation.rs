@@ -244,7 +244,7 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
             &crate::commands::staged(&dir).join("continuation"),
             &style,
         )
-            .map_err(CliError::runtime)?;
+        .map_err(CliError::runtime)?;
     }
     if a.json {
         let bytes = json_bytes(&report).map_err(CliError::runtime)?;

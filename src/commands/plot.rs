@@ -301,13 +301,14 @@ fn figures(
             };
             // The run's steps (the ground, the window) from its steps.csv beside the trajectory.
             let steps_path = dir.join("steps.csv");
-            let steps = match window {
-                Some(_) => steps_of(&Csv::read(&steps_path).context(
-                    "--steps-window needs the run's steps.csv beside the trajectory",
-                )?)?,
-                None if steps_path.is_file() => steps_of(&Csv::read(&steps_path)?)?,
-                None => Vec::new(),
-            };
+            let steps =
+                match window {
+                    Some(_) => steps_of(&Csv::read(&steps_path).context(
+                        "--steps-window needs the run's steps.csv beside the trajectory",
+                    )?)?,
+                    None if steps_path.is_file() => steps_of(&Csv::read(&steps_path)?)?,
+                    None => Vec::new(),
+                };
             let t = time_window(window, &steps)?;
             for (name, fig) in path_figures(&meta, &data, &steps, t) {
                 if kinds.contains(&name) {

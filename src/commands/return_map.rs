@@ -232,7 +232,7 @@ pub fn execute(a: &ReturnMapArgs) -> Result<(), CliError> {
             &crate::commands::staged(&dir).join("return_map"),
             &style,
         )
-            .map_err(CliError::runtime)?;
+        .map_err(CliError::runtime)?;
     }
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;

@@ -689,7 +689,7 @@ pub(crate) fn write_outputs_styled(
             &crate::commands::staged(dir).join("stability_compare"),
             style,
         )
-            .map_err(CliError::runtime)?;
+        .map_err(CliError::runtime)?;
     }
     Ok(())
 }

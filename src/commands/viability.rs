@@ -158,7 +158,7 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
             &crate::commands::staged(&dir).join("viability"),
             &style,
         )
-            .map_err(CliError::runtime)?;
+        .map_err(CliError::runtime)?;
     }
 
     let k = &v.kernel;
