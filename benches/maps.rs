@@ -2,7 +2,7 @@
 //! and one fixed-point search, at the Seyfarth et al. (2002) setting (80 kg, 1 m, k = 20 kN/m,
 //! alpha0 = 68 deg, apex 1 m at 5 m/s). Target: one numerical map within 1.5 µs.
 //! Run: `cargo bench --bench maps`; the fixed and the retraction map alone:
-//! `cargo bench --bench maps -- '^map/numerical(_retraction)?$'`.
+//! `cargo bench --bench maps -- '^map/numerical(_retraction(_same_touchdown)?)?$'`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{ApexMap, FixedPointOptions};
@@ -33,6 +33,21 @@ fn maps(c: &mut Criterion) {
     let retraction = numerical.with_policy(LegPolicy::Retraction { rate });
     c.bench_function("map/numerical_retraction", |b| {
         b.iter(|| retraction.next_apex(black_box(&apex)).unwrap())
+    });
+    // Retraction at the same rate, from the alpha_R that lands at the fixed map's touchdown
+    // (angle and time): the same stance, so the difference is the policy's own cost.
+    let t_fixed = (2.0 * (apex.height - leg.alpha.cos())).sqrt();
+    let same_touchdown = ApexMap::new(
+        NumericalStance::default(),
+        Leg {
+            k: leg.k,
+            alpha: leg.alpha + rate * t_fixed,
+        },
+        e,
+    )
+    .with_policy(LegPolicy::Retraction { rate });
+    c.bench_function("map/numerical_retraction_same_touchdown", |b| {
+        b.iter(|| same_touchdown.next_apex(black_box(&apex)).unwrap())
     });
     let via_crate = NumericalStance {
         backend: Backend::OdeSolvers,
