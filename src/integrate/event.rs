@@ -100,8 +100,15 @@ fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(event: &E, step: &StepV
     let mut s = g0 / (g0 - g1);
     for _ in 0..30 {
         let (v, dv) = interpolant(s);
+        let newton = s - v / dv;
+        // On the root, or a correction below the resolution of `s`: done. (Narrowing the
+        // bracket with `s` first would make `s` its end and turn the Newton iterate into a
+        // bisection step away from the root.)
+        if newton == s {
+            return s;
+        }
         bracket.narrow(s, v);
-        let n = bracket.inside_or_midpoint(s - v / dv);
+        let n = bracket.inside_or_midpoint(newton);
         if (n - s).abs() < 1e-15 {
             return n;
         }
@@ -246,4 +253,56 @@ fn quintic(step: &StepView, s: f64) -> (Vec4, Vec4) {
         f[q + 2] = acc / (h * h);
     }
     (y, f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `y' = (2, 0, 0, 0)`, a first-order system (the event's guess uses the cubic of `g`).
+    struct Drift;
+    impl Rhs for Drift {
+        fn rhs(&self, _y: &Vec4) -> Vec4 {
+            [2.0, 0.0, 0.0, 0.0]
+        }
+    }
+
+    /// `g = y0`.
+    struct First;
+    impl Event for First {
+        fn value(&self, y: &Vec4) -> f64 {
+            y[0]
+        }
+        fn rate(&self, _y: &Vec4, f: &Vec4) -> f64 {
+            f[0]
+        }
+    }
+
+    fn step(y0: f64, y1: f64) -> StepView {
+        StepView {
+            t0: 0.0,
+            y0: [y0, 0.0, 0.0, 0.0],
+            f0: [2.0, 0.0, 0.0, 0.0],
+            t1: 1.0,
+            y1: [y1, 0.0, 0.0, 0.0],
+            f1: [2.0, 0.0, 0.0, 0.0],
+        }
+    }
+
+    #[test]
+    fn a_guess_on_the_root_is_kept() {
+        // g = 2 s - 1: the secant guess 1/2 is the root itself (g = 0 there exactly). It must
+        // be returned, not replaced by bisection steps away from it.
+        let s = interpolated_root::<Drift, First>(&First, &step(-1.0, 1.0));
+        assert_eq!(s, 0.5);
+    }
+
+    #[test]
+    fn the_guess_converges_to_the_interpolant_root() {
+        // g = 2 s - 0.6 on [0, 1]: root 0.3, reached to the resolution of s.
+        let s = interpolated_root::<Drift, First>(&First, &step(-0.6, 1.4));
+        assert!((s - 0.3).abs() <= 2e-16, "{s}");
+        let (t, y) = locate(&Drift, &First, &step(-0.6, 1.4), &mut Stats::default());
+        assert!((t - 0.3).abs() <= 1e-15 && y[0].abs() <= 1e-15, "{t} {y:?}");
+    }
 }
