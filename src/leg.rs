@@ -145,9 +145,11 @@ pub fn retraction_angle(alpha: f64, rate: f64, t: f64) -> f64 {
 /// with `f' >= f'(0) = |rate| sin(alpha) >= 0` (increasing, still positive) and then concave,
 /// where a function positive at the start crosses zero once; the caps keep both arguments (at
 /// `alpha = 0`, `f' = -t`; at `alpha = pi/2`, `f'` jumps down, keeping the concavity). The root
-/// is found by Newton's method from the fixed-angle touchdown time, kept inside the shrinking
-/// bracket `[a, b]` (`f(a) > 0 >= f(b)`; a step leaving it is replaced by bisection), until the
-/// step is below 1e-15: the foot lies on the ground to about 1e-16. `rate = 0` is the fixed
+/// is found by Halley's method (cubic convergence; the sine and cosine of one iteration give
+/// `f`, `f'` and `f''`) from the root of its expansion to second order in `rate t`, kept inside the shrinking bracket
+/// `[a, b]` (`f(a) > 0 >= f(b)`; a step leaving it is replaced by bisection), and ends after a
+/// step below 1e-7, which leaves an error of order 1e-21: the foot lies on the ground to
+/// rounding (about 1e-16). `rate = 0` is the fixed
 /// policy's closed form, bit for bit.
 pub fn retraction_touchdown(apex: &Apex, alpha: f64, rate: f64) -> Result<Touchdown, Failure> {
     if rate == 0.0 {
@@ -171,9 +173,21 @@ pub fn retraction_touchdown(apex: &Apex, alpha: f64, rate: f64) -> Result<Touchd
 /// The root of `y - t^2/2 - cos(alpha(t))` in `(0, sqrt(2 y)]` (see [`retraction_touchdown`]).
 fn retraction_root(y: f64, alpha: f64, rate: f64) -> f64 {
     let (mut a, mut b) = (0.0, (2.0 * y).sqrt());
-    let mut t = (2.0 * (y - alpha.cos())).sqrt().min(b);
+    // First guess: the root of f with cos(alpha(t)) expanded to second order in `rate t`,
+    // `c - rate sin(alpha) t - (1 - rate^2 cos(alpha)) t^2 / 2 = 0` with `c = y - cos(alpha)`
+    // (the fixed-angle time `sqrt(2 c)` at `rate = 0`), in the form without cancellation;
+    // the fixed-angle time where that has no root in the bracket.
+    let (sin_a, cos_a) = alpha.sin_cos();
+    let c = y - cos_a;
+    let (half_a, b1) = (0.5 * (1.0 - rate * rate * cos_a), rate * sin_a);
+    let guess = 2.0 * c / (b1 + (b1 * b1 + 4.0 * half_a * c).sqrt());
+    let mut t = if guess > 0.0 && guess < b {
+        guess
+    } else {
+        (2.0 * c).sqrt().min(b)
+    };
     for _ in 0..200 {
-        // The foot's height and its rate from one sine and cosine.
+        // The foot's height and its first two rates from one sine and cosine.
         let raw = alpha - rate * t;
         let angle = raw.clamp(0.0, FRAC_PI_2);
         let (sin, cos) = angle.sin_cos();
@@ -186,18 +200,20 @@ fn retraction_root(y: f64, alpha: f64, rate: f64) -> f64 {
         } else {
             b = t;
         }
-        let d = if raw > 0.0 && raw < FRAC_PI_2 {
-            -t - rate * sin
+        let (d1, d2) = if raw > 0.0 && raw < FRAC_PI_2 {
+            (-t - rate * sin, -1.0 + rate * rate * cos)
         } else {
-            -t
+            (-t, -1.0)
         };
-        let mut next = t - f / d;
-        if !(next > a && next < b) {
-            next = 0.5 * (a + b);
-        }
+        // Halley's step (cubic convergence), or bisection when it leaves the bracket.
+        let halley = t - 2.0 * f * d1 / (2.0 * d1 * d1 - f * d2);
+        let inside = halley > a && halley < b;
+        let next = if inside { halley } else { 0.5 * (a + b) };
         let step = (next - t).abs();
         t = next;
-        if step <= 1e-15 || b - a <= 1e-15 {
+        // After a Halley step of size s the error is of order s^3: below 1e-7, t is the root
+        // to rounding.
+        if (inside && step <= 1e-7) || b - a <= 1e-15 {
             break;
         }
     }
@@ -428,7 +444,7 @@ mod tests {
                 )
                 .y;
                 assert!(
-                    (body_y - td.alpha.cos()).abs() < 1e-12,
+                    (body_y - td.alpha.cos()).abs() < 1e-15,
                     "{deg_s} deg/s, y {y}: foot at {}",
                     body_y - td.alpha.cos()
                 );
