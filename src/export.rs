@@ -380,30 +380,70 @@ pub fn prepare_dir(dir: &Path) -> Result<(), ExportError> {
 /// [`Value::to_field`] (the one float format). Every row must have as many fields as the
 /// header.
 pub fn csv_table(t: &Table) -> Result<Vec<u8>, ExportError> {
-    if let Some((i, r)) = t
-        .rows
-        .iter()
-        .enumerate()
-        .find(|(_, r)| r.len() != t.columns.len())
-    {
-        return Err(ExportError::CsvShape {
-            row: i + 1,
-            got: r.len(),
-            expected: t.columns.len(),
-        });
+    let mut b = CsvBuilder::new(&t.columns)?;
+    b.push(t)?;
+    b.finish()
+}
+
+/// CSV bytes of a table built chunk by chunk: the header, then the rows of each pushed chunk
+/// in order; the same bytes as [`csv_table`] of the whole table, without holding its rows.
+pub struct CsvBuilder {
+    w: csv::Writer<Vec<u8>>,
+    columns: Vec<std::borrow::Cow<'static, str>>,
+    rows: usize,
+}
+
+impl CsvBuilder {
+    /// A builder whose header is `columns`.
+    pub fn new(columns: &[std::borrow::Cow<'static, str>]) -> Result<Self, ExportError> {
+        let mut w = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        w.write_record(columns.iter().map(|c| c.as_bytes()))?;
+        Ok(Self {
+            w,
+            columns: columns.to_vec(),
+            rows: 0,
+        })
     }
-    let mut w = csv::WriterBuilder::new()
-        .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
-    w.write_record(t.columns.iter().map(|c| c.as_bytes()))?;
-    for r in &t.rows {
-        for v in r {
-            w.write_field(v.to_field().as_bytes())?;
+
+    /// Appends the rows of `chunk`, whose columns must be the header's.
+    pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
+        if chunk.columns != self.columns {
+            return Err(ExportError::CsvShape {
+                row: self.rows + 1,
+                got: chunk.columns.len(),
+                expected: self.columns.len(),
+            });
         }
-        w.write_record(None::<&[u8]>)?;
+        if let Some((i, r)) = chunk
+            .rows
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.len() != self.columns.len())
+        {
+            return Err(ExportError::CsvShape {
+                row: self.rows + i + 1,
+                got: r.len(),
+                expected: self.columns.len(),
+            });
+        }
+        for r in &chunk.rows {
+            for v in r {
+                self.w.write_field(v.to_field().as_bytes())?;
+            }
+            self.w.write_record(None::<&[u8]>)?;
+        }
+        self.rows += chunk.rows.len();
+        Ok(())
     }
-    w.into_inner()
-        .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
+
+    /// The CSV bytes.
+    pub fn finish(self) -> Result<Vec<u8>, ExportError> {
+        self.w
+            .into_inner()
+            .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
+    }
 }
 
 /// CSV bytes of records (`#[derive(Serialize, Default)]` structs): one column per field.
@@ -443,6 +483,8 @@ pub mod parquet {
     use ::parquet::file::writer::SerializedFileWriter;
     use ::parquet::record::Field;
     use ::parquet::schema::types::Type;
+    use std::borrow::Cow;
+    use std::collections::HashMap;
     use std::path::Path;
     use std::sync::Arc;
 
@@ -485,100 +527,203 @@ pub mod parquet {
 
     /// Parquet bytes of a typed table. Every row must have as many values as the header.
     pub fn table_bytes(t: &Table) -> Result<Vec<u8>, ExportError> {
-        if let Some((i, r)) = t
-            .rows
-            .iter()
-            .enumerate()
-            .find(|(_, r)| r.len() != t.columns.len())
-        {
-            return Err(ExportError::CsvShape {
-                row: i + 1,
-                got: r.len(),
-                expected: t.columns.len(),
-            });
-        }
-        let types: Vec<ColumnType> = (0..t.columns.len())
-            .map(|c| column_type(t.rows.iter().map(|r| &r[c])))
-            .collect();
-        let mut fields = Vec::new();
-        for (name, ty) in t.columns.iter().zip(&types) {
-            let (physical, logical) = match ty {
-                ColumnType::Bool => (PhysicalType::BOOLEAN, None),
-                ColumnType::Int => (PhysicalType::INT64, None),
-                ColumnType::Double => (PhysicalType::DOUBLE, None),
-                ColumnType::Text => (PhysicalType::BYTE_ARRAY, Some(LogicalType::String)),
-            };
-            let field = Type::primitive_type_builder(name, physical)
-                .with_repetition(Repetition::OPTIONAL)
-                .with_logical_type(logical)
-                .build()
-                .map_err(err)?;
-            fields.push(Arc::new(field));
-        }
-        let schema = Type::group_type_builder("schema")
-            .with_fields(fields)
-            .build()
-            .map_err(err)?;
-        let props = WriterProperties::builder()
-            .set_created_by(format!("hopsim {}", env!("CARGO_PKG_VERSION")))
-            .build();
-        let mut w = SerializedFileWriter::new(Vec::new(), Arc::new(schema), Arc::new(props))
-            .map_err(err)?;
-        let mut rg = w.next_row_group().map_err(err)?;
-        let mut c = 0;
-        while let Some(mut col) = rg.next_column().map_err(err)? {
-            let values = t.rows.iter().map(|r| &r[c]);
-            let defs: Vec<i16> = values
-                .clone()
-                .map(|v| i16::from(!matches!(v, Value::Empty) && !is_nan(v, types[c])))
-                .collect();
-            match types[c] {
-                ColumnType::Bool => {
-                    let v: Vec<bool> = values
-                        .filter_map(|v| match v {
-                            Value::Bool(b) => Some(*b),
-                            _ => None,
-                        })
-                        .collect();
-                    col.typed::<BoolType>().write_batch(&v, Some(&defs), None)
-                }
-                ColumnType::Int => {
-                    let v: Vec<i64> = values
-                        .filter_map(|v| match v {
-                            Value::Int(x) => Some(*x as i64),
-                            Value::SignedInt(x) => Some(*x),
-                            _ => None,
-                        })
-                        .collect();
-                    col.typed::<Int64Type>().write_batch(&v, Some(&defs), None)
-                }
-                ColumnType::Double => {
-                    let v: Vec<f64> = values
-                        .filter(|v| !is_nan(v, ColumnType::Double))
-                        .filter_map(Value::as_f64)
-                        .collect();
-                    col.typed::<DoubleType>().write_batch(&v, Some(&defs), None)
-                }
-                ColumnType::Text => {
-                    let v: Vec<ByteArray> = values
-                        .filter(|v| !matches!(v, Value::Empty))
-                        .map(|v| ByteArray::from(v.to_field().as_bytes().to_vec()))
-                        .collect();
-                    col.typed::<ByteArrayType>()
-                        .write_batch(&v, Some(&defs), None)
-                }
-            }
-            .map_err(err)?;
-            col.close().map_err(err)?;
-            c += 1;
-        }
-        rg.close().map_err(err)?;
-        w.into_inner().map_err(err)
+        let mut store = ColumnStore::new(&t.columns);
+        store.push(t)?;
+        store.bytes()
     }
 
-    /// NaN and infinities are nulls, as they are empty fields in CSV.
-    fn is_nan(v: &Value, ty: ColumnType) -> bool {
-        ty == ColumnType::Double && matches!(v, Value::Float(x) if !x.is_finite())
+    /// A table held column by column in a compact form (a tag byte and eight bytes a value,
+    /// texts interned), built chunk by chunk, for tables too large to hold as rows of
+    /// [`Value`]s. [`ColumnStore::bytes`] gives the same bytes as [`table_bytes`] of the whole
+    /// table (the column types come from all the values).
+    #[derive(Debug, Clone, Default)]
+    pub struct ColumnStore {
+        names: Vec<Cow<'static, str>>,
+        columns: Vec<Column>,
+        rows: usize,
+    }
+
+    #[derive(Debug, Clone, Default)]
+    struct Column {
+        tags: Vec<u8>,
+        bits: Vec<u64>,
+        texts: Vec<Box<str>>,
+        ids: HashMap<Box<str>, u64>,
+    }
+
+    const EMPTY: u8 = 0;
+    const FLOAT: u8 = 1;
+    const INT: u8 = 2;
+    const SIGNED: u8 = 3;
+    const BOOL: u8 = 4;
+    const TEXT: u8 = 5;
+
+    impl Column {
+        fn push(&mut self, v: &Value) {
+            let (tag, bits) = match v {
+                Value::Empty => (EMPTY, 0),
+                Value::Float(x) => (FLOAT, x.to_bits()),
+                Value::Int(x) => (INT, *x),
+                Value::SignedInt(x) => (SIGNED, *x as u64),
+                Value::Bool(b) => (BOOL, u64::from(*b)),
+                Value::Text(s) => {
+                    let id = match self.ids.get(s.as_ref()) {
+                        Some(&id) => id,
+                        None => {
+                            let id = self.texts.len() as u64;
+                            self.texts.push(s.as_ref().into());
+                            self.ids.insert(s.as_ref().into(), id);
+                            id
+                        }
+                    };
+                    (TEXT, id)
+                }
+            };
+            self.tags.push(tag);
+            self.bits.push(bits);
+        }
+
+        fn value(&self, row: usize) -> Value {
+            let b = self.bits[row];
+            match self.tags[row] {
+                FLOAT => Value::Float(f64::from_bits(b)),
+                INT => Value::Int(b),
+                SIGNED => Value::SignedInt(b as i64),
+                BOOL => Value::Bool(b != 0),
+                TEXT => Value::Text(Cow::Owned(self.texts[b as usize].to_string())),
+                _ => Value::Empty,
+            }
+        }
+
+        fn column_type(&self) -> ColumnType {
+            let has = |t: u8| self.tags.contains(&t);
+            match (has(BOOL), has(INT) || has(SIGNED), has(FLOAT), has(TEXT)) {
+                (true, false, false, false) => ColumnType::Bool,
+                (false, true, false, false) => ColumnType::Int,
+                (false, _, _, false) => ColumnType::Double,
+                _ => ColumnType::Text,
+            }
+        }
+    }
+
+    impl ColumnStore {
+        /// An empty store with these columns.
+        pub fn new(columns: &[Cow<'static, str>]) -> Self {
+            Self {
+                names: columns.to_vec(),
+                columns: vec![Column::default(); columns.len()],
+                rows: 0,
+            }
+        }
+
+        /// The number of rows pushed.
+        pub fn rows(&self) -> usize {
+            self.rows
+        }
+
+        /// Appends the rows of `chunk`, whose columns must be the store's.
+        pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
+            if chunk.columns != self.names {
+                return Err(ExportError::CsvShape {
+                    row: self.rows + 1,
+                    got: chunk.columns.len(),
+                    expected: self.names.len(),
+                });
+            }
+            if let Some((i, r)) = chunk
+                .rows
+                .iter()
+                .enumerate()
+                .find(|(_, r)| r.len() != self.names.len())
+            {
+                return Err(ExportError::CsvShape {
+                    row: self.rows + i + 1,
+                    got: r.len(),
+                    expected: self.names.len(),
+                });
+            }
+            for r in &chunk.rows {
+                for (c, v) in self.columns.iter_mut().zip(r) {
+                    c.push(v);
+                }
+            }
+            self.rows += chunk.rows.len();
+            Ok(())
+        }
+
+        /// The Parquet bytes of the table: one row group, the types of [`column_type`].
+        pub fn bytes(&self) -> Result<Vec<u8>, ExportError> {
+            let types: Vec<ColumnType> = self.columns.iter().map(Column::column_type).collect();
+            let mut fields = Vec::new();
+            for (name, ty) in self.names.iter().zip(&types) {
+                let (physical, logical) = match ty {
+                    ColumnType::Bool => (PhysicalType::BOOLEAN, None),
+                    ColumnType::Int => (PhysicalType::INT64, None),
+                    ColumnType::Double => (PhysicalType::DOUBLE, None),
+                    ColumnType::Text => (PhysicalType::BYTE_ARRAY, Some(LogicalType::String)),
+                };
+                let field = Type::primitive_type_builder(name, physical)
+                    .with_repetition(Repetition::OPTIONAL)
+                    .with_logical_type(logical)
+                    .build()
+                    .map_err(err)?;
+                fields.push(Arc::new(field));
+            }
+            let schema = Type::group_type_builder("schema")
+                .with_fields(fields)
+                .build()
+                .map_err(err)?;
+            let props = WriterProperties::builder()
+                .set_created_by(format!("hopsim {}", env!("CARGO_PKG_VERSION")))
+                .build();
+            let mut w = SerializedFileWriter::new(Vec::new(), Arc::new(schema), Arc::new(props))
+                .map_err(err)?;
+            let mut rg = w.next_row_group().map_err(err)?;
+            let mut c = 0;
+            while let Some(mut col) = rg.next_column().map_err(err)? {
+                let column = &self.columns[c];
+                let ty = types[c];
+                // A value is present unless empty or, in a DOUBLE column, not finite.
+                let present = |row: usize| match column.tags[row] {
+                    EMPTY => false,
+                    FLOAT if ty == ColumnType::Double => {
+                        f64::from_bits(column.bits[row]).is_finite()
+                    }
+                    _ => true,
+                };
+                let defs: Vec<i16> = (0..self.rows).map(|r| i16::from(present(r))).collect();
+                let rows = (0..self.rows).filter(|&r| present(r));
+                match ty {
+                    ColumnType::Bool => {
+                        let v: Vec<bool> = rows.map(|r| column.bits[r] != 0).collect();
+                        col.typed::<BoolType>().write_batch(&v, Some(&defs), None)
+                    }
+                    ColumnType::Int => {
+                        // Only INT and SIGNED values: both are the i64 of their bits.
+                        let v: Vec<i64> = rows.map(|r| column.bits[r] as i64).collect();
+                        col.typed::<Int64Type>().write_batch(&v, Some(&defs), None)
+                    }
+                    ColumnType::Double => {
+                        let v: Vec<f64> = rows.filter_map(|r| column.value(r).as_f64()).collect();
+                        col.typed::<DoubleType>().write_batch(&v, Some(&defs), None)
+                    }
+                    ColumnType::Text => {
+                        let v: Vec<ByteArray> = rows
+                            .map(|r| {
+                                ByteArray::from(column.value(r).to_field().as_bytes().to_vec())
+                            })
+                            .collect();
+                        col.typed::<ByteArrayType>()
+                            .write_batch(&v, Some(&defs), None)
+                    }
+                }
+                .map_err(err)?;
+                col.close().map_err(err)?;
+                c += 1;
+            }
+            rg.close().map_err(err)?;
+            w.into_inner().map_err(err)
+        }
     }
 
     /// The table in Parquet bytes written by [`table_bytes`]: `DOUBLE` as floats, `INT64` as
@@ -738,6 +883,79 @@ mod tests {
         let msg = prepare_dir(&below).unwrap_err().to_string();
         assert!(msg.contains(&*below.to_string_lossy()), "{msg}");
         assert!(msg.contains("cannot create directory"), "{msg}");
+    }
+
+    /// A table whose column types show only in its later rows: `n` is empty, then an
+    /// integer; `x` a float, then empty and infinite; `why` empty, then text.
+    fn mixed_table(rows: usize) -> Table {
+        let mut t = Table::new(["n", "x", "ok", "why"]);
+        for i in 0..rows {
+            t.rows.push(vec![
+                if i < rows / 2 {
+                    Value::Empty
+                } else {
+                    Value::Int(i as u64)
+                },
+                match i % 3 {
+                    0 => Value::Float(i as f64 / 7.0),
+                    1 => Value::Empty,
+                    _ => Value::Float(f64::INFINITY),
+                },
+                Value::Bool(i % 2 == 0),
+                if i % 5 == 4 {
+                    Value::Text(format!("reason {}", i % 3).into())
+                } else {
+                    Value::Empty
+                },
+            ]);
+        }
+        t
+    }
+
+    fn chunks(t: &Table, size: usize) -> Vec<Table> {
+        t.rows
+            .chunks(size)
+            .map(|rows| Table {
+                columns: t.columns.clone(),
+                rows: rows.to_vec(),
+            })
+            .collect()
+    }
+
+    #[test]
+    fn csv_built_in_chunks_equals_the_whole_table() {
+        let t = mixed_table(23);
+        let mut b = CsvBuilder::new(&t.columns).unwrap();
+        for c in chunks(&t, 4) {
+            b.push(&c).unwrap();
+        }
+        assert_eq!(b.finish().unwrap(), csv_table(&t).unwrap());
+        // A chunk with other columns is refused.
+        let mut b = CsvBuilder::new(&t.columns).unwrap();
+        assert!(b.push(&Table::new(["n"])).is_err());
+    }
+
+    #[cfg(feature = "parquet")]
+    #[test]
+    fn parquet_built_in_chunks_equals_the_whole_table() {
+        use super::parquet::{read_table, ColumnStore};
+        let t = mixed_table(23);
+        let mut store = ColumnStore::new(&t.columns);
+        for c in chunks(&t, 4) {
+            store.push(&c).unwrap();
+        }
+        assert_eq!(store.rows(), 23);
+        let bytes = store.bytes().unwrap();
+        assert_eq!(bytes, parquet_table(&t).unwrap());
+        // The types come from every chunk: `n` is INT64 although its first chunks are empty,
+        // `why` text although most of it is empty; infinities are nulls.
+        let back = read_table(&bytes).unwrap();
+        assert_eq!(back.rows[22][0], Value::SignedInt(22));
+        assert_eq!(back.rows[0][0], Value::Empty);
+        assert_eq!(back.rows[4][3], Value::Text("reason 1".into()));
+        assert_eq!(back.rows[2][1], Value::Empty);
+        assert_eq!(back.rows[3][1], Value::Float(3.0 / 7.0));
+        assert_eq!(back.rows[1][2], Value::Bool(false));
     }
 
     #[test]

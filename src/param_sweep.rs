@@ -317,6 +317,33 @@ fn setting_reason(e: &SettingError) -> String {
     }
 }
 
+/// Each axis value of a grid checked on its own, once: the override it makes and, when it is
+/// not valid, the reason of every cell that has it ([`AxisChecks::of`]).
+#[derive(Debug, Clone)]
+pub struct AxisChecks(Vec<Vec<(Override, Option<String>)>>);
+
+impl AxisChecks {
+    /// The checks of every value of every axis of `grid` against `overlay`.
+    pub fn of(overlay: &Overlay, grid: &ParamGrid) -> Self {
+        AxisChecks(
+            grid.axes
+                .iter()
+                .map(|a| {
+                    a.range
+                        .values()
+                        .into_iter()
+                        .map(|v| {
+                            let o = a.override_of(v);
+                            let bad = overlay.check(&o).err().map(|e| reason(&e));
+                            (o, bad)
+                        })
+                        .collect()
+                })
+                .collect(),
+        )
+    }
+}
+
 /// Sweeps the cells `cells` of `grid` (all of them for `0..grid.cells()`): each cell's
 /// scenario is `overlay` with the cell's axis values, validated; its measure is computed on the
 /// map the scenario defines for `spec.dynamics`, in parallel on the current rayon pool (the
@@ -328,29 +355,27 @@ pub fn sweep_cells(
     cells: std::ops::Range<usize>,
     progress: &dyn Progress,
 ) -> Vec<CellOutcome> {
-    // Each axis value checked on its own once: the reason of every cell that has it.
-    let checks: Vec<Vec<(Override, Option<String>)>> = grid
-        .axes
-        .iter()
-        .map(|a| {
-            a.range
-                .values()
-                .into_iter()
-                .map(|v| {
-                    let o = a.override_of(v);
-                    let bad = overlay.check(&o).err().map(|e| reason(&e));
-                    (o, bad)
-                })
-                .collect()
-        })
-        .collect();
+    let checks = AxisChecks::of(overlay, grid);
+    sweep_checked_cells(overlay, grid, &checks, spec, cells, progress)
+}
+
+/// [`sweep_cells`] with the axis values already checked (`checks`, of this `overlay` and
+/// `grid`), for a sweep taken in consecutive slices of its cells.
+pub fn sweep_checked_cells(
+    overlay: &Overlay,
+    grid: &ParamGrid,
+    checks: &AxisChecks,
+    spec: &SweepSpec,
+    cells: std::ops::Range<usize>,
+    progress: &dyn Progress,
+) -> Vec<CellOutcome> {
     let items: Vec<usize> = cells.collect();
     par_map(
         &items,
         |&i| {
             let idx = grid.indices(i);
             let picked: Vec<&(Override, Option<String>)> =
-                idx.iter().zip(&checks).map(|(&j, c)| &c[j]).collect();
+                idx.iter().zip(&checks.0).map(|(&j, c)| &c[j]).collect();
             if let Some(bad) = picked.iter().find_map(|(_, b)| b.clone()) {
                 return CellOutcome::Invalid(bad);
             }

@@ -138,6 +138,45 @@ fn merged_shards_are_the_unsharded_files() {
     }
 }
 
+/// A sweep of more cells than one slice of the computation (16384): its files, written slice
+/// by slice, equal those merged from two shards of one slice each, in CSV and in Parquet.
+#[test]
+fn a_sweep_over_several_slices_equals_its_merged_shards() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sc = seyfarth();
+    let args: Vec<String> = [
+        "sweep",
+        sc.as_str(),
+        "--axis",
+        "leg.K=10:40:130",
+        "--axis",
+        "leg.alpha0_deg=55:75:130",
+        "--criterion",
+        "steps",
+        "--steps",
+        "6",
+        "--dynamics",
+        "geyer",
+        "--quiet",
+    ]
+    .map(String::from)
+    .to_vec();
+    for format in ["csv", "parquet"] {
+        let whole = tmp.path().join(format!("whole-{format}"));
+        run(&args, &["--format", format, "--out", s(&whole)]);
+        let out = tmp.path().join(format!("shards-{format}"));
+        for shard in ["1/2", "2/2"] {
+            run(
+                &args,
+                &["--format", format, "--out", s(&out), "--shard", shard],
+            );
+        }
+        let dir = out.join("seyfarth2002");
+        merge(&dir);
+        assert_same_files(&whole.join("seyfarth2002"), &dir, format);
+    }
+}
+
 #[test]
 fn missing_duplicated_and_foreign_parts_are_errors() {
     let tmp = tempfile::tempdir().unwrap();

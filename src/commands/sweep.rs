@@ -11,8 +11,11 @@ use anyhow::anyhow;
 use clap::Args;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::choice::Choice;
-use hopsim::export::{csv_table, json_bytes, parquet_table};
-use hopsim::param_sweep::{sweep_cells, sweep_table, CellOutcome, ParamAxis, ParamGrid, SweepSpec};
+use hopsim::export::parquet::ColumnStore;
+use hopsim::export::{json_bytes, CsvBuilder};
+use hopsim::param_sweep::{
+    sweep_checked_cells, sweep_table, AxisChecks, CellOutcome, ParamAxis, ParamGrid, SweepSpec,
+};
 use hopsim::scenario::{Criterion, Overlay, DEFAULT_STABILITY_STEPS, MAX_STABILITY_STEPS};
 use hopsim::shard::{Manifest, Shard};
 use hopsim::stance::Dynamics;
@@ -132,6 +135,16 @@ fn scenario_name(o: &Overlay) -> String {
     }
 }
 
+/// Cells computed together before their rows are stored: enough to keep both threads busy,
+/// few enough that their outcomes take a few megabytes.
+const CHUNK_CELLS: usize = 1 << 14;
+
+/// The output file being built, in its format.
+enum Builder {
+    Csv(CsvBuilder),
+    Parquet(ColumnStore),
+}
+
 pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let overlay = Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CliError::input)?;
     let axes: Vec<ParamAxis> = a
@@ -173,6 +186,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let range = shard.map_or(0..cells, |s| s.cells(cells));
     let ext = a.format.name();
 
+    let checks = AxisChecks::of(&overlay, &grid);
     let mut outputs = Vec::new();
     let mut per_dynamics = BTreeMap::new();
     for &d in &dynamics {
@@ -181,27 +195,48 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             speed_range_m_s: speeds,
             dynamics: d,
         };
+        let columns = sweep_table(&grid, &spec, 0, &[]).columns;
         let bar = Bar::new(a.quiet, false, range.len(), d);
-        let outcomes = sweep_cells(&overlay, &grid, &spec, range.clone(), &bar);
-        let table = sweep_table(&grid, &spec, range.start, &outcomes);
-        let bytes = match a.format {
-            Format::Csv => csv_table(&table),
-            Format::Parquet => parquet_table(&table),
+        // The cells in consecutive slices: each slice's outcomes become rows of the output
+        // (held compactly) and are dropped, so that memory grows with the file, not with
+        // the cells' outcomes.
+        let mut out = match a.format {
+            Format::Csv => Builder::Csv(CsvBuilder::new(&columns).map_err(CliError::runtime)?),
+            Format::Parquet => Builder::Parquet(ColumnStore::new(&columns)),
+        };
+        let (mut stable_cells, mut invalid_cells) = (0, 0);
+        let mut start = range.start;
+        while start < range.end {
+            let end = (start + CHUNK_CELLS).min(range.end);
+            let outcomes = sweep_checked_cells(&overlay, &grid, &checks, &spec, start..end, &bar);
+            stable_cells += outcomes
+                .iter()
+                .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))
+                .count();
+            invalid_cells += outcomes
+                .iter()
+                .filter(|o| matches!(o, CellOutcome::Invalid(_)))
+                .count();
+            let table = sweep_table(&grid, &spec, start, &outcomes);
+            match &mut out {
+                Builder::Csv(b) => b.push(&table),
+                Builder::Parquet(b) => b.push(&table),
+            }
+            .map_err(CliError::runtime)?;
+            start = end;
+        }
+        let bytes = match out {
+            Builder::Csv(b) => b.finish(),
+            Builder::Parquet(b) => b.bytes(),
         }
         .map_err(CliError::runtime)?;
         let file = format!("sweep_{d}.{ext}");
         per_dynamics.insert(
             d.name(),
             DynamicsSummary {
-                cells: outcomes.len(),
-                stable_cells: outcomes
-                    .iter()
-                    .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))
-                    .count(),
-                invalid_cells: outcomes
-                    .iter()
-                    .filter(|o| matches!(o, CellOutcome::Invalid(_)))
-                    .count(),
+                cells: range.len(),
+                stable_cells,
+                invalid_cells,
                 file: dir.join(match shard {
                     Some(s) => Manifest::part_name(&file, &s),
                     None => file.clone(),
