@@ -141,7 +141,7 @@ const CHUNK_CELLS: usize = 1 << 14;
 
 /// The output file being built, in its format.
 enum Builder {
-    Csv(CsvBuilder),
+    Csv(Box<CsvBuilder>),
     Parquet(ColumnStore),
 }
 
@@ -201,7 +201,9 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         // (held compactly) and are dropped, so that memory grows with the file, not with
         // the cells' outcomes.
         let mut out = match a.format {
-            Format::Csv => Builder::Csv(CsvBuilder::new(&columns).map_err(CliError::runtime)?),
+            Format::Csv => Builder::Csv(Box::new(
+                CsvBuilder::new(&columns).map_err(CliError::runtime)?,
+            )),
             Format::Parquet => Builder::Parquet(ColumnStore::new(&columns)),
         };
         let (mut stable_cells, mut invalid_cells) = (0, 0);
