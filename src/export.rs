@@ -411,6 +411,63 @@ pub fn csv_records<T: Serialize + Default>(rows: &[T]) -> Result<Vec<u8>, Export
     csv_table(&Table::from_records(rows)?)
 }
 
+/// CSV rows of records written as they come, in the format of [`csv_records`] (the same rows
+/// give the same bytes), through a buffer into any writer, so that a long table need not be
+/// held in memory. [`CsvRecordWriter::finish`] flushes the buffer.
+pub struct CsvRecordWriter<W: Write> {
+    w: csv::Writer<W>,
+    columns: usize,
+    rows: usize,
+}
+
+impl<W: Write> CsvRecordWriter<W> {
+    /// Writes the header of the record type `T` (its field names, as [`Table::from_records`]
+    /// names the columns) to `out`.
+    pub fn new<T: Serialize + Default>(out: W) -> Result<Self, ExportError> {
+        let columns = crate::table::record_columns(&T::default())?;
+        let mut w = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .buffer_capacity(1 << 16)
+            .from_writer(out);
+        w.write_record(columns.iter().map(|c| c.as_bytes()))?;
+        Ok(CsvRecordWriter {
+            w,
+            columns: columns.len(),
+            rows: 0,
+        })
+    }
+
+    /// Writes one record as the next row.
+    pub fn write<T: Serialize>(&mut self, row: &T) -> Result<(), ExportError> {
+        let values = crate::table::record_values(row)?;
+        self.rows += 1;
+        if values.len() != self.columns {
+            return Err(ExportError::CsvShape {
+                row: self.rows,
+                got: values.len(),
+                expected: self.columns,
+            });
+        }
+        for v in &values {
+            self.w.write_field(v.to_field().as_bytes())?;
+        }
+        self.w.write_record(None::<&[u8]>)?;
+        Ok(())
+    }
+
+    /// The number of rows written.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Flushes the buffer and returns the writer.
+    pub fn finish(self) -> Result<W, ExportError> {
+        self.w
+            .into_inner()
+            .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
+    }
+}
+
 /// CSV bytes from a header and rows of typed values.
 pub fn csv_bytes(header: &[&str], rows: &[Vec<Value>]) -> Result<Vec<u8>, ExportError> {
     let mut t = Table::new(header.iter().map(|h| h.to_string()));
@@ -668,6 +725,35 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[derive(Serialize, Default)]
+    struct Rec {
+        a: f64,
+        b: Option<f64>,
+        name: String,
+        ok: bool,
+    }
+
+    #[test]
+    fn streamed_csv_rows_are_the_bytes_of_csv_records() {
+        let rows: Vec<Rec> = (0..500)
+            .map(|i| Rec {
+                a: i as f64 / 7.0 * if i % 3 == 0 { 1e-9 } else { 1.0 },
+                b: (i % 4 != 0).then_some(i as f64 * 1e17),
+                name: ["plain", "with, comma", "quote \" in", ""][i % 4].to_string(),
+                ok: i % 2 == 0,
+            })
+            .collect();
+        let mut w = CsvRecordWriter::new::<Rec>(Vec::new()).unwrap();
+        for r in &rows {
+            w.write(r).unwrap();
+        }
+        assert_eq!(w.rows(), 500);
+        assert_eq!(w.finish().unwrap(), csv_records(&rows).unwrap());
+        // No rows: the header alone, as csv_records writes it.
+        let w = CsvRecordWriter::new::<Rec>(Vec::new()).unwrap();
+        assert_eq!(w.finish().unwrap(), csv_records::<Rec>(&[]).unwrap());
     }
 
     #[test]

@@ -5,14 +5,16 @@
 use crate::apex::{ApexMap, Grid, Measure, SweepResult};
 use crate::bvp::{self, BvpError};
 use crate::leg::LegPolicy;
+use crate::model::Apex;
 use crate::model::{alpha0_deg_from_vertical, Body, Leg};
 use crate::report::{RunSummary, SampleSi, SummaryContext};
 use crate::scenario::{
     AngleAxis, LegControl, Scenario, StabilityGrid, StartState, Stiffness, StiffnessAxis,
 };
-use crate::sim::{self, Run, RunOptions};
+use crate::sim::{self, Run, RunOptions, SampleSink};
 use crate::stance::{Dynamics, NumericalStance, Stance};
 use crate::table::{Table, Value};
+use crate::terrain::Terrain;
 use std::path::PathBuf;
 
 /// Why a scenario cannot be turned into a model.
@@ -122,62 +124,137 @@ impl Outcome {
 /// assert!((out.summary.steps.last().unwrap().apex_height_m - 0.9403).abs() < 1e-3);
 /// ```
 pub fn simulate(s: Scenario, dynamics: Option<Dynamics>) -> Result<Outcome, SettingError> {
-    let dynamics = dynamics.unwrap_or(s.dynamics);
-    let ResolvedStiffness { k, source } = resolve_stiffness(&s, dynamics)?;
-    let model = stance(&s, dynamics);
-    let leg = Leg {
-        k,
-        alpha: s.alpha_rad,
-    };
-    let start = s.start_apex();
-    let policy = s.leg_policy();
-    // A touchdown start puts t = 0 at that touchdown (the first one of the policy).
-    let start_time = match s.start {
-        StartState::Apex { .. } => 0.0,
-        StartState::Touchdown { .. } => -ApexMap::with_model_as_given(model, leg, 0.0)
-            .with_policy(policy)
-            .place(&start)
-            .map_or(0.0, |p| p.touchdown.vy),
-    };
-    let opts = RunOptions {
-        steps: s.steps,
-        sample_interval: s
-            .trajectory
-            .then(|| 1.0 / (s.sample_rate_hz * s.body.time_scale())),
-        start_time,
-    };
-    let terrain = s.terrain_dimensionless();
-    let run = sim::simulate_with(&model, leg, policy, &terrain, start, &opts);
-    let (retraction_deg_s, target_apex_height_m) = match s.leg_control {
-        LegControl::Fixed => (None, None),
-        LegControl::Retraction { retraction_deg_s } => (Some(retraction_deg_s), None),
-        LegControl::Deadbeat {
-            target_apex_height_m,
-        } => (None, Some(target_apex_height_m)),
-    };
-    let summary = RunSummary::new(
-        &run,
-        &SummaryContext {
-            scenario: &s.name,
-            dynamics: dynamics.name(),
-            integrator: if dynamics == Dynamics::Numerical {
-                s.integrator.name()
-            } else {
-                "closed form"
-            },
+    Ok(Simulation::new(s, dynamics)?.run())
+}
+
+/// A scenario's run resolved into the model (its stiffness, stance model, leg-placement policy,
+/// terrain and sampling) but not yet run: [`Simulation::run`] holds the trajectory in memory (as
+/// [`simulate`]), [`Simulation::run_into`] hands each sample to a [`SampleSink`] as it is
+/// produced, e.g. to write it to a file in bounded memory.
+#[derive(Debug, Clone)]
+pub struct Simulation {
+    scenario: Scenario,
+    dynamics: Dynamics,
+    stiffness_source: &'static str,
+    model: Stance,
+    leg: Leg,
+    start: Apex,
+    policy: LegPolicy,
+    terrain: Terrain,
+    opts: RunOptions,
+}
+
+impl Simulation {
+    /// Resolves the scenario with its dynamics or `dynamics` (the symmetric stiffness is solved
+    /// here, so that a setting without one fails before anything is run).
+    pub fn new(s: Scenario, dynamics: Option<Dynamics>) -> Result<Simulation, SettingError> {
+        let dynamics = dynamics.unwrap_or(s.dynamics);
+        let ResolvedStiffness { k, source } = resolve_stiffness(&s, dynamics)?;
+        let model = stance(&s, dynamics);
+        let leg = Leg {
+            k,
+            alpha: s.alpha_rad,
+        };
+        let start = s.start_apex();
+        let policy = s.leg_policy();
+        // A touchdown start puts t = 0 at that touchdown (the first one of the policy).
+        let start_time = match s.start {
+            StartState::Apex { .. } => 0.0,
+            StartState::Touchdown { .. } => -ApexMap::with_model_as_given(model, leg, 0.0)
+                .with_policy(policy)
+                .place(&start)
+                .map_or(0.0, |p| p.touchdown.vy),
+        };
+        let opts = RunOptions {
+            steps: s.steps,
+            sample_interval: s
+                .trajectory
+                .then(|| 1.0 / (s.sample_rate_hz * s.body.time_scale())),
+            start_time,
+        };
+        let terrain = s.terrain_dimensionless();
+        Ok(Simulation {
+            scenario: s,
+            dynamics,
             stiffness_source: source,
-            steps_requested: s.steps,
-            body: &s.body,
-            leg_policy: policy.kind().name(),
-            retraction_deg_s,
-            target_apex_height_m,
-        },
-    );
-    Ok(Outcome {
-        scenario: s,
-        run,
-        summary,
-    })
+            model,
+            leg,
+            start,
+            policy,
+            terrain,
+            opts,
+        })
+    }
+
+    /// The scenario.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The stance dynamics of the run.
+    pub fn dynamics(&self) -> Dynamics {
+        self.dynamics
+    }
+
+    /// Runs the scenario, holding its trajectory in the outcome.
+    pub fn run(self) -> Outcome {
+        let mut trajectory = Vec::new();
+        match self.run_into(&mut trajectory) {
+            Ok(mut out) => {
+                out.run.trajectory = trajectory;
+                out
+            }
+            Err(never) => match never {},
+        }
+    }
+
+    /// Runs the scenario, handing every trajectory sample (dimensionless; see
+    /// [`SampleSi::new`] for SI units) to `sink` as it is produced; the outcome's trajectory is
+    /// empty. The sink's error, if it refuses a sample, ends the run.
+    pub fn run_into<S: SampleSink>(self, sink: &mut S) -> Result<Outcome, S::Error> {
+        let Simulation {
+            scenario: s,
+            dynamics,
+            stiffness_source,
+            model,
+            leg,
+            start,
+            policy,
+            terrain,
+            opts,
+        } = self;
+        let run = sim::simulate_into(&model, leg, policy, &terrain, start, &opts, sink)?;
+        let (retraction_deg_s, target_apex_height_m) = match s.leg_control {
+            LegControl::Fixed => (None, None),
+            LegControl::Retraction { retraction_deg_s } => (Some(retraction_deg_s), None),
+            LegControl::Deadbeat {
+                target_apex_height_m,
+            } => (None, Some(target_apex_height_m)),
+        };
+        let summary = RunSummary::new(
+            &run,
+            &SummaryContext {
+                scenario: &s.name,
+                dynamics: dynamics.name(),
+                integrator: if dynamics == Dynamics::Numerical {
+                    s.integrator.name()
+                } else {
+                    "closed form"
+                },
+                stiffness_source,
+                steps_requested: s.steps,
+                body: &s.body,
+                leg_policy: policy.kind().name(),
+                retraction_deg_s,
+                target_apex_height_m,
+            },
+        );
+        Ok(Outcome {
+            scenario: s,
+            run,
+            summary,
+        })
+    }
 }
 
 /// The apex map a scenario defines for one dynamics: its stiffness, angle and the system

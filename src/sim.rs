@@ -174,41 +174,63 @@ impl Run {
     }
 }
 
-/// Sample times of the grid `j dt` (`j >= 0`) inside `[a, b)`.
-fn grid_times(opts: &RunOptions, a: f64, b: f64) -> Vec<f64> {
-    let Some(dt) = opts.sample_interval else {
-        return Vec::new();
-    };
+/// Sample times of the grid `j dt` (`j >= 0`) inside `[a, b)`, produced one at a time (a long
+/// flight has many).
+fn grid_times(opts: &RunOptions, a: f64, b: f64) -> impl Iterator<Item = f64> {
+    let dt = opts.sample_interval;
     let lo = a.max(0.0);
-    let mut out = Vec::new();
-    let mut j = (lo / dt).ceil() as u64;
-    loop {
-        let t = j as f64 * dt;
-        if t >= b {
-            break;
-        }
-        if t >= lo {
-            out.push(t);
-        }
-        j += 1;
-    }
-    out
+    let first = dt.map_or(0, |dt| (lo / dt).ceil() as u64);
+    (first..)
+        .map_while(move |j| {
+            let t = j as f64 * dt?;
+            (t < b).then_some(t)
+        })
+        .filter(move |&t| t >= lo)
 }
 
-fn flight_samples(
+/// Where the trajectory samples of a run go, one at a time and in time order, as the run
+/// produces them: a `Vec<Sample>` holds them all ([`simulate`]); a sink of one's own can write
+/// them out, keep a few, or refuse one (which ends the run with its error, see
+/// [`simulate_into`]).
+pub trait SampleSink {
+    /// Why the sink refused a sample.
+    type Error;
+
+    /// Takes the next sample.
+    fn push(&mut self, sample: Sample) -> Result<(), Self::Error>;
+
+    /// How many more samples the sink takes before it refuses one, if it has a limit; a run
+    /// then computes no more of a stance's states than that and one more. `None` (the
+    /// default): no limit.
+    fn room(&self) -> Option<u64> {
+        None
+    }
+}
+
+impl SampleSink for Vec<Sample> {
+    type Error = std::convert::Infallible;
+
+    fn push(&mut self, sample: Sample) -> Result<(), Self::Error> {
+        Vec::push(self, sample);
+        Ok(())
+    }
+}
+
+fn flight_samples<S: SampleSink>(
     opts: &RunOptions,
     from: &State,
     t_from: f64,
     t_to: f64,
     ground: f64,
-    out: &mut Vec<Sample>,
-) {
+    out: &mut S,
+) -> Result<(), S::Error> {
     for t in grid_times(opts, t_from, t_to) {
         out.push(lifted(
             flight_sample(&ballistic(from, t - t_from), t),
             ground,
-        ));
+        ))?;
     }
+    Ok(())
 }
 
 /// The position and time of a run between hops.
@@ -276,6 +298,28 @@ pub fn simulate_with<M: StanceModel + Copy>(
     start: Apex,
     opts: &RunOptions,
 ) -> Run {
+    let mut trajectory = Vec::new();
+    let run = simulate_into(model, leg, policy, terrain, start, opts, &mut trajectory);
+    match run {
+        Ok(run) => Run { trajectory, ..run },
+        Err(never) => match never {},
+    }
+}
+
+/// Runs as [`simulate_with`] does, but hands every trajectory sample to `sink` as it is
+/// produced instead of holding them (the returned run's `trajectory` is empty), so that a long
+/// trajectory can go to a file in bounded memory. The samples are those `simulate_with`
+/// records, in the same order. When the sink refuses a sample the run stops there and returns
+/// the sink's error.
+pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
+    model: &M,
+    leg: Leg,
+    policy: LegPolicy,
+    terrain: &Terrain,
+    start: Apex,
+    opts: &RunOptions,
+    sink: &mut S,
+) -> Result<Run, S::Error> {
     let map = ApexMap::with_model_as_given(*model, leg, start.energy()).with_policy(policy);
     let mut run = Run {
         leg,
@@ -307,9 +351,13 @@ pub fn simulate_with<M: StanceModel + Copy>(
         let t_td = clock.t + t_fall;
         let foot = clock.x + apex.speed * t_fall + alpha_td.sin();
         // Stance sample times: the grid inside this stance, relative to its touchdown.
+        // No more than the sink takes (and one more, for it to refuse).
+        let most = sink.room().map_or(usize::MAX, |r| {
+            usize::try_from(r.saturating_add(1)).unwrap_or(usize::MAX)
+        });
         let local_times = |duration: f64| -> Vec<f64> {
             grid_times(opts, t_td, t_td + duration)
-                .into_iter()
+                .take(most)
                 .map(|g| g - t_td)
                 .collect()
         };
@@ -324,7 +372,7 @@ pub fn simulate_with<M: StanceModel + Copy>(
             Some(Err(failure)) => {
                 // A failed stance follows a flight down to its touchdown.
                 if placed.is_ok() {
-                    record_flight_down(&mut run, opts, &clock, &down);
+                    record_flight_down(&mut run, opts, &clock, &down, sink)?;
                 }
                 run.outcome = RunOutcome::Failed {
                     failure,
@@ -334,16 +382,12 @@ pub fn simulate_with<M: StanceModel + Copy>(
             }
             None => break,
         };
-        record_flight_down(&mut run, opts, &clock, &down);
+        record_flight_down(&mut run, opts, &clock, &down, sink)?;
         let lo = hop.lift_off;
         run.stats.add(&lo.stats);
         // The same grid points, as global times.
-        for (g, s) in grid_times(opts, t_td, t_td + lo.duration)
-            .into_iter()
-            .zip(states)
-        {
-            run.trajectory
-                .push(lifted(stance_sample(&s, g, foot, leg.k), ground));
+        for (g, s) in grid_times(opts, t_td, t_td + lo.duration).zip(states) {
+            sink.push(lifted(stance_sample(&s, g, foot, leg.k), ground))?;
         }
         let t_lo = t_td + lo.duration;
         let t_apex = t_lo + rise_time(&lo.state);
@@ -351,7 +395,7 @@ pub fn simulate_with<M: StanceModel + Copy>(
             x: lo.state.x + foot,
             ..lo.state
         };
-        flight_samples(opts, &lo_global, t_lo, t_apex, ground, &mut run.trajectory);
+        flight_samples(opts, &lo_global, t_lo, t_apex, ground, sink)?;
         let mut record = step_record(index, &hop, t_td, t_lo, t_apex, foot, leg.k);
         record.ground_height = ground;
         run.steps.push(record);
@@ -367,9 +411,9 @@ pub fn simulate_with<M: StanceModel + Copy>(
         let last = hops.apex();
         hops.change_ground(changes.next().unwrap_or(0.0));
         let next = hops.placement().ok().map(|p| p.touchdown);
-        finish_run(&mut run, opts, &clock, last, hops.apex(), next);
+        finish_run(&mut run, opts, &clock, last, hops.apex(), next, sink)?;
     }
-    run
+    Ok(run)
 }
 
 /// A sample `dy` higher (the ground of a stance above the start's).
@@ -389,25 +433,25 @@ struct Flight {
 
 /// The flight from the current apex down to the touchdown at `t_td`, and the aerial time and
 /// step length of the previous step, which end at this touchdown.
-fn record_flight_down(run: &mut Run, opts: &RunOptions, clock: &Clock, down: &Flight) {
+fn record_flight_down<S: SampleSink>(
+    run: &mut Run,
+    opts: &RunOptions,
+    clock: &Clock,
+    down: &Flight,
+    sink: &mut S,
+) -> Result<(), S::Error> {
     let apex_state = State {
         x: clock.x,
         y: down.apex.height,
         vx: down.apex.speed,
         vy: 0.0,
     };
-    flight_samples(
-        opts,
-        &apex_state,
-        clock.t,
-        down.t_td,
-        down.ground,
-        &mut run.trajectory,
-    );
+    flight_samples(opts, &apex_state, clock.t, down.t_td, down.ground, sink)?;
     if let Some(p) = run.steps.last_mut() {
         p.aerial_time = Some(down.t_td - p.lift_off_time);
         p.step_length = Some(down.foot - p.foot_x);
     }
+    Ok(())
 }
 
 /// The per-step record of a completed hop.
@@ -450,14 +494,15 @@ fn step_record(
 /// would follow (`next`, if the leg can be placed from `above_next`, the final apex above that
 /// touchdown's ground), and the record closes with the final apex `last` (above the ground of
 /// the last stance).
-fn finish_run(
+fn finish_run<S: SampleSink>(
     run: &mut Run,
     opts: &RunOptions,
     clock: &Clock,
     last: Apex,
     above_next: Apex,
     next: Option<crate::model::Touchdown>,
-) {
+    sink: &mut S,
+) -> Result<(), S::Error> {
     if let (Some(p), Some(td)) = (run.steps.last_mut(), next) {
         let t_fall = td.vy;
         p.aerial_time = Some(clock.t + t_fall - p.lift_off_time);
@@ -470,9 +515,9 @@ fn finish_run(
             vx: last.speed,
             vy: 0.0,
         };
-        run.trajectory
-            .push(lifted(flight_sample(&state, clock.t), clock.ground));
+        sink.push(lifted(flight_sample(&state, clock.t), clock.ground))?;
     }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -547,6 +592,101 @@ mod tests {
         // Braking before mid-stance, propulsion after.
         assert!(stance[stance.len() / 4].force_x < 0.0);
         assert!(stance[3 * stance.len() / 4].force_x > 0.0);
+    }
+
+    /// A sink that keeps at most `limit` samples and refuses the next one.
+    struct Limited {
+        kept: Vec<Sample>,
+        limit: usize,
+    }
+
+    impl SampleSink for Limited {
+        type Error = usize;
+        fn push(&mut self, sample: Sample) -> Result<(), usize> {
+            if self.kept.len() == self.limit {
+                return Err(self.kept.len());
+            }
+            self.kept.push(sample);
+            Ok(())
+        }
+        fn room(&self) -> Option<u64> {
+            Some((self.limit - self.kept.len()) as u64)
+        }
+    }
+
+    #[test]
+    fn a_sink_gets_the_samples_of_the_held_trajectory_and_can_stop_the_run() {
+        let td = Touchdown::new(1.60, 0.245, 0.50);
+        let leg = Leg {
+            k: 15.4929,
+            alpha: 0.5,
+        };
+        let opts = RunOptions {
+            steps: 4,
+            sample_interval: Some(0.01),
+            start_time: 0.0,
+        };
+        let model = NumericalStance::default();
+        let held = simulate(&model, leg, td.apex(), &opts);
+        let n = held.trajectory.len();
+        assert!(n > 300, "{n} samples");
+        // Streamed into a Vec: the same samples, and the same run otherwise.
+        let mut streamed = Vec::new();
+        let run = simulate_into(
+            &model,
+            leg,
+            LegPolicy::Fixed,
+            &Terrain::Flat,
+            td.apex(),
+            &opts,
+            &mut streamed,
+        )
+        .unwrap();
+        assert_eq!(streamed, held.trajectory);
+        assert!(run.trajectory.is_empty());
+        assert_eq!(run.steps, held.steps);
+        assert_eq!(run.outcome, held.outcome);
+        // A sink that refuses the sample after `limit` stops the run with its error, having
+        // been given exactly the first `limit` samples (limits in flight and inside a stance).
+        let stance_at = held
+            .trajectory
+            .iter()
+            .position(|p| p.phase == Phase::Stance)
+            .unwrap();
+        for limit in [0, 1, stance_at + 5, n / 2, n - 1] {
+            let mut sink = Limited {
+                kept: Vec::new(),
+                limit,
+            };
+            let r = simulate_into(
+                &model,
+                leg,
+                LegPolicy::Fixed,
+                &Terrain::Flat,
+                td.apex(),
+                &opts,
+                &mut sink,
+            );
+            assert_eq!(r.err(), Some(limit), "limit {limit}");
+            assert_eq!(sink.kept[..], held.trajectory[..limit], "limit {limit}");
+        }
+        // At the exact size the run completes.
+        let mut sink = Limited {
+            kept: Vec::new(),
+            limit: n,
+        };
+        let run = simulate_into(
+            &model,
+            leg,
+            LegPolicy::Fixed,
+            &Terrain::Flat,
+            td.apex(),
+            &opts,
+            &mut sink,
+        )
+        .unwrap();
+        assert_eq!(run.outcome, RunOutcome::Completed);
+        assert_eq!(sink.kept, held.trajectory);
     }
 
     #[test]

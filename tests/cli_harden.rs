@@ -226,6 +226,133 @@ fn runaway_trajectories_are_refused_or_skipped() {
     }
 }
 
+/// The trajectory CSV of a scenario file as the library's in-memory run writes it.
+fn held_trajectory_csv(path: &std::path::Path, dynamics: hopsim::stance::Dynamics) -> Vec<u8> {
+    let s = hopsim::scenario::Scenario::from_file(path).unwrap();
+    let out = hopsim::setting::simulate(s, Some(dynamics)).unwrap();
+    hopsim::export::csv_records(&out.trajectory_si()).unwrap()
+}
+
+/// Every file under `dir` (recursively), relative to it.
+fn files_under(dir: &std::path::Path) -> Vec<String> {
+    let mut v = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            if e.path().is_dir() {
+                todo.push(e.path());
+            } else {
+                v.push(e.path().strip_prefix(dir).unwrap().display().to_string());
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn the_streamed_trajectory_is_the_in_memory_one_byte_for_byte() {
+    use hopsim::stance::Dynamics;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // An apex start, a touchdown start, and a run that fails (its trajectory ends at the failing
+    // stance); with every dynamics, some of which fail at once (a header alone).
+    let touchdown = BASE.replace(
+        "apex_height_m = 1.0\napex_speed_m_s = 5.0",
+        "touchdown_vx_m_s = 5.0\ntouchdown_vy_m_s = 0.8",
+    );
+    let failing = BASE.replace("alpha0_deg = 68.0", "alpha0_deg = 50.0");
+    for (i, text) in [BASE.to_string(), touchdown, failing].iter().enumerate() {
+        let text = format!("{text}\n[output]\nsample_rate_hz = 2500\n");
+        let p = write_scenario(dir.path(), &format!("s{i}.toml"), &text);
+        hopsim()
+            .args(["run", p.to_str().unwrap(), "--dynamics", "all", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        for &d in Dynamics::ALL {
+            let file = std::fs::read(out.join(format!("base/trajectory_{d}.csv"))).unwrap();
+            let want = held_trajectory_csv(&p, d);
+            if d == Dynamics::Numerical {
+                assert!(want.len() > 1000, "case {i}, {d}: {} bytes", want.len());
+            }
+            assert!(file == want, "case {i}, {d}: the streamed file differs");
+        }
+    }
+}
+
+#[test]
+fn a_trajectory_near_the_sample_limit_is_written_in_full_and_one_over_it_is_refused() {
+    use hopsim::scenario::MAX_TRAJECTORY_SAMPLES;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let seyfarth = std::fs::read_to_string(seyfarth()).unwrap();
+    let at = |rate: &str| {
+        let p = write_scenario(
+            dir.path(),
+            "s.toml",
+            &format!("{seyfarth}\n[output]\nsample_rate_hz = {rate}\n"),
+        );
+        p.to_str().unwrap().to_string()
+    };
+    // 24 steps of 0.26 s at 310 kHz: about 1.93 million samples, under the limit.
+    let p = at("3.1e5");
+    hopsim()
+        .args(["run", &p, "--no-plots", "--out"])
+        .arg(&out)
+        .timeout(std::time::Duration::from_secs(120))
+        .assert()
+        .success();
+    let held = {
+        let s = hopsim::scenario::Scenario::from_file(p.as_ref()).unwrap();
+        hopsim::setting::simulate(s, None).unwrap()
+    };
+    let n = held.run.trajectory.len();
+    assert!(
+        n as u64 > MAX_TRAJECTORY_SAMPLES * 9 / 10 && n as u64 <= MAX_TRAJECTORY_SAMPLES,
+        "{n} samples"
+    );
+    let text = std::fs::read_to_string(out.join("seyfarth2002/trajectory.csv")).unwrap();
+    assert_eq!(text.lines().count(), n + 1);
+    // Its last row is the held run's last sample.
+    let last =
+        hopsim::report::SampleSi::new(held.run.trajectory.last().unwrap(), &held.scenario.body);
+    let last_row = hopsim::export::csv_records(&[last]).unwrap();
+    let last_row = String::from_utf8(last_row).unwrap();
+    assert_eq!(text.lines().last(), last_row.lines().nth(1));
+    drop(text);
+    // 330 kHz: about 2.06 million, over it. The run stops when it gets there, exit 2, and the
+    // folder keeps the previous run's complete set (no partial trajectory, no staging left).
+    let before = files_under(&out);
+    let before_bytes = std::fs::metadata(out.join("seyfarth2002/trajectory.csv"))
+        .unwrap()
+        .len();
+    let e = input_error(
+        dir.path(),
+        &["run", &at("3.3e5"), "--out", out.to_str().unwrap()],
+    );
+    for needle in [
+        "s.toml",
+        "output.sample_rate_hz",
+        "2000000 samples",
+        "--no-trajectory",
+    ] {
+        assert!(e.contains(needle), "{needle:?} not in {e}");
+    }
+    assert_eq!(files_under(&out), before);
+    let after = std::fs::metadata(out.join("seyfarth2002/trajectory.csv"))
+        .unwrap()
+        .len();
+    assert_eq!(after, before_bytes);
+    // Into a fresh folder: nothing is left at all.
+    let fresh = dir.path().join("fresh");
+    input_error(
+        dir.path(),
+        &["run", &at("3.3e5"), "--out", fresh.to_str().unwrap()],
+    );
+    assert_eq!(files_under(&fresh), Vec::<String>::new());
+}
+
 #[test]
 fn sweeps_over_the_work_limit_are_refused_and_the_limit_can_be_raised() {
     let dir = tempfile::tempdir().unwrap();

@@ -4,14 +4,16 @@ use crate::cli::{CliError, DynamicsChoice, RunArgs};
 use crate::commands::{prepare, write};
 use anyhow::anyhow;
 use hopsim::export::fmt_num;
+use hopsim::export::CsvRecordWriter;
 use hopsim::export::{csv_records, json_bytes};
+use hopsim::model::Body;
 use hopsim::plot::{self, Figure, LineChart, Marker, Series, Style};
 use hopsim::report::RunSummary;
-use hopsim::scenario::Scenario;
+use hopsim::report::SampleSi;
 use hopsim::scenario::MAX_TRAJECTORY_SAMPLES;
-use hopsim::setting::{self, Outcome};
-use hopsim::stance::Dynamics;
-use std::path::PathBuf;
+use hopsim::setting::{Outcome, Simulation};
+use hopsim::sim::{Sample, SampleSink};
+use std::path::{Path, PathBuf};
 
 pub fn execute(a: &RunArgs) -> Result<(), CliError> {
     let style = a.figure.style()?;
@@ -27,13 +29,13 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
     let dir: PathBuf = a.out.join(&scenario.name);
     let all = matches!(a.dynamics, Some(DynamicsChoice::All));
     let dynamics = DynamicsChoice::resolve(a.dynamics, scenario.dynamics);
-    // Everything is computed before anything is written, so that a bad setting of one
-    // dynamics leaves no files of the others.
-    let mut outs = Vec::new();
-    for &d in &dynamics {
-        check_trajectory_size(&scenario, d)?;
-        outs.push(setting::simulate(scenario.clone(), Some(d)).map_err(CliError::input)?);
-    }
+    // Every setting is resolved (the symmetric stiffness solved) before anything is written, so
+    // that a bad setting of one dynamics leaves no files of the others; a run that fails later
+    // (the trajectory over its limit) discards the staged files of all.
+    let sims = dynamics
+        .iter()
+        .map(|&d| Simulation::new(scenario.clone(), Some(d)).map_err(CliError::input))
+        .collect::<Result<Vec<_>, _>>()?;
     prepare(&dir)?;
     let plots = (scenario.plots && !a.no_plots).then_some((&style, window));
     // Every run's files carry its dynamics (`steps_geyer.csv`), so that a run of another
@@ -43,14 +45,28 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
         Some(DynamicsChoice::One(d)) => d,
         _ => scenario.dynamics,
     };
-    for (&d, out) in dynamics.iter().zip(&outs) {
-        let names = write_outputs(out, &dir, plots, &format!("_{d}"))?;
+    let mut outs = Vec::new();
+    for sim in sims {
+        let d = sim.dynamics();
+        let suffix = format!("_{d}");
+        let (out, samples) = if scenario.trajectory {
+            stream_trajectory(
+                sim,
+                &dir,
+                &format!("trajectory{suffix}.csv"),
+                plots.is_some(),
+            )?
+        } else {
+            (sim.run(), Vec::new())
+        };
+        let names = write_outputs(&out, &samples, &dir, plots, &suffix)?;
         if d == plain {
             for name in names {
                 let plain_name = name.replacen(&format!("_{d}."), ".", 1);
                 crate::commands::link(&dir, &name, &plain_name)?;
             }
         }
+        outs.push(out);
     }
     if a.json {
         let summaries: Vec<&RunSummary> = outs.iter().map(|o| &o.summary).collect();
@@ -70,46 +86,131 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Refuses a run whose trajectory would exceed [`MAX_TRAJECTORY_SAMPLES`]: a run without
-/// sampling (cheap: a few microseconds a step) gives its duration first.
-fn check_trajectory_size(s: &Scenario, d: Dynamics) -> Result<(), CliError> {
-    if !s.trajectory {
-        return Ok(());
+/// Most trajectory samples the run figures draw: beyond it they get every n-th sample (n a
+/// power of two), so that the memory of a long run stays bounded; the CSV has them all.
+pub(crate) const MAX_FIGURE_SAMPLES: usize = 250_000;
+
+/// A bounded copy of a trajectory: every `stride`-th sample, the stride doubling whenever more
+/// than [`MAX_FIGURE_SAMPLES`] are kept; the last sample is always kept.
+#[derive(Default)]
+struct Decimated {
+    kept: Vec<SampleSi>,
+    stride: u64,
+    seen: u64,
+    last: Option<SampleSi>,
+}
+
+impl Decimated {
+    fn new() -> Self {
+        Decimated {
+            stride: 1,
+            ..Default::default()
+        }
     }
-    let mut probe = s.clone();
-    probe.trajectory = false;
-    let out = setting::simulate(probe, Some(d)).map_err(CliError::input)?;
-    let steps = &out.summary.steps;
-    // The run ends at its last apex, or within the step after it when it fails: allow for one
-    // step as long as the longest one (or, failing at once, the fall and the longest stance).
-    let mut prev = 0.0_f64;
-    let mut longest = 0.0_f64;
-    for st in steps {
-        longest = longest.max(st.apex_time_s - prev);
-        prev = st.apex_time_s;
+
+    fn push(&mut self, p: SampleSi) {
+        if self.seen.is_multiple_of(self.stride) {
+            self.kept.push(p);
+            self.last = None;
+            if self.kept.len() > MAX_FIGURE_SAMPLES {
+                let mut i = 0;
+                self.kept.retain(|_| {
+                    i += 1;
+                    i % 2 == 1
+                });
+                self.stride *= 2;
+            }
+        } else {
+            self.last = Some(p);
+        }
+        self.seen += 1;
     }
-    if steps.is_empty() {
-        let b = &s.body;
-        let ya = out.summary.start_apex_height_m;
-        let drop = (ya - b.leg_length_m * s.alpha_rad.cos()).max(0.0);
-        longest = (2.0 * drop / b.gravity_m_s2).sqrt() + s.max_stance_time * b.time_scale();
+
+    fn finish(mut self) -> Vec<SampleSi> {
+        self.kept.extend(self.last);
+        self.kept
     }
-    let duration_s = prev.max(0.0) + longest;
-    let samples = duration_s * s.sample_rate_hz + 2.0 * steps.len() as f64 + 2.0;
-    if !(samples <= MAX_TRAJECTORY_SAMPLES as f64) {
-        return Err(CliError::input(anyhow!(
-            "{}: output.sample_rate_hz: the trajectory of this run ({} s at {} Hz, {} dynamics) \
-             would have about {} samples, more than the limit of {MAX_TRAJECTORY_SAMPLES}: lower \
-             output.sample_rate_hz or simulation.steps, or write no trajectory \
+}
+
+/// Why a streamed trajectory stopped.
+enum TrajectoryStop {
+    /// The next sample would be one over [`MAX_TRAJECTORY_SAMPLES`]; its time, s.
+    Limit { t_s: f64 },
+    /// Writing the file failed.
+    Write(hopsim::export::ExportError),
+}
+
+/// A run's trajectory going to its CSV file row by row as the run produces it (through the
+/// CSV writer's buffer), with the sample limit and a bounded copy for the figures.
+struct TrajectoryFile {
+    csv: CsvRecordWriter<std::fs::File>,
+    body: Body,
+    written: u64,
+    figure: Option<Decimated>,
+}
+
+impl SampleSink for TrajectoryFile {
+    type Error = TrajectoryStop;
+
+    fn push(&mut self, sample: Sample) -> Result<(), TrajectoryStop> {
+        let p = SampleSi::new(&sample, &self.body);
+        if self.written >= MAX_TRAJECTORY_SAMPLES {
+            return Err(TrajectoryStop::Limit { t_s: p.t_s });
+        }
+        self.csv.write(&p).map_err(TrajectoryStop::Write)?;
+        self.written += 1;
+        if let Some(f) = &mut self.figure {
+            f.push(p);
+        }
+        Ok(())
+    }
+
+    fn room(&self) -> Option<u64> {
+        Some(MAX_TRAJECTORY_SAMPLES.saturating_sub(self.written))
+    }
+}
+
+/// Runs `sim`, writing its trajectory as `name` of the output folder `dir` (in its staging
+/// folder) as it is produced; refuses a trajectory of more than [`MAX_TRAJECTORY_SAMPLES`]
+/// samples once it gets there (the staged files are then discarded). Returns the outcome and,
+/// for the figures (`figures`), the samples they draw.
+fn stream_trajectory(
+    sim: Simulation,
+    dir: &Path,
+    name: &str,
+    figures: bool,
+) -> Result<(Outcome, Vec<SampleSi>), CliError> {
+    let s = sim.scenario().clone();
+    let d = sim.dynamics();
+    let shown = dir.join(name);
+    let write_error = |e: &dyn std::fmt::Display| {
+        CliError::runtime(anyhow!("{}: cannot write: {e}", shown.display()))
+    };
+    let file = std::fs::File::create_new(crate::commands::staged(dir).join(name))
+        .map_err(|e| write_error(&e))?;
+    let mut sink = TrajectoryFile {
+        csv: CsvRecordWriter::new::<SampleSi>(file).map_err(|e| write_error(&e))?,
+        body: s.body,
+        written: 0,
+        figure: figures.then(Decimated::new),
+    };
+    let out = sim.run_into(&mut sink).map_err(|stop| match stop {
+        TrajectoryStop::Limit { t_s } => CliError::input(anyhow!(
+            "{}: output.sample_rate_hz: the trajectory of this run ({} dynamics, at {} Hz) \
+             reaches the limit of {MAX_TRAJECTORY_SAMPLES} samples at t = {} s, before the run \
+             ends: lower output.sample_rate_hz or simulation.steps, or write no trajectory \
              (output.trajectory = false or --no-trajectory)",
             s.source.display(),
-            fmt_num(duration_s),
-            fmt_num(s.sample_rate_hz),
             d,
-            fmt_num(samples.round()),
-        )));
-    }
-    Ok(())
+            fmt_num(s.sample_rate_hz),
+            fmt_num(t_s),
+        )),
+        TrajectoryStop::Write(e) => write_error(&e),
+    })?;
+    let file = sink.csv.finish().map_err(|e| write_error(&e))?;
+    file.sync_all().map_err(|e| write_error(&e))?;
+    let samples = sink.figure.map(Decimated::finish).unwrap_or_default();
+    Ok((out, samples))
 }
 
 /// The per-step table printed by `hopsim run`.
@@ -148,8 +249,11 @@ pub fn table(s: &RunSummary) -> String {
     t
 }
 
+/// Writes the run's other files (`steps`, `summary` and the figures of `samples`, its
+/// trajectory as the figures draw it) beside its streamed trajectory; returns every file's name.
 fn write_outputs(
     out: &Outcome,
+    samples: &[SampleSi],
     dir: &std::path::Path,
     plots: Option<(&Style, Option<(usize, usize)>)>,
     suffix: &str,
@@ -161,14 +265,8 @@ fn write_outputs(
         &names[0],
         &csv_records(&s.steps).map_err(CliError::runtime)?,
     )?;
-    let samples = out.trajectory_si();
     if out.scenario.trajectory {
         names.push(format!("trajectory{suffix}.csv"));
-        write(
-            dir,
-            &names[names.len() - 1],
-            &csv_records(&samples).map_err(CliError::runtime)?,
-        )?;
     }
     names.push(format!("summary{suffix}.json"));
     write(
@@ -436,4 +534,39 @@ pub(crate) fn apex_figure(meta: &RunMeta, steps: &[StepPoint]) -> Figure {
         min_y_half_span: Some(1e-3),
         ..Default::default()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(t_s: f64) -> SampleSi {
+        SampleSi {
+            t_s,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn the_figure_copy_is_bounded_evenly_spaced_and_ends_at_the_last_sample() {
+        // Under the bound: every sample.
+        let mut d = Decimated::new();
+        (0..1000).for_each(|i| d.push(sample(i as f64)));
+        let kept = d.finish();
+        assert_eq!(kept.len(), 1000);
+        assert!(kept.iter().enumerate().all(|(i, p)| p.t_s == i as f64));
+        // Three and a half times over it: every 4th sample, and the last one.
+        let n = 7 * MAX_FIGURE_SAMPLES / 2 + 3;
+        let mut d = Decimated::new();
+        (0..n).for_each(|i| d.push(sample(i as f64)));
+        let kept = d.finish();
+        assert!(kept.len() <= MAX_FIGURE_SAMPLES + 1, "{}", kept.len());
+        assert!(kept.len() > MAX_FIGURE_SAMPLES / 2, "{}", kept.len());
+        let (body, last) = kept.split_at(kept.len() - 1);
+        assert!(body
+            .iter()
+            .enumerate()
+            .all(|(i, p)| p.t_s == (4 * i) as f64));
+        assert_eq!(last[0].t_s, (n - 1) as f64);
+    }
 }
