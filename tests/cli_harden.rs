@@ -418,6 +418,172 @@ fn sweeps_over_the_work_limit_are_refused_and_the_limit_can_be_raised() {
 }
 
 #[test]
+fn sweep_viability_and_continuation_have_a_work_limit_that_can_be_raised() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let vibly = repo("scenarios/vibly_slip.toml");
+    let vibly = vibly.to_str().unwrap();
+    // Over the default limit: refused before anything is computed or written (a viability
+    // grid has at most 2001 x 2001 pairs, under it).
+    let huge: [&[&str]; 1] = [&[
+        "sweep",
+        &seyfarth(),
+        "--axis",
+        "leg.k_kn_per_m=5:50:2000",
+        "--axis",
+        "leg.alpha0_deg=50:80:2000",
+        "--criterion",
+        "steps",
+        "--steps",
+        "1000",
+        "--quiet",
+    ]];
+    for args in huge {
+        let mut args = args.to_vec();
+        args.extend(["--out", out]);
+        let e = input_error(dir.path(), &args);
+        assert!(
+            e.contains("--max-work") && e.contains("1000000000") && e.contains("evaluations"),
+            "{e}"
+        );
+        assert!(!std::path::Path::new(out).exists(), "{args:?}");
+    }
+    // Small ones: a low limit refuses them (the estimate says how it was counted), a higher one
+    // lets them run.
+    let small: [(&[&str], &str, &str, &str); 3] = [
+        (
+            &[
+                "sweep",
+                &seyfarth(),
+                "--axis",
+                "leg.k_kn_per_m=10:20:3",
+                "--axis",
+                "leg.alpha0_deg=60:70:2",
+                "--criterion",
+                "steps",
+                "--steps",
+                "10",
+                "--quiet",
+            ],
+            "6 cells x 1 dynamics x (10 steps)",
+            "50",
+            "60",
+        ),
+        (
+            &[
+                "viability",
+                vibly,
+                "--states",
+                "0.5:0.9:5",
+                "--alpha-deg",
+                "20:40:4",
+                "--no-plots",
+                "--quiet",
+            ],
+            "5 states x 4 angles",
+            "20",
+            "24",
+        ),
+        (
+            &[
+                "continuation",
+                &seyfarth(),
+                "--param",
+                "alpha0-deg",
+                "--from",
+                "66",
+                "--to",
+                "70",
+                "--no-plots",
+            ],
+            "1 dynamics x 7 fixed-point searches",
+            "1000",
+            "1050",
+        ),
+    ];
+    for (args, how, low, high) in small {
+        let mut a = args.to_vec();
+        a.extend(["--out", out, "--max-work", low]);
+        let e = input_error(dir.path(), &a);
+        assert!(e.contains(how) && e.contains("--max-work"), "{e}");
+        let mut a = args.to_vec();
+        a.extend(["--out", out, "--max-work", high]);
+        hopsim().args(&a).assert().success();
+    }
+}
+
+#[test]
+fn progress_lines_of_sweep_viability_and_basin_when_stderr_is_not_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let vibly = repo("scenarios/vibly_slip.toml");
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &[
+                "sweep",
+                &seyfarth(),
+                "--axis",
+                "leg.k_kn_per_m=10:20:3",
+                "--axis",
+                "leg.alpha0_deg=60:70:2",
+                "--criterion",
+                "steps",
+            ],
+            "6/6 cells (100 %)",
+        ),
+        (
+            &[
+                "viability",
+                vibly.to_str().unwrap(),
+                "--states",
+                "0.5:0.9:5",
+                "--alpha-deg",
+                "20:40:4",
+                "--no-plots",
+            ],
+            "20/20 cells (100 %)",
+        ),
+        (
+            &[
+                "basin",
+                &seyfarth(),
+                "--heights",
+                "0.95:1.05:3",
+                "--speeds",
+                "4.5:5.5:3",
+                "--steps",
+                "5",
+                "--no-plots",
+            ],
+            "9/9 cells (100 %)",
+        ),
+    ];
+    for (args, done) in cases {
+        // Without --progress a short computation prints nothing on a non-terminal stderr.
+        let quiet = hopsim()
+            .args(args)
+            .arg("--out")
+            .arg(dir.path())
+            .assert()
+            .success();
+        let stderr = String::from_utf8_lossy(&quiet.get_output().stderr).to_string();
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        let a = hopsim()
+            .args(args)
+            .args(["--progress", "--out"])
+            .arg(dir.path())
+            .assert()
+            .success();
+        let stderr = String::from_utf8_lossy(&a.get_output().stderr);
+        assert!(stderr.contains("numerical: 0/"), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&format!("numerical: {done}")),
+            "{args:?}: {stderr}"
+        );
+    }
+}
+
+#[test]
 fn progress_lines_when_stderr_is_not_a_terminal() {
     let dir = tempfile::tempdir().unwrap();
     let a = hopsim()

@@ -43,6 +43,11 @@ pub struct ContinuationArgs {
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
+    /// Largest number of evaluations of the apex map the branches may take (estimated: per
+    /// dynamics, the fixed-point searches at the ends and the interior seeds, about 150
+    /// evaluations each with the branches followed between them).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Print the branches and events as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -143,6 +148,11 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Evaluations of the apex map per seed of a continuation, about: its fixed-point search and its
+/// share of following the branches (measured: 880 to 1100 evaluations per dynamics over the
+/// shipped Seyfarth setting for every parameter, with 7 seeds).
+const EVALUATIONS_PER_SEED: usize = 150;
+
 /// Follows the branches, writes the CSVs and the diagram, prints the summary or the JSON.
 pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
     let style = a.figure.style()?;
@@ -154,10 +164,21 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
         .map(|&d| MapSetting::of(&s, d).map(|m| (d, m)))
         .collect::<Result<Vec<_>, _>>()
         .map_err(CliError::input)?;
+    let opts = ContinuationOptions::default();
+    let seeds = opts.interior_seeds + 2;
+    crate::commands::check_work(
+        "this continuation",
+        &format!(
+            "{} dynamics x {seeds} fixed-point searches x about {EVALUATIONS_PER_SEED}, with the \
+             branches between them",
+            dynamics.len()
+        ),
+        (dynamics.len() * seeds * EVALUATIONS_PER_SEED) as f64,
+        a.max_work,
+    )?;
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
     let start_height = s.start_apex().height;
-    let opts = ContinuationOptions::default();
     let results: Vec<(Dynamics, Continuation)> = par_map(
         &settings,
         |(d, m)| {

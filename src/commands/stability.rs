@@ -379,14 +379,14 @@ impl Progress for Bar {
     }
 }
 
-/// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
-fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
-    let c = grid.criterion;
+/// Evaluations of the apex map one cell of `criterion` over `steps` steps takes, about, and
+/// how that was counted (the terms of the sum).
+pub(crate) fn cell_work(c: Criterion, steps: usize) -> (f64, String) {
     let mut per_cell = 0.0;
     let mut parts = Vec::new();
     if c.compute_steps() {
-        per_cell += grid.steps as f64;
-        parts.push(format!("{} steps", grid.steps));
+        per_cell += steps as f64;
+        parts.push(format!("{steps} steps"));
     }
     let extra = match c {
         Criterion::Steps => 0.0,
@@ -396,20 +396,22 @@ fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
         Criterion::FullState => 500.0,
         // The fixed points, then per direction 16 sizes scanned and about 20 bisection steps,
         // each a run of `steps` maps.
-        Criterion::StepDown => 100.0 + 2.0 * 36.0 * grid.steps as f64,
+        Criterion::StepDown => 100.0 + 2.0 * 36.0 * steps as f64,
     };
     if extra > 0.0 {
         per_cell += extra;
         parts.push(format!("about {extra} for {c}"));
     }
+    (per_cell, parts.join(" + "))
+}
+
+/// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
+fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
+    let (per_cell, parts) = cell_work(grid.criterion, grid.steps);
     let cells = grid.cells() as f64 * dynamics as f64;
     (
         cells * per_cell,
-        format!(
-            "{} cells x {dynamics} dynamics x ({})",
-            grid.cells(),
-            parts.join(" + ")
-        ),
+        format!("{} cells x {dynamics} dynamics x ({parts})", grid.cells()),
     )
 }
 

@@ -67,6 +67,14 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
+    /// prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
+    /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
+    /// dynamics x steps, plus about 100 per cell for fixed points, 1000 for min-speed).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -168,9 +176,25 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let default_dynamics = base.as_ref().map_or(Dynamics::default(), |s| s.dynamics);
     let dynamics = DynamicsChoice::resolve(a.dynamics, default_dynamics);
     let dir = a.out.join(&name);
-    prepare(&dir)?;
     let cells = grid.cells();
     let range = shard.map_or(0..cells, |s| s.cells(cells));
+    let (per_cell, parts) = crate::commands::stability::cell_work(a.criterion, steps);
+    let of = if shard.is_some() {
+        " of this shard"
+    } else {
+        ""
+    };
+    crate::commands::check_work(
+        "this sweep",
+        &format!(
+            "{} cells{of} x {} dynamics x ({parts})",
+            range.len(),
+            dynamics.len()
+        ),
+        range.len() as f64 * dynamics.len() as f64 * per_cell,
+        a.max_work,
+    )?;
+    prepare(&dir)?;
     let ext = a.format.name();
 
     let mut outputs = Vec::new();
@@ -181,7 +205,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             speed_range_m_s: speeds,
             dynamics: d,
         };
-        let bar = Bar::new(a.quiet, false, range.len(), d);
+        let bar = Bar::new(a.quiet, a.progress, range.len(), d);
         let outcomes = sweep_cells(&overlay, &grid, &spec, range.clone(), &bar);
         let table = sweep_table(&grid, &spec, range.start, &outcomes);
         let bytes = match a.format {

@@ -3,6 +3,7 @@
 //! vibly's failure set; CSV, a figure of the state-action space and a summary.
 
 use crate::cli::{ChoiceParser, CliError};
+use crate::commands::stability::Bar;
 use crate::commands::{prepare, write};
 use anyhow::anyhow;
 use clap::Args;
@@ -33,6 +34,17 @@ pub struct ViabilityArgs {
     /// The failure rules (default: `viability.failure_set`, or hopsim).
     #[arg(long = "failure-set", value_name = "SET", value_parser = ChoiceParser::<FailureSet>::new())]
     pub failure_set: Option<FailureSet>,
+    /// Largest number of evaluations of the apex map the kernel may take (estimated: states x
+    /// angles, one step of each pair, plus the start state's row).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a long
+    /// computation prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -119,6 +131,13 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
     let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
     let spec = resolve(a, &s)?;
     let d = s.dynamics;
+    let (ns, na) = (spec.s.count, spec.alpha_deg.count);
+    crate::commands::check_work(
+        "this viability kernel",
+        &format!("{ns} states x {na} angles, one step each, + {na} for the start state"),
+        ns as f64 * na as f64 + na as f64,
+        a.max_work,
+    )?;
     let m = MapSetting::of(&s, d).map_err(CliError::input)?;
     let dir = a.out.join(&s.name);
     prepare(&dir)?;
@@ -128,7 +147,8 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
         alpha: alpha_deg.iter().map(|x| x.to_radians()).collect(),
     };
     let map = ApexMap::new(setting::stance(&s, d), m.leg(), m.energy);
-    let v = viability(&map, &grid, spec.failure_set, &());
+    let bar = Bar::new(a.quiet, a.progress, grid.pairs(), d);
+    let v = viability(&map, &grid, spec.failure_set, &bar);
 
     // The start state's own row (it is generally off the grid).
     let start = s.start_apex();
