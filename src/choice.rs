@@ -63,7 +63,7 @@ impl fmt::Display for UnknownChoice {
             f,
             "unknown {} '{}': expected {}",
             self.what,
-            self.got,
+            crate::export::cut_text(&self.got),
             list_or(self.expected)
         )
     }

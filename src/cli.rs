@@ -178,7 +178,11 @@ impl std::str::FromStr for DynamicsChoice {
         s.parse::<Dynamics>().map(DynamicsChoice::One).map_err(|_| {
             let mut names = Dynamics::NAMES.to_vec();
             names.push("all");
-            format!("unknown dynamics '{s}': expected {}", list_or(&names))
+            format!(
+                "unknown dynamics '{}': expected {}",
+                hopsim::export::cut_text(s),
+                list_or(&names)
+            )
         })
     }
 }

@@ -18,6 +18,31 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
+/// Most characters of a piece of user text (a key, a value, a flag's argument) that a message
+/// quotes.
+pub const MAX_QUOTED_CHARS: usize = 80;
+
+/// User text as a message quotes it: whole up to [`MAX_QUOTED_CHARS`] characters, else its
+/// first ones, `...` and how many characters were left out, so that a megabyte of input does
+/// not become a megabyte of message.
+///
+/// ```
+/// use hopsim::export::cut_text;
+/// assert_eq!(cut_text("leg.k_kn_per_m"), "leg.k_kn_per_m");
+/// let long = "x".repeat(1000);
+/// assert_eq!(cut_text(&long), format!("{}... (920 more characters)", "x".repeat(80)));
+/// ```
+pub fn cut_text(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(MAX_QUOTED_CHARS) {
+        None => std::borrow::Cow::Borrowed(text),
+        Some((i, _)) => std::borrow::Cow::Owned(format!(
+            "{}... ({} more characters)",
+            &text[..i],
+            text[i..].chars().count()
+        )),
+    }
+}
+
 use crate::table::{RecordError, Table, Value};
 use serde::Serialize;
 use std::fs::{self, File, OpenOptions};

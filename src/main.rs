@@ -7,10 +7,19 @@ mod cli;
 mod commands;
 
 use clap::Parser;
+use hopsim::export::cut_text;
 use std::io::Write;
 
 fn main() {
-    let cli = cli::Cli::parse();
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        // A long argument quoted whole would make a message as long: cut what clap quotes.
+        Err(e) if e.use_stderr() && e.to_string().len() > LONG_MESSAGE => {
+            let _ = write!(std::io::stderr().lock(), "{}", cut_quoted(&e.to_string()));
+            std::process::exit(e.exit_code());
+        }
+        Err(e) => e.exit(),
+    };
     let result = cli::execute(cli);
     // What the command printed, flushed; a closed pipe ends the program quietly.
     let stdout = commands::finish_stdout();
@@ -33,4 +42,56 @@ fn main() {
 /// left to report that).
 fn report(message: &str) {
     let _ = writeln!(std::io::stderr().lock(), "error: {message}");
+}
+
+/// Length of a command-line error beyond which its quoted pieces are cut.
+const LONG_MESSAGE: usize = 1000;
+
+/// `text` with every piece between single quotes cut as [`cut_text`] cuts user text.
+fn cut_quoted(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4 * LONG_MESSAGE));
+    let mut rest = text;
+    while let Some(open) = rest.find('\'') {
+        let Some(len) = rest[open + 1..].find('\'') else {
+            break;
+        };
+        let close = open + 1 + len;
+        out.push_str(&rest[..=open]);
+        out.push_str(&cut_text(&rest[open + 1..close]));
+        out.push('\'');
+        rest = &rest[close + 1..];
+    }
+    out.push_str(&cut_text_lines(rest));
+    out
+}
+
+/// The unquoted rest of a message, each line cut as [`cut_text`] cuts user text when it is
+/// over [`LONG_MESSAGE`] characters.
+fn cut_text_lines(text: &str) -> String {
+    text.split_inclusive('\n')
+        .map(|l| {
+            if l.len() > LONG_MESSAGE {
+                cut_text(l).into_owned() + "\n"
+            } else {
+                l.to_string()
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quoted_pieces_of_a_long_message_are_cut() {
+        let long = "x".repeat(5000);
+        let msg =
+            format!("error: invalid value '{long}' for '--vx <VX>': bad\n\ntip: '-- {long}'\n");
+        let cut = cut_quoted(&msg);
+        assert!(cut.len() < 400, "{cut}");
+        assert!(cut.contains("for '--vx <VX>': bad\n"), "{cut}");
+        assert!(cut.contains("(4920 more characters)'"), "{cut}");
+        assert_eq!(cut_quoted("a 'b' c\n"), "a 'b' c\n");
+    }
 }

@@ -44,10 +44,10 @@ pub struct ParamAxis {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AxisSpecError {
     /// Not `KEY=A:B:N`.
-    #[error("--axis: expected KEY=A:B:N with a dotted scenario key, e.g. leg.k_kn_per_m=5:50:46, got {0:?}")]
+    #[error("--axis: expected KEY=A:B:N with a dotted scenario key, e.g. leg.k_kn_per_m=5:50:46, got {:?}", crate::export::cut_text(.0))]
     Syntax(String),
     /// The range does not parse.
-    #[error("--axis {text}: {error}")]
+    #[error("--axis {}: {error}", crate::export::cut_text(text))]
     Range {
         /// The axis as given.
         text: String,
@@ -55,7 +55,11 @@ pub enum AxisSpecError {
         error: RangeError,
     },
     /// The key is not a key of scenario files that holds a number.
-    #[error("--axis {text}: {key} is not a key of scenario files that holds a number ({why})")]
+    #[error(
+        "--axis {}: {} is not a key of scenario files that holds a number ({why})",
+        crate::export::cut_text(text),
+        crate::export::cut_text(key)
+    )]
     Key {
         /// The axis as given.
         text: String,

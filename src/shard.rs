@@ -38,7 +38,7 @@ pub struct Shard {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ShardError {
     /// Not `I/N` with `1 <= I <= N`, nor `slurm`.
-    #[error("--shard: expected I/N with integers 1 <= I <= N (e.g. 2/8), or slurm, got {0:?}")]
+    #[error("--shard: expected I/N with integers 1 <= I <= N (e.g. 2/8), or slurm, got {:?}", crate::export::cut_text(.0))]
     Syntax(String),
     /// A Slurm variable is missing or not what it should be.
     #[error("--shard slurm: {0}")]
@@ -81,7 +81,10 @@ impl Shard {
             match get(name) {
                 None => Ok(None),
                 Some(v) => v.trim().parse::<usize>().map(Some).map_err(|_| {
-                    ShardError::Slurm(format!("{name} must be a non-negative integer, got {v:?}"))
+                    ShardError::Slurm(format!(
+                        "{name} must be a non-negative integer, got {:?}",
+                        crate::export::cut_text(&v)
+                    ))
                 }),
             }
         };

@@ -1284,3 +1284,117 @@ fn solve_takes_si_inputs_and_reports_si_values() {
     let e = input_error(dir.path(), &["solve"]);
     assert!(e.contains("missing touchdown"), "{e}");
 }
+
+// Defect 8: user text quoted in messages is cut.
+
+#[test]
+fn long_keys_and_values_are_quoted_cut_in_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    // In a scenario file: a 1 MB key, table name, value, range and name.
+    let mb = "z".repeat(1 << 20);
+    let seyfarth_text = std::fs::read_to_string(seyfarth()).unwrap();
+    let files = [
+        format!("{BASE}\n[leg.extra]\n{mb} = 3\n"),
+        format!("{BASE}\n[{mb}]\na = 1\n"),
+        BASE.replace(
+            "name = \"base\"",
+            &format!("name = \"{}\"", "n/".repeat(1 << 19)),
+        ),
+        BASE.replace(
+            "[simulation]",
+            &format!("[simulation]\ndynamics = \"{mb}\""),
+        ),
+        BASE.replace("k_kn_per_m = 20.0", &format!("stiffness = \"{mb}\"")),
+        seyfarth_text.replace("\"5:50:46\"", &format!("\"{mb}\"")),
+    ];
+    for (i, text) in files.iter().enumerate() {
+        let p = write_scenario(dir.path(), "long.toml", text);
+        let command = if i == 5 { "stability" } else { "run" };
+        let e = input_error(
+            dir.path(),
+            &[command, p.to_str().unwrap(), "--no-plots", "--out", out],
+        );
+        assert!(
+            e.len() < 1000,
+            "case {i}: {} bytes: {}",
+            e.len(),
+            &e[..2000.min(e.len())]
+        );
+        assert!(e.contains("long.toml"), "case {i}: {e}");
+    }
+    // On the command line (an argument is at most 128 KiB on Linux): 100,000 characters.
+    let long = "x".repeat(100_000);
+    let s = seyfarth();
+    let args: Vec<Vec<String>> = [
+        vec!["run", &s, "--set", &format!("{long}=1")],
+        vec!["run", &s, "--set", &format!("leg.{long}=1")],
+        vec!["run", &s, "--set", &format!("leg.k_kn_per_m={long}")],
+        vec!["run", &s, "--set", &long],
+        vec!["run", &s, "--dynamics", &long],
+        vec!["run", &s, "--steps-window", &long],
+        vec!["run", &s, "--format", &long],
+        vec!["run", &s, "--width-mm", &long],
+        vec!["stability", &s, "--k-kn", &long],
+        vec!["stability", &s, "--k-kn", &format!("1:2:{long}")],
+        vec!["stability", &s, "--criterion", &long],
+        vec!["stability", &s, "--shard", &long],
+        vec!["stability", &s, "--retraction-deg-s", &long],
+        vec![
+            "stability",
+            &s,
+            "--criterion",
+            "min-speed",
+            "--speed-range",
+            &long,
+        ],
+        vec![
+            "sweep",
+            &s,
+            "--criterion",
+            "steps",
+            "--axis",
+            &format!("{long}=1:2:3"),
+        ],
+        vec![
+            "sweep",
+            &s,
+            "--criterion",
+            "steps",
+            "--axis",
+            &format!("leg.k_kn_per_m={long}"),
+        ],
+        vec!["return-map", &s, "--zoom", &long],
+        vec!["basin", &s, "--heights", &long],
+        vec!["viability", &s, "--states", &long],
+        vec![
+            "continuation",
+            &s,
+            "--param",
+            &long,
+            "--from",
+            "1",
+            "--to",
+            "2",
+        ],
+        vec!["solve", "--vx", &long, "--vy", "1", "--alpha", "0.5"],
+    ]
+    .iter()
+    .map(|a| a.iter().map(|x| x.to_string()).collect())
+    .collect();
+    for a in &args {
+        let mut a: Vec<&str> = a.iter().map(String::as_str).collect();
+        if a[0] != "solve" {
+            a.extend(["--out", out]);
+        }
+        let e = input_error(dir.path(), &a);
+        assert!(
+            e.len() < 1000 && e.contains("more characters"),
+            "{:?}: {} bytes: {}",
+            &a[..3],
+            e.len(),
+            &e[..2000.min(e.len())]
+        );
+    }
+}

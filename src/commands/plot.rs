@@ -109,9 +109,11 @@ impl Csv {
                 }
                 v.parse::<f64>().map(Some).map_err(|_| {
                     anyhow!(
-                        "{}: row {}, column '{name}': expected a number, got '{v}'",
+                        "{}: row {}, column '{}': expected a number, got '{}'",
                         self.path.display(),
-                        row + 2
+                        row + 2,
+                        hopsim::export::cut_text(name),
+                        hopsim::export::cut_text(v)
                     )
                 })
             })

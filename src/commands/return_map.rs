@@ -382,8 +382,12 @@ pub(crate) enum Zoom {
 impl std::str::FromStr for Zoom {
     type Err = anyhow::Error;
     fn from_str(s: &str) -> anyhow::Result<Zoom> {
-        let bad =
-            || anyhow!("--zoom: expected auto, full or A:B (apex heights in m, A < B), got '{s}'");
+        let bad = || {
+            anyhow!(
+                "--zoom: expected auto, full or A:B (apex heights in m, A < B), got '{}'",
+                hopsim::export::cut_text(s)
+            )
+        };
         match s.trim() {
             "auto" => Ok(Zoom::Auto),
             "full" => Ok(Zoom::Full),

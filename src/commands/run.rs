@@ -357,7 +357,10 @@ pub(crate) struct StepPoint {
 /// Parses `--steps-window A:B` (steps counted from 1, A <= B).
 pub(crate) fn parse_window(w: &str) -> anyhow::Result<(usize, usize)> {
     let bad = || {
-        anyhow!("--steps-window: expected A:B with whole step numbers 1 <= A <= B (e.g. 3:5), got '{w}'")
+        anyhow!(
+            "--steps-window: expected A:B with whole step numbers 1 <= A <= B (e.g. 3:5), got '{}'",
+            hopsim::export::cut_text(w)
+        )
     };
     let (a, b) = w.split_once(':').ok_or_else(bad)?;
     let a: usize = a.trim().parse().map_err(|_| bad())?;

@@ -170,7 +170,10 @@ pub fn retraction_axis(a: &StabilityArgs, s: &Scenario) -> Result<Option<Range>,
     if !(r.from.is_finite() && r.to.is_finite()) {
         return Err(bad(
             "--retraction-deg-s",
-            format!("expected finite rates in deg/s, got {text:?}"),
+            format!(
+                "expected finite rates in deg/s, got {:?}",
+                hopsim::export::cut_text(text)
+            ),
         ));
     }
     if s.leg_control.policy(&s.body).kind() == PolicyKind::Deadbeat {
@@ -206,7 +209,8 @@ fn speed_range(a: &StabilityArgs, criterion: Criterion) -> Result<(f64, f64), Cl
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
         _ => Err(CliError::input(anyhow!(
-            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
+            hopsim::export::cut_text(text)
         ))),
     }
 }

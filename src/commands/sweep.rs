@@ -123,7 +123,8 @@ fn speed_range(text: Option<&str>, criterion: Criterion) -> Result<(f64, f64), C
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
         _ => Err(CliError::input(anyhow!(
-            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
+            hopsim::export::cut_text(text)
         ))),
     }
 }

@@ -71,7 +71,8 @@ impl std::str::FromStr for Formats {
                 "pdf" => f.pdf = true,
                 _ => {
                     return Err(format!(
-                        "unknown figure format '{part}': expected a comma-separated list of png, svg and pdf"
+                        "unknown figure format '{}': expected a comma-separated list of png, svg and pdf",
+                        crate::export::cut_text(part)
                     ))
                 }
             }

@@ -3,6 +3,7 @@
 
 use super::grid::GridError;
 use super::values::ValueError;
+use crate::export::cut_text;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -61,7 +62,7 @@ pub enum ScenarioError {
         message: String,
     },
     /// A key is unknown, missing, of the wrong type or not admissible.
-    #[error("{}: {key}: {problem}{}", file.display(), location_suffix(at))]
+    #[error("{}: {}: {problem}{}", file.display(), cut_text(key), location_suffix(at))]
     Invalid {
         /// The file.
         file: PathBuf,
@@ -77,7 +78,7 @@ pub enum ScenarioError {
     /// A value given on the command line (`--set KEY=VALUE`, a sweep's `--axis`) makes the
     /// scenario invalid: its key is unknown, its value of the wrong type or not admissible,
     /// or a rule about several keys fails because of it.
-    #[error("{}: {key}: {problem} (from {origin})", file.display())]
+    #[error("{}: {}: {problem} (from {})", file.display(), cut_text(key), cut_text(origin))]
     Override {
         /// The scenario file the value was applied to.
         file: PathBuf,
@@ -202,7 +203,10 @@ pub enum Problem {
         got_m: f64,
     },
     /// A name that is not one plain path component.
-    #[error("expected a name usable as a folder name (no '/', '\\', '.' or '..'), got {name:?}")]
+    #[error(
+        "expected a name usable as a folder name (no '/', '\\', '.' or '..'), got {:?}",
+        cut_text(name)
+    )]
     NotAFolderName {
         /// The name given.
         name: String,
@@ -224,7 +228,7 @@ pub enum Problem {
         policy: &'static str,
     },
     /// No `name` key, and a file stem that is not one plain path component.
-    #[error("missing; the file name's stem {stem:?} is not usable as a folder name (no '/', '\\', '.' or '..'): give a `name` key")]
+    #[error("missing; the file name's stem {:?} is not usable as a folder name (no '/', '\\', '.' or '..'): give a `name` key", cut_text(stem))]
     StemNotAFolderName {
         /// The file stem.
         stem: String,

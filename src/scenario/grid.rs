@@ -140,7 +140,8 @@ impl FromStr for Range {
     /// Parses `A:B:N`: finite numbers `A <= B`, an integer `1 <= N <= 2001`; `A == B` needs
     /// `N == 1` and `A < B` needs `N >= 2`.
     fn from_str(text: &str) -> Result<Self, RangeError> {
-        let t = || text.to_string();
+        // The text as messages quote it (cut when long).
+        let t = || crate::export::cut_text(text).into_owned();
         let fields: Vec<&str> = text.split(':').map(str::trim).collect();
         let [a, b, n] = fields[..] else {
             return Err(RangeError::Fields { text: t() });
@@ -148,14 +149,14 @@ impl FromStr for Range {
         let number = |s: &str| {
             s.parse::<f64>().map_err(|_| RangeError::NotANumber {
                 text: t(),
-                field: s.to_string(),
+                field: crate::export::cut_text(s).into_owned(),
             })
         };
         let from = number(a)?;
         let to = number(b)?;
         let count: usize = n.parse().map_err(|_| RangeError::NotAnInteger {
             text: t(),
-            field: n.to_string(),
+            field: crate::export::cut_text(n).into_owned(),
         })?;
         if !from.is_finite() || !to.is_finite() {
             return Err(RangeError::NotFinite { text: t() });

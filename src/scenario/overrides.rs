@@ -119,11 +119,11 @@ impl Override {
             .split_once('=')
             .map(|(k, v)| (k.trim(), v.trim()))
             .filter(|(k, _)| !k.is_empty() && !k.contains(char::is_whitespace))
-            .ok_or_else(|| SetSyntaxError(text.to_string()))?;
+            .ok_or_else(|| SetSyntaxError(crate::export::cut_text(text).into_owned()))?;
         Ok(Override::new(
             key,
             parse_value(value),
-            format!("--set {text}"),
+            format!("--set {}", crate::export::cut_text(text)),
         ))
     }
 

@@ -45,7 +45,10 @@ pub enum ValueError {
         got: f64,
     },
     /// A string other than `"symmetric"`.
-    #[error("expected the string \"symmetric\", got {got:?}")]
+    #[error(
+        "expected the string \"symmetric\", got {:?}",
+        crate::export::cut_text(got)
+    )]
     NotSymmetric {
         /// The string given.
         got: String,
@@ -67,7 +70,7 @@ impl ValueError {
             | ValueError::OutOfInterval { got, .. }
             | ValueError::NotFinite { got } => Some(crate::export::fmt_num(*got)),
             ValueError::OutOfCount { got, .. } => Some(got.to_string()),
-            ValueError::NotSymmetric { got } => Some(format!("{got:?}")),
+            ValueError::NotSymmetric { got } => Some(format!("{:?}", crate::export::cut_text(got))),
             ValueError::Range(_) | ValueError::Axis(_) => None,
         }
     }
