@@ -223,15 +223,38 @@ fn bad_msg(e: NamedRangeError) -> CliError {
     CliError::input(anyhow!("{e}"))
 }
 
+/// The axes of a stability grid as the summaries of `stability` and `validity` report them.
+#[derive(Serialize)]
+pub(crate) struct GridAxesSummary {
+    pub stiffness_axis: &'static str,
+    pub stiffness: String,
+    pub angle_axis: &'static str,
+    pub angle: String,
+    pub k_values: usize,
+    pub angle_values: usize,
+    pub cells: usize,
+}
+
+impl GridAxesSummary {
+    /// The axes of `g`.
+    pub(crate) fn of(g: &StabilityGrid) -> GridAxesSummary {
+        let (stiffness_axis, angle_axis) = axis_keys(&g.stiffness, &g.angle);
+        GridAxesSummary {
+            stiffness_axis,
+            stiffness: g.stiffness.range().to_string(),
+            angle_axis,
+            angle: g.angle.range().to_string(),
+            k_values: g.stiffness.range().count,
+            angle_values: g.angle.range().count,
+            cells: g.cells(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct GridSummary {
-    stiffness_axis: &'static str,
-    stiffness: String,
-    angle_axis: &'static str,
-    angle: String,
-    k_values: usize,
-    angle_values: usize,
-    cells: usize,
+    #[serde(flatten)]
+    axes: GridAxesSummary,
     steps: usize,
     criterion: &'static str,
     stable_rule: &'static str,
@@ -468,8 +491,8 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
 
     let mut summary = summarize(&s, &grid, &measure, &dir, &results);
     if let Some(r) = &rates {
-        summary.grid.stiffness_axis = "retraction_deg_s";
-        summary.grid.stiffness = r.to_string();
+        summary.grid.axes.stiffness_axis = "retraction_deg_s";
+        summary.grid.axes.stiffness = r.to_string();
     }
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
@@ -478,13 +501,13 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         println!(
             "{}: {} x {} = {} cells ({} {}, {} {}), {} steps, criterion {}; stable: {}",
             s.name,
-            summary.grid.k_values,
-            summary.grid.angle_values,
-            summary.grid.cells,
-            summary.grid.stiffness_axis,
-            summary.grid.stiffness,
-            summary.grid.angle_axis,
-            summary.grid.angle,
+            summary.grid.axes.k_values,
+            summary.grid.axes.angle_values,
+            summary.grid.axes.cells,
+            summary.grid.axes.stiffness_axis,
+            summary.grid.axes.stiffness,
+            summary.grid.axes.angle_axis,
+            summary.grid.axes.angle,
             grid.steps,
             grid.criterion,
             summary.grid.stable_rule
@@ -762,13 +785,7 @@ fn summarize(
         start_apex_height_m: start.height * s.body.leg_length_m,
         start_apex_speed_m_s: start.speed * v,
         grid: GridSummary {
-            stiffness_axis: axis_keys(&g.stiffness, &g.angle).0,
-            stiffness: g.stiffness.range().to_string(),
-            angle_axis: axis_keys(&g.stiffness, &g.angle).1,
-            angle: g.angle.range().to_string(),
-            k_values: g.stiffness.range().count,
-            angle_values: g.angle.range().count,
-            cells: g.cells(),
+            axes: GridAxesSummary::of(g),
             steps: g.steps,
             criterion: g.criterion.name(),
             stable_rule: measure.rule(),

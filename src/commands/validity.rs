@@ -4,7 +4,7 @@
 //! map); writes one CSV and one figure of heat maps per model, and prints a summary.
 
 use super::return_map::dynamics_color;
-use super::stability::{axis_keys, bad, resolve_axes, AxisFlags, Bar, ResolvedAxes};
+use super::stability::{bad, resolve_axes, AxisFlags, Bar, GridAxesSummary, ResolvedAxes};
 use crate::cli::{CliError, DynamicsChoice, ValidityArgs};
 use crate::commands::{prepare, write};
 use hopsim::apex::validity::{
@@ -75,17 +75,6 @@ fn resolve_grid(a: &ValidityArgs, s: &Scenario) -> Result<StabilityGrid, CliErro
 }
 
 #[derive(Serialize)]
-struct GridSummary {
-    stiffness_axis: &'static str,
-    stiffness: String,
-    angle_axis: &'static str,
-    angle: String,
-    k_values: usize,
-    angle_values: usize,
-    cells: usize,
-}
-
-#[derive(Serialize)]
 struct DynamicsSummary {
     cells: usize,
     numerical_stable_cells: usize,
@@ -112,7 +101,7 @@ struct Summary {
     reference: &'static str,
     map_points: usize,
     fixed_point_scan_points: usize,
-    grid: GridSummary,
+    grid: GridAxesSummary,
     out_dir: PathBuf,
     dynamics: BTreeMap<&'static str, DynamicsSummary>,
 }
@@ -224,7 +213,6 @@ fn summarize(
 ) -> Summary {
     let start = s.start_apex();
     let l0 = s.body.leg_length_m;
-    let (k_key, a_key) = axis_keys(&g.stiffness, &g.angle);
     Summary {
         scenario: s.name.clone(),
         energy: start.energy(),
@@ -235,15 +223,7 @@ fn summarize(
         fixed_point_scan_points: results
             .first()
             .map_or(0, |(_, m, _)| m.fixed_points.options.scan_points),
-        grid: GridSummary {
-            stiffness_axis: k_key,
-            stiffness: g.stiffness.range().to_string(),
-            angle_axis: a_key,
-            angle: g.angle.range().to_string(),
-            k_values: g.stiffness.range().count,
-            angle_values: g.angle.range().count,
-            cells: g.cells(),
-        },
+        grid: GridAxesSummary::of(g),
         out_dir: dir.to_path_buf(),
         dynamics: results
             .iter()
