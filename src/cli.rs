@@ -242,18 +242,10 @@ pub struct ReturnMapArgs {
     pub figure: FigureArgs,
 }
 
+/// The axes of a stability grid (`stability`, `validity`): a stiffness axis in kN/m or
+/// dimensionless, an angle axis from the horizontal in degrees or from the vertical in radians.
 #[derive(Debug, Args)]
-pub struct StabilityArgs {
-    /// Scenario file (TOML); its `[stability]` table gives the default grid.
-    pub scenario: PathBuf,
-    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
-    /// read as TOML (else as a string); repeatable, applied in order after the file.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Stance dynamics or `all`; default: the scenario's
-    /// `simulation.dynamics`.
-    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
-    pub dynamics: Option<DynamicsChoice>,
+pub struct GridAxesArgs {
     /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
     #[arg(
         long = "k-kn",
@@ -276,6 +268,22 @@ pub struct StabilityArgs {
     /// Angle axis A:B:N, alpha in radians from the VERTICAL.
     #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct StabilityArgs {
+    /// Scenario file (TOML); its `[stability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Stance dynamics or `all`; default: the scenario's
+    /// `simulation.dynamics`.
+    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
+    pub dynamics: Option<DynamicsChoice>,
+    #[command(flatten)]
+    pub axes: GridAxesArgs,
     /// Swing-leg retraction axis A:B:N in deg/s, in place of the stiffness axis (at the
     /// scenario's stiffness; the angle axis is the angle at the apex).
     #[arg(long = "retraction-deg-s", value_name = "A:B:N", conflicts_with_all = ["k_kn", "big_k"])]
@@ -324,28 +332,8 @@ pub struct ValidityArgs {
     /// Approximate stance dynamics or `all` (every one but numerical, the reference); default: all.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
-    /// Stiffness axis A:B:N in kN/m (N values from A to B inclusive).
-    #[arg(
-        long = "k-kn",
-        value_name = "A:B:N",
-        conflicts_with = "big_k",
-        allow_hyphen_values = true
-    )]
-    pub k_kn: Option<String>,
-    /// Angle axis A:B:N, alpha0 in degrees from the HORIZONTAL.
-    #[arg(
-        long = "alpha0-deg",
-        value_name = "A:B:N",
-        conflicts_with = "alpha",
-        allow_hyphen_values = true
-    )]
-    pub alpha0_deg: Option<String>,
-    /// Dimensionless stiffness axis A:B:N, K = k l0 / (m g).
-    #[arg(long = "K", value_name = "A:B:N", allow_hyphen_values = true)]
-    pub big_k: Option<String>,
-    /// Angle axis A:B:N, alpha in radians from the VERTICAL.
-    #[arg(long = "alpha", value_name = "A:B:N", allow_hyphen_values = true)]
-    pub alpha: Option<String>,
+    #[command(flatten)]
+    pub axes: GridAxesArgs,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,

@@ -123,10 +123,10 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         n => format!("1:2:{n}"),
     });
     let flags = AxisFlags {
-        k_kn: a.k_kn.as_deref(),
-        big_k: a.big_k.as_deref().or(placeholder.as_deref()),
-        alpha0_deg: a.alpha0_deg.as_deref(),
-        alpha: a.alpha.as_deref(),
+        k_kn: a.axes.k_kn.as_deref(),
+        big_k: a.axes.big_k.as_deref().or(placeholder.as_deref()),
+        alpha0_deg: a.axes.alpha0_deg.as_deref(),
+        alpha: a.axes.alpha.as_deref(),
     };
     let ResolvedAxes {
         stiffness,

@@ -54,10 +54,10 @@ fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, Cli
 /// The grid from the command line and the scenario's `[stability]` table.
 fn resolve_grid(a: &ValidityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
     let flags = AxisFlags {
-        k_kn: a.k_kn.as_deref(),
-        big_k: a.big_k.as_deref(),
-        alpha0_deg: a.alpha0_deg.as_deref(),
-        alpha: a.alpha.as_deref(),
+        k_kn: a.axes.k_kn.as_deref(),
+        big_k: a.axes.big_k.as_deref(),
+        alpha0_deg: a.axes.alpha0_deg.as_deref(),
+        alpha: a.axes.alpha.as_deref(),
     };
     let ResolvedAxes {
         stiffness,
