@@ -1,5 +1,6 @@
 //! Multi-step simulation: flight and stance alternate for a number of apex-to-apex steps or
-//! until a failure, with per-step measures and a trajectory sampled at a fixed rate.
+//! until a failure, with per-step measures and a trajectory sampled at a fixed rate, held in
+//! the run ([`simulate`]) or handed to a [`SampleSink`] as it is produced ([`simulate_into`]).
 //! Everything here is dimensionless (see [`crate::model`]); [`crate::report`] converts to SI.
 
 use crate::apex::ApexMap;
