@@ -344,13 +344,13 @@ fn a_trajectory_near_the_sample_limit_is_written_in_full_and_one_over_it_is_refu
         .unwrap()
         .len();
     assert_eq!(after, before_bytes);
-    // Into a fresh folder: nothing is left at all.
-    let fresh = dir.path().join("fresh");
+    // Into a fresh folder: nothing is left at all, not even the folders it created.
+    let fresh = dir.path().join("fresh/out");
     input_error(
         dir.path(),
         &["run", &at("3.3e5"), "--out", fresh.to_str().unwrap()],
     );
-    assert_eq!(files_under(&fresh), Vec::<String>::new());
+    assert!(!dir.path().join("fresh").exists());
 }
 
 #[test]

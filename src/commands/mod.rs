@@ -125,6 +125,17 @@ pub(crate) fn link(dir: &Path, from: &str, to: &str) -> Result<(), CliError> {
 /// runtime error), removes what killed runs left in it, and opens the staging folder its files
 /// are written to until they are moved into place together.
 pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
+    // The folders this creates (deepest first), removed again if the command fails while
+    // they are empty.
+    let mut missing: Vec<PathBuf> = dir
+        .ancestors()
+        .take_while(|d| !d.as_os_str().is_empty() && !d.exists())
+        .map(Path::to_path_buf)
+        .collect();
+    CREATED
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .append(&mut missing);
     export::prepare_dir(dir).map_err(|e| {
         if disk_full(&e) {
             CliError::runtime(e)
@@ -165,7 +176,14 @@ pub(crate) fn discard_outputs() {
     for (_, staging) in std::mem::take(&mut *stages()) {
         let _ = std::fs::remove_dir_all(&staging);
     }
+    // Output folders the command created and left empty (`remove_dir` refuses the others).
+    for d in std::mem::take(&mut *CREATED.lock().unwrap_or_else(|p| p.into_inner())) {
+        let _ = std::fs::remove_dir(&d);
+    }
 }
+
+/// The folders [`prepare`] created, deepest first for each output folder.
+static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// The `--set KEY=VALUE` overrides, parsed.
 pub(crate) fn overrides(sets: &[String]) -> Result<Vec<Override>, CliError> {
