@@ -1398,3 +1398,38 @@ fn long_keys_and_values_are_quoted_cut_in_messages() {
         );
     }
 }
+
+#[test]
+fn a_long_trajectory_is_drawn_from_the_same_bounded_samples_by_run_and_plot() {
+    // 24 steps at 50 kHz: about 312,000 samples, over the 250,000 the figures draw.
+    let dir = tempfile::tempdir().unwrap();
+    let seyfarth_text = std::fs::read_to_string(seyfarth()).unwrap();
+    let p = write_scenario(
+        dir.path(),
+        "long.toml",
+        &format!("{seyfarth_text}\n[output]\nsample_rate_hz = 5e4\n"),
+    );
+    hopsim()
+        .args(["run", p.to_str().unwrap(), "--format", "svg", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let folder = dir.path().join("seyfarth2002");
+    let rows = std::fs::read_to_string(folder.join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(rows > 250_000, "{rows} samples");
+    let redrawn = dir.path().join("redrawn");
+    hopsim()
+        .arg("plot")
+        .arg(folder.join("trajectory.csv"))
+        .args(["--kind", "trajectory", "--format", "svg", "--out"])
+        .arg(&redrawn)
+        .assert()
+        .success();
+    let run_svg = std::fs::read(folder.join("trajectory.svg")).unwrap();
+    let plot_svg = std::fs::read(redrawn.with_extension("svg")).unwrap();
+    assert!(run_svg == plot_svg, "the redrawn figure differs");
+}

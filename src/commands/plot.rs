@@ -10,7 +10,7 @@
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
 use crate::commands::run::{
-    apex_figure, parse_window, path_figures, time_window, RunData, RunMeta, StepPoint,
+    apex_figure, parse_window, path_figures, time_window, Decimated, RunData, RunMeta, StepPoint,
 };
 use anyhow::{anyhow, Context};
 use clap::Args;
@@ -58,16 +58,30 @@ impl Csv {
         }
         let mut r = csv::Reader::from_path(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        let header = r
+        let header: Vec<String> = r
             .headers()
             .with_context(|| format!("{}: no CSV header", path.display()))?
             .iter()
             .map(String::from)
             .collect();
+        // A run's trajectory is drawn from the samples its run drew (at most
+        // MAX_FIGURE_SAMPLES, every n-th beyond), so that a long one stays in bounded memory.
+        let trajectory = ["t_s", "phase"]
+            .iter()
+            .all(|c| header.iter().any(|h| h == c));
+        let mut kept = Decimated::new();
         let mut rows = Vec::new();
         for (i, rec) in r.records().enumerate() {
             let rec = rec.with_context(|| format!("{}: row {}", path.display(), i + 2))?;
-            rows.push(rec.iter().map(String::from).collect());
+            let row: Vec<String> = rec.iter().map(String::from).collect();
+            if trajectory {
+                kept.push(row);
+            } else {
+                rows.push(row);
+            }
+        }
+        if trajectory {
+            rows = kept.finish();
         }
         Ok(Csv {
             path: path.to_path_buf(),

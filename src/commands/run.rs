@@ -91,24 +91,26 @@ pub fn execute(a: &RunArgs) -> Result<(), CliError> {
 pub(crate) const MAX_FIGURE_SAMPLES: usize = 250_000;
 
 /// A bounded copy of a trajectory: every `stride`-th sample, the stride doubling whenever more
-/// than [`MAX_FIGURE_SAMPLES`] are kept; the last sample is always kept.
-#[derive(Default)]
-struct Decimated {
-    kept: Vec<SampleSi>,
+/// than [`MAX_FIGURE_SAMPLES`] are kept; the last sample is always kept. The same samples of
+/// the same rows, whether taken while a run writes them or from its CSV (`hopsim plot`).
+pub(crate) struct Decimated<T> {
+    kept: Vec<T>,
     stride: u64,
     seen: u64,
-    last: Option<SampleSi>,
+    last: Option<T>,
 }
 
-impl Decimated {
-    fn new() -> Self {
+impl<T> Decimated<T> {
+    pub(crate) fn new() -> Self {
         Decimated {
+            kept: Vec::new(),
             stride: 1,
-            ..Default::default()
+            seen: 0,
+            last: None,
         }
     }
 
-    fn push(&mut self, p: SampleSi) {
+    pub(crate) fn push(&mut self, p: T) {
         if self.seen.is_multiple_of(self.stride) {
             self.kept.push(p);
             self.last = None;
@@ -126,7 +128,7 @@ impl Decimated {
         self.seen += 1;
     }
 
-    fn finish(mut self) -> Vec<SampleSi> {
+    pub(crate) fn finish(mut self) -> Vec<T> {
         self.kept.extend(self.last);
         self.kept
     }
@@ -146,7 +148,7 @@ struct TrajectoryFile {
     csv: CsvRecordWriter<std::fs::File>,
     body: Body,
     written: u64,
-    figure: Option<Decimated>,
+    figure: Option<Decimated<SampleSi>>,
 }
 
 impl SampleSink for TrajectoryFile {
