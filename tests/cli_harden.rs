@@ -226,6 +226,133 @@ fn runaway_trajectories_are_refused_or_skipped() {
     }
 }
 
+/// The trajectory CSV of a scenario file as the library's in-memory run writes it.
+fn held_trajectory_csv(path: &std::path::Path, dynamics: hopsim::stance::Dynamics) -> Vec<u8> {
+    let s = hopsim::scenario::Scenario::from_file(path).unwrap();
+    let out = hopsim::setting::simulate(s, Some(dynamics)).unwrap();
+    hopsim::export::csv_records(&out.trajectory_si()).unwrap()
+}
+
+/// Every file under `dir` (recursively), relative to it.
+fn files_under(dir: &std::path::Path) -> Vec<String> {
+    let mut v = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            if e.path().is_dir() {
+                todo.push(e.path());
+            } else {
+                v.push(e.path().strip_prefix(dir).unwrap().display().to_string());
+            }
+        }
+    }
+    v.sort();
+    v
+}
+
+#[test]
+fn the_streamed_trajectory_is_the_in_memory_one_byte_for_byte() {
+    use hopsim::stance::Dynamics;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // An apex start, a touchdown start, and a run that fails (its trajectory ends at the failing
+    // stance); with every dynamics, some of which fail at once (a header alone).
+    let touchdown = BASE.replace(
+        "apex_height_m = 1.0\napex_speed_m_s = 5.0",
+        "touchdown_vx_m_s = 5.0\ntouchdown_vy_m_s = 0.8",
+    );
+    let failing = BASE.replace("alpha0_deg = 68.0", "alpha0_deg = 50.0");
+    for (i, text) in [BASE.to_string(), touchdown, failing].iter().enumerate() {
+        let text = format!("{text}\n[output]\nsample_rate_hz = 2500\n");
+        let p = write_scenario(dir.path(), &format!("s{i}.toml"), &text);
+        hopsim()
+            .args(["run", p.to_str().unwrap(), "--dynamics", "all", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        for &d in Dynamics::ALL {
+            let file = std::fs::read(out.join(format!("base/trajectory_{d}.csv"))).unwrap();
+            let want = held_trajectory_csv(&p, d);
+            if d == Dynamics::Numerical {
+                assert!(want.len() > 1000, "case {i}, {d}: {} bytes", want.len());
+            }
+            assert!(file == want, "case {i}, {d}: the streamed file differs");
+        }
+    }
+}
+
+#[test]
+fn a_trajectory_near_the_sample_limit_is_written_in_full_and_one_over_it_is_refused() {
+    use hopsim::scenario::MAX_TRAJECTORY_SAMPLES;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let seyfarth = std::fs::read_to_string(seyfarth()).unwrap();
+    let at = |rate: &str| {
+        let p = write_scenario(
+            dir.path(),
+            "s.toml",
+            &format!("{seyfarth}\n[output]\nsample_rate_hz = {rate}\n"),
+        );
+        p.to_str().unwrap().to_string()
+    };
+    // 24 steps of 0.26 s at 310 kHz: about 1.93 million samples, under the limit.
+    let p = at("3.1e5");
+    hopsim()
+        .args(["run", &p, "--no-plots", "--out"])
+        .arg(&out)
+        .timeout(std::time::Duration::from_secs(120))
+        .assert()
+        .success();
+    let held = {
+        let s = hopsim::scenario::Scenario::from_file(p.as_ref()).unwrap();
+        hopsim::setting::simulate(s, None).unwrap()
+    };
+    let n = held.run.trajectory.len();
+    assert!(
+        n as u64 > MAX_TRAJECTORY_SAMPLES * 9 / 10 && n as u64 <= MAX_TRAJECTORY_SAMPLES,
+        "{n} samples"
+    );
+    let text = std::fs::read_to_string(out.join("seyfarth2002/trajectory.csv")).unwrap();
+    assert_eq!(text.lines().count(), n + 1);
+    // Its last row is the held run's last sample.
+    let last =
+        hopsim::report::SampleSi::new(held.run.trajectory.last().unwrap(), &held.scenario.body);
+    let last_row = hopsim::export::csv_records(&[last]).unwrap();
+    let last_row = String::from_utf8(last_row).unwrap();
+    assert_eq!(text.lines().last(), last_row.lines().nth(1));
+    drop(text);
+    // 330 kHz: about 2.06 million, over it. The run stops when it gets there, exit 2, and the
+    // folder keeps the previous run's complete set (no partial trajectory, no staging left).
+    let before = files_under(&out);
+    let before_bytes = std::fs::metadata(out.join("seyfarth2002/trajectory.csv"))
+        .unwrap()
+        .len();
+    let e = input_error(
+        dir.path(),
+        &["run", &at("3.3e5"), "--out", out.to_str().unwrap()],
+    );
+    for needle in [
+        "s.toml",
+        "output.sample_rate_hz",
+        "2000000 samples",
+        "--no-trajectory",
+    ] {
+        assert!(e.contains(needle), "{needle:?} not in {e}");
+    }
+    assert_eq!(files_under(&out), before);
+    let after = std::fs::metadata(out.join("seyfarth2002/trajectory.csv"))
+        .unwrap()
+        .len();
+    assert_eq!(after, before_bytes);
+    // Into a fresh folder: nothing is left at all, not even the folders it created.
+    let fresh = dir.path().join("fresh/out");
+    input_error(
+        dir.path(),
+        &["run", &at("3.3e5"), "--out", fresh.to_str().unwrap()],
+    );
+    assert!(!dir.path().join("fresh").exists());
+}
+
 #[test]
 fn sweeps_over_the_work_limit_are_refused_and_the_limit_can_be_raised() {
     let dir = tempfile::tempdir().unwrap();
@@ -288,6 +415,172 @@ fn sweeps_over_the_work_limit_are_refused_and_the_limit_can_be_raised() {
     let mut high = small.to_vec();
     high.extend(["--max-work", "1000"]);
     hopsim().args(&high).assert().success();
+}
+
+#[test]
+fn sweep_viability_and_continuation_have_a_work_limit_that_can_be_raised() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let vibly = repo("scenarios/vibly_slip.toml");
+    let vibly = vibly.to_str().unwrap();
+    // Over the default limit: refused before anything is computed or written (a viability
+    // grid has at most 2001 x 2001 pairs, under it).
+    let huge: [&[&str]; 1] = [&[
+        "sweep",
+        &seyfarth(),
+        "--axis",
+        "leg.k_kn_per_m=5:50:2000",
+        "--axis",
+        "leg.alpha0_deg=50:80:2000",
+        "--criterion",
+        "steps",
+        "--steps",
+        "1000",
+        "--quiet",
+    ]];
+    for args in huge {
+        let mut args = args.to_vec();
+        args.extend(["--out", out]);
+        let e = input_error(dir.path(), &args);
+        assert!(
+            e.contains("--max-work") && e.contains("1000000000") && e.contains("evaluations"),
+            "{e}"
+        );
+        assert!(!std::path::Path::new(out).exists(), "{args:?}");
+    }
+    // Small ones: a low limit refuses them (the estimate says how it was counted), a higher one
+    // lets them run.
+    let small: [(&[&str], &str, &str, &str); 3] = [
+        (
+            &[
+                "sweep",
+                &seyfarth(),
+                "--axis",
+                "leg.k_kn_per_m=10:20:3",
+                "--axis",
+                "leg.alpha0_deg=60:70:2",
+                "--criterion",
+                "steps",
+                "--steps",
+                "10",
+                "--quiet",
+            ],
+            "6 cells x 1 dynamics x (10 steps)",
+            "50",
+            "60",
+        ),
+        (
+            &[
+                "viability",
+                vibly,
+                "--states",
+                "0.5:0.9:5",
+                "--alpha-deg",
+                "20:40:4",
+                "--no-plots",
+                "--quiet",
+            ],
+            "5 states x 4 angles",
+            "20",
+            "24",
+        ),
+        (
+            &[
+                "continuation",
+                &seyfarth(),
+                "--param",
+                "alpha0-deg",
+                "--from",
+                "66",
+                "--to",
+                "70",
+                "--no-plots",
+            ],
+            "1 dynamics x 7 fixed-point searches",
+            "1000",
+            "1050",
+        ),
+    ];
+    for (args, how, low, high) in small {
+        let mut a = args.to_vec();
+        a.extend(["--out", out, "--max-work", low]);
+        let e = input_error(dir.path(), &a);
+        assert!(e.contains(how) && e.contains("--max-work"), "{e}");
+        let mut a = args.to_vec();
+        a.extend(["--out", out, "--max-work", high]);
+        hopsim().args(&a).assert().success();
+    }
+}
+
+#[test]
+fn progress_lines_of_sweep_viability_and_basin_when_stderr_is_not_a_terminal() {
+    let dir = tempfile::tempdir().unwrap();
+    let vibly = repo("scenarios/vibly_slip.toml");
+    let cases: [(&[&str], &str); 3] = [
+        (
+            &[
+                "sweep",
+                &seyfarth(),
+                "--axis",
+                "leg.k_kn_per_m=10:20:3",
+                "--axis",
+                "leg.alpha0_deg=60:70:2",
+                "--criterion",
+                "steps",
+            ],
+            "6/6 cells (100 %)",
+        ),
+        (
+            &[
+                "viability",
+                vibly.to_str().unwrap(),
+                "--states",
+                "0.5:0.9:5",
+                "--alpha-deg",
+                "20:40:4",
+                "--no-plots",
+            ],
+            "20/20 cells (100 %)",
+        ),
+        (
+            &[
+                "basin",
+                &seyfarth(),
+                "--heights",
+                "0.95:1.05:3",
+                "--speeds",
+                "4.5:5.5:3",
+                "--steps",
+                "5",
+                "--no-plots",
+            ],
+            "9/9 cells (100 %)",
+        ),
+    ];
+    for (args, done) in cases {
+        // Without --progress a short computation prints nothing on a non-terminal stderr.
+        let quiet = hopsim()
+            .args(args)
+            .arg("--out")
+            .arg(dir.path())
+            .assert()
+            .success();
+        let stderr = String::from_utf8_lossy(&quiet.get_output().stderr).to_string();
+        assert!(stderr.is_empty(), "{args:?}: {stderr}");
+        let a = hopsim()
+            .args(args)
+            .args(["--progress", "--out"])
+            .arg(dir.path())
+            .assert()
+            .success();
+        let stderr = String::from_utf8_lossy(&a.get_output().stderr);
+        assert!(stderr.contains("numerical: 0/"), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(&format!("numerical: {done}")),
+            "{args:?}: {stderr}"
+        );
+    }
 }
 
 #[test]
@@ -990,4 +1283,153 @@ fn solve_takes_si_inputs_and_reports_si_values() {
     assert!(e.contains("--alpha0-deg"), "{e}");
     let e = input_error(dir.path(), &["solve"]);
     assert!(e.contains("missing touchdown"), "{e}");
+}
+
+// Defect 8: user text quoted in messages is cut.
+
+#[test]
+fn long_keys_and_values_are_quoted_cut_in_messages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    // In a scenario file: a 1 MB key, table name, value, range and name.
+    let mb = "z".repeat(1 << 20);
+    let seyfarth_text = std::fs::read_to_string(seyfarth()).unwrap();
+    let files = [
+        format!("{BASE}\n[leg.extra]\n{mb} = 3\n"),
+        format!("{BASE}\n[{mb}]\na = 1\n"),
+        BASE.replace(
+            "name = \"base\"",
+            &format!("name = \"{}\"", "n/".repeat(1 << 19)),
+        ),
+        BASE.replace(
+            "[simulation]",
+            &format!("[simulation]\ndynamics = \"{mb}\""),
+        ),
+        BASE.replace("k_kn_per_m = 20.0", &format!("stiffness = \"{mb}\"")),
+        seyfarth_text.replace("\"5:50:46\"", &format!("\"{mb}\"")),
+    ];
+    for (i, text) in files.iter().enumerate() {
+        let p = write_scenario(dir.path(), "long.toml", text);
+        let command = if i == 5 { "stability" } else { "run" };
+        let e = input_error(
+            dir.path(),
+            &[command, p.to_str().unwrap(), "--no-plots", "--out", out],
+        );
+        assert!(
+            e.len() < 1000,
+            "case {i}: {} bytes: {}",
+            e.len(),
+            &e[..2000.min(e.len())]
+        );
+        assert!(e.contains("long.toml"), "case {i}: {e}");
+    }
+    // On the command line (an argument is at most 128 KiB on Linux): 100,000 characters.
+    let long = "x".repeat(100_000);
+    let s = seyfarth();
+    let args: Vec<Vec<String>> = [
+        vec!["run", &s, "--set", &format!("{long}=1")],
+        vec!["run", &s, "--set", &format!("leg.{long}=1")],
+        vec!["run", &s, "--set", &format!("leg.k_kn_per_m={long}")],
+        vec!["run", &s, "--set", &long],
+        vec!["run", &s, "--dynamics", &long],
+        vec!["run", &s, "--steps-window", &long],
+        vec!["run", &s, "--format", &long],
+        vec!["run", &s, "--width-mm", &long],
+        vec!["stability", &s, "--k-kn", &long],
+        vec!["stability", &s, "--k-kn", &format!("1:2:{long}")],
+        vec!["stability", &s, "--criterion", &long],
+        vec!["stability", &s, "--shard", &long],
+        vec!["stability", &s, "--retraction-deg-s", &long],
+        vec![
+            "stability",
+            &s,
+            "--criterion",
+            "min-speed",
+            "--speed-range",
+            &long,
+        ],
+        vec![
+            "sweep",
+            &s,
+            "--criterion",
+            "steps",
+            "--axis",
+            &format!("{long}=1:2:3"),
+        ],
+        vec![
+            "sweep",
+            &s,
+            "--criterion",
+            "steps",
+            "--axis",
+            &format!("leg.k_kn_per_m={long}"),
+        ],
+        vec!["return-map", &s, "--zoom", &long],
+        vec!["basin", &s, "--heights", &long],
+        vec!["viability", &s, "--states", &long],
+        vec![
+            "continuation",
+            &s,
+            "--param",
+            &long,
+            "--from",
+            "1",
+            "--to",
+            "2",
+        ],
+        vec!["solve", "--vx", &long, "--vy", "1", "--alpha", "0.5"],
+    ]
+    .iter()
+    .map(|a| a.iter().map(|x| x.to_string()).collect())
+    .collect();
+    for a in &args {
+        let mut a: Vec<&str> = a.iter().map(String::as_str).collect();
+        if a[0] != "solve" {
+            a.extend(["--out", out]);
+        }
+        let e = input_error(dir.path(), &a);
+        assert!(
+            e.len() < 1000 && e.contains("more characters"),
+            "{:?}: {} bytes: {}",
+            &a[..3],
+            e.len(),
+            &e[..2000.min(e.len())]
+        );
+    }
+}
+
+#[test]
+fn a_long_trajectory_is_drawn_from_the_same_bounded_samples_by_run_and_plot() {
+    // 24 steps at 50 kHz: about 312,000 samples, over the 250,000 the figures draw.
+    let dir = tempfile::tempdir().unwrap();
+    let seyfarth_text = std::fs::read_to_string(seyfarth()).unwrap();
+    let p = write_scenario(
+        dir.path(),
+        "long.toml",
+        &format!("{seyfarth_text}\n[output]\nsample_rate_hz = 5e4\n"),
+    );
+    hopsim()
+        .args(["run", p.to_str().unwrap(), "--format", "svg", "--out"])
+        .arg(dir.path())
+        .assert()
+        .success();
+    let folder = dir.path().join("seyfarth2002");
+    let rows = std::fs::read_to_string(folder.join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(rows > 250_000, "{rows} samples");
+    let redrawn = dir.path().join("redrawn");
+    hopsim()
+        .arg("plot")
+        .arg(folder.join("trajectory.csv"))
+        .args(["--kind", "trajectory", "--format", "svg", "--out"])
+        .arg(&redrawn)
+        .assert()
+        .success();
+    let run_svg = std::fs::read(folder.join("trajectory.svg")).unwrap();
+    let plot_svg = std::fs::read(redrawn.with_extension("svg")).unwrap();
+    assert!(run_svg == plot_svg, "the redrawn figure differs");
 }

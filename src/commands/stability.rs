@@ -123,10 +123,10 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
         n => format!("1:2:{n}"),
     });
     let flags = AxisFlags {
-        k_kn: a.k_kn.as_deref(),
-        big_k: a.big_k.as_deref().or(placeholder.as_deref()),
-        alpha0_deg: a.alpha0_deg.as_deref(),
-        alpha: a.alpha.as_deref(),
+        k_kn: a.axes.k_kn.as_deref(),
+        big_k: a.axes.big_k.as_deref().or(placeholder.as_deref()),
+        alpha0_deg: a.axes.alpha0_deg.as_deref(),
+        alpha: a.axes.alpha.as_deref(),
     };
     let ResolvedAxes {
         stiffness,
@@ -170,7 +170,10 @@ pub fn retraction_axis(a: &StabilityArgs, s: &Scenario) -> Result<Option<Range>,
     if !(r.from.is_finite() && r.to.is_finite()) {
         return Err(bad(
             "--retraction-deg-s",
-            format!("expected finite rates in deg/s, got {text:?}"),
+            format!(
+                "expected finite rates in deg/s, got {:?}",
+                hopsim::export::cut_text(text)
+            ),
         ));
     }
     if s.leg_control.policy(&s.body).kind() == PolicyKind::Deadbeat {
@@ -206,7 +209,8 @@ fn speed_range(a: &StabilityArgs, criterion: Criterion) -> Result<(f64, f64), Cl
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
         _ => Err(CliError::input(anyhow!(
-            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
+            hopsim::export::cut_text(text)
         ))),
     }
 }
@@ -219,15 +223,38 @@ fn bad_msg(e: NamedRangeError) -> CliError {
     CliError::input(anyhow!("{e}"))
 }
 
+/// The axes of a stability grid as the summaries of `stability` and `validity` report them.
+#[derive(Serialize)]
+pub(crate) struct GridAxesSummary {
+    pub stiffness_axis: &'static str,
+    pub stiffness: String,
+    pub angle_axis: &'static str,
+    pub angle: String,
+    pub k_values: usize,
+    pub angle_values: usize,
+    pub cells: usize,
+}
+
+impl GridAxesSummary {
+    /// The axes of `g`.
+    pub(crate) fn of(g: &StabilityGrid) -> GridAxesSummary {
+        let (stiffness_axis, angle_axis) = axis_keys(&g.stiffness, &g.angle);
+        GridAxesSummary {
+            stiffness_axis,
+            stiffness: g.stiffness.range().to_string(),
+            angle_axis,
+            angle: g.angle.range().to_string(),
+            k_values: g.stiffness.range().count,
+            angle_values: g.angle.range().count,
+            cells: g.cells(),
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct GridSummary {
-    stiffness_axis: &'static str,
-    stiffness: String,
-    angle_axis: &'static str,
-    angle: String,
-    k_values: usize,
-    angle_values: usize,
-    cells: usize,
+    #[serde(flatten)]
+    axes: GridAxesSummary,
     steps: usize,
     criterion: &'static str,
     stable_rule: &'static str,
@@ -379,14 +406,14 @@ impl Progress for Bar {
     }
 }
 
-/// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
-fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
-    let c = grid.criterion;
+/// Evaluations of the apex map one cell of `criterion` over `steps` steps takes, about, and
+/// how that was counted (the terms of the sum).
+pub(crate) fn cell_work(c: Criterion, steps: usize) -> (f64, String) {
     let mut per_cell = 0.0;
     let mut parts = Vec::new();
     if c.compute_steps() {
-        per_cell += grid.steps as f64;
-        parts.push(format!("{} steps", grid.steps));
+        per_cell += steps as f64;
+        parts.push(format!("{steps} steps"));
     }
     let extra = match c {
         Criterion::Steps => 0.0,
@@ -396,20 +423,22 @@ fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
         Criterion::FullState => 500.0,
         // The fixed points, then per direction 16 sizes scanned and about 20 bisection steps,
         // each a run of `steps` maps.
-        Criterion::StepDown => 100.0 + 2.0 * 36.0 * grid.steps as f64,
+        Criterion::StepDown => 100.0 + 2.0 * 36.0 * steps as f64,
     };
     if extra > 0.0 {
         per_cell += extra;
         parts.push(format!("about {extra} for {c}"));
     }
+    (per_cell, parts.join(" + "))
+}
+
+/// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
+fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
+    let (per_cell, parts) = cell_work(grid.criterion, grid.steps);
     let cells = grid.cells() as f64 * dynamics as f64;
     (
         cells * per_cell,
-        format!(
-            "{} cells x {dynamics} dynamics x ({})",
-            grid.cells(),
-            parts.join(" + ")
-        ),
+        format!("{} cells x {dynamics} dynamics x ({parts})", grid.cells()),
     )
 }
 
@@ -462,8 +491,8 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
 
     let mut summary = summarize(&s, &grid, &measure, &dir, &results);
     if let Some(r) = &rates {
-        summary.grid.stiffness_axis = "retraction_deg_s";
-        summary.grid.stiffness = r.to_string();
+        summary.grid.axes.stiffness_axis = "retraction_deg_s";
+        summary.grid.axes.stiffness = r.to_string();
     }
     if a.json {
         let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
@@ -472,13 +501,13 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         println!(
             "{}: {} x {} = {} cells ({} {}, {} {}), {} steps, criterion {}; stable: {}",
             s.name,
-            summary.grid.k_values,
-            summary.grid.angle_values,
-            summary.grid.cells,
-            summary.grid.stiffness_axis,
-            summary.grid.stiffness,
-            summary.grid.angle_axis,
-            summary.grid.angle,
+            summary.grid.axes.k_values,
+            summary.grid.axes.angle_values,
+            summary.grid.axes.cells,
+            summary.grid.axes.stiffness_axis,
+            summary.grid.axes.stiffness,
+            summary.grid.axes.angle_axis,
+            summary.grid.axes.angle,
             grid.steps,
             grid.criterion,
             summary.grid.stable_rule
@@ -756,13 +785,7 @@ fn summarize(
         start_apex_height_m: start.height * s.body.leg_length_m,
         start_apex_speed_m_s: start.speed * v,
         grid: GridSummary {
-            stiffness_axis: axis_keys(&g.stiffness, &g.angle).0,
-            stiffness: g.stiffness.range().to_string(),
-            angle_axis: axis_keys(&g.stiffness, &g.angle).1,
-            angle: g.angle.range().to_string(),
-            k_values: g.stiffness.range().count,
-            angle_values: g.angle.range().count,
-            cells: g.cells(),
+            axes: GridAxesSummary::of(g),
             steps: g.steps,
             criterion: g.criterion.name(),
             stable_rule: measure.rule(),
