@@ -16,13 +16,14 @@
 //! ```
 
 use crate::apex::measure::{CriterionMeasure, MinSpeedMeasure};
-use crate::apex::{par_map, Measure, Progress};
+use crate::apex::{ApexMap, Measure, Progress};
 use crate::model::Body;
 use crate::scenario::overrides::are_alternatives;
-use crate::scenario::{keys, Overlay, Override, Range, RangeError, ScenarioError};
+use crate::scenario::{keys, Overlay, Override, Range, RangeError, Scenario, ScenarioError};
 use crate::setting::{MapSetting, SettingError};
-use crate::stance::Dynamics;
+use crate::stance::{Dynamics, Stance};
 use crate::table::{Table, Value};
+use rayon::prelude::*;
 use serde::Serialize;
 use std::str::FromStr;
 
@@ -373,35 +374,105 @@ pub fn sweep_checked_cells(
     cells: std::ops::Range<usize>,
     progress: &dyn Progress,
 ) -> Vec<CellOutcome> {
-    let items: Vec<usize> = cells.collect();
-    par_map(
-        &items,
-        |&i| {
-            let idx = grid.indices(i);
-            let picked: Vec<&(Override, Option<String>)> =
-                idx.iter().zip(&checks.0).map(|(&j, c)| &c[j]).collect();
-            if let Some(bad) = picked.iter().find_map(|(_, b)| b.clone()) {
-                return CellOutcome::Invalid(bad);
+    // Groups of consecutive cells, so that cells that differ only in their leg (a sweep over
+    // stiffness or angle) have their stances computed side by side.
+    let groups: Vec<std::ops::Range<usize>> = cells
+        .clone()
+        .step_by(GROUP_CELLS)
+        .map(|a| a..(a + GROUP_CELLS).min(cells.end))
+        .collect();
+    progress.start(cells.len());
+    let out: Vec<Vec<CellOutcome>> = groups
+        .par_iter()
+        .map(|g| {
+            let r = sweep_group(overlay, grid, checks, spec, g.clone());
+            for _ in g.clone() {
+                progress.cell_done();
             }
-            let more: Vec<Override> = picked.iter().map(|(o, _)| o.clone()).collect();
-            let s = match overlay.with(&more) {
-                Ok(s) => s,
-                Err(e) => return CellOutcome::Invalid(reason(&e)),
-            };
-            let setting = match MapSetting::of(&s, spec.dynamics) {
-                Ok(m) => m,
-                Err(e) => return CellOutcome::Invalid(setting_reason(&e)),
-            };
-            let measure = spec.measure_for(&s.body);
-            let output = measure.compute(&setting.apex_map(&s), s.start_apex());
-            CellOutcome::Done {
-                body: s.body,
-                stable: measure.stable(&output).unwrap_or(false),
-                output,
+            r
+        })
+        .collect();
+    progress.finish();
+    out.into_iter().flatten().collect()
+}
+
+/// Cells computed together by [`sweep_checked_cells`]: as many as the lanes of the side by
+/// side stances.
+const GROUP_CELLS: usize = 4;
+
+/// The scenario and map of a cell, or why it has none (the reason of an invalid cell).
+fn prepare_cell(
+    overlay: &Overlay,
+    grid: &ParamGrid,
+    checks: &AxisChecks,
+    spec: &SweepSpec,
+    i: usize,
+) -> Result<(Scenario, ApexMap<Stance>), String> {
+    let idx = grid.indices(i);
+    let picked: Vec<&(Override, Option<String>)> =
+        idx.iter().zip(&checks.0).map(|(&j, c)| &c[j]).collect();
+    if let Some(bad) = picked.iter().find_map(|(_, b)| b.clone()) {
+        return Err(bad);
+    }
+    let more: Vec<Override> = picked.iter().map(|(o, _)| o.clone()).collect();
+    let s = overlay.with(&more).map_err(|e| reason(&e))?;
+    let setting = MapSetting::of(&s, spec.dynamics).map_err(|e| setting_reason(&e))?;
+    let map = setting.apex_map(&s);
+    Ok((s, map))
+}
+
+/// The outcomes of the cells `g`: computed together ([`Measure::compute_many`], the same
+/// results as one by one) when their valid cells share the stance model, the start apex and
+/// the measure, else one by one.
+fn sweep_group(
+    overlay: &Overlay,
+    grid: &ParamGrid,
+    checks: &AxisChecks,
+    spec: &SweepSpec,
+    g: std::ops::Range<usize>,
+) -> Vec<CellOutcome> {
+    let prepared: Vec<Result<(Scenario, ApexMap<Stance>), String>> = g
+        .map(|i| prepare_cell(overlay, grid, checks, spec, i))
+        .collect();
+    let valid: Vec<&(Scenario, ApexMap<Stance>)> =
+        prepared.iter().filter_map(|p| p.as_ref().ok()).collect();
+    let Some(&(s0, m0)) = valid.first() else {
+        return prepared
+            .into_iter()
+            .filter_map(|p| p.err().map(CellOutcome::Invalid))
+            .collect();
+    };
+    let measure0 = spec.measure_for(&s0.body);
+    let together = valid.iter().all(|(s, m)| {
+        m.model() == m0.model()
+            && s.start_apex() == s0.start_apex()
+            && spec.measure_for(&s.body) == measure0
+    });
+    let outputs: Vec<_> = if together {
+        let maps: Vec<ApexMap<Stance>> = valid.iter().map(|(_, m)| *m).collect();
+        measure0.compute_many(&maps, s0.start_apex())
+    } else {
+        valid
+            .iter()
+            .map(|(s, m)| spec.measure_for(&s.body).compute(m, s.start_apex()))
+            .collect()
+    };
+    let mut outputs = outputs.into_iter();
+    prepared
+        .into_iter()
+        .map(|p| match p {
+            Err(why) => CellOutcome::Invalid(why),
+            Ok((s, _)) => {
+                let output = outputs.next().expect("one output per valid cell");
+                let measure = spec.measure_for(&s.body);
+                CellOutcome::Done {
+                    body: s.body,
+                    stable: measure.stable(&output).unwrap_or(false),
+                    output,
+                }
             }
-        },
-        progress,
-    )
+        })
+        .collect()
 }
 
 /// The table of the cells `first..first + outcomes.len()`: one column per axis (named by its

@@ -252,27 +252,32 @@ impl Overlay {
     /// must have passed [`Overlay::check`] (a sweep checks each axis value once, not once per
     /// cell); then the scenario is validated as a whole.
     pub fn with(&self, more: &[Override]) -> Result<Scenario, ScenarioError> {
-        let mut table = self.table.clone();
-        for o in more {
-            apply(&mut table, o);
-        }
+        // The merged table, built again on the (rare) paths that report an error, so that
+        // the valid cells of a sweep pay for one copy of the table and one parse.
+        let merged = || {
+            let mut table = self.table.clone();
+            for o in more {
+                apply(&mut table, o);
+            }
+            table
+        };
         let all: Vec<&Override> = self.sets.iter().chain(more).collect();
-        let (parsed, _) = capture(|| Value::Table(table.clone()).try_into::<ScenarioFile>());
-        let parsed = match parsed {
+        let parse = || capture(|| Value::Table(merged()).try_into::<ScenarioFile>()).0;
+        let parsed = match parse() {
             Ok(p) => p,
             // A value of the file itself (overridden values were checked): the file's error,
             // with its line and column.
-            Err(_) => return Err(self.attribute(self.file_error(&table), &all)),
+            Err(_) => return Err(self.attribute(self.file_error(&merged()), &all)),
         };
-        super::validate::scenario(parsed.clone(), &self.file, &Locator::none()).map_err(|e| {
+        super::validate::scenario(parsed, &self.file, &Locator::none()).map_err(|e| {
             // Again with the file's positions, for the message.
-            let e = match load::parse_doc(&self.text, &self.file) {
-                Ok(doc) => {
+            let e = match (load::parse_doc(&self.text, &self.file), parse()) {
+                (Ok(doc), Ok(parsed)) => {
                     super::validate::scenario(parsed, &self.file, &Locator::of(&doc, &self.text))
                         .err()
                         .unwrap_or(e)
                 }
-                Err(_) => e,
+                _ => e,
             };
             self.attribute(e, &all)
         })
