@@ -257,3 +257,125 @@ fn plot_refuses_what_it_cannot_draw() {
         .code(2)
         .stderr(predicates::str::contains("--kind"));
 }
+
+/// Runs `plot CSV --out BASE` with `opts` and checks that the PNG and SVG it writes equal
+/// `original` (`original.png`, `original.svg`) byte for byte.
+fn assert_redraw_equals(csv: &Path, original: &Path, out: &Path, opts: &[&str]) {
+    let base = out.join(original.file_name().unwrap());
+    let mut args = vec![
+        "plot".to_string(),
+        csv.to_string_lossy().into_owned(),
+        "--out".to_string(),
+        base.to_string_lossy().into_owned(),
+    ];
+    args.extend(opts.iter().map(|s| s.to_string()));
+    hopsim().args(&args).assert().success();
+    for ext in ["png", "svg"] {
+        let a = std::fs::read(format!("{}.{ext}", original.display())).unwrap();
+        let b = std::fs::read(format!("{}.{ext}", base.display())).unwrap();
+        assert!(
+            a == b,
+            "{}.{ext} redrawn from {} differs from the original",
+            original.display(),
+            csv.display()
+        );
+    }
+}
+
+#[test]
+fn every_figure_plot_redraws_comes_out_byte_for_byte_as_the_command_drew_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let redraw = dir.path().join("redraw");
+    std::fs::create_dir_all(&redraw).unwrap();
+    let o = out.to_str().unwrap();
+    // (default options, then a restyled set)
+    let styled: [&str; 6] = ["--width-mm", "180", "--font-scale", "1.5", "--dpi", "150"];
+    for opts in [&[][..], &styled[..]] {
+        let _ = std::fs::remove_dir_all(&out);
+        let with = |args: &[&str]| {
+            let mut v: Vec<&str> = args.to_vec();
+            v.extend(opts);
+            run(&v);
+        };
+        with(&["run", &seyfarth(), "--out", o]);
+        let d = out.join("seyfarth2002");
+        for (csv, fig) in [
+            ("trajectory.csv", "trajectory"),
+            ("trajectory.csv", "forces"),
+            ("steps.csv", "apex"),
+        ] {
+            let mut a: Vec<&str> = vec!["--kind", fig];
+            a.extend(opts);
+            assert_redraw_equals(&d.join(csv), &d.join(fig), &redraw, &a);
+        }
+        with(&[
+            "return-map",
+            &seyfarth(),
+            "--dynamics",
+            "all",
+            "--points",
+            "60",
+            "--out",
+            o,
+        ]);
+        assert_redraw_equals(
+            &d.join("return_map.csv"),
+            &d.join("return_map"),
+            &redraw,
+            opts,
+        );
+        // stability: every dynamics with the default criterion; the steps criterion on K and
+        // alpha axes; a retraction-rate axis
+        let runs: [(&str, &[&str]); 3] = [
+            (
+                "seyfarth2002",
+                &[
+                    "--dynamics",
+                    "all",
+                    "--k-kn",
+                    "10:40:4",
+                    "--alpha0-deg",
+                    "62:74:4",
+                ],
+            ),
+            (
+                "seyfarth2002",
+                &[
+                    "--criterion",
+                    "steps",
+                    "--steps",
+                    "5",
+                    "--K",
+                    "10:40:3",
+                    "--alpha",
+                    "0.3:0.5:3",
+                ],
+            ),
+            (
+                "retraction",
+                &["--retraction-deg-s", "0:50:3", "--alpha0-deg", "64:70:3"],
+            ),
+        ];
+        for (scenario, grid) in runs {
+            let _ = std::fs::remove_dir_all(&out);
+            let file = format!("scenarios/{scenario}.toml");
+            let path = repo(&file);
+            let mut args = vec!["stability", path.to_str().unwrap(), "--out", o, "--quiet"];
+            args.extend(grid);
+            with(&args);
+            let d = out.join(scenario);
+            let mut csvs: Vec<_> = std::fs::read_dir(&d)
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .filter(|p| p.extension().is_some_and(|e| e == "csv"))
+                .collect();
+            csvs.sort();
+            assert!(!csvs.is_empty());
+            for csv in csvs {
+                let stem = csv.file_stem().unwrap().to_str().unwrap().to_string();
+                assert_redraw_equals(&csv, &d.join(&stem), &redraw, opts);
+            }
+        }
+    }
+}

@@ -240,14 +240,13 @@ fn merge_run(dir: &Path, plan: &MergePlan) -> Result<Vec<String>, CliError> {
                 let d: Dynamics = d.parse().map_err(|e| CliError::input(anyhow!("{e}")))?;
                 tables.push((d, bytes));
             }
-            stability::write_outputs(
-                dir,
+            let figure = stability::FigureSettings::new(
                 &settings.scenario,
-                &axes,
-                &measure,
-                &tables,
-                settings.plots,
-            )?;
+                &settings.grid,
+                settings.speed_range_m_s,
+                None,
+            );
+            stability::write_outputs(dir, &figure, &axes, &measure, &tables, settings.plots)?;
         }
         _ => {
             for (name, bytes) in &merged {

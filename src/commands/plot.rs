@@ -4,8 +4,9 @@
 //! The kind of figure comes from the CSV's columns (or `--kind`): `trajectory.csv` of `run`
 //! gives `trajectory` and `forces`, `steps.csv` gives `apex` (the setting and start apex from
 //! `summary.json` beside it), `return_map.csv` gives `return_map` (with `cobweb.csv` and
-//! `return_map.json` beside it), `stability_D.csv` gives `stability_D`. The figures of `run`
-//! and `return-map` come out exactly as the command draws them.
+//! `return_map.json` beside it), `stability_D.csv` gives `stability_D` (the grid, criterion and
+//! setting from `stability_figure.json` beside it). The figures of `run`, `return-map` and
+//! `stability` come out exactly as the command draws them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -327,7 +328,13 @@ fn figures(
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "stability".into());
-            out.push((name.clone(), stability(c, &name)?));
+            let settings = dir.join(super::stability::FIGURE_SETTINGS);
+            let fig = if settings.is_file() {
+                stability_from_settings(c, &name, &settings)?
+            } else {
+                stability(c, &name)?
+            };
+            out.push((name, fig));
         }
     }
     Ok(out)
@@ -402,7 +409,37 @@ fn return_map(c: &Csv, dir: &Path, zoom: Zoom) -> anyhow::Result<Figure> {
     Ok(Figure::Lines(chart(&meta, &curves, zoom)))
 }
 
-/// A stability figure from `stability_D.csv`: steps survived and |slope| of the stable fixed
+/// The stability figure of `stability_D.csv` exactly as the command drew it, from the
+/// settings it wrote beside the CSV (`stability_figure.json`: the grid, the criterion, the
+/// scenario).
+fn stability_from_settings(c: &Csv, name: &str, settings: &Path) -> anyhow::Result<Figure> {
+    let text = std::fs::read_to_string(settings)
+        .with_context(|| format!("cannot read {}", settings.display()))?;
+    let s: super::stability::FigureSettings = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not the settings of a stability run",
+            settings.display()
+        )
+    })?;
+    let d: Dynamics = name
+        .strip_prefix("stability_")
+        .unwrap_or(name)
+        .parse()
+        .map_err(|e| {
+            anyhow!(
+                "{}: expected a file named stability_D.csv with D a dynamics: {e}",
+                c.path.display()
+            )
+        })?;
+    let bytes =
+        std::fs::read(&c.path).with_context(|| format!("cannot read {}", c.path.display()))?;
+    let fig = s
+        .figure(d, &bytes)
+        .with_context(|| format!("cannot draw {}", c.path.display()))?;
+    Ok(Figure::Heats(fig))
+}
+
+/// A stability figure from `stability_D.csv` alone (no settings beside it): steps survived and |slope| of the stable fixed
 /// point (the maps whose columns are present), the stable region outlined.
 fn stability(c: &Csv, name: &str) -> anyhow::Result<Figure> {
     let k = c.num("k_kn_per_m")?;

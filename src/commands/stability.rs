@@ -458,10 +458,18 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     }
     // (With a retraction axis the dynamics differ in their stiffness only, not in the axes
     // the figures draw.)
-    write_outputs_styled(&dir, &s, &axes, &measure, &tables, plots.then_some(&style))?;
+    let settings = FigureSettings::new(&s, &grid, speeds, rates);
+    write_outputs_styled(
+        &dir,
+        &settings,
+        &axes,
+        &measure,
+        &tables,
+        plots.then_some(&style),
+    )?;
 
     let mut summary = summarize(&s, &grid, &measure, &dir, &results);
-    if let Some(r) = &rates {
+    if let Some(r) = &settings.retraction_deg_s {
         summary.grid.stiffness_axis = "retraction_deg_s";
         summary.grid.stiffness = r.to_string();
     }
@@ -530,6 +538,75 @@ impl ShardSettings {
         let mut measure = CriterionMeasure::new(self.grid.criterion, self.grid.steps);
         measure.min_speed = MinSpeedMeasure::new(&s.body, self.speed_range_m_s);
         (Axes::new(&self.grid, &s.body), measure)
+    }
+}
+
+/// What `hopsim plot stability_D.csv` needs to redraw the stability figures exactly as the
+/// command drew them (the grid, the criterion and its settings, the scenario for the subtitle),
+/// written beside the CSVs as [`FIGURE_SETTINGS`].
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct FigureSettings {
+    /// The scenario (with its `--set` overrides; without its file's path).
+    pub scenario: Scenario,
+    /// The grid.
+    pub grid: StabilityGrid,
+    /// `--speed-range`, m/s.
+    pub speed_range_m_s: (f64, f64),
+    /// `--retraction-deg-s`, the retraction-rate axis in place of the stiffness axis.
+    pub retraction_deg_s: Option<Range>,
+}
+
+/// The file name of the [`FigureSettings`] beside the stability CSVs.
+pub(crate) const FIGURE_SETTINGS: &str = "stability_figure.json";
+
+impl FigureSettings {
+    /// The settings of a run of `scenario` (its source path left out, so that a merge of
+    /// shards writes the same file).
+    pub(crate) fn new(
+        scenario: &Scenario,
+        grid: &StabilityGrid,
+        speed_range_m_s: (f64, f64),
+        retraction_deg_s: Option<Range>,
+    ) -> FigureSettings {
+        let mut scenario = scenario.clone();
+        scenario.source = PathBuf::new();
+        FigureSettings {
+            scenario,
+            grid: *grid,
+            speed_range_m_s,
+            retraction_deg_s,
+        }
+    }
+
+    /// The axes and the measure of the figures of dynamics `d`, as the command builds them.
+    pub(crate) fn axes_and_measure(
+        &self,
+        d: Dynamics,
+    ) -> Result<(Axes, CriterionMeasure), CliError> {
+        let s = &self.scenario;
+        let mut measure = CriterionMeasure::new(self.grid.criterion, self.grid.steps);
+        measure.min_speed = MinSpeedMeasure::new(&s.body, self.speed_range_m_s);
+        let mut axes = Axes::new(&self.grid, &s.body);
+        if let Some(r) = &self.retraction_deg_s {
+            let k = setting::MapSetting::of(s, d).map_err(CliError::input)?.k;
+            axes = axes.with_retraction(r.values(), k, &s.body);
+        }
+        Ok((axes, measure))
+    }
+
+    /// The stability figure of dynamics `d` from its CSV `bytes`, as the command draws it.
+    pub(crate) fn figure(&self, d: Dynamics, bytes: &[u8]) -> anyhow::Result<Heatmaps> {
+        let (axes, measure) = self.axes_and_measure(d).map_err(|e| anyhow!("{e}"))?;
+        let cols = Columns::parse(bytes)?;
+        if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
+            return Err(anyhow!(
+                "{} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
+                cols.rows.len(),
+                axes.k_axis.len(),
+                axes.a_axis.len()
+            ));
+        }
+        Ok(heat_maps(&self.scenario, &axes, d, &cols, &measure))
     }
 }
 
@@ -646,27 +723,41 @@ pub(crate) fn cells_table(
 
 /// Writes the CSV of each dynamics and, with `plots`, the figures drawn from those CSVs (so
 /// that a merge of shards, which has only the tables, draws the same figures).
+/// The [`FigureSettings`] are written beside them, for `hopsim plot`.
 pub(crate) fn write_outputs(
     dir: &Path,
-    s: &Scenario,
+    settings: &FigureSettings,
     axes: &Axes,
     measure: &CriterionMeasure,
     tables: &[(Dynamics, Vec<u8>)],
     plots: bool,
 ) -> Result<(), CliError> {
     let style = hopsim::plot::Style::default();
-    write_outputs_styled(dir, s, axes, measure, tables, plots.then_some(&style))
+    write_outputs_styled(
+        dir,
+        settings,
+        axes,
+        measure,
+        tables,
+        plots.then_some(&style),
+    )
 }
 
 /// [`write_outputs`] with the figures in `style` (none for `None`).
 pub(crate) fn write_outputs_styled(
     dir: &Path,
-    s: &Scenario,
+    settings: &FigureSettings,
     axes: &Axes,
     measure: &CriterionMeasure,
     tables: &[(Dynamics, Vec<u8>)],
     style: Option<&hopsim::plot::Style>,
 ) -> Result<(), CliError> {
+    let s = &settings.scenario;
+    write(
+        dir,
+        FIGURE_SETTINGS,
+        &json_bytes(settings).map_err(CliError::runtime)?,
+    )?;
     let mut columns = Vec::new();
     for (d, bytes) in tables {
         write(dir, &format!("stability_{d}.csv"), bytes)?;
