@@ -130,6 +130,18 @@ fn return_map_zoom_and_its_redraw_from_the_csv() {
     ]);
     let svg = std::fs::read_to_string(dir.path().join("zoomed.svg")).unwrap();
     assert!(svg.contains(">\n0.95\n<") && !svg.contains(">\n1.2\n<"));
+    // the legend lists only what is in view: the unstable fixed point at 1.34 m is not, and
+    // the subtitle says that it is left out
+    let drawing = &svg[svg.find("</desc>").unwrap()..];
+    assert!(
+        drawing.contains("stable fixed point"),
+        "the stable one is in view"
+    );
+    assert!(
+        !drawing.contains("unstable fixed point"),
+        "listed though not in view"
+    );
+    assert!(svg.contains("1 fixed point outside the view"), "not marked");
     assert!(!dir.path().join("zoomed.png").exists());
     // bad zooms are input errors naming the option
     for bad in ["wide", "2:1", "1:nan", ":"] {

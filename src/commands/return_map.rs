@@ -513,12 +513,21 @@ pub(crate) fn chart(meta: &MapMeta, curves: &[MapCurve], zoom: Zoom) -> LineChar
         }
     }
     series.extend(markers);
+    let mut subtitle = format!(
+        "{}, k = {:.1} kN/m, alpha0 = {:.1} deg, energy {:.0} J (e = E/(m g l0) = {:.4})",
+        meta.scenario, meta.k_kn_per_m, meta.alpha0_deg, meta.energy_j, meta.energy
+    );
+    // (the legend lists only what is in view; say what the zoom leaves out)
+    let outside = outside_view(curves, range);
+    if outside > 0 {
+        subtitle.push_str(&format!(
+            "; {} outside the view (--zoom full shows all)",
+            plural(outside, "fixed point")
+        ));
+    }
     LineChart {
         title: "Apex return map".into(),
-        subtitle: format!(
-            "{}, k = {:.1} kN/m, alpha0 = {:.1} deg, energy {:.0} J (e = E/(m g l0) = {:.4})",
-            meta.scenario, meta.k_kn_per_m, meta.alpha0_deg, meta.energy_j, meta.energy
-        ),
+        subtitle,
         x_label: "apex height y (m)".into(),
         y_label: "next apex height (m)".into(),
         series,
@@ -528,6 +537,19 @@ pub(crate) fn chart(meta: &MapMeta, curves: &[MapCurve], zoom: Zoom) -> LineChar
         square: true,
         ..Default::default()
     }
+}
+
+/// How many fixed points of `curves` lie outside the view `range` (apex heights, m).
+pub(crate) fn outside_view(curves: &[MapCurve], range: Option<(f64, f64)>) -> usize {
+    let Some((a, b)) = range else {
+        return 0;
+    };
+    let tol = 1e-3 * (b - a);
+    curves
+        .iter()
+        .flat_map(|c| &c.fixed)
+        .filter(|p| !(p.0 >= a - tol && p.0 <= b + tol))
+        .count()
 }
 
 /// `1 step`, `2 steps`.

@@ -269,7 +269,7 @@ impl LabelAreas {
 }
 
 /// Extra width of the y label area for a second line of the y axis description.
-const DESC_EXTRA_LINE: u32 = 24;
+pub(crate) const DESC_EXTRA_LINE: u32 = 24;
 
 impl LabelAreas {
     /// Makes room for a second line of the y axis description `desc` if it is longer than
@@ -286,7 +286,7 @@ impl LabelAreas {
 /// The y axis description `desc` in lines no longer than a plot `plot_h` pixels high (one
 /// line if it fits; at most two, the second one possibly longer; one if it has no break
 /// between two plain words).
-fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
+pub(crate) fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
     let desc = desc.trim();
     if desc.is_empty() {
         return Vec::new();
@@ -296,11 +296,24 @@ fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
         return vec![desc.to_string()];
     }
     let words: Vec<&str> = desc.split_whitespace().collect();
-    // the most balanced split into two lines, between two plain words only, so that a
-    // symbol, a formula or a unit in parentheses stays whole with what follows it
+    // the most balanced split into two lines, between two plain words or before a group in
+    // parentheses (a unit) that follows a word, so that a symbol, a formula or a unit in
+    // parentheses stays whole
     let plain = |w: &str| w.len() >= 2 && w.chars().all(char::is_alphabetic);
+    let word_end = |w: &str| w.chars().last().is_some_and(char::is_alphanumeric);
+    let depth: Vec<i32> = words
+        .iter()
+        .scan(0, |d, w| {
+            let before = *d;
+            *d += w.matches('(').count() as i32 - w.matches(')').count() as i32;
+            Some(before)
+        })
+        .collect();
     (1..words.len())
-        .filter(|&i| plain(words[i - 1]) && plain(words[i]))
+        .filter(|&i| {
+            (plain(words[i - 1]) && plain(words[i]))
+                || (depth[i] == 0 && words[i].starts_with('(') && word_end(words[i - 1]))
+        })
         .map(|i| (words[..i].join(" "), words[i..].join(" ")))
         .min_by_key(|(a, b)| text_size(&style, a).0.max(text_size(&style, b).0))
         .map(|(a, b)| vec![a, b])
@@ -379,20 +392,7 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
             ((xr.start, xr.end), (yr.start, yr.end))
         };
         let area_left = x0 - chart_y_area(chart);
-        // lines still longer than the plot get a smaller font (down to 7 pt)
-        let longest = lines
-            .iter()
-            .map(|l| text_size(&font(AXIS_LABEL_SIZE), l).0)
-            .max()
-            .unwrap_or(1)
-            .max(1);
-        let fit = f64::from(plot_h) / f64::from(longest);
-        let size = if fit < 1.0 {
-            ((f64::from(AXIS_LABEL_SIZE) * fit).floor() as u32).max(MIN_TEXT_SIZE)
-        } else {
-            AXIS_LABEL_SIZE
-        };
-        let style = font(size)
+        let style = font(desc_lines_size(&lines, plot_h))
             .transform(plotters::style::FontTransform::Rotate270)
             .pos(plotters::style::text_anchor::Pos::new(
                 plotters::style::text_anchor::HPos::Center,
@@ -408,6 +408,23 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
         }
     }
     Ok(())
+}
+
+/// The font size of axis-description `lines` along a plot `plot_h` pixels long: that of axis
+/// descriptions, smaller (down to 7 pt) for lines still longer than the plot.
+pub(crate) fn desc_lines_size(lines: &[String], plot_h: u32) -> u32 {
+    let longest = lines
+        .iter()
+        .map(|l| text_size(&font(AXIS_LABEL_SIZE), l).0)
+        .max()
+        .unwrap_or(1)
+        .max(1);
+    let fit = f64::from(plot_h) / f64::from(longest);
+    if fit < 1.0 {
+        ((f64::from(AXIS_LABEL_SIZE) * fit).floor() as u32).max(MIN_TEXT_SIZE)
+    } else {
+        AXIS_LABEL_SIZE
+    }
 }
 
 /// Width of the y label area of `chart` (the plot's left edge minus the chart's left margin).
@@ -1029,7 +1046,11 @@ mod tests {
         let lines = |d: &str| y_desc_lines(d, 200);
         assert_eq!(
             lines("angle of attack alpha0 (deg, from horizontal)"),
-            vec!["angle of", "attack alpha0 (deg, from horizontal)"]
+            vec!["angle of attack alpha0", "(deg, from horizontal)"]
+        );
+        assert_eq!(
+            lines("angle of attack alpha (rad, from vertical)"),
+            vec!["angle of attack alpha", "(rad, from vertical)"]
         );
         assert_eq!(
             lines("dimensionless stiffness K = k l0 / (m g)"),

@@ -7,11 +7,11 @@ use plotters::prelude::*;
 
 use super::axis::Axis;
 use super::draw::{
-    build_chart, de, draw_border, draw_header, draw_key, draw_mesh, draw_series, font,
-    header_height, key_rows, measure_plot, sc, scale, series_colors, series_key_items, split_key,
-    text_size, unit_axis, Chart, DResult, HeaderStyle, KeyItem, KeySample, LabelAreas,
-    AXIS_LABEL_SIZE, CHART_MARGINS, FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER,
-    TICK_SIZE,
+    build_chart, de, desc_lines_size, draw_border, draw_header, draw_key, draw_mesh, draw_series,
+    font, header_height, key_rows, measure_plot, sc, scale, sci, series_colors, series_key_items,
+    split_key, text_size, unit_axis, y_desc_lines, Chart, DResult, HeaderStyle, KeyItem, KeySample,
+    LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS, DESC_EXTRA_LINE, FIGURE_HEADER, FIGURE_MARGIN,
+    OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
 };
 use super::output::Canvas;
 use super::{HeatMap, Heatmaps, Series};
@@ -147,7 +147,7 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     let rows = key_rows(&items, full_w.saturating_sub(sc(8)));
     let (area, key) = split_key(&area, &rows);
     let (w, hgt) = area.dim_in_pixel();
-    let bar = ColorBar::new(h, hgt);
+    let bar = ColorBar::new(h, hgt, !h.x_label.is_empty());
     let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
     let areas = draw_map(&main, h, bar.range)?;
     bar.draw(&cb, &areas)?;
@@ -260,13 +260,16 @@ struct ColorBar<'h> {
     range: (f64, f64),
     axis: Axis,
     label: &'h str,
+    /// The label in lines along the bar: one if it fits, else two (see [`y_desc_lines`]).
+    lines: Vec<String>,
     /// Width of plotters' label area right of the bar.
     label_area: u32,
 }
 
 impl<'h> ColorBar<'h> {
-    /// The bar of `h` for an area `height` pixels high.
-    fn new(h: &'h HeatMap, height: u32) -> ColorBar<'h> {
+    /// The bar of `h` for an area `height` pixels high, beside a map with an x axis
+    /// description (`x_desc`) or without.
+    fn new(h: &'h HeatMap, height: u32, x_desc: bool) -> ColorBar<'h> {
         let range = color_range(h);
         let rows = f64::from(height) / scale() / 80.0;
         let axis = Axis::new(range.0, range.1, false, rows.clamp(3.0, 10.0) as usize);
@@ -277,13 +280,30 @@ impl<'h> ColorBar<'h> {
             .max()
             .unwrap_or(0);
         let label = h.colorbar_label.trim();
-        let label_area = tick_w + sc(18) + if label.is_empty() { 0 } else { sc(34) };
+        let lines = y_desc_lines(label, Self::bar_height(height, x_desc));
+        let label_area = tick_w
+            + sc(18)
+            + if label.is_empty() { 0 } else { sc(34) }
+            + if lines.len() > 1 {
+                sc(DESC_EXTRA_LINE)
+            } else {
+                0
+            };
         ColorBar {
             range,
             axis,
             label,
+            lines,
             label_area,
         }
+    }
+
+    /// Height of the bar in an area `height` pixels high: that of the map's plot (the label
+    /// areas of [`LabelAreas::new`] below it).
+    fn bar_height(height: u32, x_desc: bool) -> u32 {
+        let (top, _, bottom, _) = CHART_MARGINS;
+        let x_area = sc(if x_desc { 64 } else { 36 });
+        height.saturating_sub(sc(top) + sc(bottom) + x_area)
     }
 
     /// Width of the bar's column: the bar and its axis.
@@ -310,11 +330,38 @@ impl<'h> ColorBar<'h> {
             .axis_desc_style(font(AXIS_LABEL_SIZE))
             .axis_style(BLACK.stroke_width(sc(1)))
             .set_all_tick_mark_size(sc(5));
-        if !self.label.is_empty() {
+        if self.lines.len() == 1 {
             mesh.y_desc(self.label);
         }
         mesh.draw().map_err(de)?;
+        if self.lines.len() > 1 {
+            self.draw_label_lines(cb, &chart)?;
+        }
         self.draw_gradient(&mut chart)
+    }
+
+    /// A label in two lines, rotated as plotters' right axis description (reading downwards)
+    /// at the right edge of the label area, centred on the bar; the first line outermost.
+    fn draw_label_lines<'a, DB: DrawingBackend + 'a>(
+        &self,
+        cb: &DrawingArea<DB, Shift>,
+        chart: &Chart<'a, DB>,
+    ) -> DResult {
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
+        let (_, yr) = chart.plotting_area().get_pixel_range();
+        let (_, by) = cb.get_base_pixel();
+        let bar_h = u32::try_from(yr.end - yr.start).unwrap_or(0);
+        let style = font(desc_lines_size(&self.lines, bar_h))
+            .transform(plotters::style::FontTransform::Rotate90)
+            .pos(Pos::new(HPos::Center, VPos::Top));
+        let right = cb.dim_in_pixel().0 as i32 - sci(6) - sci(2);
+        let line_h = sc(DESC_EXTRA_LINE) as i32;
+        for (i, line) in self.lines.iter().enumerate() {
+            let x = right - i as i32 * line_h;
+            cb.draw_text(line, &style, (x, (yr.start + yr.end) / 2 - by))
+                .map_err(de)?;
+        }
+        Ok(())
     }
 
     /// The gradient, one band per pixel row, and its frame.
@@ -382,7 +429,7 @@ pub(crate) fn heatmaps_size(h: &Heatmaps, cv: &Canvas) -> (u32, u32) {
         .map(|m| header_height(&m.title, &m.subtitle, cell_w, PANEL_HEADER))
         .max()
         .unwrap_or(0);
-    let row = cv.mm(HEAT_BODY_MM) + map_header + sc(8);
+    let row = cv.mm(HEAT_BODY_MM) + map_header + sc(8) + row_gap(rows);
     (
         w,
         cv.height
@@ -403,9 +450,23 @@ pub(crate) fn draw_heatmaps<DB: DrawingBackend>(
     let cells = area.split_evenly(grid);
     for (cell, map) in cells.iter().zip(&h.maps) {
         let m = sc(4);
-        draw_heatmap(&cell.margin(m, m, m, m), map, PANEL_HEADER)?;
+        draw_heatmap(
+            &cell.margin(m + row_gap(grid.0), m, m, m),
+            map,
+            PANEL_HEADER,
+        )?;
     }
     Ok(())
+}
+
+/// Extra room above each map of a figure with maps stacked on `rows` rows, so that a map's
+/// title stands apart from the key of the map above it.
+fn row_gap(rows: usize) -> u32 {
+    if rows > 1 {
+        sc(14)
+    } else {
+        0
+    }
 }
 
 /// Outline of the cells where `mask` is true on the grid `x_values × y_values` (row-major,
@@ -553,6 +614,53 @@ mod tests {
                 "stable region",
             ],
         );
+    }
+
+    #[test]
+    fn a_colour_bar_label_longer_than_the_bar_goes_on_two_lines_along_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut map = sample_map("Basin");
+        map.colorbar_label = "basin width / admissible range of apex heights".into();
+        let files = save(&Figure::Heat(map.clone()), &dir.path().join("long")).unwrap();
+        let svg = std::fs::read_to_string(&files[1]).unwrap();
+        let (first, second) = ("basin width / admissible range", "of apex heights");
+        // two text elements, each no longer than the bar (the map's plot) is high
+        let lines = super::super::draw::with_scale(300.0 / 72.0 * 0.5, || {
+            let h = heat_size(&map, &crate::plot::Style::default().canvas_for_tests());
+            let bar = ColorBar::new(&map, h.1, true);
+            let short_map = HeatMap {
+                colorbar_label: "width".into(),
+                ..map.clone()
+            };
+            let short = ColorBar::new(&short_map, h.1, true);
+            assert!(
+                bar.label_area > short.label_area,
+                "room for the second line"
+            );
+            let bar_h = ColorBar::bar_height(h.1, true);
+            let style = font(desc_lines_size(&bar.lines, bar_h));
+            for l in &bar.lines {
+                assert!(text_size(&style, l).0 <= bar_h, "{l:?} longer than the bar");
+            }
+            bar.lines
+        });
+        assert_eq!(lines.len(), 2, "{lines:?}");
+        let drawing = assert_svg_has(&files[1], &[]);
+        for l in &lines {
+            assert!(drawing.contains(&format!(">\n{l}\n<")), "{l:?} not drawn");
+        }
+        assert!(lines.join(" ") == map.colorbar_label, "{lines:?}");
+        assert!(lines
+            .iter()
+            .any(|l| l.contains(first) || l.contains(second)));
+        assert!(svg.contains("rotate(90"), "drawn along the bar");
+        // a short label stays one line (plotters' own axis description)
+        let short = save(
+            &Figure::Heat(sample_map("Short")),
+            &dir.path().join("short"),
+        )
+        .unwrap();
+        assert_svg_has(&short[1], &["eigenvalue |λ|"]);
     }
 
     #[test]

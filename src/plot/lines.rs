@@ -4,7 +4,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{equalize, near_constant_range, resolve_range, Axis};
+use super::axis::{
+    equalize, near_constant_range, resolve_range, visible_points, visible_polylines, Axis,
+};
 use super::draw::{
     best_corner, build_chart, draw_border, draw_header, draw_key, draw_legend, draw_mesh,
     draw_series, draw_vlines, header_height, key_rows, legend_flags, legend_labels, legend_size,
@@ -26,6 +28,7 @@ const MIN_PANEL_W: f64 = 300.0;
 /// below a header as high as its title and subtitle need, so that the plot keeps its size. A
 /// square chart gets a body about as high as its plot is wide.
 pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
+    let c = &*visible_legend(c);
     let w = cv.width;
     let header = header_height(
         &c.title,
@@ -40,7 +43,17 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
             let colors = series_colors(&c.series, &TABLEAU10);
             let mut items = series_key_items(&c.series, &colors);
             items.extend(vline_key_items(&c.vlines));
-            key_rows(&items, w.saturating_sub(sc(60))).len() as u32 * sc(24) + sc(4)
+            // as wide as the key drawn under the plot (see draw_line_chart), its y label
+            // area estimated from the data's range
+            let (_, yr) = data_ranges(c);
+            let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 6);
+            let mut areas = LabelAreas::new(&y, true, !c.y_label.trim().is_empty());
+            if c.equal_aspect {
+                areas.y += sc(12);
+            }
+            let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+            let width = w.saturating_sub(2 * sc(FIGURE_MARGIN.1) + left + sc(8));
+            key_rows(&items, width).len() as u32 * sc(24) + sc(4)
         } else {
             0
         };
@@ -49,6 +62,53 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
         cv.mm(CHART_BODY_MM)
     };
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
+}
+
+/// The chart with the labels of the series that show nothing in its view taken out, so that
+/// the legend (or the key) lists only what the reader can see: a series is shown when one of
+/// its points (a marker series) or a piece of its line lies inside the data ranges (given
+/// limits, or the data range). The axes finally drawn only widen those ranges, so every listed
+/// series is visible. (A zoomed return map, for example, lists no cobweb or fixed point that
+/// lies outside the zoom.)
+pub(crate) fn visible_legend(c: &LineChart) -> std::borrow::Cow<'_, LineChart> {
+    let (xr, yr) = data_ranges(c);
+    let x = Axis::new(xr.0, xr.1, c.x_scale == Scale::Log, 2);
+    let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 2);
+    let hidden: Vec<usize> = c
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| {
+            !s.label.trim().is_empty() && has_data(s, &x, &y) && !series_visible(s, &x, &y)
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if hidden.is_empty() {
+        return std::borrow::Cow::Borrowed(c);
+    }
+    let mut out = c.clone();
+    for i in hidden {
+        out.series[i].label.clear();
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// Whether `s` has a point that could be drawn on axes of the scales of `x` and `y` (a series
+/// without any keeps its entry: e.g. "approximate (0 stable cells)" says there is nothing).
+fn has_data(s: &super::Series, x: &Axis, y: &Axis) -> bool {
+    s.points
+        .iter()
+        .any(|&(px, py)| x.admits(px) && y.admits(py))
+}
+
+/// Whether any of `s` is drawn on the axes `x` and `y`: a marker or a piece of its line.
+fn series_visible(s: &super::Series, x: &Axis, y: &Axis) -> bool {
+    let markers = s.marker != super::Marker::None || s.line == super::LineStyle::None;
+    (markers && !visible_points(&s.points, x, y).is_empty())
+        || (s.line != super::LineStyle::None
+            && visible_polylines(&s.points, x, y)
+                .iter()
+                .any(|p| p.len() >= 2))
 }
 
 /// A tick count for an axis `px` pixels long with about `per_tick` design units per tick.
@@ -68,6 +128,7 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     c: &LineChart,
     header: HeaderStyle,
 ) -> DResult {
+    let c = &*visible_legend(c);
     let full = draw_header(area, &c.title, &c.subtitle, header)?;
     let colors = series_colors(&c.series, &TABLEAU10);
     let mut legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
@@ -81,13 +142,16 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         if big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0 {
             let mut items = series_key_items(&c.series, &colors);
             items.extend(vline_key_items(&c.vlines));
-            let rows = key_rows(&items, full.dim_in_pixel().0.saturating_sub(sc(8)));
-            key = Some((items, rows));
+            // the key starts under the plot's left edge and ends at the figure's right edge
+            let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+            let width = full.dim_in_pixel().0.saturating_sub(left + sc(8));
+            let rows = key_rows(&items, width);
+            key = Some((items, rows, left));
             legend = None;
         }
     }
     let (area, strip) = match &key {
-        Some((_, rows)) => split_key(&full, rows),
+        Some((_, rows, _)) => split_key(&full, rows),
         None => (full.clone(), None),
     };
     let (x, y, areas) = plan_axes(&area, c, legend)?;
@@ -102,10 +166,8 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         let (corner, _) = best_corner(&chart, size, &c.series, &c.vlines);
         draw_legend(&mut chart, corner, WHITE)?;
     }
-    if let (Some((items, rows)), Some(strip)) = (&key, strip) {
-        // the key starts under the plot's left edge
-        let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-        let strip = strip.margin(0, 0, left, 0);
+    if let (Some((items, rows, left)), Some(strip)) = (&key, strip) {
+        let strip = strip.margin(0, 0, *left, 0);
         draw_key(&strip, items, rows)?;
     }
     Ok(())
@@ -444,6 +506,57 @@ mod tests {
             &svg,
             &["Convergence", "step size h [s]", "error [m]", "1e-"],
         );
+    }
+
+    #[test]
+    fn the_legend_lists_only_what_lies_in_the_view() {
+        let chart = LineChart {
+            series: vec![
+                Series::line("inside", vec![(0.2, 0.2), (0.8, 0.8)]),
+                // a line crossing the view with both ends outside it is seen
+                Series::line("crossing", vec![(-1.0, 0.5), (2.0, 0.5)]),
+                Series::line("outside", vec![(1.5, 1.5), (1.8, 1.9)]),
+                // nothing to draw at all: the entry stays (it says there is nothing)
+                Series::line("none (0 cells)", vec![]),
+                Series::markers("marker out", vec![(1.5, 1.5)], Marker::HollowCircle),
+                Series::markers("marker in", vec![(2.0, 2.0), (0.5, 0.4)], Marker::Cross),
+                // a line leaving the view to the right, with its marker outside
+                Series {
+                    marker: Marker::FilledCircle,
+                    ..Series::line("edge", vec![(0.9, 0.1), (1.4, 0.1)])
+                },
+            ],
+            x_range: Some((0.0, 1.0)),
+            y_range: Some((0.0, 1.0)),
+            ..Default::default()
+        };
+        let shown = super::visible_legend(&chart);
+        let labels: Vec<&str> = shown.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            vec![
+                "inside",
+                "crossing",
+                "",
+                "none (0 cells)",
+                "",
+                "marker in",
+                "edge"
+            ]
+        );
+        // the data are all kept (clipping draws what is inside)
+        assert_eq!(shown.series.len(), 7);
+        assert_eq!(shown.series[2].points, chart.series[2].points);
+        // automatic ranges show everything: the chart is not copied
+        let auto = LineChart {
+            x_range: None,
+            y_range: None,
+            ..chart
+        };
+        assert!(matches!(
+            super::visible_legend(&auto),
+            std::borrow::Cow::Borrowed(_)
+        ));
     }
 
     #[test]

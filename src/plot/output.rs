@@ -177,6 +177,12 @@ impl Style {
         self.dpi / 72.0 * DESIGN_UNIT_PT * self.font_scale
     }
 
+    /// The canvas of a figure in this style (for the layout tests).
+    #[cfg(test)]
+    pub(crate) fn canvas_for_tests(&self) -> Canvas {
+        self.canvas()
+    }
+
     /// The canvas of a figure in this style.
     fn canvas(&self) -> Canvas {
         let px = |mm: f64| ((mm * self.px_per_mm()).round() as u32).max(1);
