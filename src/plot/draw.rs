@@ -277,15 +277,14 @@ impl LabelAreas {
     pub fn fit_y_desc(&mut self, desc: &str, area_h: u32) {
         let (top, _, bottom, _) = CHART_MARGINS;
         let plot_h = area_h.saturating_sub(self.x + sc(top) + sc(bottom));
-        if y_desc_lines(desc, plot_h).len() > 1 {
-            self.y += sc(DESC_EXTRA_LINE);
-        }
+        let n = y_desc_lines(desc, plot_h).len() as u32;
+        self.y += sc(DESC_EXTRA_LINE) * n.saturating_sub(1);
     }
 }
 
 /// The y axis description `desc` in lines no longer than a plot `plot_h` pixels high (one
-/// line if it fits; at most two, the second one possibly longer; one if it has no break
-/// between two plain words).
+/// line if it fits; else the most balanced two, or three if two would be longer than the
+/// plot even at 7 pt; one if it has no place to break).
 pub(crate) fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
     let desc = desc.trim();
     if desc.is_empty() {
@@ -300,7 +299,7 @@ pub(crate) fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
     // parentheses (a unit) that follows a word, so that a symbol, a formula or a unit in
     // parentheses stays whole
     let plain = |w: &str| w.len() >= 2 && w.chars().all(char::is_alphabetic);
-    let word_end = |w: &str| w.chars().last().is_some_and(char::is_alphanumeric);
+    let word_end = |w: &str| w.chars().last().is_some_and(|c| !"=/+-*^,(".contains(c));
     let depth: Vec<i32> = words
         .iter()
         .scan(0, |d, w| {
@@ -309,15 +308,66 @@ pub(crate) fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
             Some(before)
         })
         .collect();
-    (1..words.len())
+    let breaks: Vec<usize> = (1..words.len())
         .filter(|&i| {
             (plain(words[i - 1]) && plain(words[i]))
                 || (depth[i] == 0 && words[i].starts_with('(') && word_end(words[i - 1]))
         })
-        .map(|i| (words[..i].join(" "), words[i..].join(" ")))
-        .min_by_key(|(a, b)| text_size(&style, a).0.max(text_size(&style, b).0))
-        .map(|(a, b)| vec![a, b])
-        .unwrap_or_else(|| vec![desc.to_string()])
+        .collect();
+    let lines_at = |cuts: &[usize]| -> Vec<String> {
+        let mut bounds = vec![0];
+        bounds.extend_from_slice(cuts);
+        bounds.push(words.len());
+        bounds
+            .windows(2)
+            .map(|w| words[w[0]..w[1]].join(" "))
+            .collect()
+    };
+    let widest = |lines: &[String]| lines.iter().map(|l| text_size(&style, l).0).max();
+    let Some(two) = breaks
+        .iter()
+        .map(|&i| lines_at(&[i]))
+        .min_by_key(|l| widest(l))
+    else {
+        return vec![desc.to_string()];
+    };
+    // a third line only when two would still be longer than the plot at the smallest size
+    let fits_small =
+        |lines: &[String]| widest(lines).unwrap_or(0) * MIN_TEXT_SIZE <= plot_h * AXIS_LABEL_SIZE;
+    if fits_small(&two) {
+        return two;
+    }
+    let three = breaks
+        .iter()
+        .enumerate()
+        .flat_map(|(k, &i)| breaks[k + 1..].iter().map(move |&j| [i, j]))
+        .map(|cuts| lines_at(&cuts))
+        .min_by_key(|l| widest(l));
+    match three {
+        Some(t) if widest(&t) < widest(&two) => t,
+        _ => two,
+    }
+}
+
+/// An x axis on `lo..hi` with about `target` major ticks, fewer if their labels would run into
+/// each other on a plot `plot_w` pixels wide (a narrow plot, large text).
+pub(crate) fn x_axis_fitting(lo: f64, hi: f64, log: bool, target: usize, plot_w: f64) -> Axis {
+    let style = font(TICK_SIZE);
+    let gap = f64::from(sc(8));
+    let mut target = target;
+    loop {
+        let axis = Axis::new(lo, hi, log, target);
+        let ticks = axis.major_ticks();
+        let at = |v: f64| axis.frac_u(axis.to_u(v)) * plot_w;
+        let half = |v: f64| f64::from(text_size(&style, &axis.format(v)).0) / 2.0;
+        let clash = ticks
+            .windows(2)
+            .any(|w| at(w[1]) - at(w[0]) < half(w[0]) + half(w[1]) + gap);
+        if !clash || target <= 2 {
+            return axis;
+        }
+        target -= 1;
+    }
 }
 
 /// Builds a chart on the axes `x` and `y` in `area`. Nothing is drawn yet, so a chart can be
@@ -330,6 +380,7 @@ pub(crate) fn build_chart<'a, DB: DrawingBackend>(
 ) -> DResult<Chart<'a, DB>> {
     let (top, right, bottom, left) = CHART_MARGINS;
     Y_AREA.with(|c| c.set(Some(areas.y as i32)));
+    X_AREA.with(|c| c.set(Some(areas.x as i32)));
     ChartBuilder::on(area)
         .margin_top(sc(top))
         .margin_right(sc(right))
@@ -366,6 +417,17 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
 ) -> DResult {
     let plot_h = chart.plotting_area().dim_in_pixel().1;
     let lines = y_desc_lines(y_desc, plot_h);
+    // an x description wider than the plot may reach into the y label area and the right
+    // margin, no further (it is moved, and made smaller if need be)
+    let (px, py) = {
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        ((xr.start, xr.end), (yr.start, yr.end))
+    };
+    let room = (
+        px.0 - chart_y_area(chart),
+        px.1 + sci(CHART_MARGINS.1 as i32) - sci(2),
+    );
+    let x_place = x_desc_place(x_desc.trim(), px, room);
     let mut mesh = chart.configure_mesh();
     mesh.x_labels(50)
         .y_labels(50)
@@ -378,13 +440,21 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
         .x_label_offset(0)
         .bold_line_style(RGBColor(214, 214, 214).stroke_width(sc(1).div_ceil(2)))
         .light_line_style(RGBColor(240, 240, 240).stroke_width(sc(1).div_ceil(2)));
-    if !x_desc.trim().is_empty() {
+    if !x_desc.trim().is_empty() && x_place.is_none() {
         mesh.x_desc(x_desc.trim());
     }
     if lines.len() == 1 {
         mesh.y_desc(y_desc.trim());
     }
     mesh.draw().map_err(de)?;
+    if let (Some((size, centre)), false) = (x_place, x_desc.trim().is_empty()) {
+        let root = chart.plotting_area().strip_coord_spec();
+        let (bx, by) = root.get_base_pixel();
+        let bottom = py.1 + X_AREA.with(Cell::get).unwrap_or(0);
+        let style = font(size).pos(Pos::new(HPos::Center, VPos::Bottom));
+        root.draw_text(x_desc.trim(), &style, (centre - bx, bottom - by))
+            .map_err(de)?;
+    }
     if lines.len() > 1 {
         // two rotated lines at the left edge of the label area, centred on the plot
         let ((x0, _), (y0, y1)) = {
@@ -437,6 +507,33 @@ fn chart_y_area<'a, DB: DrawingBackend + 'a>(chart: &Chart<'a, DB>) -> i32 {
 thread_local! {
     /// The y label area width of the chart being built (set by [`build_chart`]).
     static Y_AREA: Cell<Option<i32>> = const { Cell::new(None) };
+    /// The x label area height of the chart being built (set by [`build_chart`]).
+    static X_AREA: Cell<Option<i32>> = const { Cell::new(None) };
+}
+
+/// Where the x axis description `desc` goes below a plot spanning `plot` (pixels, left to
+/// right) in a chart whose text may span `room` (pixels, left to right): `None` when it fits
+/// centred on the plot (plotters draws it); else its font size (smaller, down to 7 pt, if it
+/// is wider than the room) and centre, moved just enough to stay inside the room.
+pub(crate) fn x_desc_place(desc: &str, plot: (i32, i32), room: (i32, i32)) -> Option<(u32, i32)> {
+    let w = |size: u32| text_size(&font(size), desc).0 as i32;
+    let cx = (plot.0 + plot.1) / 2;
+    let full = w(AXIS_LABEL_SIZE);
+    if cx - full / 2 >= room.0 && cx + (full + 1) / 2 <= room.1 {
+        return None;
+    }
+    let avail = (room.1 - room.0).max(1);
+    let mut size = AXIS_LABEL_SIZE;
+    while size > MIN_TEXT_SIZE && w(size) > avail {
+        size -= 1;
+    }
+    let half = (w(size) + 1) / 2;
+    let centre = if 2 * half >= avail {
+        (room.0 + room.1) / 2
+    } else {
+        cx.clamp(room.0 + half, room.1 - half)
+    };
+    Some((size, centre))
 }
 
 /// The two axes of a chart.
@@ -643,6 +740,7 @@ const KEY_GAP: u32 = 6;
 const KEY_ENTRY_GAP: u32 = 16;
 
 /// The sample of a key entry.
+#[derive(Clone)]
 pub(crate) enum KeySample {
     /// A series' line and marker in its colour, over a halo (an unlabelled series with the
     /// same points drawn before it) if any.
@@ -651,9 +749,12 @@ pub(crate) enum KeySample {
     VLine(RGBColor),
     /// A filled swatch (e.g. of a heat map's grey cells).
     Swatch(RGBColor),
+    /// None: the next line of the entry before it, whose label was too long for one row.
+    Continuation,
 }
 
 /// An entry of a key drawn outside a plot.
+#[derive(Clone)]
 pub(crate) struct KeyItem {
     pub label: String,
     pub sample: KeySample,
@@ -693,25 +794,69 @@ pub(crate) fn vline_key_items(vlines: &[VLine]) -> Vec<KeyItem> {
         .collect()
 }
 
-/// The entries (indices) on each row of a key `width` pixels wide, filled greedily.
+/// The key entries for a key `width` pixels wide: an entry whose label does not fit on one
+/// row is wrapped at word boundaries, its further lines [`KeySample::Continuation`] entries.
+pub(crate) fn fit_key_items(items: Vec<KeyItem>, width: u32) -> Vec<KeyItem> {
+    let style = font(LEGEND_SIZE);
+    let text_w = width.saturating_sub(sc(4 + KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP));
+    let mut out = Vec::with_capacity(items.len());
+    for it in items {
+        if text_size(&style, &it.label).0 <= text_w {
+            out.push(it);
+            continue;
+        }
+        let mut lines = wrap_words(&it.label, text_w.max(1), |t| text_size(&style, t).0);
+        if lines.len() < 2 {
+            out.push(it);
+            continue;
+        }
+        let rest = lines.split_off(1);
+        out.push(KeyItem {
+            label: lines.remove(0),
+            sample: it.sample,
+        });
+        out.extend(rest.into_iter().map(|label| KeyItem {
+            label,
+            sample: KeySample::Continuation,
+        }));
+    }
+    out
+}
+
+/// The entries (indices) on each row of a key `width` pixels wide, filled greedily; a
+/// continuation line (see [`fit_key_items`]) has a row of its own, under its entry.
 pub(crate) fn key_rows(items: &[KeyItem], width: u32) -> Vec<Vec<usize>> {
     let style = font(LEGEND_SIZE);
     let mut rows: Vec<Vec<usize>> = Vec::new();
     let mut used = 0;
     for (i, it) in items.iter().enumerate() {
         let w = sc(KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP) + text_size(&style, &it.label).0;
+        let alone = matches!(it.sample, KeySample::Continuation);
+        let wrapped = items
+            .get(i + 1)
+            .is_some_and(|n| matches!(n.sample, KeySample::Continuation));
         match rows.last_mut() {
-            Some(row) if used + w <= width => {
+            Some(row) if used + w <= width && !alone && !wrapped => {
                 row.push(i);
                 used += w;
             }
             _ => {
                 rows.push(vec![i]);
-                used = sc(4) + w;
+                // (nothing beside a continuation line)
+                used = if alone { u32::MAX / 2 } else { sc(4) + w };
             }
         }
     }
     rows
+}
+
+/// Height in pixels of a key of `rows` (0 for none).
+pub(crate) fn key_height(rows: &[Vec<usize>]) -> u32 {
+    if rows.is_empty() {
+        0
+    } else {
+        sc(KEY_ROW_H) * rows.len() as u32 + sc(4)
+    }
 }
 
 /// `area` split into what stays above and a strip at its bottom for a key of `rows` (none
@@ -724,7 +869,7 @@ pub(crate) fn split_key<DB: DrawingBackend>(
         return (area.clone(), None);
     }
     let h = area.dim_in_pixel().1;
-    let key_h = sc(KEY_ROW_H) * rows.len() as u32 + sc(4);
+    let key_h = key_height(rows);
     let (a, k) = area.split_vertically(h.saturating_sub(key_h));
     (a, Some(k))
 }
@@ -769,6 +914,7 @@ pub(crate) fn draw_key<DB: DrawingBackend>(
                     );
                     key.draw(&line).map_err(de)?;
                 }
+                KeySample::Continuation => {}
                 KeySample::Swatch(c) => {
                     let sw = [(x, yc - sci(7)), (x1, yc + sci(7))];
                     key.draw(&Rectangle::new(sw, c.filled())).map_err(de)?;
@@ -1043,7 +1189,7 @@ mod tests {
     #[test]
     fn long_y_descriptions_break_between_plain_words_only() {
         assert!(super::super::font::ensure_registered());
-        let lines = |d: &str| y_desc_lines(d, 200);
+        let lines = |d: &str| y_desc_lines(d, 300);
         assert_eq!(
             lines("angle of attack alpha0 (deg, from horizontal)"),
             vec!["angle of attack alpha0", "(deg, from horizontal)"]
@@ -1057,6 +1203,13 @@ mod tests {
             vec!["dimensionless", "stiffness K = k l0 / (m g)"]
         );
         assert_eq!(lines("height y (m)"), vec!["height y (m)"]);
+        // three lines where two would still be longer than a short plot at 7 pt
+        let three = y_desc_lines("|error| (time in sqrt(l0/g), angle in rad)", 120);
+        assert_eq!(three.len(), 3, "{three:?}");
+        assert_eq!(
+            three.join(" "),
+            "|error| (time in sqrt(l0/g), angle in rad)"
+        );
         assert_eq!(lines("K = k l0 / (m g) x"), vec!["K = k l0 / (m g) x"]);
         assert!(lines(" ").is_empty());
     }
@@ -1077,6 +1230,78 @@ mod tests {
             },
         ];
         assert_eq!(legend_labels(&series, &vlines), vec!["a", "b", "T*"]);
+    }
+
+    #[test]
+    fn x_ticks_thin_out_until_their_labels_stand_apart() {
+        assert!(super::super::font::ensure_registered());
+        // 0.9 .. 1.2 on a plot 140 pixels wide: at 0.05 steps the labels would overlap
+        let x = x_axis_fitting(0.88, 1.22, false, 6, 140.0);
+        let style = font(TICK_SIZE);
+        let at = |v: f64| x.frac_u(x.to_u(v)) * 140.0;
+        let ticks = x.major_ticks();
+        assert!(ticks.len() >= 2 && ticks.len() < 6, "{ticks:?}");
+        for w in ticks.windows(2) {
+            let half = |v: f64| f64::from(text_size(&style, &x.format(v)).0) / 2.0;
+            assert!(at(w[1]) - at(w[0]) >= half(w[0]) + half(w[1]), "{ticks:?}");
+        }
+        // a wide plot keeps the ticks asked for
+        let wide = x_axis_fitting(0.88, 1.22, false, 6, 2000.0);
+        assert_eq!(
+            wide.major_ticks(),
+            Axis::new(0.88, 1.22, false, 6).major_ticks()
+        );
+    }
+
+    #[test]
+    fn a_long_x_description_stays_inside_the_chart() {
+        assert!(super::super::font::ensure_registered());
+        let desc = "angle of attack alpha0 (deg, from horizontal)";
+        let w = |size: u32| text_size(&font(size), desc).0 as i32;
+        // fits centred on a wide plot: plotters draws it
+        assert_eq!(x_desc_place(desc, (100, 1100), (0, 1150)), None);
+        // a plot offset to the right: moved left, the same size, inside the room
+        let room = w(AXIS_LABEL_SIZE) + 40;
+        let (size, c) = x_desc_place(desc, (room - 300, room - 10), (0, room)).unwrap();
+        assert_eq!(size, AXIS_LABEL_SIZE);
+        assert!(c - w(size) / 2 >= 0 && c + (w(size) + 1) / 2 <= room, "{c}");
+        // too wide for the room: smaller, but never below 7 pt
+        let (size, _) = x_desc_place(desc, (50, 250), (0, 300)).unwrap();
+        assert_eq!(size, MIN_TEXT_SIZE);
+        let (size, c) = x_desc_place(desc, (50, 400), (0, 420)).unwrap();
+        assert!(size < AXIS_LABEL_SIZE && size >= MIN_TEXT_SIZE && w(size) <= 420);
+        assert!(c - w(size) / 2 >= 0 && c + (w(size) + 1) / 2 <= 420, "{c}");
+    }
+
+    #[test]
+    fn a_key_label_longer_than_the_key_is_wrapped_onto_rows_of_its_own() {
+        assert!(super::super::font::ensure_registered());
+        let item = |l: &str| KeyItem {
+            label: l.into(),
+            sample: KeySample::Swatch(RGBColor(1, 2, 3)),
+        };
+        let long = "measure per state (viable fraction: 0 at the bottom, 1 at the top)";
+        let width = text_size(&font(LEGEND_SIZE), long).0 * 2 / 3;
+        let items = fit_key_items(vec![item("a"), item(long), item("b")], width);
+        let labels: Vec<&str> = items.iter().map(|i| i.label.as_str()).collect();
+        assert!(labels.len() >= 4, "{labels:?}");
+        assert_eq!(labels[1..labels.len() - 1].join(" "), long);
+        assert!(matches!(items[2].sample, KeySample::Continuation));
+        let rows = key_rows(&items, width);
+        // "a"; the long entry's lines each on a row of its own; "b" after them
+        assert_eq!(rows[0], vec![0]);
+        for (r, i) in rows[1..].iter().zip(1..items.len()) {
+            assert_eq!(r, &vec![i], "{rows:?}");
+        }
+        let style = font(LEGEND_SIZE);
+        let sample = sc(KEY_SAMPLE_W + KEY_GAP + KEY_ENTRY_GAP + 4);
+        for it in &items {
+            assert!(
+                text_size(&style, &it.label).0 + sample <= width,
+                "{:?}",
+                it.label
+            );
+        }
     }
 
     #[test]

@@ -8,10 +8,10 @@ use plotters::prelude::*;
 use super::axis::Axis;
 use super::draw::{
     build_chart, de, desc_lines_size, draw_border, draw_header, draw_key, draw_mesh, draw_series,
-    font, header_height, key_rows, measure_plot, sc, scale, sci, series_colors, series_key_items,
-    split_key, text_size, unit_axis, y_desc_lines, Chart, DResult, HeaderStyle, KeyItem, KeySample,
-    LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS, DESC_EXTRA_LINE, FIGURE_HEADER, FIGURE_MARGIN,
-    OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
+    fit_key_items, font, header_height, key_height, key_rows, measure_plot, sc, scale, sci,
+    series_colors, series_key_items, split_key, text_size, unit_axis, x_axis_fitting, y_desc_lines,
+    Chart, DResult, HeaderStyle, KeyItem, KeySample, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS,
+    DESC_EXTRA_LINE, FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
 };
 use super::output::Canvas;
 use super::{HeatMap, Heatmaps, Series};
@@ -142,8 +142,8 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     header: HeaderStyle,
 ) -> DResult {
     let area = draw_header(area, &h.title, &h.subtitle, header)?;
-    let items = key_items(h);
     let full_w = area.dim_in_pixel().0;
+    let items = fit_key_items(key_items(h), full_w.saturating_sub(sc(8)));
     let rows = key_rows(&items, full_w.saturating_sub(sc(8)));
     let (area, key) = split_key(&area, &rows);
     let (w, hgt) = area.dim_in_pixel();
@@ -191,11 +191,12 @@ fn draw_map<DB: DrawingBackend>(
     let mut areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
     areas.fit_y_desc(&h.y_label, main.dim_in_pixel().1);
     let (pw, _) = measure_plot(main, &areas)?;
-    let x = Axis::new(
+    let x = x_axis_fitting(
         xr.0,
         xr.1,
         false,
         (pw / scale() / 120.0).clamp(3.0, 10.0) as usize,
+        pw,
     );
     let mut chart = build_chart(main, &areas, x, y)?;
     draw_mesh(&mut chart, &h.x_label, &h.y_label)?;
@@ -284,11 +285,7 @@ impl<'h> ColorBar<'h> {
         let label_area = tick_w
             + sc(18)
             + if label.is_empty() { 0 } else { sc(34) }
-            + if lines.len() > 1 {
-                sc(DESC_EXTRA_LINE)
-            } else {
-                0
-            };
+            + sc(DESC_EXTRA_LINE) * (lines.len() as u32).saturating_sub(1);
         ColorBar {
             range,
             axis,
@@ -395,11 +392,19 @@ pub(crate) fn heat_size(h: &HeatMap, cv: &Canvas) -> (u32, u32) {
         w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
+    let key = map_key_height(h, w.saturating_sub(2 * sc(FIGURE_MARGIN.1)));
     (
         w,
         cv.height
-            .unwrap_or(cv.mm(HEAT_BODY_MM) + sc(FIGURE_MARGIN.0) + header),
+            .unwrap_or(cv.body_mm(HEAT_BODY_MM) + key + sc(FIGURE_MARGIN.0) + header),
     )
+}
+
+/// Height of the key below the map `h` drawn in an area `width` pixels wide (as
+/// [`draw_heatmap`] lays it out), so that the default height keeps the map's size.
+fn map_key_height(h: &HeatMap, width: u32) -> u32 {
+    let key_w = width.saturating_sub(sc(8));
+    key_height(&key_rows(&fit_key_items(key_items(h), key_w), key_w))
 }
 
 /// Rows and columns of the maps of a [`Heatmaps`] figure `width` pixels wide: side by side
@@ -429,7 +434,13 @@ pub(crate) fn heatmaps_size(h: &Heatmaps, cv: &Canvas) -> (u32, u32) {
         .map(|m| header_height(&m.title, &m.subtitle, cell_w, PANEL_HEADER))
         .max()
         .unwrap_or(0);
-    let row = cv.mm(HEAT_BODY_MM) + map_header + sc(8) + row_gap(rows);
+    let key = h
+        .maps
+        .iter()
+        .map(|m| map_key_height(m, cell_w.saturating_sub(sc(8))))
+        .max()
+        .unwrap_or(0);
+    let row = cv.body_mm(HEAT_BODY_MM) + key + map_header + sc(8) + row_gap(rows);
     (
         w,
         cv.height
@@ -672,8 +683,9 @@ mod tests {
         };
         let size = size_of(&Figure::Heats(h.clone()));
         assert_eq!(size.0, DEFAULT_W);
-        // one column at 85 mm: two maps stacked, each 66 mm high (779 px) and its title
-        assert!(size.1 > 2 * 779 && size.1 < 2 * 779 + 400, "{size:?}");
+        // one column at 85 mm: two maps stacked, each 66 mm high (779 px) with its title and
+        // its key below it (two rows)
+        assert!(size.1 > 2 * 779 && size.1 < 2 * 779 + 500, "{size:?}");
         // side by side at 200 mm
         let wide = Style {
             width_mm: 200.0,

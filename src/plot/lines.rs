@@ -9,10 +9,10 @@ use super::axis::{
 };
 use super::draw::{
     best_corner, build_chart, draw_border, draw_header, draw_key, draw_legend, draw_mesh,
-    draw_series, draw_vlines, header_height, key_rows, legend_flags, legend_labels, legend_size,
-    measure_plot, plot_size, sc, scale, series_colors, series_key_items, split_key,
-    vline_key_items, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET,
-    PANEL_HEADER, TABLEAU10,
+    draw_series, draw_vlines, fit_key_items, header_height, key_height, key_rows, legend_flags,
+    legend_labels, legend_size, measure_plot, plot_size, sc, scale, series_colors,
+    series_key_items, split_key, vline_key_items, x_axis_fitting, DResult, HeaderStyle, KeyItem,
+    LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET, PANEL_HEADER, TABLEAU10,
 };
 use super::output::Canvas;
 use super::{LineChart, Panels, Scale};
@@ -52,14 +52,14 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
                 areas.y += sc(12);
             }
             let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-            let width = w.saturating_sub(2 * sc(FIGURE_MARGIN.1) + left + sc(8));
-            key_rows(&items, width).len() as u32 * sc(24) + sc(4)
+            let (_, rows, _) = key_layout(items, w.saturating_sub(2 * sc(FIGURE_MARGIN.1)), left);
+            key_height(&rows)
         } else {
             0
         };
         w.saturating_sub(sc(40)) + key
     } else {
-        cv.mm(CHART_BODY_MM)
+        cv.body_mm(CHART_BODY_MM)
     };
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
@@ -111,6 +111,29 @@ fn series_visible(s: &super::Series, x: &Axis, y: &Axis) -> bool {
                 .any(|p| p.len() >= 2))
 }
 
+/// The key below a chart in an area `width` pixels wide: its entries (long labels wrapped),
+/// rows and left edge. It starts under the plot's left edge (`plot_left`), or at the area's
+/// left edge when it needs fewer rows there (a narrow figure, large text).
+fn key_layout(
+    items: Vec<KeyItem>,
+    width: u32,
+    plot_left: u32,
+) -> (Vec<KeyItem>, Vec<Vec<usize>>, u32) {
+    let at = |left: u32| {
+        let w = width.saturating_sub(left + sc(8));
+        let items = fit_key_items(items.clone(), w);
+        let rows = key_rows(&items, w);
+        (items, rows, left)
+    };
+    let aligned = at(plot_left);
+    let wide = at(0);
+    if wide.1.len() < aligned.1.len() {
+        wide
+    } else {
+        aligned
+    }
+}
+
 /// A tick count for an axis `px` pixels long with about `per_tick` design units per tick.
 fn ticks_for(px: f64, per_tick: f64) -> usize {
     ((px / scale() / per_tick) as usize).clamp(3, 10)
@@ -142,11 +165,8 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         if big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0 {
             let mut items = series_key_items(&c.series, &colors);
             items.extend(vline_key_items(&c.vlines));
-            // the key starts under the plot's left edge and ends at the figure's right edge
             let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-            let width = full.dim_in_pixel().0.saturating_sub(left + sc(8));
-            let rows = key_rows(&items, width);
-            key = Some((items, rows, left));
+            key = Some(key_layout(items, full.dim_in_pixel().0, left));
             legend = None;
         }
     }
@@ -219,7 +239,7 @@ fn plan_axes<DB: DrawingBackend>(
         let (xr, yr) = equalize(xr, yr, pw, ph);
         // the same spacing on both axes, so that equal scales get equal tick steps
         let per_tick = if c.square { 90.0 } else { 120.0 };
-        let x = Axis::new(xr.0, xr.1, false, ticks_for(pw, per_tick));
+        let x = x_axis_fitting(xr.0, xr.1, false, ticks_for(pw, per_tick), pw);
         let y = Axis::new(
             yr.0,
             yr.1,
@@ -238,7 +258,7 @@ fn plan_axes<DB: DrawingBackend>(
     let mut areas = LabelAreas::new(&y, descs.0, descs.1);
     areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
     let (pw, _) = measure_plot(area, &areas)?;
-    let x = Axis::new(x.lo, x.hi, x_log, ticks_for(pw, 120.0));
+    let x = x_axis_fitting(x.lo, x.hi, x_log, ticks_for(pw, 120.0), pw);
     Ok((x, y, areas))
 }
 
@@ -286,7 +306,7 @@ pub(crate) fn panels_size(p: &Panels, cv: &Canvas) -> (u32, u32) {
         w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    let body = cv.mm(PANEL_ROW_MM) * rows as u32;
+    let body = cv.body_mm(PANEL_ROW_MM) * rows as u32;
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
 

@@ -190,6 +190,7 @@ impl Style {
             width: px(self.width_mm),
             height: self.height_mm.map(px),
             px_per_mm: self.px_per_mm(),
+            font_scale: self.font_scale,
         }
     }
 }
@@ -200,12 +201,23 @@ pub(crate) struct Canvas {
     pub width: u32,
     pub height: Option<u32>,
     px_per_mm: f64,
+    font_scale: f64,
 }
 
 impl Canvas {
     /// A length in mm as pixels.
     pub fn mm(&self, mm: f64) -> u32 {
         (mm * self.px_per_mm).round() as u32
+    }
+
+    /// A default body height of `mm` at font scale 1 as pixels, grown in proportion to a
+    /// larger font scale, so that the plot keeps its share of the figure beside larger text.
+    pub fn body_mm(&self, mm: f64) -> u32 {
+        if self.font_scale > 1.0 {
+            self.mm(mm * self.font_scale)
+        } else {
+            self.mm(mm)
+        }
     }
 }
 
