@@ -101,6 +101,13 @@ impl Axis {
         &self.major
     }
 
+    /// Keeps only the labelled ticks `kept` (a subset of them); the others become minor ticks.
+    pub fn keep_major(&mut self, kept: Vec<f64>) {
+        let dropped = self.major.iter().filter(|t| !kept.contains(t));
+        self.minor.extend(dropped);
+        self.major = kept;
+    }
+
     /// Formats a tick label.
     pub fn format(&self, v: f64) -> String {
         match self.decimals {

@@ -363,7 +363,22 @@ pub(crate) fn x_axis_fitting(lo: f64, hi: f64, log: bool, target: usize, plot_w:
         let clash = ticks
             .windows(2)
             .any(|w| at(w[1]) - at(w[0]) < half(w[0]) + half(w[1]) + gap);
-        if !clash || target <= 2 {
+        if !clash {
+            return axis;
+        }
+        if target <= 2 {
+            // still too close: keep every other label, from the first
+            let mut kept: Vec<f64> = Vec::new();
+            for &t in ticks {
+                if kept
+                    .last()
+                    .is_none_or(|&k| at(t) - at(k) >= half(k) + half(t) + gap)
+                {
+                    kept.push(t);
+                }
+            }
+            let mut axis = axis.clone();
+            axis.keep_major(kept);
             return axis;
         }
         target -= 1;
@@ -409,11 +424,13 @@ pub(crate) fn measure_plot<DB: DrawingBackend>(
 }
 
 /// Draws the grid, the axes with their ticks and tick labels, and the axis descriptions
-/// (plotters' `x_desc` / `y_desc`; empty ones are left out).
+/// (plotters' `x_desc` / `y_desc`; empty ones are left out). A long x description may reach
+/// `beside` pixels beyond the chart's right edge (room left free below a colour bar).
 pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     x_desc: &str,
     y_desc: &str,
+    beside: u32,
 ) -> DResult {
     let plot_h = chart.plotting_area().dim_in_pixel().1;
     let lines = y_desc_lines(y_desc, plot_h);
@@ -424,8 +441,8 @@ pub(crate) fn draw_mesh<'a, DB: DrawingBackend + 'a>(
         ((xr.start, xr.end), (yr.start, yr.end))
     };
     let room = (
-        px.0 - chart_y_area(chart),
-        px.1 + sci(CHART_MARGINS.1 as i32) - sci(2),
+        px.0 - chart_y_area(chart) - sci(CHART_MARGINS.3 as i32) + sci(2),
+        px.1 + sci(CHART_MARGINS.1 as i32) - sci(2) + beside as i32,
     );
     let x_place = x_desc_place(x_desc.trim(), px, room);
     let mut mesh = chart.configure_mesh();

@@ -149,7 +149,8 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     let (w, hgt) = area.dim_in_pixel();
     let bar = ColorBar::new(h, hgt, !h.x_label.is_empty());
     let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
-    let areas = draw_map(&main, h, bar.range)?;
+    // (the x description may reach under the colour bar, whose bottom is free)
+    let areas = draw_map(&main, h, bar.range, bar.width().min(w / 2))?;
     bar.draw(&cb, &areas)?;
     match key {
         Some(k) => draw_key(&k, &items, &rows),
@@ -172,12 +173,13 @@ fn key_items(h: &HeatMap) -> Vec<KeyItem> {
     out
 }
 
-/// The map: cells, clipped overlays, frame and legend. Returns the label areas (for the colour
-/// bar to line up with the plot).
+/// The map: cells, clipped overlays, frame and legend, with `beside` pixels free on its right
+/// below the colour bar. Returns the label areas (for the colour bar to line up with the plot).
 fn draw_map<DB: DrawingBackend>(
     main: &DrawingArea<DB, Shift>,
     h: &HeatMap,
     range: (f64, f64),
+    beside: u32,
 ) -> DResult<LabelAreas> {
     let (xe, ye) = (cell_edges(&h.x_values), cell_edges(&h.y_values));
     let (xr, yr) = (edge_span(&xe), edge_span(&ye));
@@ -199,7 +201,7 @@ fn draw_map<DB: DrawingBackend>(
         pw,
     );
     let mut chart = build_chart(main, &areas, x, y)?;
-    draw_mesh(&mut chart, &h.x_label, &h.y_label)?;
+    draw_mesh(&mut chart, &h.x_label, &h.y_label, beside)?;
     draw_cells(&mut chart, h, &xe, &ye, range)?;
     let colors = series_colors(&h.overlay, &OVERLAY_COLORS);
     for (s, &c) in h.overlay.iter().zip(&colors) {

@@ -162,7 +162,10 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         let trial = build_chart(&full, &areas, x, y)?;
         let (pw, ph) = plot_size(&trial);
         let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
-        if big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0 {
+        // (a legend wider or higher than the plot cannot go inside it)
+        let inset = 2.0 * f64::from(LEGEND_INSET) * scale();
+        let too_large = f64::from(size.0) > pw - inset || f64::from(size.1) > ph - inset;
+        if too_large || (big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0) {
             let mut items = series_key_items(&c.series, &colors);
             items.extend(vline_key_items(&c.vlines));
             let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
@@ -176,7 +179,7 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     };
     let (x, y, areas) = plan_axes(&area, c, legend)?;
     let mut chart = build_chart(&area, &areas, x, y)?;
-    draw_mesh(&mut chart, &c.x_label, &c.y_label)?;
+    draw_mesh(&mut chart, &c.x_label, &c.y_label, 0)?;
     for ((s, &col), labelled) in c.series.iter().zip(&colors).zip(legend_flags(&c.series)) {
         draw_series(&mut chart, s, col, labelled && legend.is_some())?;
     }
