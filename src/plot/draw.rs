@@ -1286,7 +1286,7 @@ mod tests {
         let (size, _) = x_desc_place(desc, (50, 250), (0, 300)).unwrap();
         assert_eq!(size, MIN_TEXT_SIZE);
         let (size, c) = x_desc_place(desc, (50, 400), (0, 420)).unwrap();
-        assert!(size < AXIS_LABEL_SIZE && size >= MIN_TEXT_SIZE && w(size) <= 420);
+        assert!((MIN_TEXT_SIZE..AXIS_LABEL_SIZE).contains(&size) && w(size) <= 420);
         assert!(c - w(size) / 2 >= 0 && c + (w(size) + 1) / 2 <= 420, "{c}");
     }
 
