@@ -295,24 +295,17 @@ pub(crate) fn y_desc_lines(desc: &str, plot_h: u32) -> Vec<String> {
         return vec![desc.to_string()];
     }
     let words: Vec<&str> = desc.split_whitespace().collect();
-    // the most balanced split into two lines, between two plain words or before a group in
-    // parentheses (a unit) that follows a word, so that a symbol, a formula or a unit in
-    // parentheses stays whole
+    // the most balanced split, between two plain words or before a symbol (alpha0, alpha_R)
+    // that follows a plain word, so that a symbol, a formula or a unit in parentheses stays
+    // whole with what follows it
     let plain = |w: &str| w.len() >= 2 && w.chars().all(char::is_alphabetic);
-    let word_end = |w: &str| w.chars().last().is_some_and(|c| !"=/+-*^,(".contains(c));
-    let depth: Vec<i32> = words
-        .iter()
-        .scan(0, |d, w| {
-            let before = *d;
-            *d += w.matches('(').count() as i32 - w.matches(')').count() as i32;
-            Some(before)
-        })
-        .collect();
+    let symbol = |w: &str| {
+        w.chars().next().is_some_and(char::is_alphabetic)
+            && w.chars().all(|c| c.is_alphanumeric() || c == '_')
+            && w.chars().any(|c| c.is_ascii_digit() || c == '_')
+    };
     let breaks: Vec<usize> = (1..words.len())
-        .filter(|&i| {
-            (plain(words[i - 1]) && plain(words[i]))
-                || (depth[i] == 0 && words[i].starts_with('(') && word_end(words[i - 1]))
-        })
+        .filter(|&i| plain(words[i - 1]) && (plain(words[i]) || symbol(words[i])))
         .collect();
     let lines_at = |cuts: &[usize]| -> Vec<String> {
         let mut bounds = vec![0];
@@ -1209,11 +1202,11 @@ mod tests {
         let lines = |d: &str| y_desc_lines(d, 300);
         assert_eq!(
             lines("angle of attack alpha0 (deg, from horizontal)"),
-            vec!["angle of attack alpha0", "(deg, from horizontal)"]
+            vec!["angle of attack", "alpha0 (deg, from horizontal)"]
         );
         assert_eq!(
             lines("angle of attack alpha (rad, from vertical)"),
-            vec!["angle of attack alpha", "(rad, from vertical)"]
+            vec!["angle of attack", "alpha (rad, from vertical)"]
         );
         assert_eq!(
             lines("dimensionless stiffness K = k l0 / (m g)"),
@@ -1221,12 +1214,11 @@ mod tests {
         );
         assert_eq!(lines("height y (m)"), vec!["height y (m)"]);
         // three lines where two would still be longer than a short plot at 7 pt
-        let three = y_desc_lines("|error| (time in sqrt(l0/g), angle in rad)", 120);
+        let long = "largest relative error of the approximate apex map over the range";
+        let three = y_desc_lines(long, 230);
         assert_eq!(three.len(), 3, "{three:?}");
-        assert_eq!(
-            three.join(" "),
-            "|error| (time in sqrt(l0/g), angle in rad)"
-        );
+        assert_eq!(three.join(" "), long);
+        assert_eq!(y_desc_lines(long, 400).len(), 2);
         assert_eq!(lines("K = k l0 / (m g) x"), vec!["K = k l0 / (m g) x"]);
         assert!(lines(" ").is_empty());
     }
