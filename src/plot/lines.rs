@@ -59,7 +59,10 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
         };
         w.saturating_sub(sc(40)) + key
     } else {
-        cv.body_mm(CHART_BODY_MM)
+        // the body, and room for a key below the plot if the legend goes there
+        let body = cv.body_mm(CHART_BODY_MM);
+        let inner = w.saturating_sub(2 * sc(FIGURE_MARGIN.1));
+        body + planned_key_height(c, inner, body.saturating_sub(sc(FIGURE_MARGIN.1)))
     };
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
@@ -155,23 +158,9 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     let full = draw_header(area, &c.title, &c.subtitle, header)?;
     let colors = series_colors(&c.series, &TABLEAU10);
     let mut legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
-    // A large legend that would cover data in every corner goes below the plot instead.
-    let mut key = None;
-    if let Some(size) = legend {
-        let (x, y, areas) = plan_axes(&full, c, legend)?;
-        let trial = build_chart(&full, &areas, x, y)?;
-        let (pw, ph) = plot_size(&trial);
-        let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
-        // (a legend wider or higher than the plot cannot go inside it)
-        let inset = 2.0 * f64::from(LEGEND_INSET) * scale();
-        let too_large = f64::from(size.0) > pw - inset || f64::from(size.1) > ph - inset;
-        if too_large || (big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0) {
-            let mut items = series_key_items(&c.series, &colors);
-            items.extend(vline_key_items(&c.vlines));
-            let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-            key = Some(key_layout(items, full.dim_in_pixel().0, left));
-            legend = None;
-        }
+    let key = plan_key(&full, c)?;
+    if key.is_some() {
+        legend = None;
     }
     let (area, strip) = match &key {
         Some((_, rows, _)) => split_key(&full, rows),
@@ -194,6 +183,48 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         draw_key(&strip, items, rows)?;
     }
     Ok(())
+}
+
+/// A key below a plot: its entries, rows and left edge (see [`key_layout`]).
+type Key = (Vec<KeyItem>, Vec<Vec<usize>>, u32);
+
+/// The key below the plot of `c` drawn in `full` (the area below its header), if its legend
+/// goes there: a large legend that would cover data in every corner, or one larger than the
+/// plot.
+fn plan_key<DB: DrawingBackend>(
+    full: &DrawingArea<DB, Shift>,
+    c: &LineChart,
+) -> DResult<Option<Key>> {
+    if !has_legend(c) {
+        return Ok(None);
+    }
+    let size = legend_size(&legend_labels(&c.series, &c.vlines));
+    let (x, y, areas) = plan_axes(full, c, Some(size))?;
+    let trial = build_chart(full, &areas, x, y)?;
+    let (pw, ph) = plot_size(&trial);
+    let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
+    // (a legend wider or higher than the plot cannot go inside it)
+    let inset = 2.0 * f64::from(LEGEND_INSET) * scale();
+    let too_large = f64::from(size.0) > pw - inset || f64::from(size.1) > ph - inset;
+    if !(too_large || (big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0)) {
+        return Ok(None);
+    }
+    let colors = series_colors(&c.series, &TABLEAU10);
+    let mut items = series_key_items(&c.series, &colors);
+    items.extend(vline_key_items(&c.vlines));
+    let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+    Ok(Some(key_layout(items, full.dim_in_pixel().0, left)))
+}
+
+/// Height of the key the default body of `c` would draw below its plot (0 for none), laid out
+/// on a trial drawing `width` pixels wide and `body` high.
+fn planned_key_height(c: &LineChart, width: u32, body: u32) -> u32 {
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, (width.max(1), body.max(1))).into_drawing_area();
+    match plan_key(&root, c) {
+        Ok(Some((_, rows, _))) => key_height(&rows),
+        _ => 0,
+    }
 }
 
 /// The data ranges of a chart: given limits, or the data (and reference lines) with a margin;
