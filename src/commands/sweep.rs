@@ -11,8 +11,11 @@ use anyhow::anyhow;
 use clap::Args;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::choice::Choice;
-use hopsim::export::{csv_table, json_bytes, parquet_table};
-use hopsim::param_sweep::{sweep_cells, sweep_table, CellOutcome, ParamAxis, ParamGrid, SweepSpec};
+use hopsim::export::parquet::ColumnStore;
+use hopsim::export::{json_bytes, CsvBuilder};
+use hopsim::param_sweep::{
+    sweep_checked_cells, sweep_table, AxisChecks, CellOutcome, ParamAxis, ParamGrid, SweepSpec,
+};
 use hopsim::scenario::{Criterion, Overlay, DEFAULT_STABILITY_STEPS, MAX_STABILITY_STEPS};
 use hopsim::shard::{Manifest, Shard};
 use hopsim::stance::Dynamics;
@@ -67,6 +70,14 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
+    /// prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
+    /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
+    /// dynamics x steps, plus about 100 per cell for fixed points, 1000 for min-speed).
+    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
+    pub max_work: f64,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -115,7 +126,8 @@ fn speed_range(text: Option<&str>, criterion: Criterion) -> Result<(f64, f64), C
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
         _ => Err(CliError::input(anyhow!(
-            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {text:?}"
+            "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
+            hopsim::export::cut_text(text)
         ))),
     }
 }
@@ -130,6 +142,16 @@ fn scenario_name(o: &Overlay) -> String {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "scenario".into()),
     }
+}
+
+/// Cells computed together before their rows are stored: enough to keep both threads busy,
+/// few enough that their outcomes take a few megabytes.
+const CHUNK_CELLS: usize = 1 << 14;
+
+/// The output file being built, in its format.
+enum Builder {
+    Csv(Box<CsvBuilder>),
+    Parquet(ColumnStore),
 }
 
 pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
@@ -168,11 +190,28 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let default_dynamics = base.as_ref().map_or(Dynamics::default(), |s| s.dynamics);
     let dynamics = DynamicsChoice::resolve(a.dynamics, default_dynamics);
     let dir = a.out.join(&name);
-    prepare(&dir)?;
     let cells = grid.cells();
     let range = shard.map_or(0..cells, |s| s.cells(cells));
+    let (per_cell, parts) = crate::commands::stability::cell_work(a.criterion, steps);
+    let of = if shard.is_some() {
+        " of this shard"
+    } else {
+        ""
+    };
+    crate::commands::check_work(
+        "this sweep",
+        &format!(
+            "{} cells{of} x {} dynamics x ({parts})",
+            range.len(),
+            dynamics.len()
+        ),
+        range.len() as f64 * dynamics.len() as f64 * per_cell,
+        a.max_work,
+    )?;
+    prepare(&dir)?;
     let ext = a.format.name();
 
+    let checks = AxisChecks::of(&overlay, &grid);
     let mut outputs = Vec::new();
     let mut per_dynamics = BTreeMap::new();
     for &d in &dynamics {
@@ -181,27 +220,50 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             speed_range_m_s: speeds,
             dynamics: d,
         };
-        let bar = Bar::new(a.quiet, false, range.len(), d);
-        let outcomes = sweep_cells(&overlay, &grid, &spec, range.clone(), &bar);
-        let table = sweep_table(&grid, &spec, range.start, &outcomes);
-        let bytes = match a.format {
-            Format::Csv => csv_table(&table),
-            Format::Parquet => parquet_table(&table),
+        let columns = sweep_table(&grid, &spec, 0, &[]).columns;
+        let bar = Bar::new(a.quiet, a.progress, range.len(), d);
+        // The cells in consecutive slices: each slice's outcomes become rows of the output
+        // (held compactly) and are dropped, so that memory grows with the file, not with
+        // the cells' outcomes.
+        let mut out = match a.format {
+            Format::Csv => Builder::Csv(Box::new(
+                CsvBuilder::new(&columns).map_err(CliError::runtime)?,
+            )),
+            Format::Parquet => Builder::Parquet(ColumnStore::new(&columns)),
+        };
+        let (mut stable_cells, mut invalid_cells) = (0, 0);
+        let mut start = range.start;
+        while start < range.end {
+            let end = (start + CHUNK_CELLS).min(range.end);
+            let outcomes = sweep_checked_cells(&overlay, &grid, &checks, &spec, start..end, &bar);
+            stable_cells += outcomes
+                .iter()
+                .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))
+                .count();
+            invalid_cells += outcomes
+                .iter()
+                .filter(|o| matches!(o, CellOutcome::Invalid(_)))
+                .count();
+            let table = sweep_table(&grid, &spec, start, &outcomes);
+            match &mut out {
+                Builder::Csv(b) => b.push(&table),
+                Builder::Parquet(b) => b.push(&table),
+            }
+            .map_err(CliError::runtime)?;
+            start = end;
+        }
+        let bytes = match out {
+            Builder::Csv(b) => b.finish(),
+            Builder::Parquet(b) => b.bytes(),
         }
         .map_err(CliError::runtime)?;
         let file = format!("sweep_{d}.{ext}");
         per_dynamics.insert(
             d.name(),
             DynamicsSummary {
-                cells: outcomes.len(),
-                stable_cells: outcomes
-                    .iter()
-                    .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))
-                    .count(),
-                invalid_cells: outcomes
-                    .iter()
-                    .filter(|o| matches!(o, CellOutcome::Invalid(_)))
-                    .count(),
+                cells: range.len(),
+                stable_cells,
+                invalid_cells,
                 file: dir.join(match shard {
                     Some(s) => Manifest::part_name(&file, &s),
                     None => file.clone(),
