@@ -157,6 +157,13 @@ pub enum ExportError {
     Parquet(String),
 }
 
+impl ExportError {
+    /// Whether this is a file-system error of kind `NotFound` (a folder removed under us).
+    pub fn is_not_found(&self) -> bool {
+        matches!(self, ExportError::Io { source, .. } if source.kind() == io::ErrorKind::NotFound)
+    }
+}
+
 fn io_err<'a>(path: &'a Path, action: &'static str) -> impl FnOnce(io::Error) -> ExportError + 'a {
     move |source| ExportError::Io {
         path: path.to_path_buf(),
@@ -314,13 +321,38 @@ pub fn remove_stale(dir: &Path) {
     }
 }
 
+/// Removes the folder `dir` if no run uses it: while holding its lock, and only when nothing but
+/// that lock is in it (no file, no staging folder or write probe of another run). A run that
+/// created `dir` and then failed calls this; a run preparing `dir` at the same moment may still
+/// see it vanish between creating it and taking its lock, and prepares it again (the
+/// `NotFound` of [`DirLock::acquire`]). Returns whether `dir` was removed.
+pub fn remove_unused_dir(dir: &Path) -> bool {
+    if !dir.is_dir() {
+        return false;
+    }
+    let Ok(lock) = DirLock::acquire(dir) else {
+        return false;
+    };
+    let unused = fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .flatten()
+                .all(|e| e.file_name() == std::ffi::OsStr::new(LOCK_NAME))
+        })
+        .unwrap_or(false);
+    drop(lock);
+    // `remove_dir` refuses a folder that another run wrote into since the check.
+    unused && fs::remove_dir(dir).is_ok()
+}
+
 /// An exclusive lock on an output folder: the folder `dir/.hopsim-lock`, created atomically,
 /// holding a file `owner.PID`; removed on drop. A lock whose owner is gone is broken.
-struct DirLock(PathBuf);
+pub struct DirLock(PathBuf);
 
 impl DirLock {
-    /// Waits (up to 2 minutes) for the lock of `dir`.
-    fn acquire(dir: &Path) -> Result<DirLock, ExportError> {
+    /// Waits (up to 2 minutes) for the lock of `dir`. An error of kind `NotFound` (see
+    /// [`ExportError::is_not_found`]) means `dir` itself is gone.
+    pub fn acquire(dir: &Path) -> Result<DirLock, ExportError> {
         let lock = dir.join(LOCK_NAME);
         let start = std::time::Instant::now();
         loop {

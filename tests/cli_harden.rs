@@ -738,6 +738,80 @@ fn two_concurrent_runs_into_one_folder_leave_one_complete_set() {
     }
 }
 
+#[test]
+fn a_failing_run_does_not_remove_a_new_folder_another_run_is_preparing() {
+    // Run A creates the new folder out/seyfarth2002 and fails (its trajectory goes over the
+    // sample limit) while run B, into the same folder, is between creating it and locking it
+    // (held there until A has ended by HOPSIM_TEST_PREPARE_WAIT_FOR). A removes the folder it
+    // created and found unused; B must still write its complete set.
+    let dir = tempfile::tempdir().unwrap();
+    let good = seyfarth();
+    let text = std::fs::read_to_string(&good).unwrap();
+    let failing = write_scenario(
+        dir.path(),
+        "fail.toml",
+        &format!("{text}\n[output]\nsample_rate_hz = 3.3e5\n"),
+    );
+    let out = dir.path().join("out");
+    let folder = out.join("seyfarth2002");
+    let go = dir.path().join("go");
+    // The set a lone run writes.
+    let reference = dir.path().join("reference");
+    hopsim()
+        .args(["run", &good, "--no-plots", "--out"])
+        .arg(&reference)
+        .assert()
+        .success();
+    let expected = files_under(&reference.join("seyfarth2002"));
+    assert!(expected.len() >= 3, "{expected:?}");
+
+    let mut a = Std::new(bin())
+        .args(["run", failing.to_str().unwrap(), "--no-plots", "--out"])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    while !folder.exists() {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "run A never created its folder"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+    let b = Std::new(bin())
+        .args(["run", &good, "--no-plots", "--out"])
+        .arg(&out)
+        .env("HOPSIM_TEST_PREPARE_WAIT_FOR", &go)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let a_status = a.wait().unwrap();
+    assert_eq!(a_status.code(), Some(2), "run A was to fail");
+    std::fs::write(&go, "").unwrap();
+    let b = b.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&b.stderr);
+    assert!(b.status.success(), "run B failed: {stderr}");
+    assert_eq!(files_under(&folder), expected);
+    for name in &expected {
+        if name.ends_with(".csv") {
+            assert_eq!(
+                std::fs::read(folder.join(name)).unwrap(),
+                std::fs::read(reference.join("seyfarth2002").join(name)).unwrap(),
+                "{name}"
+            );
+        }
+    }
+    let dot: Vec<_> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(dot.is_empty(), "{dot:?}");
+}
+
 // Defect 9: one default criterion.
 
 #[test]

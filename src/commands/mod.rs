@@ -123,7 +123,9 @@ pub(crate) fn link(dir: &Path, from: &str, to: &str) -> Result<(), CliError> {
 
 /// Creates the output folder or fails with a clear error (an input error, but a full disk is a
 /// runtime error), removes what killed runs left in it, and opens the staging folder its files
-/// are written to until they are moved into place together.
+/// are written to until they are moved into place together. The last two hold the folder's
+/// lock; a folder that a failing run removes before that (it created it and found it unused,
+/// [`discard_outputs`]) is created again.
 pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
     // The folders this creates (deepest first), removed again if the command fails while
     // they are empty.
@@ -136,17 +138,43 @@ pub(crate) fn prepare(dir: &Path) -> Result<(), CliError> {
         .lock()
         .unwrap_or_else(|p| p.into_inner())
         .append(&mut missing);
-    export::prepare_dir(dir).map_err(|e| {
-        if disk_full(&e) {
-            CliError::runtime(e)
-        } else {
-            CliError::input(e)
+    let mut attempts = 0;
+    let staging = loop {
+        attempts += 1;
+        let retry = |e: &export::ExportError| e.is_not_found() && attempts < 100;
+        match export::prepare_dir(dir) {
+            Err(e) if retry(&e) => continue,
+            Err(e) if disk_full(&e) => return Err(CliError::runtime(e)),
+            Err(e) => return Err(CliError::input(e)),
+            Ok(()) => {}
         }
-    })?;
-    export::remove_stale(dir);
-    let staging = export::create_staging(dir).map_err(CliError::runtime)?;
+        prepare_pause();
+        let lock = match export::DirLock::acquire(dir) {
+            Err(e) if retry(&e) => continue,
+            Err(e) => return Err(CliError::runtime(e)),
+            Ok(lock) => lock,
+        };
+        export::remove_stale(dir);
+        let staging = export::create_staging(dir).map_err(CliError::runtime)?;
+        drop(lock);
+        break staging;
+    };
     stages().push((dir.to_path_buf(), staging));
     Ok(())
+}
+
+/// A pause between creating an output folder and locking it, from the environment variable
+/// `HOPSIM_TEST_PREPARE_WAIT_FOR`: wait there until the file it names exists (at most a
+/// minute). That is the moment where another run's failure may remove the folder, held open
+/// so that the tests can put that failure there.
+fn prepare_pause() {
+    let Some(path) = std::env::var_os("HOPSIM_TEST_PREPARE_WAIT_FOR") else {
+        return;
+    };
+    let start = std::time::Instant::now();
+    while !Path::new(&path).exists() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
 }
 
 /// Whether an export failed for want of space.
@@ -176,9 +204,10 @@ pub(crate) fn discard_outputs() {
     for (_, staging) in std::mem::take(&mut *stages()) {
         let _ = std::fs::remove_dir_all(&staging);
     }
-    // Output folders the command created and left empty (`remove_dir` refuses the others).
+    // Output folders the command created and left empty, each removed only while holding its
+    // lock and when no other run has anything in it (`export::remove_unused_dir`).
     for d in std::mem::take(&mut *CREATED.lock().unwrap_or_else(|p| p.into_inner())) {
-        let _ = std::fs::remove_dir(&d);
+        export::remove_unused_dir(&d);
     }
 }
 
