@@ -1005,6 +1005,25 @@ mod tests {
     }
 
     #[test]
+    fn an_output_folder_is_removed_only_when_no_run_uses_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        // Another run's staging folder or a file: kept.
+        prepare_dir(&out).unwrap();
+        let staging = create_staging(&out).unwrap();
+        assert!(!remove_unused_dir(&out));
+        assert!(staging.is_dir());
+        fs::remove_dir(&staging).unwrap();
+        fs::write(out.join("steps.csv"), "x").unwrap();
+        assert!(!remove_unused_dir(&out));
+        fs::remove_file(out.join("steps.csv")).unwrap();
+        // Unused: removed, and the lock taken for the check is not left behind.
+        assert!(remove_unused_dir(&out));
+        assert!(!out.exists());
+        assert!(!remove_unused_dir(&out));
+    }
+
+    #[test]
     fn prepare_dir_creates_parents_and_leaves_no_probe() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("a").join("b");
