@@ -4,13 +4,15 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::{equalize, near_constant_range, resolve_range, Axis};
+use super::axis::{
+    equalize, near_constant_range, resolve_range, visible_points, visible_polylines, Axis,
+};
 use super::draw::{
     best_corner, build_chart, draw_border, draw_header, draw_key, draw_legend, draw_mesh,
-    draw_series, draw_vlines, header_height, key_rows, legend_flags, legend_labels, legend_size,
-    measure_plot, plot_size, sc, scale, series_colors, series_key_items, split_key,
-    vline_key_items, DResult, HeaderStyle, LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET,
-    PANEL_HEADER, TABLEAU10,
+    draw_series, draw_vlines, fit_key_items, header_height, key_height, key_rows, legend_flags,
+    legend_labels, legend_size, measure_plot, plot_size, sc, scale, series_colors,
+    series_key_items, split_key, vline_key_items, x_axis_fitting, DResult, HeaderStyle, KeyItem,
+    LabelAreas, FIGURE_HEADER, FIGURE_MARGIN, LEGEND_INSET, PANEL_HEADER, TABLEAU10,
 };
 use super::output::Canvas;
 use super::{LineChart, Panels, Scale};
@@ -26,6 +28,7 @@ const MIN_PANEL_W: f64 = 300.0;
 /// below a header as high as its title and subtitle need, so that the plot keeps its size. A
 /// square chart gets a body about as high as its plot is wide.
 pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
+    let c = &*visible_legend(c);
     let w = cv.width;
     let header = header_height(
         &c.title,
@@ -40,15 +43,98 @@ pub(crate) fn chart_size(c: &LineChart, cv: &Canvas) -> (u32, u32) {
             let colors = series_colors(&c.series, &TABLEAU10);
             let mut items = series_key_items(&c.series, &colors);
             items.extend(vline_key_items(&c.vlines));
-            key_rows(&items, w.saturating_sub(sc(60))).len() as u32 * sc(24) + sc(4)
+            // as wide as the key drawn under the plot (see draw_line_chart), its y label
+            // area estimated from the data's range
+            let (_, yr) = data_ranges(c);
+            let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 6);
+            let mut areas = LabelAreas::new(&y, true, !c.y_label.trim().is_empty());
+            if c.equal_aspect {
+                areas.y += sc(12);
+            }
+            let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+            let (_, rows, _) = key_layout(items, w.saturating_sub(2 * sc(FIGURE_MARGIN.1)), left);
+            key_height(&rows)
         } else {
             0
         };
         w.saturating_sub(sc(40)) + key
     } else {
-        cv.mm(CHART_BODY_MM)
+        // the body, and room for a key below the plot if the legend goes there
+        let body = cv.body_mm(CHART_BODY_MM);
+        let inner = w.saturating_sub(2 * sc(FIGURE_MARGIN.1));
+        body + planned_key_height(c, inner, body.saturating_sub(sc(FIGURE_MARGIN.1)))
     };
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
+}
+
+/// The chart with the labels of the series that show nothing in its view taken out, so that
+/// the legend (or the key) lists only what the reader can see: a series is shown when one of
+/// its points (a marker series) or a piece of its line lies inside the data ranges (given
+/// limits, or the data range). The axes finally drawn only widen those ranges, so every listed
+/// series is visible. (A zoomed return map, for example, lists no cobweb or fixed point that
+/// lies outside the zoom.)
+pub(crate) fn visible_legend(c: &LineChart) -> std::borrow::Cow<'_, LineChart> {
+    let (xr, yr) = data_ranges(c);
+    let x = Axis::new(xr.0, xr.1, c.x_scale == Scale::Log, 2);
+    let y = Axis::new(yr.0, yr.1, c.y_scale == Scale::Log, 2);
+    let hidden: Vec<usize> = c
+        .series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| {
+            !s.label.trim().is_empty() && has_data(s, &x, &y) && !series_visible(s, &x, &y)
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if hidden.is_empty() {
+        return std::borrow::Cow::Borrowed(c);
+    }
+    let mut out = c.clone();
+    for i in hidden {
+        out.series[i].label.clear();
+    }
+    std::borrow::Cow::Owned(out)
+}
+
+/// Whether `s` has a point that could be drawn on axes of the scales of `x` and `y` (a series
+/// without any keeps its entry: e.g. "approximate (0 stable cells)" says there is nothing).
+fn has_data(s: &super::Series, x: &Axis, y: &Axis) -> bool {
+    s.points
+        .iter()
+        .any(|&(px, py)| x.admits(px) && y.admits(py))
+}
+
+/// Whether any of `s` is drawn on the axes `x` and `y`: a marker or a piece of its line.
+fn series_visible(s: &super::Series, x: &Axis, y: &Axis) -> bool {
+    let markers = s.marker != super::Marker::None || s.line == super::LineStyle::None;
+    (markers && !visible_points(&s.points, x, y).is_empty())
+        || (s.line != super::LineStyle::None
+            && visible_polylines(&s.points, x, y)
+                .iter()
+                .any(|p| p.len() >= 2))
+}
+
+/// The key below a chart in an area `width` pixels wide: its entries (long labels wrapped),
+/// rows and left edge. It starts under the plot's left edge (`plot_left`), or at the area's
+/// left edge when it needs fewer rows there (a narrow figure, large text).
+fn key_layout(
+    items: Vec<KeyItem>,
+    width: u32,
+    plot_left: u32,
+) -> (Vec<KeyItem>, Vec<Vec<usize>>, u32) {
+    let at = |left: u32| {
+        let w = width.saturating_sub(left + sc(8));
+        let items = fit_key_items(items.clone(), w);
+        let rows = key_rows(&items, w);
+        (items, rows, left)
+    };
+    let aligned = at(plot_left);
+    let wide = at(0);
+    if wide.1.len() < aligned.1.len() {
+        wide
+    } else {
+        aligned
+    }
 }
 
 /// A tick count for an axis `px` pixels long with about `per_tick` design units per tick.
@@ -68,31 +154,21 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
     c: &LineChart,
     header: HeaderStyle,
 ) -> DResult {
+    let c = &*visible_legend(c);
     let full = draw_header(area, &c.title, &c.subtitle, header)?;
     let colors = series_colors(&c.series, &TABLEAU10);
     let mut legend = has_legend(c).then(|| legend_size(&legend_labels(&c.series, &c.vlines)));
-    // A large legend that would cover data in every corner goes below the plot instead.
-    let mut key = None;
-    if let Some(size) = legend {
-        let (x, y, areas) = plan_axes(&full, c, legend)?;
-        let trial = build_chart(&full, &areas, x, y)?;
-        let (pw, ph) = plot_size(&trial);
-        let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
-        if big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0 {
-            let mut items = series_key_items(&c.series, &colors);
-            items.extend(vline_key_items(&c.vlines));
-            let rows = key_rows(&items, full.dim_in_pixel().0.saturating_sub(sc(8)));
-            key = Some((items, rows));
-            legend = None;
-        }
+    let key = plan_key(&full, c)?;
+    if key.is_some() {
+        legend = None;
     }
     let (area, strip) = match &key {
-        Some((_, rows)) => split_key(&full, rows),
+        Some((_, rows, _)) => split_key(&full, rows),
         None => (full.clone(), None),
     };
     let (x, y, areas) = plan_axes(&area, c, legend)?;
     let mut chart = build_chart(&area, &areas, x, y)?;
-    draw_mesh(&mut chart, &c.x_label, &c.y_label)?;
+    draw_mesh(&mut chart, &c.x_label, &c.y_label, 0)?;
     for ((s, &col), labelled) in c.series.iter().zip(&colors).zip(legend_flags(&c.series)) {
         draw_series(&mut chart, s, col, labelled && legend.is_some())?;
     }
@@ -102,13 +178,53 @@ pub(crate) fn draw_line_chart<DB: DrawingBackend>(
         let (corner, _) = best_corner(&chart, size, &c.series, &c.vlines);
         draw_legend(&mut chart, corner, WHITE)?;
     }
-    if let (Some((items, rows)), Some(strip)) = (&key, strip) {
-        // the key starts under the plot's left edge
-        let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
-        let strip = strip.margin(0, 0, left, 0);
+    if let (Some((items, rows, left)), Some(strip)) = (&key, strip) {
+        let strip = strip.margin(0, 0, *left, 0);
         draw_key(&strip, items, rows)?;
     }
     Ok(())
+}
+
+/// A key below a plot: its entries, rows and left edge (see [`key_layout`]).
+type Key = (Vec<KeyItem>, Vec<Vec<usize>>, u32);
+
+/// The key below the plot of `c` drawn in `full` (the area below its header), if its legend
+/// goes there: a large legend that would cover data in every corner, or one larger than the
+/// plot.
+fn plan_key<DB: DrawingBackend>(
+    full: &DrawingArea<DB, Shift>,
+    c: &LineChart,
+) -> DResult<Option<Key>> {
+    if !has_legend(c) {
+        return Ok(None);
+    }
+    let size = legend_size(&legend_labels(&c.series, &c.vlines));
+    let (x, y, areas) = plan_axes(full, c, Some(size))?;
+    let trial = build_chart(full, &areas, x, y)?;
+    let (pw, ph) = plot_size(&trial);
+    let big = f64::from(size.0) * f64::from(size.1) > 0.2 * pw * ph;
+    // (a legend wider or higher than the plot cannot go inside it)
+    let inset = 2.0 * f64::from(LEGEND_INSET) * scale();
+    let too_large = f64::from(size.0) > pw - inset || f64::from(size.1) > ph - inset;
+    if !(too_large || (big && best_corner(&trial, size, &c.series, &c.vlines).1 > 0)) {
+        return Ok(None);
+    }
+    let colors = series_colors(&c.series, &TABLEAU10);
+    let mut items = series_key_items(&c.series, &colors);
+    items.extend(vline_key_items(&c.vlines));
+    let left = sc(super::draw::CHART_MARGINS.3) + areas.y;
+    Ok(Some(key_layout(items, full.dim_in_pixel().0, left)))
+}
+
+/// Height of the key the default body of `c` would draw below its plot (0 for none), laid out
+/// on a trial drawing `width` pixels wide and `body` high.
+fn planned_key_height(c: &LineChart, width: u32, body: u32) -> u32 {
+    let mut svg = String::new();
+    let root = SVGBackend::with_string(&mut svg, (width.max(1), body.max(1))).into_drawing_area();
+    match plan_key(&root, c) {
+        Ok(Some((_, rows, _))) => key_height(&rows),
+        _ => 0,
+    }
 }
 
 /// The data ranges of a chart: given limits, or the data (and reference lines) with a margin;
@@ -157,7 +273,7 @@ fn plan_axes<DB: DrawingBackend>(
         let (xr, yr) = equalize(xr, yr, pw, ph);
         // the same spacing on both axes, so that equal scales get equal tick steps
         let per_tick = if c.square { 90.0 } else { 120.0 };
-        let x = Axis::new(xr.0, xr.1, false, ticks_for(pw, per_tick));
+        let x = x_axis_fitting(xr.0, xr.1, false, ticks_for(pw, per_tick), pw);
         let y = Axis::new(
             yr.0,
             yr.1,
@@ -176,7 +292,7 @@ fn plan_axes<DB: DrawingBackend>(
     let mut areas = LabelAreas::new(&y, descs.0, descs.1);
     areas.fit_y_desc(&c.y_label, area.dim_in_pixel().1);
     let (pw, _) = measure_plot(area, &areas)?;
-    let x = Axis::new(x.lo, x.hi, x_log, ticks_for(pw, 120.0));
+    let x = x_axis_fitting(x.lo, x.hi, x_log, ticks_for(pw, 120.0), pw);
     Ok((x, y, areas))
 }
 
@@ -224,7 +340,7 @@ pub(crate) fn panels_size(p: &Panels, cv: &Canvas) -> (u32, u32) {
         w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    let body = cv.mm(PANEL_ROW_MM) * rows as u32;
+    let body = cv.body_mm(PANEL_ROW_MM) * rows as u32;
     (w, cv.height.unwrap_or(body + sc(FIGURE_MARGIN.0) + header))
 }
 
@@ -444,6 +560,57 @@ mod tests {
             &svg,
             &["Convergence", "step size h [s]", "error [m]", "1e-"],
         );
+    }
+
+    #[test]
+    fn the_legend_lists_only_what_lies_in_the_view() {
+        let chart = LineChart {
+            series: vec![
+                Series::line("inside", vec![(0.2, 0.2), (0.8, 0.8)]),
+                // a line crossing the view with both ends outside it is seen
+                Series::line("crossing", vec![(-1.0, 0.5), (2.0, 0.5)]),
+                Series::line("outside", vec![(1.5, 1.5), (1.8, 1.9)]),
+                // nothing to draw at all: the entry stays (it says there is nothing)
+                Series::line("none (0 cells)", vec![]),
+                Series::markers("marker out", vec![(1.5, 1.5)], Marker::HollowCircle),
+                Series::markers("marker in", vec![(2.0, 2.0), (0.5, 0.4)], Marker::Cross),
+                // a line leaving the view to the right, with its marker outside
+                Series {
+                    marker: Marker::FilledCircle,
+                    ..Series::line("edge", vec![(0.9, 0.1), (1.4, 0.1)])
+                },
+            ],
+            x_range: Some((0.0, 1.0)),
+            y_range: Some((0.0, 1.0)),
+            ..Default::default()
+        };
+        let shown = super::visible_legend(&chart);
+        let labels: Vec<&str> = shown.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(
+            labels,
+            vec![
+                "inside",
+                "crossing",
+                "",
+                "none (0 cells)",
+                "",
+                "marker in",
+                "edge"
+            ]
+        );
+        // the data are all kept (clipping draws what is inside)
+        assert_eq!(shown.series.len(), 7);
+        assert_eq!(shown.series[2].points, chart.series[2].points);
+        // automatic ranges show everything: the chart is not copied
+        let auto = LineChart {
+            x_range: None,
+            y_range: None,
+            ..chart
+        };
+        assert!(matches!(
+            super::visible_legend(&auto),
+            std::borrow::Cow::Borrowed(_)
+        ));
     }
 
     #[test]
