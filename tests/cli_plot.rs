@@ -391,3 +391,92 @@ fn every_figure_plot_redraws_comes_out_byte_for_byte_as_the_command_drew_it() {
         }
     }
 }
+
+/// Runs `args` (a command writing into `out/NAME`) with the default and a restyled set of
+/// figure options, and checks that `plot` redraws the figure `fig` from each of `csvs` byte for
+/// byte with the same options.
+fn assert_command_redraws(args: &[&str], name: &str, csvs: &[&str], fig: &str, kind: &[&str]) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let redraw = dir.path().join("redraw");
+    std::fs::create_dir_all(&redraw).unwrap();
+    let styled: [&str; 5] = ["--width-mm", "120", "--font-scale", "1.2", "--no-title"];
+    for opts in [&[][..], &styled[..]] {
+        let _ = std::fs::remove_dir_all(&out);
+        let mut v: Vec<&str> = args.to_vec();
+        v.extend(["--out", out.to_str().unwrap()]);
+        v.extend(opts);
+        run(&v);
+        let d = out.join(name);
+        for csv in csvs {
+            let mut a: Vec<&str> = kind.to_vec();
+            a.extend(opts);
+            assert_redraw_equals(&d.join(csv), &d.join(fig), &redraw, &a);
+        }
+    }
+}
+
+#[test]
+fn continuation_redraws_byte_for_byte() {
+    let s = seyfarth();
+    assert_command_redraws(
+        &[
+            "continuation",
+            &s,
+            "--param",
+            "alpha0-deg",
+            "--from",
+            "62",
+            "--to",
+            "74",
+            "--dynamics",
+            "all",
+        ],
+        "seyfarth2002",
+        &["continuation_numerical.csv", "continuation_geyer.csv"],
+        "continuation",
+        &[],
+    );
+    assert_command_redraws(
+        &[
+            "continuation",
+            &s,
+            "--param",
+            "apex-speed",
+            "--from",
+            "3",
+            "--to",
+            "8",
+        ],
+        "seyfarth2002",
+        &["continuation_numerical.csv"],
+        "continuation",
+        &["--kind", "continuation"],
+    );
+}
+
+#[test]
+fn basin_redraws_byte_for_byte() {
+    let s = seyfarth();
+    for d in ["numerical", "geyer"] {
+        assert_command_redraws(
+            &[
+                "basin",
+                &s,
+                "--heights",
+                "0.9:1.2:9",
+                "--speeds",
+                "4:7:8",
+                "--steps",
+                "20",
+                "--dynamics",
+                d,
+                "--quiet",
+            ],
+            "seyfarth2002",
+            &[&format!("basin_{d}.csv")],
+            &format!("basin_{d}"),
+            &[],
+        );
+    }
+}

@@ -8,7 +8,7 @@ use crate::commands::{prepare, write};
 use anyhow::anyhow;
 use clap::Args;
 use hopsim::apex::basin::{chart, ChartCell, ChartOptions, StartOutcome};
-use hopsim::apex::measure::{BasinMeasure, BasinOutput, FixedPointsMeasure};
+use hopsim::apex::measure::{BasinMeasure, FixedPointsMeasure};
 use hopsim::apex::{BasinOptions, FixedPointOptions, Measure};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::model::Failure;
@@ -72,11 +72,12 @@ const MAX_STEPS: usize = 10_000;
 const DEFAULT_POINTS: usize = 81;
 
 /// One grid axis as given or by default.
-#[derive(Debug, Clone, Copy, Serialize)]
-struct Axis {
+#[derive(Debug, Clone, Copy, Serialize, serde::Deserialize)]
+pub(crate) struct Axis {
     from: f64,
     to: f64,
-    count: usize,
+    /// The number of values.
+    pub count: usize,
 }
 
 impl From<Range> for Axis {
@@ -90,7 +91,7 @@ impl From<Range> for Axis {
 }
 
 impl Axis {
-    fn values(&self) -> Vec<f64> {
+    pub(crate) fn values(&self) -> Vec<f64> {
         Range {
             from: self.from,
             to: self.to,
@@ -221,8 +222,33 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
         &csv_name,
         &csv_table(&table(&cells_out, l0, v_unit)).map_err(CliError::runtime)?,
     )?;
+    let settings = FigureSettings {
+        scenario: s.name.clone(),
+        dynamics: d,
+        leg_length_m: l0,
+        gravity_m_s2: s.body.gravity_m_s2,
+        energy: m.energy,
+        k: m.k,
+        alpha_rad: m.alpha,
+        heights_m: heights,
+        speeds_m_s: speeds,
+        steps: a.steps,
+        basin_low: basin.low.map(|b| b.height),
+        basin_high: basin.high.map(|b| b.height),
+        start_apex_height: start.height,
+        start_apex_speed_m_s: start.speed * s.body.speed_scale(),
+    };
+    write(
+        &dir,
+        &figure_settings_name(d),
+        &json_bytes(&settings).map_err(CliError::runtime)?,
+    )?;
     if s.plots && !a.no_plots {
-        let fig = figure(&s, d, &m, &hs, &vs, &cells_out, &basin, a.steps);
+        let cats: Vec<usize> = cells_out
+            .iter()
+            .map(|c| category(c.outcome, c.failure))
+            .collect();
+        let fig = figure(&settings, &cats);
         plot::save_styled(
             &Figure::Heat(fig),
             &crate::commands::staged(&dir).join(format!("basin_{d}")),
@@ -320,10 +346,50 @@ fn table(cells: &[ChartCell], l0: f64, v_unit: f64) -> Table {
     t
 }
 
+/// What the chart's figure needs besides the CSV, written beside it as `basin_D_figure.json`
+/// ([`figure_settings_name`]) so that `hopsim plot basin_D.csv` redraws it.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct FigureSettings {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The stance dynamics.
+    pub dynamics: Dynamics,
+    /// Leg length in m.
+    pub leg_length_m: f64,
+    /// Gravity in m/s^2.
+    pub gravity_m_s2: f64,
+    /// System energy of the start apex (units of `m g l0`).
+    pub energy: f64,
+    /// Dimensionless stiffness.
+    #[serde(rename = "K")]
+    pub k: f64,
+    /// Angle of attack from the vertical, rad.
+    pub alpha_rad: f64,
+    /// The start heights.
+    pub heights_m: Axis,
+    /// The start speeds.
+    pub speeds_m_s: Axis,
+    /// Maps of each run.
+    pub steps: usize,
+    /// Ends of the exact basin on the start apex's energy level (dimensionless heights).
+    pub basin_low: Option<f64>,
+    /// See `basin_low`.
+    pub basin_high: Option<f64>,
+    /// The scenario's start apex height (dimensionless).
+    pub start_apex_height: f64,
+    /// The scenario's start apex speed in m/s.
+    pub start_apex_speed_m_s: f64,
+}
+
+/// The file name of the [`FigureSettings`] of dynamics `d`.
+pub(crate) fn figure_settings_name(d: Dynamics) -> String {
+    format!("basin_{d}_figure.json")
+}
+
 /// The category of a cell, ordered failures (in the order of [`Failure::ALL`]), survived,
 /// converged: `Failure::ALL.len() + 1` for converged.
-fn category(c: &ChartCell) -> usize {
-    match (c.outcome, c.failure) {
+pub(crate) fn category(outcome: StartOutcome, failure: Option<Failure>) -> usize {
+    match (outcome, failure) {
         (StartOutcome::Converged, _) => Failure::ALL.len() + 1,
         (StartOutcome::Survived, _) => Failure::ALL.len(),
         (StartOutcome::Failed, f) => f.map_or(0, |f| {
@@ -344,21 +410,12 @@ fn category_name(k: usize) -> String {
 
 /// The categorical heat map: outcome over start height and speed, with a legend of the
 /// outcomes that occur, the start apex's energy level and its exact basin.
-#[allow(clippy::too_many_arguments)]
-fn figure(
-    s: &Scenario,
-    d: Dynamics,
-    m: &MapSetting,
-    hs: &[f64],
-    vs: &[f64],
-    cells: &[ChartCell],
-    basin: &BasinOutput,
-    steps: usize,
-) -> HeatMap {
-    let (l0, g) = (s.body.leg_length_m, s.body.gravity_m_s2);
+pub(crate) fn figure(s: &FigureSettings, cats: &[usize]) -> HeatMap {
+    let (l0, g) = (s.leg_length_m, s.gravity_m_s2);
+    let (hs, vs) = (s.heights_m.values(), s.speeds_m_s.values());
+    let (d, steps) = (s.dynamics, s.steps);
     // The categories that occur, numbered 0, 1, ... in their order (so that their colours
     // lie far apart on the scale), listed converged first.
-    let cats: Vec<usize> = cells.iter().map(category).collect();
     let present: Vec<usize> = (0..Failure::ALL.len() + 2)
         .filter(|k| cats.contains(k))
         .collect();
@@ -378,17 +435,17 @@ fn figure(
         })
         .collect();
     // The start apex's energy level v = sqrt(2 g (e l0 - h)), and its basin on it.
-    let level = |h: f64| (2.0 * g * (m.energy * l0 - h)).max(0.0).sqrt();
+    let level = |h: f64| (2.0 * g * (s.energy * l0 - h)).max(0.0).sqrt();
     let (h0, h1) = (hs[0], hs[hs.len() - 1]);
     let line: Vec<(f64, f64)> = (0..=200)
         .map(|i| h0 + (h1 - h0) * i as f64 / 200.0)
-        .filter(|&h| h < m.energy * l0)
+        .filter(|&h| h < s.energy * l0)
         .map(|h| (h, level(h)))
         .collect();
     overlay
         .push(Series::dashed("energy level of the start apex", line).with_color((255, 255, 255)));
-    if let (Some(lo), Some(hi)) = (basin.low, basin.high) {
-        let (a, b) = (lo.height * l0, hi.height * l0);
+    if let (Some(lo), Some(hi)) = (s.basin_low, s.basin_high) {
+        let (a, b) = (lo * l0, hi * l0);
         let pts = (0..=100)
             .map(|i| a + (b - a) * i as f64 / 100.0)
             .map(|h| (h, level(h)))
@@ -397,11 +454,10 @@ fn figure(
         seg.width = 5;
         overlay.push(seg);
     }
-    let start = s.start_apex();
     overlay.push(
         Series::markers(
             "start apex",
-            vec![(start.height * l0, start.speed * s.body.speed_scale())],
+            vec![(s.start_apex_height * l0, s.start_apex_speed_m_s)],
             Marker::Cross,
         )
         .with_color((255, 0, 0)),
@@ -411,14 +467,14 @@ fn figure(
         title: format!("Runs from start apexes, {d} dynamics ({steps} steps)"),
         subtitle: format!(
             "{}, K = {:.2}, alpha = {:.1} deg from vertical",
-            s.name,
-            m.k,
-            m.alpha.to_degrees()
+            s.scenario,
+            s.k,
+            s.alpha_rad.to_degrees()
         ),
         x_label: "start apex height (m)".into(),
         y_label: "start apex speed (m/s)".into(),
-        x_values: hs.to_vec(),
-        y_values: vs.to_vec(),
+        x_values: hs,
+        y_values: vs,
         values: cats.iter().map(|&k| Some(code(k) as f64)).collect(),
         colorbar_label: "outcome code (see the legend)".into(),
         value_range: Some(range),

@@ -148,6 +148,29 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// What the bifurcation diagram needs besides the CSVs, written beside them as
+/// [`FIGURE_SETTINGS`] so that `hopsim plot continuation_D.csv` redraws it.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct FigureSettings {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The parameter followed.
+    pub param: Param,
+    /// First value of the parameter.
+    pub from: f64,
+    /// Last value of the parameter.
+    pub to: f64,
+    /// The scenario's start apex height (dimensionless).
+    pub start_apex_height: f64,
+    /// The leg length in m (the unit of the dimensionless heights).
+    pub leg_length_m: f64,
+    /// The dynamics drawn, in order (one `continuation_D.csv` each).
+    pub dynamics: Vec<Dynamics>,
+}
+
+/// The file name of the [`FigureSettings`] beside the continuation CSVs.
+pub(crate) const FIGURE_SETTINGS: &str = "continuation_figure.json";
+
 /// Evaluations of the apex map per seed of a continuation, about: its fixed-point search and its
 /// share of following the branches (measured: 880 to 1100 evaluations per dynamics over the
 /// shipped Seyfarth setting for every parameter, with 7 seeds).
@@ -258,8 +281,22 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
         };
         report.dynamics.insert(d.name(), x);
     }
+    let figure_settings = FigureSettings {
+        scenario: s.name.clone(),
+        param: a.param,
+        from: a.from,
+        to: a.to,
+        start_apex_height: start_height,
+        leg_length_m: l0,
+        dynamics: results.iter().map(|r| r.0).collect(),
+    };
+    write(
+        &dir,
+        FIGURE_SETTINGS,
+        &json_bytes(&figure_settings).map_err(CliError::runtime)?,
+    )?;
     if s.plots && !a.no_plots {
-        let fig = chart(&s, a, &results);
+        let fig = chart(&figure_settings, &results);
         plot::save_styled(
             &Figure::Lines(fig),
             &crate::commands::staged(&dir).join("continuation"),
@@ -333,8 +370,8 @@ fn summary(r: &Report) -> String {
 
 /// The bifurcation diagram: apex height of the fixed points against the parameter, stable
 /// stretches solid and unstable ones dashed, events marked, one colour per dynamics.
-fn chart(s: &Scenario, a: &ContinuationArgs, results: &[(Dynamics, Continuation)]) -> LineChart {
-    let l0 = s.body.leg_length_m;
+pub(crate) fn chart(s: &FigureSettings, results: &[(Dynamics, Continuation)]) -> LineChart {
+    let l0 = s.leg_length_m;
     let mut lines = Vec::new();
     let mut markers = Vec::new();
     for (d, c) in results {
@@ -401,24 +438,23 @@ fn chart(s: &Scenario, a: &ContinuationArgs, results: &[(Dynamics, Continuation)
         }
     }
     lines.extend(markers);
-    let start = s.start_apex();
     LineChart {
         square: false,
         min_y_half_span: None,
         title: "Fixed points of the apex map".into(),
         subtitle: format!(
             "{}, in {}; start apex height {:.2} m",
-            s.name,
-            a.param.label(),
-            start.height * l0
+            s.scenario,
+            s.param.label(),
+            s.start_apex_height * l0
         ),
-        x_label: a.param.label().into(),
+        x_label: s.param.label().into(),
         y_label: "apex height of the fixed point (m)".into(),
         x_scale: Scale::Linear,
         y_scale: Scale::Linear,
         series: lines,
         vlines: Vec::new(),
-        x_range: Some((a.from, a.to)),
+        x_range: Some((s.from, s.to)),
         y_range: None,
         equal_aspect: false,
     }

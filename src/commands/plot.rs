@@ -5,8 +5,11 @@
 //! gives `trajectory` and `forces`, `steps.csv` gives `apex` (the setting and start apex from
 //! `summary.json` beside it), `return_map.csv` gives `return_map` (with `cobweb.csv` and
 //! `return_map.json` beside it), `stability_D.csv` gives `stability_D` (the grid, criterion and
-//! setting from `stability_figure.json` beside it). The figures of `run`, `return-map` and
-//! `stability` come out exactly as the command draws them.
+//! setting from `stability_figure.json` beside it), any `continuation_D.csv` gives
+//! `continuation` (with `continuation_figure.json` and the other dynamics' CSVs beside it),
+//! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`). The figures of `run`,
+//! `return-map`, `stability`, `continuation` and `basin` come out exactly as the command
+//! draws them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -21,10 +24,11 @@ use std::path::{Path, PathBuf};
 
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv.
+    /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
+    /// continuation_D.csv, basin_D.csv.
     pub csv: PathBuf,
-    /// The figure to draw: trajectory, forces, apex, return-map or stability (default: from
-    /// the CSV's columns; trajectory.csv gives both trajectory and forces).
+    /// The figure to draw: trajectory, forces, apex, return-map, stability, continuation or
+    /// basin (default: from the CSV's columns; trajectory.csv gives both trajectory and forces).
     #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
@@ -41,7 +45,15 @@ pub struct PlotArgs {
 }
 
 /// The figure kinds `hopsim plot` draws.
-const KINDS: [&str; 5] = ["trajectory", "forces", "apex", "return-map", "stability"];
+const KINDS: [&str; 7] = [
+    "trajectory",
+    "forces",
+    "apex",
+    "return-map",
+    "stability",
+    "continuation",
+    "basin",
+];
 
 /// A CSV file read as text columns.
 struct Csv {
@@ -161,6 +173,16 @@ fn detect(c: &Csv) -> Option<&'static str> {
         "next_apex_height_m",
     ]) {
         Some("return-map")
+    } else if starts(&crate::commands::continuation::CONTINUATION_COLUMNS) {
+        Some("continuation")
+    } else if starts(&[
+        "apex_height_m",
+        "apex_speed_m_s",
+        "outcome",
+        "steps",
+        "failure",
+    ]) {
+        Some("basin")
     } else if c.has("in_stable_region") && c.has("alpha_rad") && c.has("K") {
         Some("stability")
     } else {
@@ -190,7 +212,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
         return Err(CliError::input(anyhow!(
-            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv)",
+            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv)",
             a.csv.display()
         )));
     }
@@ -199,7 +221,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
     let Some(found) = detected else {
         return Err(CliError::input(anyhow!(
             "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
-             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv)",
+             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv)",
             a.csv.display(),
             csv.header.join(", ")
         )));
@@ -338,6 +360,11 @@ fn figures(
             out.push(("apex".into(), apex_figure(&meta, &steps_of(c)?)));
         }
         "return-map" => out.push(("return_map".into(), return_map(c, dir, zoom)?)),
+        "continuation" => out.push(("continuation".into(), continuation(dir)?)),
+        "basin" => {
+            let d = dynamics_of(c, "basin_")?;
+            out.push((format!("basin_{d}"), basin(c, dir, d)?));
+        }
         _ => {
             let name = c
                 .path
@@ -423,6 +450,146 @@ fn return_map(c: &Csv, dir: &Path, zoom: Zoom) -> anyhow::Result<Figure> {
         });
     }
     Ok(Figure::Lines(chart(&meta, &curves, zoom)))
+}
+
+/// Reads the JSON file `name` beside the CSV, written by `command`.
+fn settings_of<T: serde::de::DeserializeOwned>(
+    dir: &Path,
+    name: &str,
+    command: &str,
+) -> anyhow::Result<T> {
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("the figure needs {} (written by {command})", path.display()))?;
+    serde_json::from_str(&text)
+        .with_context(|| format!("{}: not the settings of a {command} run", path.display()))
+}
+
+/// The dynamics `D` of a CSV named `PREFIXD.csv`.
+fn dynamics_of(c: &Csv, prefix: &str) -> anyhow::Result<Dynamics> {
+    let stem = c
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    stem.strip_prefix(prefix)
+        .unwrap_or(&stem)
+        .parse()
+        .map_err(|e| {
+            anyhow!(
+                "{}: expected a file named {prefix}D.csv with D a dynamics: {e}",
+                c.path.display()
+            )
+        })
+}
+
+/// The chart of `basin_D.csv` with `basin_D_figure.json` beside it.
+fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
+    use super::basin::{category, figure, figure_settings_name, FigureSettings};
+    use hopsim::apex::basin::StartOutcome;
+    use hopsim::model::Failure;
+    let s: FigureSettings = settings_of(dir, &figure_settings_name(d), "basin")?;
+    let outcome = c.text("outcome")?;
+    let failure = c.text("failure")?;
+    let cells = s.heights_m.count * s.speeds_m_s.count;
+    if c.rows.len() != cells {
+        return Err(anyhow!(
+            "{}: {} rows, but {} gives a grid of {} x {} start apexes",
+            c.path.display(),
+            c.rows.len(),
+            figure_settings_name(d),
+            s.heights_m.count,
+            s.speeds_m_s.count
+        ));
+    }
+    let cats = outcome
+        .iter()
+        .zip(&failure)
+        .enumerate()
+        .map(|(i, (o, f))| {
+            let row = |col: &str, e: String| {
+                anyhow!("{}: row {}, column '{col}': {e}", c.path.display(), i + 2)
+            };
+            let o: StartOutcome = o.parse().map_err(|e| row("outcome", format!("{e}")))?;
+            let f: Option<Failure> = match f.as_str() {
+                "" => None,
+                f => Some(f.parse().map_err(|e| row("failure", format!("{e}")))?),
+            };
+            Ok(category(o, f))
+        })
+        .collect::<anyhow::Result<Vec<usize>>>()?;
+    Ok(Figure::Heat(figure(&s, &cats)))
+}
+
+/// The bifurcation diagram from `continuation_figure.json` and the `continuation_D.csv` of
+/// every dynamics it lists.
+fn continuation(dir: &Path) -> anyhow::Result<Figure> {
+    use super::continuation::{FigureSettings, FIGURE_SETTINGS};
+    use hopsim::apex::continuation::{Branch, BranchPoint, Continuation, Event, EventKind};
+    let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "continuation")?;
+    let mut results = Vec::new();
+    for &d in &s.dynamics {
+        let c = Csv::read(&dir.join(format!("continuation_{d}.csv")))?;
+        let branch = c.num("branch")?;
+        let param = c.num("param")?;
+        let height = c.num("apex_height")?;
+        let slope = c.num("slope")?;
+        let stable = c.text("stable")?;
+        let event = c.text("event")?;
+        let mut branches: Vec<Branch> = Vec::new();
+        let mut events = Vec::new();
+        for i in 0..c.rows.len() {
+            let event = match event[i].as_str() {
+                "" => None,
+                e => Some(e.parse::<EventKind>().map_err(|err| {
+                    anyhow!("{}: row {}, column 'event': {err}", c.path.display(), i + 2)
+                })?),
+            };
+            let b = branch[i];
+            if !(b.is_finite() && b >= 0.0 && b.fract() == 0.0) {
+                return Err(anyhow!(
+                    "{}: row {}, column 'branch': expected a branch number, got '{}'",
+                    c.path.display(),
+                    i + 2,
+                    b
+                ));
+            }
+            let b = b as usize;
+            if b >= branches.len() {
+                branches.resize_with(b + 1, || Branch {
+                    points: Vec::new(),
+                    closed: false,
+                });
+            }
+            let p = BranchPoint {
+                param: param[i],
+                apex_height: height[i],
+                slope: slope[i],
+                stable: stable[i] == "true",
+                event,
+            };
+            if let Some(kind) = event {
+                events.push(Event {
+                    kind,
+                    param: p.param,
+                    apex_height: p.apex_height,
+                    slope: p.slope,
+                    branch: b,
+                });
+            }
+            branches[b].points.push(p);
+        }
+        results.push((
+            d,
+            Continuation {
+                param_range: (s.from, s.to),
+                branches,
+                events,
+                evaluations: 0,
+            },
+        ));
+    }
+    Ok(Figure::Lines(super::continuation::chart(&s, &results)))
 }
 
 /// The stability figure of `stability_D.csv` exactly as the command drew it, from the
