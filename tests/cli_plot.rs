@@ -480,3 +480,22 @@ fn basin_redraws_byte_for_byte() {
         );
     }
 }
+
+#[test]
+fn viability_redraws_byte_for_byte() {
+    assert_command_redraws(
+        &[
+            "viability",
+            &seyfarth(),
+            "--states",
+            "0.3:0.95:12",
+            "--alpha-deg",
+            "15:35:9",
+            "--quiet",
+        ],
+        "seyfarth2002",
+        &["viability.csv"],
+        "viability",
+        &[],
+    );
+}

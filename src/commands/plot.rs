@@ -7,9 +7,10 @@
 //! `return_map.json` beside it), `stability_D.csv` gives `stability_D` (the grid, criterion and
 //! setting from `stability_figure.json` beside it), any `continuation_D.csv` gives
 //! `continuation` (with `continuation_figure.json` and the other dynamics' CSVs beside it),
-//! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`). The figures of `run`,
-//! `return-map`, `stability`, `continuation` and `basin` come out exactly as the command
-//! draws them.
+//! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`), `viability.csv` gives
+//! `viability` (with `viability_figure.json`). The figures of `run`, `return-map`,
+//! `stability`, `continuation`, `basin` and `viability` come out exactly as the command draws
+//! them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -25,10 +26,10 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
-    /// continuation_D.csv, basin_D.csv.
+    /// continuation_D.csv, basin_D.csv, viability.csv.
     pub csv: PathBuf,
-    /// The figure to draw: trajectory, forces, apex, return-map, stability, continuation or
-    /// basin (default: from the CSV's columns; trajectory.csv gives both trajectory and forces).
+    /// The figure to draw: trajectory, forces, apex, return-map, stability, continuation,
+    /// basin or viability (default: from the CSV's columns; trajectory.csv gives both trajectory and forces).
     #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
@@ -45,7 +46,7 @@ pub struct PlotArgs {
 }
 
 /// The figure kinds `hopsim plot` draws.
-const KINDS: [&str; 7] = [
+const KINDS: [&str; 8] = [
     "trajectory",
     "forces",
     "apex",
@@ -53,6 +54,7 @@ const KINDS: [&str; 7] = [
     "stability",
     "continuation",
     "basin",
+    "viability",
 ];
 
 /// A CSV file read as text columns.
@@ -183,6 +185,8 @@ fn detect(c: &Csv) -> Option<&'static str> {
         "failure",
     ]) {
         Some("basin")
+    } else if starts(&["s", "alpha_deg", "failed", "next_s", "viable"]) {
+        Some("viability")
     } else if c.has("in_stable_region") && c.has("alpha_rad") && c.has("K") {
         Some("stability")
     } else {
@@ -212,7 +216,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
         return Err(CliError::input(anyhow!(
-            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv)",
+            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv)",
             a.csv.display()
         )));
     }
@@ -221,7 +225,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
     let Some(found) = detected else {
         return Err(CliError::input(anyhow!(
             "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
-             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv)",
+             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv)",
             a.csv.display(),
             csv.header.join(", ")
         )));
@@ -361,6 +365,7 @@ fn figures(
         }
         "return-map" => out.push(("return_map".into(), return_map(c, dir, zoom)?)),
         "continuation" => out.push(("continuation".into(), continuation(dir)?)),
+        "viability" => out.push(("viability".into(), viability(c, dir)?)),
         "basin" => {
             let d = dynamics_of(c, "basin_")?;
             out.push((format!("basin_{d}"), basin(c, dir, d)?));
@@ -519,6 +524,24 @@ fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
         })
         .collect::<anyhow::Result<Vec<usize>>>()?;
     Ok(Figure::Heat(figure(&s, &cats)))
+}
+
+/// The state-action space of `viability.csv` with `viability_figure.json` beside it.
+fn viability(c: &Csv, dir: &Path) -> anyhow::Result<Figure> {
+    use super::viability::{figure, FigureSettings, FIGURE_SETTINGS};
+    let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "viability")?;
+    let pairs = s.s.len() * s.alpha_deg.len();
+    if c.rows.len() != pairs || s.failures.len() != pairs || s.measure.len() != s.s.len() {
+        return Err(anyhow!(
+            "{}: {} rows, but {FIGURE_SETTINGS} gives a grid of {} states x {} angles",
+            c.path.display(),
+            c.rows.len(),
+            s.s.len(),
+            s.alpha_deg.len()
+        ));
+    }
+    let viable: Vec<bool> = c.text("viable")?.iter().map(|v| v == "true").collect();
+    Ok(Figure::Heat(figure(&s, &viable)))
 }
 
 /// The bifurcation diagram from `continuation_figure.json` and the `continuation_D.csv` of

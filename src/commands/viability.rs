@@ -13,6 +13,7 @@ use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, heat_color, Figure, HeatMap, Marker, Series};
 use hopsim::scenario::{parse_range, Range, Scenario, ViabilitySpec};
 use hopsim::setting::{self, MapSetting};
+use hopsim::stance::Dynamics;
 use hopsim::table::Table;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -171,8 +172,29 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
         "viability.csv",
         &csv_table(&table(&v, &alpha_deg)).map_err(CliError::runtime)?,
     )?;
+    let settings = FigureSettings {
+        scenario: s.name.clone(),
+        dynamics: d,
+        k: m.k,
+        energy: m.energy,
+        failure_set: v.failure_set,
+        s: v.grid.s.clone(),
+        alpha_deg: alpha_deg.clone(),
+        measure: v.kernel.measure.clone(),
+        start_s,
+        failures: v
+            .transitions
+            .iter()
+            .map(|t| t.failure.map(|f| f.name().to_string()))
+            .collect(),
+    };
+    write(
+        &dir,
+        FIGURE_SETTINGS,
+        &json_bytes(&settings).map_err(CliError::runtime)?,
+    )?;
     if s.plots && !a.no_plots {
-        let fig = figure(&s, &m, &v, &alpha_deg, start_s);
+        let fig = figure(&settings, &v.kernel.viable_pairs);
         plot::save_styled(
             &Figure::Heat(fig),
             &crate::commands::staged(&dir).join("viability"),
@@ -252,21 +274,50 @@ fn table(v: &Viability, alpha_deg: &[f64]) -> Table {
     t
 }
 
+/// What the figure needs besides `viability.csv`, written beside it as [`FIGURE_SETTINGS`] so
+/// that `hopsim plot viability.csv` redraws it.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct FigureSettings {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The stance dynamics.
+    pub dynamics: Dynamics,
+    /// Dimensionless stiffness.
+    #[serde(rename = "K")]
+    pub k: f64,
+    /// The energy (units of `m g l0`).
+    pub energy: f64,
+    /// The failure set.
+    pub failure_set: FailureSet,
+    /// The normalised apex heights of the grid.
+    pub s: Vec<f64>,
+    /// The angles of the grid, deg from the vertical.
+    pub alpha_deg: Vec<f64>,
+    /// The measure (viable fraction of the angles) of each state.
+    pub measure: Vec<f64>,
+    /// The start state.
+    pub start_s: f64,
+    /// The failure of each pair by name, state-major as in the CSV (`null` where the step
+    /// succeeds).
+    pub failures: Vec<Option<String>>,
+}
+
+/// The file name of the [`FigureSettings`] beside `viability.csv`.
+pub(crate) const FIGURE_SETTINGS: &str = "viability_figure.json";
+
 /// The state-action space: each pair coloured by its category (failed, by failure; survives a
-/// step but leaves the viable set; viable), with the measure of each state and the start state.
-fn figure(s: &Scenario, m: &MapSetting, v: &Viability, alpha_deg: &[f64], start_s: f64) -> HeatMap {
+/// step but leaves the viable set; viable), with the measure of each state and the start state;
+/// `viable` per pair, state-major.
+pub(crate) fn figure(f: &FigureSettings, viable: &[bool]) -> HeatMap {
+    let alpha_deg = &f.alpha_deg;
     // Categories: the failures that occur (sorted by name), then not viable, then viable.
-    let mut names: Vec<&'static str> = v
-        .transitions
-        .iter()
-        .filter_map(|t| t.failure.map(|f| f.name()))
-        .collect();
+    let mut names: Vec<&str> = f.failures.iter().filter_map(|t| t.as_deref()).collect();
     names.sort_unstable();
     names.dedup();
     let category = |i: usize| -> usize {
-        match v.transitions[i].failure {
-            Some(f) => names.iter().position(|n| *n == f.name()).unwrap_or(0),
-            None if v.kernel.viable_pairs[i] => names.len() + 1,
+        match f.failures[i].as_deref() {
+            Some(x) => names.iter().position(|n| *n == x).unwrap_or(0),
+            None if viable[i] => names.len() + 1,
             None => names.len(),
         }
     };
@@ -290,13 +341,12 @@ fn figure(s: &Scenario, m: &MapSetting, v: &Viability, alpha_deg: &[f64], start_
         .collect();
     let (a0, a1) = (alpha_deg[0], alpha_deg[alpha_deg.len() - 1]);
     let span = if a1 > a0 { a1 - a0 } else { 1.0 };
-    let measure: Vec<(f64, f64)> = v
-        .grid
-        .s
-        .iter()
-        .zip(&v.kernel.measure)
-        .map(|(&x, &q)| (x, a0 + q * span))
-        .collect();
+    let start_s = f.start_s;
+    let measure: Vec<(f64, f64)> =
+        f.s.iter()
+            .zip(&f.measure)
+            .map(|(&x, &q)| (x, a0 + q * span))
+            .collect();
     overlay.push(
         Series::line(
             "measure per state (viable fraction: 0 at the bottom, 1 at the top)",
@@ -313,18 +363,18 @@ fn figure(s: &Scenario, m: &MapSetting, v: &Viability, alpha_deg: &[f64], start_
     );
     HeatMap {
         missing_label: String::new(),
-        title: format!("Viable set, {} failure set", v.failure_set),
+        title: format!("Viable set, {} failure set", f.failure_set),
         subtitle: format!(
             "{}, {} dynamics, K = {:.2}, energy e = {:.4} (m g l0)",
-            s.name, m.dynamics, m.k, m.energy
+            f.scenario, f.dynamics, f.k, f.energy
         ),
         x_label: "normalised apex height s = y / e".into(),
         y_label: "angle of attack (deg, from vertical)".into(),
-        x_values: v.grid.s.clone(),
+        x_values: f.s.clone(),
         y_values: alpha_deg.to_vec(),
         // values[iy * nx + ix]: rows by angle, columns by state.
         values: (0..alpha_deg.len())
-            .flat_map(|j| (0..v.grid.s.len()).map(move |i| (i, j)))
+            .flat_map(|j| (0..f.s.len()).map(move |i| (i, j)))
             .map(|(i, j)| Some(category(i * alpha_deg.len() + j) as f64))
             .collect(),
         colorbar_label: "category (see the legend)".into(),
