@@ -393,8 +393,8 @@ fn every_figure_plot_redraws_comes_out_byte_for_byte_as_the_command_drew_it() {
 }
 
 /// Runs `args` (a command writing into `out/NAME`) with the default and a restyled set of
-/// figure options, and checks that `plot` redraws the figure `fig` from each of `csvs` byte for
-/// byte with the same options.
+/// figure options, and checks that `plot` redraws the figure `fig` (each CSV's own figure where
+/// `fig` is empty) from each of `csvs` byte for byte with the same options.
 fn assert_command_redraws(args: &[&str], name: &str, csvs: &[&str], fig: &str, kind: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
@@ -411,7 +411,10 @@ fn assert_command_redraws(args: &[&str], name: &str, csvs: &[&str], fig: &str, k
         for csv in csvs {
             let mut a: Vec<&str> = kind.to_vec();
             a.extend(opts);
-            assert_redraw_equals(&d.join(csv), &d.join(fig), &redraw, &a);
+            // `fig`, or the CSV's own name where `fig` is empty
+            let own = csv.trim_end_matches(".csv");
+            let f = if fig.is_empty() { own } else { fig };
+            assert_redraw_equals(&d.join(csv), &d.join(f), &redraw, &a);
         }
     }
 }
@@ -496,6 +499,29 @@ fn viability_redraws_byte_for_byte() {
         "seyfarth2002",
         &["viability.csv"],
         "viability",
+        &[],
+    );
+}
+
+#[test]
+fn validity_redraws_byte_for_byte() {
+    assert_command_redraws(
+        &[
+            "validity",
+            &seyfarth(),
+            "--k-kn",
+            "10:40:5",
+            "--alpha0-deg",
+            "62:74:4",
+            "--quiet",
+        ],
+        "seyfarth2002",
+        &[
+            "validity_approximate.csv",
+            "validity_geyer.csv",
+            "validity_asymptotic.csv",
+        ],
+        "",
         &[],
     );
 }

@@ -8,9 +8,9 @@
 //! setting from `stability_figure.json` beside it), any `continuation_D.csv` gives
 //! `continuation` (with `continuation_figure.json` and the other dynamics' CSVs beside it),
 //! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`), `viability.csv` gives
-//! `viability` (with `viability_figure.json`). The figures of `run`, `return-map`,
-//! `stability`, `continuation`, `basin` and `viability` come out exactly as the command draws
-//! them.
+//! `viability` (with `viability_figure.json`), `validity_D.csv` gives `validity_D` (with
+//! `validity_figure.json`). The figures of `run`, `return-map`, `stability`, `continuation`,
+//! `basin`, `viability` and `validity` come out exactly as the command draws them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -26,10 +26,11 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
-    /// continuation_D.csv, basin_D.csv, viability.csv.
+    /// continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv.
     pub csv: PathBuf,
     /// The figure to draw: trajectory, forces, apex, return-map, stability, continuation,
-    /// basin or viability (default: from the CSV's columns; trajectory.csv gives both trajectory and forces).
+    /// basin, viability or validity (default: from the CSV's columns; trajectory.csv gives
+    /// both trajectory and forces).
     #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
@@ -46,7 +47,7 @@ pub struct PlotArgs {
 }
 
 /// The figure kinds `hopsim plot` draws.
-const KINDS: [&str; 8] = [
+const KINDS: [&str; 9] = [
     "trajectory",
     "forces",
     "apex",
@@ -55,6 +56,7 @@ const KINDS: [&str; 8] = [
     "continuation",
     "basin",
     "viability",
+    "validity",
 ];
 
 /// A CSV file read as text columns.
@@ -187,6 +189,8 @@ fn detect(c: &Csv) -> Option<&'static str> {
         Some("basin")
     } else if starts(&["s", "alpha_deg", "failed", "next_s", "viable"]) {
         Some("viability")
+    } else if c.has("max_rel_err_map") && c.has("fixed_point_err_m") && c.has("alpha_rad") {
+        Some("validity")
     } else if c.has("in_stable_region") && c.has("alpha_rad") && c.has("K") {
         Some("stability")
     } else {
@@ -216,7 +220,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
         return Err(CliError::input(anyhow!(
-            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv)",
+            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv)",
             a.csv.display()
         )));
     }
@@ -225,7 +229,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
     let Some(found) = detected else {
         return Err(CliError::input(anyhow!(
             "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
-             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv)",
+             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv)",
             a.csv.display(),
             csv.header.join(", ")
         )));
@@ -365,6 +369,10 @@ fn figures(
         }
         "return-map" => out.push(("return_map".into(), return_map(c, dir, zoom)?)),
         "continuation" => out.push(("continuation".into(), continuation(dir)?)),
+        "validity" => {
+            let d = dynamics_of(c, "validity_")?;
+            out.push((format!("validity_{d}"), validity(c, dir, d)?));
+        }
         "viability" => out.push(("viability".into(), viability(c, dir)?)),
         "basin" => {
             let d = dynamics_of(c, "basin_")?;
@@ -524,6 +532,34 @@ fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
         })
         .collect::<anyhow::Result<Vec<usize>>>()?;
     Ok(Figure::Heat(figure(&s, &cats)))
+}
+
+/// The heat maps of `validity_D.csv` with `validity_figure.json` beside it.
+fn validity(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
+    use super::validity::{heat_maps, Cells, FigureSettings, FIGURE_SETTINGS};
+    let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "validity")?;
+    let axes = hopsim::setting::Axes::new(&s.grid, &s.scenario.body);
+    let cells = axes.k_axis.len() * axes.a_axis.len();
+    if c.rows.len() != cells {
+        return Err(anyhow!(
+            "{}: {} rows, but {FIGURE_SETTINGS} gives a grid of {} x {} cells",
+            c.path.display(),
+            c.rows.len(),
+            axes.k_axis.len(),
+            axes.a_axis.len()
+        ));
+    }
+    let truth = |name: &str| -> anyhow::Result<Vec<bool>> {
+        Ok(c.text(name)?.iter().map(|v| v == "true").collect())
+    };
+    let r = Cells {
+        numerical: truth("numerical_stable")?,
+        model: truth("in_stable_region")?,
+        max_rel_err_map: c.opt("max_rel_err_map")?,
+        fixed_point_err_m: c.opt("fixed_point_err_m")?,
+        slope_err: c.opt("slope_err")?,
+    };
+    Ok(Figure::Heats(heat_maps(&s.scenario, &axes, d, &r)))
 }
 
 /// The state-action space of `viability.csv` with `viability_figure.json` beside it.

@@ -128,6 +128,18 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
         results.push((d, measure, r));
     }
 
+    let settings = FigureSettings {
+        scenario: Scenario {
+            source: PathBuf::new(),
+            ..s.clone()
+        },
+        grid,
+    };
+    write(
+        &dir,
+        FIGURE_SETTINGS,
+        &json_bytes(&settings).map_err(CliError::runtime)?,
+    )?;
     let plots = s.plots && !a.no_plots;
     for (d, measure, r) in &results {
         write(
@@ -136,7 +148,23 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
             &csv_table(&axes.sweep_table(r, measure, &s.body)).map_err(CliError::runtime)?,
         )?;
         if plots {
-            let fig = heat_maps(&s, &axes, *d, r);
+            let l0 = s.body.leg_length_m;
+            let cells = Cells {
+                numerical: r
+                    .cells
+                    .iter()
+                    .map(|c| c.output.numerical.is_some())
+                    .collect(),
+                model: r.cells.iter().map(|c| c.output.model.is_some()).collect(),
+                max_rel_err_map: r.cells.iter().map(|c| c.output.map.max_rel_err).collect(),
+                fixed_point_err_m: r
+                    .cells
+                    .iter()
+                    .map(|c| c.output.fixed_point_err().map(|e| e * l0))
+                    .collect(),
+                slope_err: r.cells.iter().map(|c| c.output.slope_err()).collect(),
+            };
+            let fig = heat_maps(&s, &axes, *d, &cells);
             plot::save_styled(
                 &Figure::Heats(fig),
                 &crate::commands::staged(&dir).join(format!("validity_{d}")),
@@ -317,24 +345,46 @@ fn paper_lines(s: &Scenario, axes: &Axes, start: Apex) -> Vec<Series> {
     lines
 }
 
+/// What the figures need besides the CSVs, written beside them as [`FIGURE_SETTINGS`] so that
+/// `hopsim plot validity_D.csv` redraws them.
+#[derive(Debug, Clone, Serialize, serde::Deserialize)]
+pub(crate) struct FigureSettings {
+    /// The scenario (with its `--set` overrides; without its file's path).
+    pub scenario: Scenario,
+    /// The grid.
+    pub grid: StabilityGrid,
+}
+
+/// The file name of the [`FigureSettings`] beside the validity CSVs.
+pub(crate) const FIGURE_SETTINGS: &str = "validity_figure.json";
+
+/// What the figures of one dynamics draw, per cell in the order of the CSV's rows.
+pub(crate) struct Cells {
+    /// The numerical map has a stable fixed point.
+    pub numerical: Vec<bool>,
+    /// The model's map has one.
+    pub model: Vec<bool>,
+    /// `max_rel_err_map`.
+    pub max_rel_err_map: Vec<Option<f64>>,
+    /// `fixed_point_err_m`.
+    pub fixed_point_err_m: Vec<Option<f64>>,
+    /// `slope_err`.
+    pub slope_err: Vec<Option<f64>>,
+}
+
 /// The errors of one dynamics' map as heat maps (log10), with the numerical and the model's
 /// stable regions outlined and the paper's conditions drawn.
-fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
-    let numerical: Vec<bool> = r
-        .cells
-        .iter()
-        .map(|c| c.output.numerical.is_some())
-        .collect();
-    let model: Vec<bool> = r.cells.iter().map(|c| c.output.model.is_some()).collect();
+pub(crate) fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Cells) -> Heatmaps {
+    let (numerical, model) = (&r.numerical, &r.model);
     let mut overlay = Series::outline_with_halo(
         "numerical stable region",
-        &mask_outline(&axes.k_axis, &axes.a_axis, &numerical),
+        &mask_outline(&axes.k_axis, &axes.a_axis, numerical),
     )
     .to_vec();
     overlay.extend([{
         let mut o = Series::segments(
             format!("{d} stable region"),
-            &mask_outline(&axes.k_axis, &axes.a_axis, &model),
+            &mask_outline(&axes.k_axis, &axes.a_axis, model),
         )
         .with_color(dynamics_color(d));
         o.width = 2;
@@ -349,14 +399,10 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
         overlay,
         ..Default::default()
     };
-    let log = |f: &dyn Fn(&ValidityOutput) -> Option<f64>| -> Vec<Option<f64>> {
-        r.cells
-            .iter()
-            .map(|c| f(&c.output).map(|v| v.abs().log10()))
-            .collect()
+    let log = |v: &[Option<f64>]| -> Vec<Option<f64>> {
+        v.iter().map(|v| v.map(|v| v.abs().log10())).collect()
     };
-    let l0 = s.body.leg_length_m;
-    let both = r.cells.iter().any(|c| c.output.fixed_point_err().is_some());
+    let both = r.fixed_point_err_m.iter().any(|e| e.is_some());
     let fp_title = |what: &str| {
         if both {
             format!("stable fixed point: {what} error")
@@ -367,21 +413,21 @@ fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Swept) -> Heatmaps {
     let maps = vec![
         HeatMap {
             title: "largest relative error of P_e over the admissible range".into(),
-            values: log(&|o| o.map.max_rel_err),
+            values: log(&r.max_rel_err_map),
             colorbar_label: "log10 max |P~(y) - P(y)| / P(y)".into(),
             missing_label: "P_e not comparable (undefined for one)".into(),
             ..base.clone()
         },
         HeatMap {
             title: fp_title("height"),
-            values: log(&|o| o.fixed_point_err().map(|e| e * l0)),
+            values: log(&r.fixed_point_err_m),
             colorbar_label: "log10 |y~* - y*| (m)".into(),
             missing_label: "no stable fixed point for one or both".into(),
             ..base.clone()
         },
         HeatMap {
             title: fp_title("slope"),
-            values: log(&|o| o.slope_err()),
+            values: log(&r.slope_err),
             colorbar_label: "log10 |P~'(y~*) - P'(y*)|".into(),
             missing_label: "no stable fixed point for one or both".into(),
             ..base
