@@ -525,3 +525,24 @@ fn validity_redraws_byte_for_byte() {
         &[],
     );
 }
+
+#[test]
+fn stability_compare_redraws_byte_for_byte_from_any_of_the_stability_csvs() {
+    assert_command_redraws(
+        &[
+            "stability",
+            &seyfarth(),
+            "--dynamics",
+            "all",
+            "--k-kn",
+            "10:40:4",
+            "--alpha0-deg",
+            "62:74:4",
+            "--quiet",
+        ],
+        "seyfarth2002",
+        &["stability_numerical.csv", "stability_geyer.csv"],
+        "stability_compare",
+        &["--kind", "stability-compare"],
+    );
+}

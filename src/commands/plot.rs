@@ -9,8 +9,10 @@
 //! `continuation` (with `continuation_figure.json` and the other dynamics' CSVs beside it),
 //! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`), `viability.csv` gives
 //! `viability` (with `viability_figure.json`), `validity_D.csv` gives `validity_D` (with
-//! `validity_figure.json`). The figures of `run`, `return-map`, `stability`, `continuation`,
-//! `basin`, `viability` and `validity` come out exactly as the command draws them.
+//! `validity_figure.json`); `--kind stability-compare` draws `stability_compare` from the
+//! `stability_D.csv` of every dynamics in the folder. The figures of `run`, `return-map`,
+//! `stability`, `continuation`, `basin`, `viability` and `validity` come out exactly as the
+//! command draws them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -28,9 +30,10 @@ pub struct PlotArgs {
     /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
     /// continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv.
     pub csv: PathBuf,
-    /// The figure to draw: trajectory, forces, apex, return-map, stability, continuation,
-    /// basin, viability or validity (default: from the CSV's columns; trajectory.csv gives
-    /// both trajectory and forces).
+    /// The figure to draw: trajectory, forces, apex, return-map, stability,
+    /// stability-compare (from every stability_D.csv in the folder), continuation, basin,
+    /// viability or validity (default: from the CSV's columns; trajectory.csv gives both
+    /// trajectory and forces).
     #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
@@ -47,7 +50,7 @@ pub struct PlotArgs {
 }
 
 /// The figure kinds `hopsim plot` draws.
-const KINDS: [&str; 9] = [
+const KINDS: [&str; 10] = [
     "trajectory",
     "forces",
     "apex",
@@ -57,6 +60,7 @@ const KINDS: [&str; 9] = [
     "basin",
     "viability",
     "validity",
+    "stability-compare",
 ];
 
 /// A CSV file read as text columns.
@@ -240,6 +244,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         Some(k) => {
             let fits = match k {
                 "trajectory" | "forces" => found == "trajectory",
+                "stability-compare" => found == "stability",
                 other => other == found,
             };
             if !fits {
@@ -368,6 +373,7 @@ fn figures(
             out.push(("apex".into(), apex_figure(&meta, &steps_of(c)?)));
         }
         "return-map" => out.push(("return_map".into(), return_map(c, dir, zoom)?)),
+        "stability-compare" => out.push(("stability_compare".into(), stability_compare(dir)?)),
         "continuation" => out.push(("continuation".into(), continuation(dir)?)),
         "validity" => {
             let d = dynamics_of(c, "validity_")?;
@@ -532,6 +538,42 @@ fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
         })
         .collect::<anyhow::Result<Vec<usize>>>()?;
     Ok(Figure::Heat(figure(&s, &cats)))
+}
+
+/// The comparison of the stable regions from the `stability_D.csv` of every dynamics in the
+/// folder (in the order of [`Dynamics::ALL`], as `stability --dynamics all` draws it) with
+/// `stability_figure.json` beside them.
+fn stability_compare(dir: &Path) -> anyhow::Result<Figure> {
+    let settings = dir.join(super::stability::FIGURE_SETTINGS);
+    let text = std::fs::read_to_string(&settings).with_context(|| {
+        format!(
+            "the comparison needs {} (written by stability)",
+            settings.display()
+        )
+    })?;
+    let s: super::stability::FigureSettings = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not the settings of a stability run",
+            settings.display()
+        )
+    })?;
+    let mut tables = Vec::new();
+    for &d in Dynamics::ALL {
+        let path = dir.join(format!("stability_{d}.csv"));
+        if path.is_file() {
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            tables.push((d, bytes));
+        }
+    }
+    if tables.len() < 2 {
+        return Err(anyhow!(
+            "the comparison needs the stability CSVs of two or more dynamics in {}, found {}",
+            dir.display(),
+            tables.len()
+        ));
+    }
+    Ok(Figure::Lines(s.compare_figure(&tables)?))
 }
 
 /// The heat maps of `validity_D.csv` with `validity_figure.json` beside it.

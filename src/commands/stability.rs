@@ -637,6 +637,32 @@ impl FigureSettings {
         }
         Ok(heat_maps(&self.scenario, &axes, d, &cols, &measure))
     }
+
+    /// The comparison of the stable regions of the dynamics of `tables` (each with its CSV's
+    /// bytes, in the command's order), as the command draws it.
+    pub(crate) fn compare_figure(
+        &self,
+        tables: &[(Dynamics, Vec<u8>)],
+    ) -> anyhow::Result<LineChart> {
+        let Some((first, _)) = tables.first() else {
+            return Err(anyhow!("no stability CSV to compare"));
+        };
+        let (axes, _) = self.axes_and_measure(*first).map_err(|e| anyhow!("{e}"))?;
+        let mut columns = Vec::new();
+        for (d, bytes) in tables {
+            let cols = Columns::parse(bytes)?;
+            if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
+                return Err(anyhow!(
+                    "stability_{d}.csv: {} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
+                    cols.rows.len(),
+                    axes.k_axis.len(),
+                    axes.a_axis.len()
+                ));
+            }
+            columns.push((*d, cols));
+        }
+        Ok(compare(&self.scenario, &axes, &columns))
+    }
 }
 
 /// `--shard I/N`: sweeps the shard's cells and writes its parts and manifest.
