@@ -442,20 +442,61 @@ pub fn csv_table(t: &Table) -> Result<Vec<u8>, ExportError> {
     b.finish()
 }
 
-/// CSV bytes of a table built chunk by chunk: the header, then the rows of each pushed chunk
-/// in order; the same bytes as [`csv_table`] of the whole table, without holding its rows.
-pub struct CsvBuilder {
-    w: csv::Writer<Vec<u8>>,
+/// Checks that `chunk` has the columns `columns` and rows as long; `before` rows came first
+/// (for the row numbers of the error).
+pub(crate) fn check_chunk(
+    columns: &[std::borrow::Cow<'static, str>],
+    chunk: &Table,
+    before: usize,
+) -> Result<(), ExportError> {
+    if chunk.columns != columns {
+        return Err(ExportError::CsvShape {
+            row: before + 1,
+            got: chunk.columns.len(),
+            expected: columns.len(),
+        });
+    }
+    match chunk
+        .rows
+        .iter()
+        .enumerate()
+        .find(|(_, r)| r.len() != columns.len())
+    {
+        Some((i, r)) => Err(ExportError::CsvShape {
+            row: before + i + 1,
+            got: r.len(),
+            expected: columns.len(),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A CSV table written as it is built, into any writer through a buffer: the header, then
+/// rows one at a time or a chunk at a time; the same bytes as [`csv_table`] of the whole
+/// table, without holding its rows. Into a `Vec<u8>` (the default) it builds the bytes.
+pub struct CsvBuilder<W: Write = Vec<u8>> {
+    w: csv::Writer<W>,
     columns: Vec<std::borrow::Cow<'static, str>>,
     rows: usize,
 }
 
 impl CsvBuilder {
-    /// A builder whose header is `columns`.
+    /// A builder of CSV bytes whose header is `columns`.
     pub fn new(columns: &[std::borrow::Cow<'static, str>]) -> Result<Self, ExportError> {
+        Self::into_writer(Vec::new(), columns)
+    }
+}
+
+impl<W: Write> CsvBuilder<W> {
+    /// A builder writing into `out`, whose header is `columns`.
+    pub fn into_writer(
+        out: W,
+        columns: &[std::borrow::Cow<'static, str>],
+    ) -> Result<Self, ExportError> {
         let mut w = csv::WriterBuilder::new()
             .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(Vec::new());
+            .buffer_capacity(1 << 16)
+            .from_writer(out);
         w.write_record(columns.iter().map(|c| c.as_bytes()))?;
         Ok(Self {
             w,
@@ -464,39 +505,39 @@ impl CsvBuilder {
         })
     }
 
-    /// Appends the rows of `chunk`, whose columns must be the header's.
-    pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
-        if chunk.columns != self.columns {
+    /// Appends one row, which must have one value per column.
+    pub fn write_row(&mut self, row: &[Value]) -> Result<(), ExportError> {
+        if row.len() != self.columns.len() {
             return Err(ExportError::CsvShape {
                 row: self.rows + 1,
-                got: chunk.columns.len(),
+                got: row.len(),
                 expected: self.columns.len(),
             });
         }
-        if let Some((i, r)) = chunk
-            .rows
-            .iter()
-            .enumerate()
-            .find(|(_, r)| r.len() != self.columns.len())
-        {
-            return Err(ExportError::CsvShape {
-                row: self.rows + i + 1,
-                got: r.len(),
-                expected: self.columns.len(),
-            });
+        for v in row {
+            self.w.write_field(v.to_field().as_bytes())?;
         }
-        for r in &chunk.rows {
-            for v in r {
-                self.w.write_field(v.to_field().as_bytes())?;
-            }
-            self.w.write_record(None::<&[u8]>)?;
-        }
-        self.rows += chunk.rows.len();
+        self.w.write_record(None::<&[u8]>)?;
+        self.rows += 1;
         Ok(())
     }
 
-    /// The CSV bytes.
-    pub fn finish(self) -> Result<Vec<u8>, ExportError> {
+    /// Appends the rows of `chunk`, whose columns must be the header's.
+    pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
+        check_chunk(&self.columns, chunk, self.rows)?;
+        for r in &chunk.rows {
+            self.write_row(r)?;
+        }
+        Ok(())
+    }
+
+    /// The number of rows written.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Flushes the buffer and returns the writer (the CSV bytes, for the default writer).
+    pub fn finish(self) -> Result<W, ExportError> {
         self.w
             .into_inner()
             .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
@@ -511,57 +552,29 @@ pub fn csv_records<T: Serialize + Default>(rows: &[T]) -> Result<Vec<u8>, Export
 /// CSV rows of records written as they come, in the format of [`csv_records`] (the same rows
 /// give the same bytes), through a buffer into any writer, so that a long table need not be
 /// held in memory. [`CsvRecordWriter::finish`] flushes the buffer.
-pub struct CsvRecordWriter<W: Write> {
-    w: csv::Writer<W>,
-    columns: usize,
-    rows: usize,
-}
+pub struct CsvRecordWriter<W: Write>(CsvBuilder<W>);
 
 impl<W: Write> CsvRecordWriter<W> {
     /// Writes the header of the record type `T` (its field names, as [`Table::from_records`]
     /// names the columns) to `out`.
     pub fn new<T: Serialize + Default>(out: W) -> Result<Self, ExportError> {
         let columns = crate::table::record_columns(&T::default())?;
-        let mut w = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .buffer_capacity(1 << 16)
-            .from_writer(out);
-        w.write_record(columns.iter().map(|c| c.as_bytes()))?;
-        Ok(CsvRecordWriter {
-            w,
-            columns: columns.len(),
-            rows: 0,
-        })
+        Ok(CsvRecordWriter(CsvBuilder::into_writer(out, &columns)?))
     }
 
     /// Writes one record as the next row.
     pub fn write<T: Serialize>(&mut self, row: &T) -> Result<(), ExportError> {
-        let values = crate::table::record_values(row)?;
-        self.rows += 1;
-        if values.len() != self.columns {
-            return Err(ExportError::CsvShape {
-                row: self.rows,
-                got: values.len(),
-                expected: self.columns,
-            });
-        }
-        for v in &values {
-            self.w.write_field(v.to_field().as_bytes())?;
-        }
-        self.w.write_record(None::<&[u8]>)?;
-        Ok(())
+        self.0.write_row(&crate::table::record_values(row)?)
     }
 
     /// The number of rows written.
     pub fn rows(&self) -> usize {
-        self.rows
+        self.0.rows()
     }
 
     /// Flushes the buffer and returns the writer.
     pub fn finish(self) -> Result<W, ExportError> {
-        self.w
-            .into_inner()
-            .map_err(|e| ExportError::Csv(csv::Error::from(e.into_error())))
+        self.0.finish()
     }
 }
 
@@ -737,25 +750,7 @@ pub mod parquet {
 
         /// Appends the rows of `chunk`, whose columns must be the store's.
         pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
-            if chunk.columns != self.names {
-                return Err(ExportError::CsvShape {
-                    row: self.rows + 1,
-                    got: chunk.columns.len(),
-                    expected: self.names.len(),
-                });
-            }
-            if let Some((i, r)) = chunk
-                .rows
-                .iter()
-                .enumerate()
-                .find(|(_, r)| r.len() != self.names.len())
-            {
-                return Err(ExportError::CsvShape {
-                    row: self.rows + i + 1,
-                    got: r.len(),
-                    expected: self.names.len(),
-                });
-            }
+            super::check_chunk(&self.names, chunk, self.rows)?;
             for r in &chunk.rows {
                 for (c, v) in self.columns.iter_mut().zip(r) {
                     c.push(v);
