@@ -50,6 +50,7 @@ fn paper_writes_every_figure_table_and_the_report() {
         "REPORT.md".to_string(),
         "table4.csv".into(),
         "table5.csv".into(),
+        "figure3.json".into(),
     ];
     for f in FIGURES {
         for ext in ["csv", "png", "svg"] {
@@ -94,7 +95,8 @@ fn no_plots_writes_the_data_but_no_images() {
     assert!(files_with_extension(dir.path(), "svg").is_empty());
     assert_eq!(files_with_extension(dir.path(), "csv").len(), 8);
     assert!(dir.path().join("REPORT.md").is_file());
-    assert!(stdout.contains("wrote 9 files"), "{stdout}");
+    assert!(dir.path().join("figure3.json").is_file());
+    assert!(stdout.contains("wrote 10 files"), "{stdout}");
 }
 
 /// Two athletes with only the required keys: no Froude numbers, video or published columns.

@@ -546,3 +546,57 @@ fn stability_compare_redraws_byte_for_byte_from_any_of_the_stability_csvs() {
         &["--kind", "stability-compare"],
     );
 }
+
+#[test]
+fn paper_figures_redraw_byte_for_byte() {
+    assert_command_redraws(
+        &["paper"],
+        "",
+        &[
+            "figure2.csv",
+            "figure3.csv",
+            "figure4.csv",
+            "figure5.csv",
+            "figure6.csv",
+            "figure_asymptotic.csv",
+        ],
+        "",
+        &[],
+    );
+}
+
+#[test]
+fn figure3_redraw_needs_its_setting_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    run(&["paper", "--out", out.to_str().unwrap(), "--no-plots"]);
+    std::fs::remove_file(out.join("figure3.json")).unwrap();
+    let o = hopsim()
+        .args(["plot", out.join("figure3.csv").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("figure3.json") && err.contains("paper"),
+        "{err}"
+    );
+    // A figure 2 row on none of its curves is named.
+    let f2 = out.join("figure2.csv");
+    let text = std::fs::read_to_string(&f2).unwrap();
+    std::fs::write(
+        &f2,
+        text.replacen("\n0.1,alpha,0.8,", "\n0.1,alpha,0.9,", 1),
+    )
+    .unwrap();
+    let o = hopsim()
+        .args(["plot", f2.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("row 1") && err.contains("not a curve of figure 2"),
+        "{err}"
+    );
+}

@@ -10,9 +10,10 @@
 //! `basin_D.csv` gives `basin_D` (with `basin_D_figure.json`), `viability.csv` gives
 //! `viability` (with `viability_figure.json`), `validity_D.csv` gives `validity_D` (with
 //! `validity_figure.json`); `--kind stability-compare` draws `stability_compare` from the
-//! `stability_D.csv` of every dynamics in the folder. The figures of `run`, `return-map`,
-//! `stability`, `continuation`, `basin`, `viability` and `validity` come out exactly as the
-//! command draws them.
+//! `stability_D.csv` of every dynamics in the folder; the paper's `figureN.csv` and
+//! `figure_asymptotic.csv` give their figures (figure 3 with `figure3.json`). The figures of
+//! `run`, `return-map`, `stability`, `continuation`, `basin`, `viability`, `validity` and
+//! `paper` come out exactly as the command draws them.
 
 use crate::cli::{CliError, FigureArgs};
 use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
@@ -21,6 +22,7 @@ use crate::commands::run::{
 };
 use anyhow::{anyhow, Context};
 use clap::Args;
+use hopsim::paper;
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, Series};
 use hopsim::stance::Dynamics;
 use std::path::{Path, PathBuf};
@@ -28,12 +30,13 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
-    /// continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv.
+    /// continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, or the paper's
+    /// figure2.csv ... figure6.csv, figure_asymptotic.csv.
     pub csv: PathBuf,
     /// The figure to draw: trajectory, forces, apex, return-map, stability,
     /// stability-compare (from every stability_D.csv in the folder), continuation, basin,
-    /// viability or validity (default: from the CSV's columns; trajectory.csv gives both
-    /// trajectory and forces).
+    /// viability, validity, figure2 ... figure6 or figure-asymptotic (default: from the
+    /// CSV's columns; trajectory.csv gives both trajectory and forces).
     #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
@@ -50,7 +53,7 @@ pub struct PlotArgs {
 }
 
 /// The figure kinds `hopsim plot` draws.
-const KINDS: [&str; 10] = [
+const KINDS: [&str; 16] = [
     "trajectory",
     "forces",
     "apex",
@@ -61,6 +64,12 @@ const KINDS: [&str; 10] = [
     "viability",
     "validity",
     "stability-compare",
+    "figure2",
+    "figure3",
+    "figure4",
+    "figure5",
+    "figure6",
+    "figure-asymptotic",
 ];
 
 /// A CSV file read as text columns.
@@ -193,6 +202,18 @@ fn detect(c: &Csv) -> Option<&'static str> {
         Some("basin")
     } else if starts(&["s", "alpha_deg", "failed", "next_s", "viable"]) {
         Some("viability")
+    } else if starts(&["vy_froude", "sweep", "vx_froude"]) {
+        Some("figure2")
+    } else if starts(&["t_dimensionless", "theta_numerical_rad_from_vertical"]) {
+        Some("figure3")
+    } else if starts(&["k", "eps", "t_max_dimensionless"]) {
+        Some("figure4")
+    } else if starts(&["alpha_rad_from_vertical", "k_star", "k_tilde_22"]) {
+        Some("figure5")
+    } else if starts(&["alpha_rad_from_vertical", "rel_err_k_tilde_22"]) {
+        Some("figure6")
+    } else if starts(&["k", "eps", "alpha_rad_from_vertical", "t_c_numerical"]) {
+        Some("figure-asymptotic")
     } else if c.has("max_rel_err_map") && c.has("fixed_point_err_m") && c.has("alpha_rad") {
         Some("validity")
     } else if c.has("in_stable_region") && c.has("alpha_rad") && c.has("K") {
@@ -224,7 +245,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
         return Err(CliError::input(anyhow!(
-            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv)",
+            "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, figureN.csv)",
             a.csv.display()
         )));
     }
@@ -233,7 +254,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
     let Some(found) = detected else {
         return Err(CliError::input(anyhow!(
             "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
-             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv)",
+             (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, the figureN.csv of paper)",
             a.csv.display(),
             csv.header.join(", ")
         )));
@@ -380,6 +401,10 @@ fn figures(
             out.push((format!("validity_{d}"), validity(c, dir, d)?));
         }
         "viability" => out.push(("viability".into(), viability(c, dir)?)),
+        kind if kind.starts_with("figure") => {
+            let f = paper_figure(c, dir, kind)?;
+            out.push((f.id.clone(), super::paper::to_plot(&f)));
+        }
         "basin" => {
             let d = dynamics_of(c, "basin_")?;
             out.push((format!("basin_{d}"), basin(c, dir, d)?));
@@ -400,6 +425,130 @@ fn figures(
         }
     }
     Ok(out)
+}
+
+/// One of the paper's figures from its CSV (figure 3 with `figure3.json` beside it).
+fn paper_figure(c: &Csv, dir: &Path, kind: &str) -> anyhow::Result<paper::Figure> {
+    use paper::{
+        AsymptoticErrorPoint, ErrorPoint, Figure2, Figure3, Figure4, Figure56, FigureAsymptotic,
+        KStarPoint, StiffnessErrors, StiffnessPoint,
+    };
+    let alpha = || c.num("alpha_rad_from_vertical");
+    Ok(match kind {
+        "figure2" => {
+            let (vy, sweep) = (c.num("vy_froude")?, c.text("sweep")?);
+            let (vx, a) = (c.num("vx_froude")?, alpha()?);
+            let (k, t) = (c.num("k_star")?, c.num("t_star")?);
+            let rows = (0..vy.len())
+                .map(|i| {
+                    let p = KStarPoint {
+                        vx: vx[i],
+                        vy: vy[i],
+                        alpha: a[i],
+                        k_star: k[i],
+                        t_star: t[i],
+                    };
+                    (vy[i], sweep[i].clone(), p)
+                })
+                .collect();
+            Figure2::from_rows(rows)
+                .map_err(|e| anyhow!("{}: {e}", c.path.display()))?
+                .figure()
+        }
+        "figure3" => {
+            let setting: paper::Figure3Setting = settings_of(dir, paper::FIGURE3_SETTING, "paper")?;
+            let cols = [
+                "t_dimensionless",
+                "theta_numerical_rad_from_vertical",
+                "theta_tilde_18_rad_from_vertical",
+                "l_numerical",
+                "l_tilde_20_at_k_star",
+                "l_tilde_20_at_k_tilde",
+            ]
+            .map(|n| c.num(n));
+            let mut columns = Vec::new();
+            for col in cols {
+                columns.push(col?);
+            }
+            let rows = (0..c.rows.len())
+                .map(|i| std::array::from_fn(|j| columns[j][i]))
+                .collect();
+            Figure3::from_rows(&setting, rows).figure()
+        }
+        "figure4" => {
+            let (k, eps, t_max) = (c.num("k")?, c.num("eps")?, c.num("t_max_dimensionless")?);
+            let (th, l) = (c.num("max_err_theta_rad")?, c.num("max_err_l")?);
+            let points = (0..k.len())
+                .map(|i| ErrorPoint {
+                    k: k[i],
+                    eps: eps[i],
+                    t_max: t_max[i],
+                    err_theta: th[i],
+                    err_l: l[i],
+                })
+                .collect();
+            Figure4::from_points(points).figure()
+        }
+        "figure5" => {
+            let (a, k, kt) = (alpha()?, c.num("k_star")?, c.opt("k_tilde_22")?);
+            let (kts, ka) = (c.num("k_tilde_star_24")?, c.opt("k_star_asymptotic")?);
+            let points = (0..a.len())
+                .map(|i| StiffnessPoint {
+                    alpha: a[i],
+                    k_star: k[i],
+                    k_tilde: kt[i],
+                    k_tilde_star: kts[i],
+                    k_star_asymptotic: ka[i],
+                })
+                .collect();
+            Figure56::from_points(points).figure5()
+        }
+        "figure6" => {
+            let (a, kt) = (alpha()?, c.opt("rel_err_k_tilde_22")?);
+            let (kts, ka) = (
+                c.num("rel_err_k_tilde_star_24")?,
+                c.opt("rel_err_k_star_asymptotic")?,
+            );
+            let errors: Vec<StiffnessErrors> = (0..a.len())
+                .map(|i| StiffnessErrors {
+                    alpha: a[i],
+                    k_tilde: kt[i],
+                    k_tilde_star: kts[i],
+                    k_star_asymptotic: ka[i],
+                })
+                .collect();
+            Figure56::figure6_of(&errors)
+        }
+        _ => {
+            let (k, eps, a) = (c.num("k")?, c.num("eps")?, alpha()?);
+            let (t_c, theta_lo) = (
+                c.num("t_c_numerical")?,
+                c.num("theta_lo_numerical_rad_from_vertical")?,
+            );
+            let (e_t, e_th) = (
+                c.num("err_t_c_second_order")?,
+                c.num("err_theta_lo_second_order_rad")?,
+            );
+            let (e_t1, e_th1) = (
+                c.num("err_t_c_first_order")?,
+                c.num("err_theta_lo_first_order_rad")?,
+            );
+            let points = (0..k.len())
+                .map(|i| AsymptoticErrorPoint {
+                    k: k[i],
+                    eps: eps[i],
+                    alpha: a[i],
+                    t_c: t_c[i],
+                    theta_lo: theta_lo[i],
+                    err_t_c: e_t[i],
+                    err_theta: e_th[i],
+                    err_t_c_first: e_t1[i],
+                    err_theta_first: e_th1[i],
+                })
+                .collect();
+            FigureAsymptotic::from_points(points).figure()
+        }
+    })
 }
 
 /// The return map from `return_map.csv`, `cobweb.csv` and `return_map.json`.

@@ -11,7 +11,7 @@ use crate::export::{csv_bytes, ExportError};
 use crate::model::Touchdown;
 use crate::stance::{NumericalStance, StanceModel};
 use crate::table::Value;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 // ---------------------------------------------------------------------------------------------
@@ -50,7 +50,6 @@ pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
     let inside: Vec<f64> = times.iter().map(|&t| t.min(sol.t_star)).collect::<Vec<_>>();
     let states = stance.sample(sol.k_star, &td, &inside);
     let mut rows = Vec::new();
-    let (mut et, mut el) = (0.0f64, 0.0f64);
     for (i, &t) in times.iter().enumerate() {
         let (th, l) = if t <= sol.t_star {
             (states[i].leg_angle(), states[i].leg_length())
@@ -59,25 +58,66 @@ pub fn figure3_data(stance: &NumericalStance) -> Result<Figure3, PaperError> {
         };
         let tht = bvp::theta_tilde(&td, t);
         let lt = bvp::l_tilde(&td, sol.k_star, t);
-        if th.is_finite() {
-            et = et.max((th - tht).abs());
-            el = el.max((l - lt).abs());
-        }
         rows.push([t, th, tht, l, lt, bvp::l_tilde(&td, k_tilde, t)]);
     }
-    Ok(Figure3 {
+    let setting = Figure3Setting {
         td,
         k_star: sol.k_star,
         t_star: sol.t_star,
         t_c_tilde: tc,
-        k_tilde,
-        rows,
-        max_err_theta: et,
-        max_err_l: el,
-    })
+        k_tilde: k_tilde.is_finite().then_some(k_tilde),
+    };
+    Ok(Figure3::from_rows(&setting, rows))
+}
+
+/// What figure 3 marks beside the curves of its CSV, written as `figure3.json`: the touchdown
+/// state, its numerical `K*` and `T*`, and the approximations' `T~c` (19) and `K~` (22).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Figure3Setting {
+    /// The touchdown state.
+    pub td: Touchdown,
+    /// Its numerical `K*`.
+    pub k_star: f64,
+    /// Its numerical `T*` (lift-off).
+    pub t_star: f64,
+    /// `T~c` (19).
+    pub t_c_tilde: f64,
+    /// `K~` (22); `None` where (19) is undefined.
+    pub k_tilde: Option<f64>,
 }
 
 impl Figure3 {
+    /// Figure 3 from its setting and the rows of its CSV (as [`Figure3::csv`] wrote them); the
+    /// largest errors are those of the rows where the numerical stance is defined.
+    pub fn from_rows(setting: &Figure3Setting, rows: Vec<[f64; 6]>) -> Figure3 {
+        let (mut et, mut el) = (0.0f64, 0.0f64);
+        for r in rows.iter().filter(|r| r[1].is_finite()) {
+            et = et.max((r[1] - r[2]).abs());
+            el = el.max((r[3] - r[4]).abs());
+        }
+        Figure3 {
+            td: setting.td,
+            k_star: setting.k_star,
+            t_star: setting.t_star,
+            t_c_tilde: setting.t_c_tilde,
+            k_tilde: setting.k_tilde.unwrap_or(f64::NAN),
+            rows,
+            max_err_theta: et,
+            max_err_l: el,
+        }
+    }
+
+    /// What the figure marks beside its CSV's curves (`figure3.json`).
+    pub fn setting(&self) -> Figure3Setting {
+        Figure3Setting {
+            td: self.td,
+            k_star: self.k_star,
+            t_star: self.t_star,
+            t_c_tilde: self.t_c_tilde,
+            k_tilde: self.k_tilde.is_finite().then_some(self.k_tilde),
+        }
+    }
+
     /// Two panels, leg angle and leg length, with `T*` and `T~c` marked.
     pub fn figure(&self) -> Figure {
         let mut angle = panel(
@@ -201,16 +241,7 @@ pub fn figure4_data(stance: &NumericalStance) -> Figure4 {
     let td = Touchdown::new(FIG_VX, FIG_VY, FIG34_ALPHA);
     let ks = logspace(FIG4_K_MIN, FIG4_K_MAX, FIG4_POINTS);
     let pts: Vec<Option<(ErrorPoint, bool)>> = par_map(&ks, |&k| error_point(stance, &td, k), &());
-    let restricted = pts.iter().flatten().filter(|p| p.1).count();
-    let points: Vec<ErrorPoint> = pts.into_iter().flatten().map(|p| p.0).collect();
-    let th: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_theta)).collect();
-    let l: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_l)).collect();
-    Figure4 {
-        slope_theta: log_log_slope(&th),
-        slope_l: log_log_slope(&l),
-        points,
-        restricted,
-    }
+    Figure4::from_points(pts.into_iter().flatten().map(|p| p.0).collect())
 }
 
 /// The errors of (18) and (20) at stiffness `k` over `[0, eps pi]`, cut at an earlier
@@ -240,6 +271,19 @@ fn error_point(stance: &NumericalStance, td: &Touchdown, k: f64) -> Option<(Erro
 }
 
 impl Figure4 {
+    /// Figure 4 from its points (those of its CSV): the fitted slopes, and the stiffnesses
+    /// whose stance lifted off before `eps pi` (`t_max < eps pi`).
+    pub fn from_points(points: Vec<ErrorPoint>) -> Figure4 {
+        let th: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_theta)).collect();
+        let l: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, p.err_l)).collect();
+        Figure4 {
+            slope_theta: log_log_slope(&th),
+            slope_l: log_log_slope(&l),
+            restricted: points.iter().filter(|p| p.t_max < p.eps * PI).count(),
+            points,
+        }
+    }
+
     /// One log-log panel: both errors and `eps^2` against `eps`.
     pub fn figure(&self) -> Figure {
         let s = |f: &dyn Fn(&ErrorPoint) -> f64| -> Vec<(f64, f64)> {

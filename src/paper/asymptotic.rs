@@ -100,20 +100,25 @@ pub fn figure_asymptotic_data(stance: &NumericalStance) -> FigureAsymptotic {
     .into_iter()
     .flatten()
     .collect();
-    let slope = |f: &dyn Fn(&AsymptoticErrorPoint) -> f64| {
-        let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, f(p).abs())).collect();
-        log_log_slope(&pts)
-    };
-    FigureAsymptotic {
-        slope_t_c: slope(&|p| p.err_t_c),
-        slope_theta: slope(&|p| p.err_theta),
-        slope_t_c_first: slope(&|p| p.err_t_c_first),
-        slope_theta_first: slope(&|p| p.err_theta_first),
-        points,
-    }
+    FigureAsymptotic::from_points(points)
 }
 
 impl FigureAsymptotic {
+    /// The figure from its points (those of its CSV), with the fitted slopes.
+    pub fn from_points(points: Vec<AsymptoticErrorPoint>) -> FigureAsymptotic {
+        let slope = |f: &dyn Fn(&AsymptoticErrorPoint) -> f64| {
+            let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.eps, f(p).abs())).collect();
+            log_log_slope(&pts)
+        };
+        FigureAsymptotic {
+            slope_t_c: slope(&|p| p.err_t_c),
+            slope_theta: slope(&|p| p.err_theta),
+            slope_t_c_first: slope(&|p| p.err_t_c_first),
+            slope_theta_first: slope(&|p| p.err_theta_first),
+            points,
+        }
+    }
+
     /// One log-log panel: the four `|error|` curves against `eps`, slopes in the legend.
     pub fn figure(&self) -> Figure {
         let curve = |label: &str, slope: f64, f: &dyn Fn(&AsymptoticErrorPoint) -> f64| {

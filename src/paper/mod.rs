@@ -11,8 +11,8 @@ mod report;
 mod stiffness;
 
 pub use approximations::{
-    figure3_data, figure4_data, ErrorPoint, Figure3, Figure4, FIG4_K_MAX, FIG4_K_MIN, FIG4_POINTS,
-    FIG4_SAMPLES,
+    figure3_data, figure4_data, ErrorPoint, Figure3, Figure3Setting, Figure4, FIG4_K_MAX,
+    FIG4_K_MIN, FIG4_POINTS, FIG4_SAMPLES,
 };
 pub use asymptotic::{
     figure_asymptotic_data, AsymptoticErrorPoint, FigureAsymptotic, FIG_ASYMPTOTIC_ALPHA_PER_EPS,
@@ -26,8 +26,8 @@ pub use checks::{checks, Check};
 pub use figures::{linear_fit, log_log_slope, Figure, Marker, Panel, Scale, Series};
 pub use report::report_markdown;
 pub use stiffness::{
-    figure2_data, figure56_alphas, figure56_data, Figure2, Figure56, KStarCurve, KStarPoint,
-    StiffnessPoint, FIG2_ALPHA_VALUES, FIG2_POINTS, FIG2_VX_VALUES,
+    figure2_data, figure56_alphas, figure56_data, Figure2, Figure2Row, Figure56, KStarCurve,
+    KStarPoint, StiffnessErrors, StiffnessPoint, FIG2_ALPHA_VALUES, FIG2_POINTS, FIG2_VX_VALUES,
 };
 
 use crate::bvp::{self, BvpError};
@@ -199,8 +199,12 @@ pub struct PaperOutputs {
     pub files: Vec<PathBuf>,
 }
 
+/// The file beside `figure3.csv` with what figure 3 marks ([`Figure3Setting`]).
+pub const FIGURE3_SETTING: &str = "figure3.json";
+
 /// Computes everything and writes `figure2.csv` ... `figure6.csv`, `figure_asymptotic.csv`,
-/// `table4.csv`, `table5.csv` and `REPORT.md` into `out_dir` (created if needed).
+/// `table4.csv`, `table5.csv`, `figure3.json` and `REPORT.md` into `out_dir` (created if
+/// needed).
 pub fn generate(out_dir: &Path, athletes_path: &Path) -> Result<PaperOutputs, PaperError> {
     generate_for(out_dir, &AthleteFile::load(athletes_path)?, athletes_path)
 }
@@ -217,7 +221,7 @@ pub fn generate_for(
         source,
     })?;
     let report = report_markdown(&data, athletes_path);
-    let csvs = [
+    let tables = [
         ("figure2.csv", data.figure2.csv()),
         ("figure3.csv", data.figure3.csv()),
         ("figure4.csv", data.figure4.csv()),
@@ -226,9 +230,13 @@ pub fn generate_for(
         ("figure_asymptotic.csv", data.figure_asymptotic.csv()),
         ("table4.csv", athletes::table4_csv(&data.tables)),
         ("table5.csv", athletes::table5_csv(&data.tables)),
+        (
+            FIGURE3_SETTING,
+            crate::export::json_bytes(&data.figure3.setting()),
+        ),
     ];
     let mut files = Vec::new();
-    for (name, bytes) in csvs {
+    for (name, bytes) in tables {
         let bytes = bytes.map_err(|e| PaperError::Csv {
             name: name.into(),
             message: e.to_string(),
@@ -279,7 +287,12 @@ mod tests {
             ("table4.csv", "id,group,source,vx_froude,vy_froude,alpha_rad_from_vertical,k_star,t_star,t_c_s,t_a_s,t_s_s,l_s_m"),
             ("table5.csv", "id,group,source,err_t_c,err_t_a,err_t_s,err_l_s"),
         ];
-        assert_eq!(out.files.len(), expect.len() + 1);
+        // The CSVs, figure3.json and REPORT.md.
+        assert_eq!(out.files.len(), expect.len() + 2);
+        let setting: Figure3Setting =
+            serde_json::from_slice(&std::fs::read(dir.path().join(FIGURE3_SETTING)).unwrap())
+                .unwrap();
+        assert_eq!(setting, out.data.figure3.setting());
         for (name, header) in expect {
             let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
             assert_eq!(text.lines().next(), Some(header), "{name}");

@@ -81,19 +81,62 @@ pub fn figure2_data(stance: &NumericalStance) -> Figure2 {
     let all: Vec<Touchdown> = grids.iter().flat_map(|g| g.tds.iter().copied()).collect();
     let mut solved = solve_all(stance, &all).into_iter();
     let curves: Vec<KStarCurve> = grids.into_iter().map(|g| g.curve(&mut solved)).collect();
-    let monotone = curves.iter().all(KStarCurve::is_monotone);
-    let linear_fits_vy02 = curves
-        .iter()
-        .filter(|c| c.vy == 0.2 && c.sweep == "vx")
-        .map(|c| {
-            let (s, _, r2) = c.linear_fit_from_vx(1.6);
-            (c.fixed, s, r2)
-        })
-        .collect();
-    Figure2 {
-        curves,
-        monotone,
-        linear_fits_vy02,
+    Figure2::from_curves(curves)
+}
+
+/// One row of `figure2.csv`: `V_Y`, the sweep (`alpha` or `vx`) and the solved point.
+pub type Figure2Row = (f64, String, KStarPoint);
+
+impl Figure2 {
+    /// Figure 2 with its checks, from its curves.
+    fn from_curves(curves: Vec<KStarCurve>) -> Figure2 {
+        let monotone = curves.iter().all(KStarCurve::is_monotone);
+        let linear_fits_vy02 = curves
+            .iter()
+            .filter(|c| c.vy == 0.2 && c.sweep == "vx")
+            .map(|c| {
+                let (s, _, r2) = c.linear_fit_from_vx(1.6);
+                (c.fixed, s, r2)
+            })
+            .collect();
+        Figure2 {
+            curves,
+            monotone,
+            linear_fits_vy02,
+        }
+    }
+
+    /// Figure 2 from the rows of its CSV (as [`Figure2::csv`] wrote them): each point goes to
+    /// the curve of figure 2's grid with its `V_Y`, sweep and fixed value (`V_X` along alpha,
+    /// alpha along `V_X`). Errors name the first row (1-based, after the header) on no curve.
+    pub fn from_rows(rows: Vec<Figure2Row>) -> Result<Figure2, String> {
+        let mut curves: Vec<KStarCurve> = figure2_grids()
+            .into_iter()
+            .map(|g| KStarCurve {
+                vy: g.vy,
+                sweep: g.sweep,
+                fixed: g.fixed,
+                missing: g.tds.len(),
+                points: Vec::new(),
+            })
+            .collect();
+        for (i, (vy, sweep, p)) in rows.into_iter().enumerate() {
+            let fixed = if sweep == "alpha" { p.vx } else { p.alpha };
+            let curve = curves
+                .iter_mut()
+                .find(|c| c.vy == vy && c.sweep == sweep && c.fixed == fixed)
+                .ok_or_else(|| {
+                    format!(
+                        "row {}: V_Y = {vy}, sweep '{}', {} = {fixed} is not a curve of figure 2",
+                        i + 1,
+                        crate::export::cut_text(&sweep),
+                        if sweep == "alpha" { "V_X" } else { "alpha" }
+                    )
+                })?;
+            curve.points.push(p);
+            curve.missing = curve.missing.saturating_sub(1);
+        }
+        Ok(Figure2::from_curves(curves))
     }
 }
 
@@ -306,6 +349,19 @@ impl StiffnessPoint {
     }
 }
 
+/// The relative errors figure 6 draws at one alpha.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StiffnessErrors {
+    /// Touchdown alpha, rad from the vertical.
+    pub alpha: f64,
+    /// `|K~ - K*| / K*`, where `K~` is defined.
+    pub k_tilde: Option<f64>,
+    /// `|K~* - K*| / K*`.
+    pub k_tilde_star: f64,
+    /// `|K*_asymptotic - K*| / K*`, where the asymptotic stance has a symmetric stiffness.
+    pub k_star_asymptotic: Option<f64>,
+}
+
 /// Figures 5-6's data.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Figure56 {
@@ -384,6 +440,27 @@ impl Figure56 {
     /// Figure 6: the relative errors of `K~`, `K~*` and the asymptotic stance's symmetric
     /// stiffness against alpha.
     pub fn figure6(&self) -> Figure {
+        let errors: Vec<StiffnessErrors> = self
+            .points
+            .iter()
+            .map(|p| StiffnessErrors {
+                alpha: p.alpha,
+                k_tilde: p.rel_err_k_tilde(),
+                k_tilde_star: p.rel_err_k_tilde_star(),
+                k_star_asymptotic: p.rel_err_k_star_asymptotic(),
+            })
+            .collect();
+        Figure56::figure6_of(&errors)
+    }
+
+    /// Figure 6 from the relative errors (those of its CSV).
+    pub fn figure6_of(errors: &[StiffnessErrors]) -> Figure {
+        let points_of = |f: &dyn Fn(&StiffnessErrors) -> Option<f64>| -> Vec<(f64, f64)> {
+            errors
+                .iter()
+                .filter_map(|e| f(e).map(|y| (e.alpha, y)))
+                .collect()
+        };
         Figure {
             id: "figure6".into(),
             caption: "Relative errors |K~ - K*|/K*, |K~* - K*|/K* and that of the asymptotic \
@@ -396,21 +473,25 @@ impl Figure56 {
                 Scale::Linear,
                 Scale::Log,
                 vec![
-                    series(
-                        "|K~ (22) - K*| / K*",
-                        self.points_of(&|p| p.rel_err_k_tilde()),
-                    ),
-                    series(
-                        "|K~* (24) - K*| / K*",
-                        self.points_of(&|p| Some(p.rel_err_k_tilde_star())),
-                    ),
+                    series("|K~ (22) - K*| / K*", points_of(&|e| e.k_tilde)),
+                    series("|K~* (24) - K*| / K*", points_of(&|e| Some(e.k_tilde_star))),
                     series(
                         "asymptotic stance: |K*_a - K*| / K*",
-                        self.points_of(&|p| p.rel_err_k_star_asymptotic()),
+                        points_of(&|e| e.k_star_asymptotic),
                     ),
                 ],
             )],
         }
+    }
+
+    /// Figures 5-6 from their points (those of `figure5.csv`); the grid's other alphas are
+    /// the missing ones.
+    pub fn from_points(points: Vec<StiffnessPoint>) -> Figure56 {
+        let missing = figure56_alphas()
+            .into_iter()
+            .filter(|a| points.iter().all(|p| p.alpha != *a))
+            .collect();
+        Figure56 { points, missing }
     }
 
     /// The point at (the grid value closest to) `alpha`.
