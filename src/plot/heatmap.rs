@@ -140,21 +140,64 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     h: &HeatMap,
     header: HeaderStyle,
+    align: Align,
 ) -> DResult {
+    let full_h = area.dim_in_pixel().1;
     let area = draw_header(area, &h.title, &h.subtitle, header)?;
+    // (a shorter header than its row's leaves the rest free, so that the plots line up)
+    let own = full_h - area.dim_in_pixel().1;
+    let area = area.margin(align.header.saturating_sub(own), 0, 0, 0);
     let full_w = area.dim_in_pixel().0;
     let items = fit_key_items(key_items(h), full_w.saturating_sub(sc(8)));
     let rows = key_rows(&items, full_w.saturating_sub(sc(8)));
     let (area, key) = split_key(&area, &rows);
     let (w, hgt) = area.dim_in_pixel();
     let bar = ColorBar::new(h, hgt, !h.x_label.is_empty());
-    let (main, cb) = area.split_horizontally(w - bar.width().min(w / 2));
+    let own_bar = bar.width().min(w / 2);
+    let bar_w = own_bar.max(align.bar.min(w / 2));
+    let (main, cb) = area.split_horizontally(w - bar_w);
     // (the x description may reach under the colour bar, whose bottom is free)
-    let areas = draw_map(&main, h, bar.range, bar.width().min(w / 2))?;
-    bar.draw(&cb, &areas)?;
+    let areas = draw_map(&main, h, bar.range, bar_w, align.y_area)?;
+    bar.draw(&cb, &areas, bar_w - own_bar)?;
     match key {
         Some(k) => draw_key(&k, &items, &rows),
         None => Ok(()),
+    }
+}
+
+/// What a map of a [`Heatmaps`] figure takes from its neighbours so that the plots line up:
+/// the header height of its row, the colour bar's column and y label area widths of its
+/// column (each at least the map's own; zero: the map's own).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Align {
+    header: u32,
+    bar: u32,
+    y_area: u32,
+}
+
+impl Align {
+    /// The map's own widths in an area `(w, hgt)` pixels large whose header is `header`
+    /// pixels high.
+    fn of(h: &HeatMap, (w, hgt): (u32, u32), header: u32) -> Align {
+        let key_w = w.saturating_sub(sc(8));
+        let rows = key_rows(&fit_key_items(key_items(h), key_w), key_w);
+        let hgt = hgt.saturating_sub(header + key_height(&rows));
+        let bar = ColorBar::new(h, hgt, !h.x_label.is_empty())
+            .width()
+            .min(w / 2);
+        Align {
+            header,
+            bar,
+            y_area: map_label_areas(h, hgt).y,
+        }
+    }
+
+    fn max(self, o: Align) -> Align {
+        Align {
+            header: self.header.max(o.header),
+            bar: self.bar.max(o.bar),
+            y_area: self.y_area.max(o.y_area),
+        }
     }
 }
 
@@ -180,18 +223,13 @@ fn draw_map<DB: DrawingBackend>(
     h: &HeatMap,
     range: (f64, f64),
     beside: u32,
+    min_y_area: u32,
 ) -> DResult<LabelAreas> {
     let (xe, ye) = (cell_edges(&h.x_values), cell_edges(&h.y_values));
     let (xr, yr) = (edge_span(&xe), edge_span(&ye));
-    let ph_guess = (f64::from(main.dim_in_pixel().1) - 80.0 * scale()) / scale();
-    let y = Axis::new(
-        yr.0,
-        yr.1,
-        false,
-        (ph_guess / 70.0).clamp(3.0, 10.0) as usize,
-    );
-    let mut areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
-    areas.fit_y_desc(&h.y_label, main.dim_in_pixel().1);
+    let y = map_y_axis(yr, main.dim_in_pixel().1);
+    let mut areas = map_label_areas(h, main.dim_in_pixel().1);
+    areas.y = areas.y.max(min_y_area);
     let (pw, _) = measure_plot(main, &areas)?;
     let x = x_axis_fitting(
         xr.0,
@@ -209,6 +247,25 @@ fn draw_map<DB: DrawingBackend>(
     }
     draw_border(&chart)?;
     Ok(areas)
+}
+
+/// The y axis of a map with cell edges spanning `yr` in an area `height` pixels high.
+fn map_y_axis(yr: (f64, f64), height: u32) -> Axis {
+    let ph_guess = (f64::from(height) - 80.0 * scale()) / scale();
+    Axis::new(
+        yr.0,
+        yr.1,
+        false,
+        (ph_guess / 70.0).clamp(3.0, 10.0) as usize,
+    )
+}
+
+/// The label areas of the map `h` in an area `height` pixels high.
+fn map_label_areas(h: &HeatMap, height: u32) -> LabelAreas {
+    let y = map_y_axis(edge_span(&cell_edges(&h.y_values)), height);
+    let mut areas = LabelAreas::new(&y, !h.x_label.is_empty(), !h.y_label.is_empty());
+    areas.fit_y_desc(&h.y_label, height);
+    areas
 }
 
 /// The span of cell edges (a unit range when there are none).
@@ -311,13 +368,19 @@ impl<'h> ColorBar<'h> {
     }
 
     /// Draws the bar into `cb`, its ends level with the plot of a map laid out with `areas`.
-    fn draw<DB: DrawingBackend>(&self, cb: &DrawingArea<DB, Shift>, areas: &LabelAreas) -> DResult {
+    /// `extra` pixels beyond the bar's own width stay free on its right.
+    fn draw<DB: DrawingBackend>(
+        &self,
+        cb: &DrawingArea<DB, Shift>,
+        areas: &LabelAreas,
+        extra: u32,
+    ) -> DResult {
         let (top, _, bottom, _) = CHART_MARGINS;
         let mut chart = ChartBuilder::on(cb)
             .margin_top(sc(top))
             .margin_bottom(sc(bottom) + areas.x)
             .margin_left(sc(BAR_GAP))
-            .margin_right(sc(6))
+            .margin_right(sc(6) + extra)
             .right_y_label_area_size(self.label_area)
             .build_cartesian_2d(unit_axis(), self.axis.clone())
             .map_err(de)?;
@@ -460,14 +523,36 @@ pub(crate) fn draw_heatmaps<DB: DrawingBackend>(
         return Ok(());
     }
     let grid = heat_grid(h.maps.len(), area.dim_in_pixel().0);
-    let cells = area.split_evenly(grid);
-    for (cell, map) in cells.iter().zip(&h.maps) {
-        let m = sc(4);
-        draw_heatmap(
-            &cell.margin(m + row_gap(grid.0), m, m, m),
-            map,
-            PANEL_HEADER,
-        )?;
+    let m = sc(4);
+    let cells: Vec<_> = area
+        .split_evenly(grid)
+        .into_iter()
+        .map(|c| c.margin(m + row_gap(grid.0), m, m, m))
+        .collect();
+    // The plots line up: those of a row start below the tallest header of the row, those of
+    // a column have the widest colour bar and y labels of the column.
+    let (rows, cols) = grid;
+    let headers: Vec<u32> = cells
+        .iter()
+        .zip(&h.maps)
+        .map(|(c, map)| header_height(&map.title, &map.subtitle, c.dim_in_pixel().0, PANEL_HEADER))
+        .collect();
+    let row_header = |r: usize| headers.iter().skip(r * cols).take(cols).max().copied();
+    let own: Vec<Align> = cells
+        .iter()
+        .zip(&h.maps)
+        .enumerate()
+        .map(|(i, (c, map))| Align::of(map, c.dim_in_pixel(), row_header(i / cols).unwrap_or(0)))
+        .collect();
+    for (i, (cell, map)) in cells.iter().zip(&h.maps).enumerate() {
+        let column = (0..rows)
+            .filter_map(|r| own.get(r * cols + i % cols))
+            .fold(Align::default(), |a, &b| a.max(b));
+        let align = Align {
+            header: own[i].header,
+            ..column
+        };
+        draw_heatmap(cell, map, PANEL_HEADER, align)?;
     }
     Ok(())
 }
@@ -704,6 +789,91 @@ mod tests {
         assert_svg_has(
             &svg,
             &["Two maps", "left map", "right map", "eigenvalue |λ|"],
+        );
+    }
+
+    /// The PNG at `path` as rows of RGB pixels.
+    fn png_rows(path: &std::path::Path) -> Vec<Vec<[u8; 3]>> {
+        let decoder = png::Decoder::new(std::fs::File::open(path).unwrap());
+        let mut reader = decoder.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf[..info.buffer_size()]
+            .chunks_exact(info.line_size)
+            .map(|l| l.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
+            .collect()
+    }
+
+    /// The longest run among `pixels` of those that `is`.
+    fn run_of(pixels: impl Iterator<Item = [u8; 3]>, is: fn(&[u8; 3]) -> bool) -> usize {
+        let (mut best, mut run) = (0, 0);
+        for p in pixels {
+            run = if is(&p) { run + 1 } else { 0 };
+            best = best.max(run);
+        }
+        best
+    }
+
+    /// The longest run of dark pixels (the frame of a plot) among `pixels`.
+    fn dark_run(pixels: impl Iterator<Item = [u8; 3]>) -> usize {
+        run_of(pixels, |p| p.iter().all(|&c| c < 60))
+    }
+
+    /// The longest run of pixels that are not white (the cells of a map) among `pixels`.
+    fn ink_run(pixels: impl Iterator<Item = [u8; 3]>) -> usize {
+        run_of(pixels, |p| p.iter().any(|&c| c < 200))
+    }
+
+    #[test]
+    fn plots_of_side_by_side_and_stacked_maps_line_up() {
+        let mut right = sample_map(
+            "a right map whose title is long enough to take two lines, or even three, where \
+             the left one's takes only one line at this width",
+        );
+        right.y_label = "a longer stiffness description k [kN/m]".into();
+        // (wider tick labels)
+        right.y_values = right.y_values.iter().map(|y| 1000.0 * y + 0.5).collect();
+        right.overlay.clear();
+        right.colorbar_label = "a longer colour bar label".into();
+        // (no overlays: the frames are the only long dark lines)
+        let mut left = sample_map("left map");
+        left.overlay.clear();
+        let h = Figure::Heats(Heatmaps {
+            title: "Two maps".into(),
+            subtitle: String::new(),
+            maps: vec![left, right],
+        });
+        let dir = tempfile::tempdir().unwrap();
+        // Side by side: the plots' top rows of cells are on the same pixel row.
+        let wide = Style {
+            width_mm: 200.0,
+            ..Style::default()
+        };
+        let base = dir.path().join("wide");
+        save_styled(&h, &base, &wide).unwrap();
+        let rows = png_rows(&base.with_extension("png"));
+        let half = rows[0].len() / 2;
+        let top = |cols: std::ops::Range<usize>| {
+            rows.iter()
+                .position(|r| ink_run(r[cols.clone()].iter().copied()) > half / 4)
+                .unwrap()
+        };
+        assert_eq!(top(0..half), top(half..2 * half), "tops of the plots");
+        // Stacked: the plots' left frame lines are on the same pixel column.
+        let base = dir.path().join("stacked");
+        save_styled(&h, &base, &Style::default()).unwrap();
+        let rows = png_rows(&base.with_extension("png"));
+        let mid = rows.len() / 2;
+        let left = |r: std::ops::Range<usize>| {
+            (0..rows[0].len())
+                .position(|x| dark_run(rows[r.clone()].iter().map(|row| row[x])) > mid / 4)
+                .unwrap()
+        };
+        assert_eq!(
+            left(0..mid),
+            left(mid..rows.len()),
+            "left sides of the plots"
         );
     }
 

@@ -270,7 +270,7 @@ impl Figure {
         match self {
             Figure::Lines(c) => draw_line_chart(&inner, c, FIGURE_HEADER)?,
             Figure::Panels(p) => draw_panels(&inner, p)?,
-            Figure::Heat(h) => draw_heatmap(&inner, h, FIGURE_HEADER)?,
+            Figure::Heat(h) => draw_heatmap(&inner, h, FIGURE_HEADER, Default::default())?,
             Figure::Heats(h) => draw_heatmaps(&inner, h)?,
         }
         root.present().map_err(de)
