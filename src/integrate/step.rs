@@ -17,14 +17,18 @@ pub(super) fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
 }
 
 /// `y + h * sum(c_j k_j)` over the listed stages, written out so that the coefficients are
-/// constants in the generated code.
+/// constants in the generated code. The newest stage `$last` is added last, on its own
+/// (`(y + h sum_earlier) + (h c_last) k_last`): what the stage waits for is one product and
+/// one sum, the rest is computed while the newest stage is.
 macro_rules! lin {
-    ($y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),+) => {{
+    ($y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),* ; $last:literal) => {{
         let mut out = [0.0; 4];
+        let h_last = $h * tab::A[$s][$last];
         for d in 0..4 {
+            #[allow(unused_mut)]
             let mut acc = 0.0;
-            $( acc += tab::A[$s][$j] * $k[$j][d]; )+
-            out[d] = $y[d] + $h * acc;
+            $( acc += tab::A[$s][$j] * $k[$j][d]; )*
+            out[d] = ($y[d] + $h * acc) + h_last * $k[$last][d];
         }
         out
     }};
@@ -35,17 +39,17 @@ macro_rules! lin {
 fn stages<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> [Vec4; 12] {
     let mut k = [[0.0; 4]; 12];
     k[0] = *f0;
-    k[1] = sys.rhs(&lin!(y0, h, k, 1; 0));
-    k[2] = sys.rhs(&lin!(y0, h, k, 2; 0, 1));
-    k[3] = sys.rhs(&lin!(y0, h, k, 3; 0, 2));
-    k[4] = sys.rhs(&lin!(y0, h, k, 4; 0, 2, 3));
-    k[5] = sys.rhs(&lin!(y0, h, k, 5; 0, 3, 4));
-    k[6] = sys.rhs(&lin!(y0, h, k, 6; 0, 3, 4, 5));
-    k[7] = sys.rhs(&lin!(y0, h, k, 7; 0, 3, 4, 5, 6));
-    k[8] = sys.rhs(&lin!(y0, h, k, 8; 0, 3, 4, 5, 6, 7));
-    k[9] = sys.rhs(&lin!(y0, h, k, 9; 0, 3, 4, 5, 6, 7, 8));
-    k[10] = sys.rhs(&lin!(y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8, 9));
-    k[11] = sys.rhs(&lin!(y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9, 10));
+    k[1] = sys.rhs(&lin!(y0, h, k, 1; ; 0));
+    k[2] = sys.rhs(&lin!(y0, h, k, 2; 0; 1));
+    k[3] = sys.rhs(&lin!(y0, h, k, 3; 0; 2));
+    k[4] = sys.rhs(&lin!(y0, h, k, 4; 0, 2; 3));
+    k[5] = sys.rhs(&lin!(y0, h, k, 5; 0, 3; 4));
+    k[6] = sys.rhs(&lin!(y0, h, k, 6; 0, 3, 4; 5));
+    k[7] = sys.rhs(&lin!(y0, h, k, 7; 0, 3, 4, 5; 6));
+    k[8] = sys.rhs(&lin!(y0, h, k, 8; 0, 3, 4, 5, 6; 7));
+    k[9] = sys.rhs(&lin!(y0, h, k, 9; 0, 3, 4, 5, 6, 7; 8));
+    k[10] = sys.rhs(&lin!(y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8; 9));
+    k[11] = sys.rhs(&lin!(y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9; 10));
     k
 }
 
@@ -125,23 +129,23 @@ fn stages_lanes<S: Rhs, const L: usize>(
         k[l][0] = f0[l];
     }
     macro_rules! stage {
-        ($s:literal; $($j:literal),+) => {
+        ($s:literal; $($j:literal),* ; $last:literal) => {
             for l in 0..L {
-                k[l][$s] = sys[l].rhs(&lin!(y0[l], h[l], k[l], $s; $($j),+));
+                k[l][$s] = sys[l].rhs(&lin!(y0[l], h[l], k[l], $s; $($j),* ; $last));
             }
         };
     }
-    stage!(1; 0);
-    stage!(2; 0, 1);
-    stage!(3; 0, 2);
-    stage!(4; 0, 2, 3);
-    stage!(5; 0, 3, 4);
-    stage!(6; 0, 3, 4, 5);
-    stage!(7; 0, 3, 4, 5, 6);
-    stage!(8; 0, 3, 4, 5, 6, 7);
-    stage!(9; 0, 3, 4, 5, 6, 7, 8);
-    stage!(10; 0, 3, 4, 5, 6, 7, 8, 9);
-    stage!(11; 0, 3, 4, 5, 6, 7, 8, 9, 10);
+    stage!(1; ; 0);
+    stage!(2; 0; 1);
+    stage!(3; 0; 2);
+    stage!(4; 0, 2; 3);
+    stage!(5; 0, 3; 4);
+    stage!(6; 0, 3, 4; 5);
+    stage!(7; 0, 3, 4, 5; 6);
+    stage!(8; 0, 3, 4, 5, 6; 7);
+    stage!(9; 0, 3, 4, 5, 6, 7; 8);
+    stage!(10; 0, 3, 4, 5, 6, 7, 8; 9);
+    stage!(11; 0, 3, 4, 5, 6, 7, 8, 9; 10);
     k
 }
 

@@ -21,8 +21,10 @@ impl Rhs for SlipRhs {
 
     #[inline(always)]
     fn rhs(&self, y: &Vec4) -> Vec4 {
-        let l = (y[0] * y[0] + y[1] * y[1]).sqrt();
-        let s = self.k * (1.0 / l - 1.0);
+        // K (1/L - 1) as (K / L^2) L - K: the square root and the division run side by side
+        // (the evaluations of a step form one dependent chain).
+        let l2 = y[0] * y[0] + y[1] * y[1];
+        let s = (self.k / l2) * l2.sqrt() - self.k;
         [y[2], y[3], s * y[0], s * y[1] - 1.0]
     }
 
