@@ -581,6 +581,18 @@ fn figure3_redraw_needs_its_setting_beside_it() {
         err.contains("figure3.json") && err.contains("paper"),
         "{err}"
     );
+    // A figure the CSV does not hold is named.
+    let o = hopsim()
+        .args(["plot", out.join("figure3.csv").to_str().unwrap()])
+        .args(["--kind", "figure-asymptotic"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--kind figure-asymptotic") && err.contains("holds the data of figure3"),
+        "{err}"
+    );
     // A figure 2 row on none of its curves is named.
     let f2 = out.join("figure2.csv");
     let text = std::fs::read_to_string(&f2).unwrap();

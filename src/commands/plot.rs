@@ -269,8 +269,13 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
                 other => other == found,
             };
             if !fits {
+                let what = if found.starts_with("figure") {
+                    found.replace('-', "_")
+                } else {
+                    format!("a {found} figure")
+                };
                 return Err(CliError::input(anyhow!(
-                    "--kind {k}: {} holds the data of a {found} figure",
+                    "--kind {k}: {} holds the data of {what}",
                     a.csv.display()
                 )));
             }

@@ -9,9 +9,10 @@ use super::axis::Axis;
 use super::draw::{
     build_chart, de, desc_lines_size, draw_border, draw_header, draw_key, draw_mesh, draw_series,
     fit_key_items, font, header_height, key_height, key_rows, measure_plot, sc, scale, sci,
-    series_colors, series_key_items, split_key, text_size, unit_axis, x_axis_fitting, y_desc_lines,
-    Chart, DResult, HeaderStyle, KeyItem, KeySample, LabelAreas, AXIS_LABEL_SIZE, CHART_MARGINS,
-    DESC_EXTRA_LINE, FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER, TICK_SIZE,
+    series_colors, series_key_items, split_key, text_size, unit_axis, x_axis_fitting, x_desc_place,
+    y_desc_lines, Chart, DResult, HeaderStyle, KeyItem, KeySample, LabelAreas, AXIS_LABEL_SIZE,
+    CHART_MARGINS, DESC_EXTRA_LINE, FIGURE_HEADER, FIGURE_MARGIN, OVERLAY_COLORS, PANEL_HEADER,
+    TICK_SIZE,
 };
 use super::output::Canvas;
 use super::{HeatMap, Heatmaps, Series};
@@ -154,15 +155,34 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     let (w, hgt) = area.dim_in_pixel();
     let bar = ColorBar::new(h, hgt, !h.x_label.is_empty());
     let own_bar = bar.width().min(w / 2);
-    let bar_w = own_bar.max(align.bar.min(w / 2));
-    let (main, cb) = area.split_horizontally(w - bar_w);
-    // (the x description may reach under the colour bar, whose bottom is free)
-    let areas = draw_map(&main, h, bar.range, bar_w, align.y_area)?;
-    bar.draw(&cb, &areas, bar_w - own_bar)?;
+    if bar_goes_below(h, (w, hgt), own_bar, align.y_area) {
+        let (main, strip) = area.split_vertically(hgt.saturating_sub(bar.strip_height()));
+        let areas = draw_map(&main, h, bar.range, 0, align.y_area)?;
+        bar.draw_below(&strip, &areas)?;
+    } else {
+        let bar_w = own_bar.max(align.bar.min(w / 2));
+        let (main, cb) = area.split_horizontally(w - bar_w);
+        // (the x description may reach under the colour bar, whose bottom is free)
+        let areas = draw_map(&main, h, bar.range, bar_w, align.y_area)?;
+        bar.draw(&cb, &areas, bar_w - own_bar)?;
+    }
     match key {
         Some(k) => draw_key(&k, &items, &rows),
         None => Ok(()),
     }
+}
+
+/// A map whose plot would get less than this share of its area's width beside its colour bar
+/// (large text in a narrow figure) has the bar below it instead.
+const MIN_PLOT_SHARE: f64 = 0.4;
+
+/// Whether the colour bar of `h`, `bar` pixels wide, goes below the map in an area
+/// `(w, hgt)` pixels large (y labels at least `min_y_area` wide).
+fn bar_goes_below(h: &HeatMap, (w, hgt): (u32, u32), bar: u32, min_y_area: u32) -> bool {
+    let (_, right, _, left) = CHART_MARGINS;
+    let y_area = map_label_areas(h, hgt).y.max(min_y_area);
+    let plot = w.saturating_sub(bar + y_area + sc(left) + sc(right));
+    f64::from(plot) < MIN_PLOT_SHARE * f64::from(w)
 }
 
 /// What a map of a [`Heatmaps`] figure takes from its neighbours so that the plots line up:
@@ -187,7 +207,12 @@ impl Align {
             .min(w / 2);
         Align {
             header,
-            bar,
+            // (a bar below the map takes no width)
+            bar: if bar_goes_below(h, (w, hgt), bar, 0) {
+                0
+            } else {
+                bar
+            },
             y_area: map_label_areas(h, hgt).y,
         }
     }
@@ -426,6 +451,75 @@ impl<'h> ColorBar<'h> {
         Ok(())
     }
 
+    /// Height of the strip that holds the bar below a map: the bar, its tick labels and its
+    /// description.
+    fn strip_height(&self) -> u32 {
+        sc(10 + BAR_W + 36 + 6) + if self.label.is_empty() { 0 } else { sc(34) }
+    }
+
+    /// Draws the bar horizontally into the strip `strip` below a map laid out with `areas`, its
+    /// ends level with the map's plot.
+    fn draw_below<DB: DrawingBackend>(
+        &self,
+        strip: &DrawingArea<DB, Shift>,
+        areas: &LabelAreas,
+    ) -> DResult {
+        let (_, right, _, left) = CHART_MARGINS;
+        let (lo, hi) = self.range;
+        let pw = strip
+            .dim_in_pixel()
+            .0
+            .saturating_sub(sc(left) + areas.y + sc(right));
+        let target = (f64::from(pw) / scale() / 120.0).clamp(3.0, 10.0) as usize;
+        let x = x_axis_fitting(lo, hi, false, target, f64::from(pw));
+        let label_area = sc(36) + if self.label.is_empty() { 0 } else { sc(34) };
+        let mut chart = ChartBuilder::on(strip)
+            .margin_top(sc(10))
+            .margin_bottom(sc(6))
+            .margin_left(sc(left) + areas.y)
+            .margin_right(sc(right))
+            .x_label_area_size(label_area)
+            .build_cartesian_2d(x, unit_axis())
+            .map_err(de)?;
+        // (a description wider than the plot may use the strip's width, made smaller if need be)
+        let (px, _) = chart.plotting_area().get_pixel_range();
+        let (bx, _) = strip.get_base_pixel();
+        let (sw, sh) = strip.dim_in_pixel();
+        let room = (bx + sci(2), bx + sw as i32 - sci(2));
+        let place = x_desc_place(self.label, (px.start, px.end), room);
+        let mut mesh = chart.configure_mesh();
+        mesh.disable_mesh()
+            .disable_y_axis()
+            .x_labels(50)
+            .label_style(font(TICK_SIZE))
+            .axis_desc_style(font(AXIS_LABEL_SIZE))
+            .axis_style(BLACK.stroke_width(sc(1)))
+            .set_all_tick_mark_size(sc(5));
+        if !self.label.is_empty() && place.is_none() {
+            mesh.x_desc(self.label);
+        }
+        mesh.draw().map_err(de)?;
+        if let (Some((size, centre)), false) = (place, self.label.is_empty()) {
+            use plotters::style::text_anchor::{HPos, Pos, VPos};
+            let style = font(size).pos(Pos::new(HPos::Center, VPos::Bottom));
+            strip
+                .draw_text(self.label, &style, (centre - bx, sh as i32 - sci(6)))
+                .map_err(de)?;
+        }
+        let (cols, _) = chart.plotting_area().dim_in_pixel();
+        let n = cols.max(1);
+        let bands = (0..n).map(|k| {
+            let v = |k: u32| lo + f64::from(k) / f64::from(n) * (hi - lo);
+            let mid = lo + (f64::from(k) + 0.5) / f64::from(n) * (hi - lo);
+            Rectangle::new(
+                [(v(k), 0.0), (v(k + 1), 1.0)],
+                color_of(mid, self.range).filled(),
+            )
+        });
+        chart.draw_series(bands).map_err(de)?;
+        draw_border(&chart)
+    }
+
     /// The gradient, one band per pixel row, and its frame.
     fn draw_gradient<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> DResult {
         let (lo, hi) = self.range;
@@ -457,12 +551,27 @@ pub(crate) fn heat_size(h: &HeatMap, cv: &Canvas) -> (u32, u32) {
         w.saturating_sub(2 * sc(FIGURE_MARGIN.1)),
         FIGURE_HEADER,
     );
-    let key = map_key_height(h, w.saturating_sub(2 * sc(FIGURE_MARGIN.1)));
+    let inner = w.saturating_sub(2 * sc(FIGURE_MARGIN.1));
+    let key = map_key_height(h, inner);
+    let body = cv.body_mm(HEAT_BODY_MM);
     (
         w,
         cv.height
-            .unwrap_or(cv.body_mm(HEAT_BODY_MM) + key + sc(FIGURE_MARGIN.0) + header),
+            .unwrap_or(body + strip_below(h, inner, body) + key + sc(FIGURE_MARGIN.0) + header),
     )
+}
+
+/// The height a map `h` drawn `w` pixels wide with a body `body` pixels high adds for its
+/// colour bar: the strip below it when the bar goes there (so that the map keeps its size),
+/// else nothing.
+fn strip_below(h: &HeatMap, w: u32, body: u32) -> u32 {
+    let bar = ColorBar::new(h, body, !h.x_label.is_empty());
+    let strip = bar.strip_height();
+    if bar_goes_below(h, (w, body + strip), bar.width().min(w / 2), 0) {
+        strip
+    } else {
+        0
+    }
 }
 
 /// Height of the key below the map `h` drawn in an area `width` pixels wide (as
@@ -505,7 +614,14 @@ pub(crate) fn heatmaps_size(h: &Heatmaps, cv: &Canvas) -> (u32, u32) {
         .map(|m| map_key_height(m, cell_w.saturating_sub(sc(8))))
         .max()
         .unwrap_or(0);
-    let row = cv.body_mm(HEAT_BODY_MM) + key + map_header + sc(8) + row_gap(rows);
+    let body = cv.body_mm(HEAT_BODY_MM);
+    let strip = h
+        .maps
+        .iter()
+        .map(|m| strip_below(m, cell_w.saturating_sub(sc(8)), body))
+        .max()
+        .unwrap_or(0);
+    let row = body + strip + key + map_header + sc(8) + row_gap(rows);
     (
         w,
         cv.height
@@ -875,6 +991,39 @@ mod tests {
             left(mid..rows.len()),
             "left sides of the plots"
         );
+    }
+
+    #[test]
+    fn large_text_in_a_narrow_figure_puts_the_colour_bar_below_the_map() {
+        let mut map = sample_map("a map");
+        map.overlay.clear();
+        let fig = Figure::Heat(map);
+        let dir = tempfile::tempdir().unwrap();
+        // The widest stretch of cells on any row, as a share of the figure's width.
+        let plot_share = |style: &Style, name: &str| {
+            let base = dir.path().join(name);
+            save_styled(&fig, &base, style).unwrap();
+            let rows = png_rows(&base.with_extension("png"));
+            let widest = rows
+                .iter()
+                .map(|r| ink_run(r.iter().copied()))
+                .max()
+                .unwrap();
+            (widest as f64 / rows[0].len() as f64, rows.len())
+        };
+        let (beside, h1) = plot_share(&Style::default(), "beside");
+        let large = Style {
+            font_scale: 1.5,
+            ..Style::default()
+        };
+        let (below, h2) = plot_share(&large, "below");
+        // Beside: the map's cells are less than the width; below, they and the bar under
+        // them take over 40 % of it, and the figure grows by the bar's strip.
+        assert!(beside < 0.75, "{beside}");
+        assert!(below > 0.4, "{below}");
+        assert!(h2 > h1, "{h1} {h2}");
+        let svg = std::fs::read_to_string(dir.path().join("below.svg")).unwrap();
+        assert!(svg.contains("eigenvalue |λ|"));
     }
 
     #[test]
