@@ -571,24 +571,20 @@ fn figure3_redraw_needs_its_setting_beside_it() {
     let out = dir.path().join("out");
     run(&["paper", "--out", out.to_str().unwrap(), "--no-plots"]);
     std::fs::remove_file(out.join("figure3.json")).unwrap();
-    let o = hopsim()
-        .args(["plot", out.join("figure3.csv").to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    // `plot` with `args`: exit 2, and its message.
+    let refused = |args: &[&str]| {
+        let o = hopsim().arg("plot").args(args).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        String::from_utf8_lossy(&o.stderr).into_owned()
+    };
+    let f3 = out.join("figure3.csv");
+    let err = refused(&[f3.to_str().unwrap()]);
     assert!(
         err.contains("figure3.json") && err.contains("paper"),
         "{err}"
     );
     // A figure the CSV does not hold is named.
-    let o = hopsim()
-        .args(["plot", out.join("figure3.csv").to_str().unwrap()])
-        .args(["--kind", "figure-asymptotic"])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused(&[f3.to_str().unwrap(), "--kind", "figure-asymptotic"]);
     assert!(
         err.contains("--kind figure-asymptotic") && err.contains("holds the data of figure3"),
         "{err}"
@@ -601,12 +597,7 @@ fn figure3_redraw_needs_its_setting_beside_it() {
         text.replacen("\n0.1,alpha,0.8,", "\n0.1,alpha,0.9,", 1),
     )
     .unwrap();
-    let o = hopsim()
-        .args(["plot", f2.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = refused(&[f2.to_str().unwrap()]);
     assert!(
         err.contains("row 1") && err.contains("not a curve of figure 2"),
         "{err}"

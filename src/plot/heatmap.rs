@@ -172,6 +172,36 @@ pub(crate) fn draw_heatmap<DB: DrawingBackend>(
     }
 }
 
+/// Draws a colour bar's axis, without grid lines: its ticks along the bar (x if `horizontal`,
+/// else y) and the description `desc` if given.
+fn draw_bar_axis<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    horizontal: bool,
+    desc: Option<&str>,
+) -> DResult {
+    let mut mesh = chart.configure_mesh();
+    mesh.disable_mesh();
+    if horizontal {
+        mesh.disable_y_axis().x_labels(50);
+    } else {
+        mesh.disable_x_axis().y_labels(50);
+    }
+    mesh.label_style(font(TICK_SIZE))
+        .axis_desc_style(font(AXIS_LABEL_SIZE))
+        .axis_style(BLACK.stroke_width(sc(1)))
+        .set_all_tick_mark_size(sc(5));
+    match (desc, horizontal) {
+        (Some(d), true) => {
+            mesh.x_desc(d);
+        }
+        (Some(d), false) => {
+            mesh.y_desc(d);
+        }
+        (None, _) => {}
+    }
+    mesh.draw().map_err(de)
+}
+
 /// A map whose plot would get less than this share of its area's width beside its colour bar
 /// (large text in a narrow figure) has the bar below it instead.
 const MIN_PLOT_SHARE: f64 = 0.4;
@@ -409,22 +439,12 @@ impl<'h> ColorBar<'h> {
             .right_y_label_area_size(self.label_area)
             .build_cartesian_2d(unit_axis(), self.axis.clone())
             .map_err(de)?;
-        let mut mesh = chart.configure_mesh();
-        mesh.disable_mesh()
-            .disable_x_axis()
-            .y_labels(50)
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(AXIS_LABEL_SIZE))
-            .axis_style(BLACK.stroke_width(sc(1)))
-            .set_all_tick_mark_size(sc(5));
-        if self.lines.len() == 1 {
-            mesh.y_desc(self.label);
-        }
-        mesh.draw().map_err(de)?;
+        let desc = (self.lines.len() == 1).then_some(self.label);
+        draw_bar_axis(&mut chart, false, desc)?;
         if self.lines.len() > 1 {
             self.draw_label_lines(cb, &chart)?;
         }
-        self.draw_gradient(&mut chart)
+        self.draw_gradient(&mut chart, false)
     }
 
     /// A label in two lines, rotated as plotters' right axis description (reading downwards)
@@ -487,18 +507,8 @@ impl<'h> ColorBar<'h> {
         let (sw, sh) = strip.dim_in_pixel();
         let room = (bx + sci(2), bx + sw as i32 - sci(2));
         let place = x_desc_place(self.label, (px.start, px.end), room);
-        let mut mesh = chart.configure_mesh();
-        mesh.disable_mesh()
-            .disable_y_axis()
-            .x_labels(50)
-            .label_style(font(TICK_SIZE))
-            .axis_desc_style(font(AXIS_LABEL_SIZE))
-            .axis_style(BLACK.stroke_width(sc(1)))
-            .set_all_tick_mark_size(sc(5));
-        if !self.label.is_empty() && place.is_none() {
-            mesh.x_desc(self.label);
-        }
-        mesh.draw().map_err(de)?;
+        let desc = (!self.label.is_empty() && place.is_none()).then_some(self.label);
+        draw_bar_axis(&mut chart, true, desc)?;
         if let (Some((size, centre)), false) = (place, self.label.is_empty()) {
             use plotters::style::text_anchor::{HPos, Pos, VPos};
             let style = font(size).pos(Pos::new(HPos::Center, VPos::Bottom));
@@ -506,32 +516,27 @@ impl<'h> ColorBar<'h> {
                 .draw_text(self.label, &style, (centre - bx, sh as i32 - sci(6)))
                 .map_err(de)?;
         }
-        let (cols, _) = chart.plotting_area().dim_in_pixel();
-        let n = cols.max(1);
-        let bands = (0..n).map(|k| {
-            let v = |k: u32| lo + f64::from(k) / f64::from(n) * (hi - lo);
-            let mid = lo + (f64::from(k) + 0.5) / f64::from(n) * (hi - lo);
-            Rectangle::new(
-                [(v(k), 0.0), (v(k + 1), 1.0)],
-                color_of(mid, self.range).filled(),
-            )
-        });
-        chart.draw_series(bands).map_err(de)?;
-        draw_border(&chart)
+        self.draw_gradient(&mut chart, true)
     }
 
-    /// The gradient, one band per pixel row, and its frame.
-    fn draw_gradient<'a, DB: DrawingBackend + 'a>(&self, chart: &mut Chart<'a, DB>) -> DResult {
+    /// The gradient, one band per pixel row (per column if `horizontal`), and its frame.
+    fn draw_gradient<'a, DB: DrawingBackend + 'a>(
+        &self,
+        chart: &mut Chart<'a, DB>,
+        horizontal: bool,
+    ) -> DResult {
         let (lo, hi) = self.range;
-        let (_, rows) = chart.plotting_area().dim_in_pixel();
-        let n = rows.max(1);
+        let (cols, rows) = chart.plotting_area().dim_in_pixel();
+        let n = if horizontal { cols } else { rows }.max(1);
         let bands = (0..n).map(|k| {
             let v = |k: u32| lo + f64::from(k) / f64::from(n) * (hi - lo);
             let mid = lo + (f64::from(k) + 0.5) / f64::from(n) * (hi - lo);
-            Rectangle::new(
-                [(0.0, v(k)), (1.0, v(k + 1))],
-                color_of(mid, self.range).filled(),
-            )
+            let corners = if horizontal {
+                [(v(k), 0.0), (v(k + 1), 1.0)]
+            } else {
+                [(0.0, v(k)), (1.0, v(k + 1))]
+            };
+            Rectangle::new(corners, color_of(mid, self.range).filled())
         });
         chart.draw_series(bands).map_err(de)?;
         draw_border(chart)
