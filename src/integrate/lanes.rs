@@ -116,6 +116,7 @@ where
         match m {
             1 => results[..1].copy_from_slice(&trials::<S, 1>(&lanes, live, tol)),
             2 => results[..2].copy_from_slice(&trials::<S, 2>(&lanes, live, tol)),
+            3 => results[..3].copy_from_slice(&trials::<S, 3>(&lanes, live, tol)),
             _ => results = trials::<S, LANES>(&lanes, live, tol),
         }
         for (&l, &(y_new, err)) in live.iter().zip(&results) {
