@@ -303,13 +303,8 @@ pub struct StabilityArgs {
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
     #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
-    /// prints a line every few seconds there once it has run for a while).
-    #[arg(long, conflicts_with = "quiet")]
-    pub progress: bool,
+    #[command(flatten)]
+    pub report: ProgressArgs,
     /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
     /// steps, plus about 100 per cell for fixed points, 1000 for min-speed).
     #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
@@ -323,6 +318,19 @@ pub struct StabilityArgs {
     pub shard: Option<String>,
     #[command(flatten)]
     pub figure: FigureArgs,
+}
+
+/// How a long computation reports its progress (`stability`, `validity`, `sweep`, `basin`,
+/// `viability`).
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ProgressArgs {
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Progress lines on stderr even when it is not a terminal (without this flag, a long
+    /// computation prints a line every few seconds there once it has run for a while).
+    #[arg(long, conflicts_with = "quiet")]
+    pub progress: bool,
 }
 
 #[derive(Debug, Args)]
@@ -343,12 +351,8 @@ pub struct ValidityArgs {
     /// Write no plots (CSV only).
     #[arg(long)]
     pub no_plots: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Progress lines on stderr even when it is not a terminal.
-    #[arg(long, conflicts_with = "quiet")]
-    pub progress: bool,
+    #[command(flatten)]
+    pub report: ProgressArgs,
     #[command(flatten)]
     pub figure: FigureArgs,
 }

@@ -41,13 +41,8 @@ pub struct BasinArgs {
     /// Largest number of evaluations of the apex map the chart may take (start apexes x steps).
     #[arg(long, value_name = "N", default_value_t = super::DEFAULT_MAX_WORK)]
     pub max_work: f64,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Progress lines on stderr even when it is not a terminal (without this flag, a long
-    /// chart prints a line every few seconds there once it has run for a while).
-    #[arg(long, conflicts_with = "quiet")]
-    pub progress: bool,
+    #[command(flatten)]
+    pub report: crate::cli::ProgressArgs,
     /// Stance dynamics, overriding the scenario's `simulation.dynamics`.
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
@@ -204,7 +199,7 @@ pub fn execute(a: &BasinArgs) -> Result<(), CliError> {
     let (hs, vs) = (heights.values(), speeds.values());
     let ys: Vec<f64> = hs.iter().map(|h| h / l0).collect();
     let vxs: Vec<f64> = vs.iter().map(|v| v / v_unit).collect();
-    let bar = super::stability::Bar::new(a.quiet, a.progress, ys.len() * vxs.len(), d);
+    let bar = super::stability::Bar::new(a.report, ys.len() * vxs.len(), d);
     let cells_out = chart(setting::stance(&s, d), m.leg(), &ys, &vxs, &opts, &bar);
 
     // The exact basin on the start apex's energy level.

@@ -225,3 +225,10 @@ pub(crate) fn overrides(sets: &[String]) -> Result<Vec<Override>, CliError> {
 pub(crate) fn load_scenario(path: &Path, sets: &[String]) -> Result<Scenario, CliError> {
     Scenario::from_file_with(path, &overrides(sets)?).map_err(CliError::input)
 }
+
+/// The shard of `--shard I/N|slurm`, if given.
+pub(crate) fn shard_arg(arg: Option<&str>) -> Result<Option<hopsim::shard::Shard>, CliError> {
+    arg.map(hopsim::shard::Shard::parse_arg)
+        .transpose()
+        .map_err(CliError::input)
+}

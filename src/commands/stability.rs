@@ -343,9 +343,10 @@ impl Lines {
 }
 
 impl Bar {
-    /// `quiet`: nothing; `progress`: lines from the start when stderr is not a terminal.
-    pub(crate) fn new(quiet: bool, progress: bool, cells: usize, d: Dynamics) -> Bar {
-        if quiet {
+    /// `--quiet`: nothing; `--progress`: lines from the start when stderr is not a terminal.
+    pub(crate) fn new(report: crate::cli::ProgressArgs, cells: usize, d: Dynamics) -> Bar {
+        let progress = report.progress;
+        if report.quiet {
             return Bar(None);
         }
         if std::io::stderr().is_terminal() {
@@ -446,12 +447,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let style = a.figure.style()?;
     let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
-    let shard = a
-        .shard
-        .as_deref()
-        .map(Shard::parse_arg)
-        .transpose()
-        .map_err(CliError::input)?;
+    let shard = super::shard_arg(a.shard.as_deref())?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let (work, how) = sweep_work(&grid, dynamics.len());
     super::check_work("this sweep", &how, work, a.max_work)?;
@@ -472,7 +468,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
     let mut tables = Vec::new();
     for &d in &dynamics {
-        let bar = Bar::new(a.quiet, a.progress, grid.cells(), d);
+        let bar = Bar::new(a.report, grid.cells(), d);
         if let Some(r) = &rates {
             // The scenario's stiffness, resolved for this dynamics (symmetric: its own K*).
             let k = setting::MapSetting::of(&s, d).map_err(CliError::input)?.k;
@@ -691,7 +687,7 @@ fn write_shard(
     let opts = SweepOptions::new(s.start_apex()).with_policy(s.leg_policy());
     let mut outputs = Vec::new();
     for &d in dynamics {
-        let bar = Bar::new(a.quiet, a.progress, range.len(), d);
+        let bar = Bar::new(a.report, range.len(), d);
         let cells = apex::sweep::sweep_range(
             setting::stance(s, d),
             &axes.grid(),

@@ -18,7 +18,7 @@ use hopsim::param_sweep::{
     sweep_checked_cells, sweep_table, AxisChecks, CellOutcome, ParamAxis, ParamGrid, SweepSpec,
 };
 use hopsim::scenario::{Criterion, Overlay, DEFAULT_STABILITY_STEPS, MAX_STABILITY_STEPS};
-use hopsim::shard::{Manifest, Shard};
+use hopsim::shard::Manifest;
 use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -68,13 +68,8 @@ pub struct SweepArgs {
     /// Slurm array task; writes part files and a manifest for `hopsim merge`.
     #[arg(long, value_name = "I/N|slurm")]
     pub shard: Option<String>,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Progress lines on stderr even when it is not a terminal (without this flag, a sweep
-    /// prints a line every few seconds there once it has run for a while).
-    #[arg(long, conflicts_with = "quiet")]
-    pub progress: bool,
+    #[command(flatten)]
+    pub report: crate::cli::ProgressArgs,
     /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
     /// dynamics x steps, plus about 100 per cell for fixed points, 1000 for min-speed).
     #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
@@ -173,12 +168,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         .map(|t| t.parse().map_err(CliError::input))
         .collect::<Result<_, _>>()?;
     let grid = ParamGrid::new(axes).map_err(CliError::input)?;
-    let shard = a
-        .shard
-        .as_deref()
-        .map(Shard::parse_arg)
-        .transpose()
-        .map_err(CliError::input)?;
+    let shard = super::shard_arg(a.shard.as_deref())?;
     // The scenario without the axes, where it is valid on its own, gives the defaults.
     let base = overlay.scenario().ok();
     let name = base
@@ -232,7 +222,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             dynamics: d,
         };
         let columns = sweep_table(&grid, &spec, 0, &[]).columns;
-        let bar = Bar::new(a.quiet, a.progress, range.len(), d);
+        let bar = Bar::new(a.report, range.len(), d);
         // The cells in consecutive slices: each slice's outcomes become rows of the output
         // (held compactly) and are dropped, so that memory grows with the file, not with
         // the cells' outcomes.

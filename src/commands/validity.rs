@@ -123,7 +123,7 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
     let mut results: Vec<(Dynamics, ValidityMeasure<Stance>, Swept)> = Vec::new();
     for &d in &dynamics {
         let measure = ValidityMeasure::new(setting::stance(&s, d));
-        let bar = Bar::new(a.quiet, a.progress, grid.cells(), d);
+        let bar = Bar::new(a.report, grid.cells(), d);
         let r = apex::sweep(reference, &axes.grid(), &opts, &measure, &bar);
         results.push((d, measure, r));
     }

@@ -39,13 +39,8 @@ pub struct ViabilityArgs {
     /// angles, one step of each pair, plus the start state's row).
     #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
     pub max_work: f64,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
-    /// Progress lines on stderr even when it is not a terminal (without this flag, a long
-    /// computation prints a line every few seconds there once it has run for a while).
-    #[arg(long, conflicts_with = "quiet")]
-    pub progress: bool,
+    #[command(flatten)]
+    pub report: crate::cli::ProgressArgs,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -148,7 +143,7 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
         alpha: alpha_deg.iter().map(|x| x.to_radians()).collect(),
     };
     let map = ApexMap::new(setting::stance(&s, d), m.leg(), m.energy);
-    let bar = Bar::new(a.quiet, a.progress, grid.pairs(), d);
+    let bar = Bar::new(a.report, grid.pairs(), d);
     let v = viability(&map, &grid, spec.failure_set, &bar);
 
     // The start state's own row (it is generally off the grid).
