@@ -361,11 +361,15 @@ pub fn sweep_cells(
     progress: &dyn Progress,
 ) -> Vec<CellOutcome> {
     let checks = AxisChecks::of(overlay, grid);
-    sweep_checked_cells(overlay, grid, &checks, spec, cells, progress)
+    progress.start(cells.len());
+    let out = sweep_checked_cells(overlay, grid, &checks, spec, cells, progress);
+    progress.finish();
+    out
 }
 
 /// [`sweep_cells`] with the axis values already checked (`checks`, of this `overlay` and
-/// `grid`), for a sweep taken in consecutive slices of its cells.
+/// `grid`), for a sweep taken in consecutive slices of its cells: `progress` hears of each
+/// cell done (the caller starts and finishes it, once for the whole sweep).
 pub fn sweep_checked_cells(
     overlay: &Overlay,
     grid: &ParamGrid,
@@ -381,7 +385,6 @@ pub fn sweep_checked_cells(
         .step_by(GROUP_CELLS)
         .map(|a| a..(a + GROUP_CELLS).min(cells.end))
         .collect();
-    progress.start(cells.len());
     let out: Vec<Vec<CellOutcome>> = groups
         .par_iter()
         .map(|g| {
@@ -392,7 +395,6 @@ pub fn sweep_checked_cells(
             r
         })
         .collect();
-    progress.finish();
     out.into_iter().flatten().collect()
 }
 

@@ -234,6 +234,15 @@ fn held_trajectory_csv(path: &std::path::Path, dynamics: hopsim::stance::Dynamic
 }
 
 /// Every file under `dir` (recursively), relative to it.
+/// The names in `dir` that start with a dot (temporary files left behind).
+fn hidden_files(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect()
+}
+
 fn files_under(dir: &std::path::Path) -> Vec<String> {
     let mut v = Vec::new();
     let mut todo = vec![dir.to_path_buf()];
@@ -669,11 +678,7 @@ fn a_failed_run_leaves_the_previous_set_untouched() {
     let stderr = String::from_utf8_lossy(&out.get_output().stderr).to_string();
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(std::fs::read(folder.join("summary.json")).unwrap(), before);
-    let left: Vec<_> = std::fs::read_dir(&folder)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let left = hidden_files(&folder);
     assert!(left.is_empty(), "{left:?}");
 }
 
@@ -729,11 +734,7 @@ fn two_concurrent_runs_into_one_folder_leave_one_complete_set() {
             (last_t - last_apex).abs() < 1e-9,
             "trajectory.csv is not of the run with k = {k}"
         );
-        let dot: Vec<_> = std::fs::read_dir(&folder)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n.starts_with('.'))
-            .collect();
+        let dot = hidden_files(&folder);
         assert!(dot.is_empty(), "{dot:?}");
     }
 }
@@ -804,11 +805,7 @@ fn a_failing_run_does_not_remove_a_new_folder_another_run_is_preparing() {
             );
         }
     }
-    let dot: Vec<_> = std::fs::read_dir(&folder)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let dot = hidden_files(&folder);
     assert!(dot.is_empty(), "{dot:?}");
 }
 

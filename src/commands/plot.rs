@@ -202,17 +202,17 @@ fn detect(c: &Csv) -> Option<&'static str> {
         Some("basin")
     } else if starts(&["s", "alpha_deg", "failed", "next_s", "viable"]) {
         Some("viability")
-    } else if starts(&["vy_froude", "sweep", "vx_froude"]) {
+    } else if starts(&paper::FIGURE2_COLUMNS) {
         Some("figure2")
-    } else if starts(&["t_dimensionless", "theta_numerical_rad_from_vertical"]) {
+    } else if starts(&paper::FIGURE3_COLUMNS) {
         Some("figure3")
-    } else if starts(&["k", "eps", "t_max_dimensionless"]) {
+    } else if starts(&paper::FIGURE4_COLUMNS) {
         Some("figure4")
-    } else if starts(&["alpha_rad_from_vertical", "k_star", "k_tilde_22"]) {
+    } else if starts(&paper::FIGURE5_COLUMNS) {
         Some("figure5")
-    } else if starts(&["alpha_rad_from_vertical", "rel_err_k_tilde_22"]) {
+    } else if starts(&paper::FIGURE6_COLUMNS) {
         Some("figure6")
-    } else if starts(&["k", "eps", "alpha_rad_from_vertical", "t_c_numerical"]) {
+    } else if starts(&paper::FIGURE_ASYMPTOTIC_COLUMNS) {
         Some("figure-asymptotic")
     } else if c.has("max_rel_err_map") && c.has("fixed_point_err_m") && c.has("alpha_rad") {
         Some("validity")
@@ -422,7 +422,7 @@ fn figures(
                 .unwrap_or_else(|| "stability".into());
             let settings = dir.join(super::stability::FIGURE_SETTINGS);
             let fig = if settings.is_file() {
-                stability_from_settings(c, &name, &settings)?
+                stability_from_settings(c, dir)?
             } else {
                 stability(c, &name)?
             };
@@ -438,22 +438,26 @@ fn paper_figure(c: &Csv, dir: &Path, kind: &str) -> anyhow::Result<paper::Figure
         AsymptoticErrorPoint, ErrorPoint, Figure2, Figure3, Figure4, Figure56, FigureAsymptotic,
         KStarPoint, StiffnessErrors, StiffnessPoint,
     };
-    let alpha = || c.num("alpha_rad_from_vertical");
+    // The named columns, numbers (NaN where empty), in the order of `names`.
+    let nums = |names: &[&str]| -> anyhow::Result<Vec<Vec<f64>>> {
+        names.iter().map(|n| c.num(n)).collect()
+    };
+    let n = c.rows.len();
     Ok(match kind {
         "figure2" => {
-            let (vy, sweep) = (c.num("vy_froude")?, c.text("sweep")?);
-            let (vx, a) = (c.num("vx_froude")?, alpha()?);
-            let (k, t) = (c.num("k_star")?, c.num("t_star")?);
-            let rows = (0..vy.len())
+            let [vy, sweep, vx, alpha, k, t] = paper::FIGURE2_COLUMNS;
+            let sweep = c.text(sweep)?;
+            let v = nums(&[vy, vx, alpha, k, t])?;
+            let rows = (0..n)
                 .map(|i| {
                     let p = KStarPoint {
-                        vx: vx[i],
-                        vy: vy[i],
-                        alpha: a[i],
-                        k_star: k[i],
-                        t_star: t[i],
+                        vy: v[0][i],
+                        vx: v[1][i],
+                        alpha: v[2][i],
+                        k_star: v[3][i],
+                        t_star: v[4][i],
                     };
-                    (vy[i], sweep[i].clone(), p)
+                    (p.vy, sweep[i].clone(), p)
                 })
                 .collect();
             Figure2::from_rows(rows)
@@ -462,93 +466,64 @@ fn paper_figure(c: &Csv, dir: &Path, kind: &str) -> anyhow::Result<paper::Figure
         }
         "figure3" => {
             let setting: paper::Figure3Setting = settings_of(dir, paper::FIGURE3_SETTING, "paper")?;
-            let cols = [
-                "t_dimensionless",
-                "theta_numerical_rad_from_vertical",
-                "theta_tilde_18_rad_from_vertical",
-                "l_numerical",
-                "l_tilde_20_at_k_star",
-                "l_tilde_20_at_k_tilde",
-            ]
-            .map(|n| c.num(n));
-            let mut columns = Vec::new();
-            for col in cols {
-                columns.push(col?);
-            }
-            let rows = (0..c.rows.len())
-                .map(|i| std::array::from_fn(|j| columns[j][i]))
-                .collect();
+            let v = nums(&paper::FIGURE3_COLUMNS)?;
+            let rows = (0..n).map(|i| std::array::from_fn(|j| v[j][i])).collect();
             Figure3::from_rows(&setting, rows).figure()
         }
         "figure4" => {
-            let (k, eps, t_max) = (c.num("k")?, c.num("eps")?, c.num("t_max_dimensionless")?);
-            let (th, l) = (c.num("max_err_theta_rad")?, c.num("max_err_l")?);
-            let points = (0..k.len())
+            // (the last column, eps^2, is the square of eps)
+            let v = nums(&paper::FIGURE4_COLUMNS[..5])?;
+            let points = (0..n)
                 .map(|i| ErrorPoint {
-                    k: k[i],
-                    eps: eps[i],
-                    t_max: t_max[i],
-                    err_theta: th[i],
-                    err_l: l[i],
+                    k: v[0][i],
+                    eps: v[1][i],
+                    t_max: v[2][i],
+                    err_theta: v[3][i],
+                    err_l: v[4][i],
                 })
                 .collect();
             Figure4::from_points(points).figure()
         }
         "figure5" => {
-            let (a, k, kt) = (alpha()?, c.num("k_star")?, c.opt("k_tilde_22")?);
-            let (kts, ka) = (c.num("k_tilde_star_24")?, c.opt("k_star_asymptotic")?);
-            let points = (0..a.len())
+            let [alpha, k, kt, kts, ka] = paper::FIGURE5_COLUMNS;
+            let (v, kt, ka) = (nums(&[alpha, k, kts])?, c.opt(kt)?, c.opt(ka)?);
+            let points = (0..n)
                 .map(|i| StiffnessPoint {
-                    alpha: a[i],
-                    k_star: k[i],
+                    alpha: v[0][i],
+                    k_star: v[1][i],
                     k_tilde: kt[i],
-                    k_tilde_star: kts[i],
+                    k_tilde_star: v[2][i],
                     k_star_asymptotic: ka[i],
                 })
                 .collect();
             Figure56::from_points(points).figure5()
         }
         "figure6" => {
-            let (a, kt) = (alpha()?, c.opt("rel_err_k_tilde_22")?);
-            let (kts, ka) = (
-                c.num("rel_err_k_tilde_star_24")?,
-                c.opt("rel_err_k_star_asymptotic")?,
-            );
-            let errors: Vec<StiffnessErrors> = (0..a.len())
+            let [alpha, kt, kts, ka] = paper::FIGURE6_COLUMNS;
+            let (v, kt, ka) = (nums(&[alpha, kts])?, c.opt(kt)?, c.opt(ka)?);
+            let errors: Vec<StiffnessErrors> = (0..n)
                 .map(|i| StiffnessErrors {
-                    alpha: a[i],
+                    alpha: v[0][i],
                     k_tilde: kt[i],
-                    k_tilde_star: kts[i],
+                    k_tilde_star: v[1][i],
                     k_star_asymptotic: ka[i],
                 })
                 .collect();
             Figure56::figure6_of(&errors)
         }
         _ => {
-            let (k, eps, a) = (c.num("k")?, c.num("eps")?, alpha()?);
-            let (t_c, theta_lo) = (
-                c.num("t_c_numerical")?,
-                c.num("theta_lo_numerical_rad_from_vertical")?,
-            );
-            let (e_t, e_th) = (
-                c.num("err_t_c_second_order")?,
-                c.num("err_theta_lo_second_order_rad")?,
-            );
-            let (e_t1, e_th1) = (
-                c.num("err_t_c_first_order")?,
-                c.num("err_theta_lo_first_order_rad")?,
-            );
-            let points = (0..k.len())
+            let v = nums(&paper::FIGURE_ASYMPTOTIC_COLUMNS)?;
+            let points = (0..n)
                 .map(|i| AsymptoticErrorPoint {
-                    k: k[i],
-                    eps: eps[i],
-                    alpha: a[i],
-                    t_c: t_c[i],
-                    theta_lo: theta_lo[i],
-                    err_t_c: e_t[i],
-                    err_theta: e_th[i],
-                    err_t_c_first: e_t1[i],
-                    err_theta_first: e_th1[i],
+                    k: v[0][i],
+                    eps: v[1][i],
+                    alpha: v[2][i],
+                    t_c: v[3][i],
+                    theta_lo: v[4][i],
+                    err_t_c: v[5][i],
+                    err_theta: v[6][i],
+                    err_t_c_first: v[7][i],
+                    err_theta_first: v[8][i],
                 })
                 .collect();
             FigureAsymptotic::from_points(points).figure()
@@ -698,19 +673,8 @@ fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
 /// folder (in the order of [`Dynamics::ALL`], as `stability --dynamics all` draws it) with
 /// `stability_figure.json` beside them.
 fn stability_compare(dir: &Path) -> anyhow::Result<Figure> {
-    let settings = dir.join(super::stability::FIGURE_SETTINGS);
-    let text = std::fs::read_to_string(&settings).with_context(|| {
-        format!(
-            "the comparison needs {} (written by stability)",
-            settings.display()
-        )
-    })?;
-    let s: super::stability::FigureSettings = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{}: not the settings of a stability run",
-            settings.display()
-        )
-    })?;
+    let s: super::stability::FigureSettings =
+        settings_of(dir, super::stability::FIGURE_SETTINGS, "stability")?;
     let mut tables = Vec::new();
     for &d in Dynamics::ALL {
         let path = dir.join(format!("stability_{d}.csv"));
@@ -850,25 +814,10 @@ fn continuation(dir: &Path) -> anyhow::Result<Figure> {
 /// The stability figure of `stability_D.csv` exactly as the command drew it, from the
 /// settings it wrote beside the CSV (`stability_figure.json`: the grid, the criterion, the
 /// scenario).
-fn stability_from_settings(c: &Csv, name: &str, settings: &Path) -> anyhow::Result<Figure> {
-    let text = std::fs::read_to_string(settings)
-        .with_context(|| format!("cannot read {}", settings.display()))?;
-    let s: super::stability::FigureSettings = serde_json::from_str(&text).with_context(|| {
-        format!(
-            "{}: not the settings of a stability run",
-            settings.display()
-        )
-    })?;
-    let d: Dynamics = name
-        .strip_prefix("stability_")
-        .unwrap_or(name)
-        .parse()
-        .map_err(|e| {
-            anyhow!(
-                "{}: expected a file named stability_D.csv with D a dynamics: {e}",
-                c.path.display()
-            )
-        })?;
+fn stability_from_settings(c: &Csv, dir: &Path) -> anyhow::Result<Figure> {
+    let s: super::stability::FigureSettings =
+        settings_of(dir, super::stability::FIGURE_SETTINGS, "stability")?;
+    let d = dynamics_of(c, "stability_")?;
     let bytes =
         std::fs::read(&c.path).with_context(|| format!("cannot read {}", c.path.display()))?;
     let fig = s

@@ -622,15 +622,7 @@ impl FigureSettings {
     /// The stability figure of dynamics `d` from its CSV `bytes`, as the command draws it.
     pub(crate) fn figure(&self, d: Dynamics, bytes: &[u8]) -> anyhow::Result<Heatmaps> {
         let (axes, measure) = self.axes_and_measure(d).map_err(|e| anyhow!("{e}"))?;
-        let cols = Columns::parse(bytes)?;
-        if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
-            return Err(anyhow!(
-                "{} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
-                cols.rows.len(),
-                axes.k_axis.len(),
-                axes.a_axis.len()
-            ));
-        }
+        let cols = grid_columns(&axes, bytes)?;
         Ok(heat_maps(&self.scenario, &axes, d, &cols, &measure))
     }
 
@@ -646,19 +638,25 @@ impl FigureSettings {
         let (axes, _) = self.axes_and_measure(*first).map_err(|e| anyhow!("{e}"))?;
         let mut columns = Vec::new();
         for (d, bytes) in tables {
-            let cols = Columns::parse(bytes)?;
-            if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
-                return Err(anyhow!(
-                    "stability_{d}.csv: {} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
-                    cols.rows.len(),
-                    axes.k_axis.len(),
-                    axes.a_axis.len()
-                ));
-            }
+            let cols = grid_columns(&axes, bytes).map_err(|e| anyhow!("stability_{d}.csv: {e}"))?;
             columns.push((*d, cols));
         }
         Ok(compare(&self.scenario, &axes, &columns))
     }
+}
+
+/// The columns of a stability CSV's `bytes`, whose rows must fill the grid of `axes`.
+fn grid_columns(axes: &Axes, bytes: &[u8]) -> anyhow::Result<Columns> {
+    let cols = Columns::parse(bytes)?;
+    if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
+        return Err(anyhow!(
+            "{} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
+            cols.rows.len(),
+            axes.k_axis.len(),
+            axes.a_axis.len()
+        ));
+    }
+    Ok(cols)
 }
 
 /// `--shard I/N`: sweeps the shard's cells and writes its parts and manifest.

@@ -144,16 +144,6 @@ fn scenario_name(o: &Overlay) -> String {
 /// few enough that their outcomes take a few megabytes.
 const CHUNK_CELLS: usize = 1 << 14;
 
-/// The progress of one slice of the cells, shown on the bar of the whole sweep (which the
-/// slices neither start nor finish).
-struct Slice<'a>(&'a Bar);
-
-impl Progress for Slice<'_> {
-    fn cell_done(&self) {
-        self.0.cell_done();
-    }
-}
-
 /// The output file being built, in its format.
 enum Builder {
     Csv(Box<CsvBuilder>),
@@ -236,8 +226,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         let mut start = range.start;
         while start < range.end {
             let end = (start + CHUNK_CELLS).min(range.end);
-            let outcomes =
-                sweep_checked_cells(&overlay, &grid, &checks, &spec, start..end, &Slice(&bar));
+            let outcomes = sweep_checked_cells(&overlay, &grid, &checks, &spec, start..end, &bar);
             stable_cells += outcomes
                 .iter()
                 .filter(|o| matches!(o, CellOutcome::Done { stable: true, .. }))

@@ -14,6 +14,26 @@ use crate::table::Value;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// The columns of `figure3.csv`.
+pub const FIGURE3_COLUMNS: [&str; 6] = [
+    "t_dimensionless",
+    "theta_numerical_rad_from_vertical",
+    "theta_tilde_18_rad_from_vertical",
+    "l_numerical",
+    "l_tilde_20_at_k_star",
+    "l_tilde_20_at_k_tilde",
+];
+
+/// The columns of `figure4.csv`.
+pub const FIGURE4_COLUMNS: [&str; 6] = [
+    "k",
+    "eps",
+    "t_max_dimensionless",
+    "max_err_theta_rad",
+    "max_err_l",
+    "eps_squared",
+];
+
 // ---------------------------------------------------------------------------------------------
 // Figure 3: theta and L against (18) and (20) over the contact phase.
 
@@ -182,17 +202,7 @@ impl Figure3 {
 
     pub(super) fn csv(&self) -> Result<Vec<u8>, ExportError> {
         let rows: Vec<Vec<Value>> = self.rows.iter().map(|r| floats(*r)).collect();
-        csv_bytes(
-            &[
-                "t_dimensionless",
-                "theta_numerical_rad_from_vertical",
-                "theta_tilde_18_rad_from_vertical",
-                "l_numerical",
-                "l_tilde_20_at_k_star",
-                "l_tilde_20_at_k_tilde",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE3_COLUMNS, &rows)
     }
 }
 
@@ -318,17 +328,7 @@ impl Figure4 {
             .iter()
             .map(|p| floats([p.k, p.eps, p.t_max, p.err_theta, p.err_l, p.eps * p.eps]))
             .collect();
-        csv_bytes(
-            &[
-                "k",
-                "eps",
-                "t_max_dimensionless",
-                "max_err_theta_rad",
-                "max_err_l",
-                "eps_squared",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE4_COLUMNS, &rows)
     }
 }
 

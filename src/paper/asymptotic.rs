@@ -13,6 +13,19 @@ use crate::stance::{NumericalStance, StanceModel};
 use crate::table::Value;
 use serde::Serialize;
 
+/// The columns of `figure_asymptotic.csv`.
+pub const FIGURE_ASYMPTOTIC_COLUMNS: [&str; 9] = [
+    "k",
+    "eps",
+    "alpha_rad_from_vertical",
+    "t_c_numerical",
+    "theta_lo_numerical_rad_from_vertical",
+    "err_t_c_second_order",
+    "err_theta_lo_second_order_rad",
+    "err_t_c_first_order",
+    "err_theta_lo_first_order_rad",
+];
+
 /// Touchdown `V_X` of the figure.
 pub const FIG_ASYMPTOTIC_VX: f64 = 1.2;
 /// Touchdown `V_Y` of the figure.
@@ -174,20 +187,7 @@ impl FigureAsymptotic {
                 ])
             })
             .collect();
-        csv_bytes(
-            &[
-                "k",
-                "eps",
-                "alpha_rad_from_vertical",
-                "t_c_numerical",
-                "theta_lo_numerical_rad_from_vertical",
-                "err_t_c_second_order",
-                "err_theta_lo_second_order_rad",
-                "err_t_c_first_order",
-                "err_theta_lo_first_order_rad",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE_ASYMPTOTIC_COLUMNS, &rows)
     }
 }
 

@@ -12,11 +12,11 @@ mod stiffness;
 
 pub use approximations::{
     figure3_data, figure4_data, ErrorPoint, Figure3, Figure3Setting, Figure4, FIG4_K_MAX,
-    FIG4_K_MIN, FIG4_POINTS, FIG4_SAMPLES,
+    FIG4_K_MIN, FIG4_POINTS, FIG4_SAMPLES, FIGURE3_COLUMNS, FIGURE4_COLUMNS,
 };
 pub use asymptotic::{
-    figure_asymptotic_data, AsymptoticErrorPoint, FigureAsymptotic, FIG_ASYMPTOTIC_ALPHA_PER_EPS,
-    FIG_ASYMPTOTIC_TOLERANCE, FIG_ASYMPTOTIC_VX, FIG_ASYMPTOTIC_VY,
+    figure_asymptotic_data, AsymptoticErrorPoint, FigureAsymptotic, FIGURE_ASYMPTOTIC_COLUMNS,
+    FIG_ASYMPTOTIC_ALPHA_PER_EPS, FIG_ASYMPTOTIC_TOLERANCE, FIG_ASYMPTOTIC_VX, FIG_ASYMPTOTIC_VY,
 };
 pub use athletes::{
     athlete_model, athlete_tables, Athlete, AthleteFile, AthleteResult, AthleteTables, Errors,
@@ -28,6 +28,7 @@ pub use report::report_markdown;
 pub use stiffness::{
     figure2_data, figure56_alphas, figure56_data, Figure2, Figure2Row, Figure56, KStarCurve,
     KStarPoint, StiffnessErrors, StiffnessPoint, FIG2_ALPHA_VALUES, FIG2_POINTS, FIG2_VX_VALUES,
+    FIGURE2_COLUMNS, FIGURE5_COLUMNS, FIGURE6_COLUMNS,
 };
 
 use crate::bvp::{self, BvpError};

@@ -12,6 +12,33 @@ use crate::stance::NumericalStance;
 use crate::table::Value;
 use serde::Serialize;
 
+/// The columns of `figure2.csv`.
+pub const FIGURE2_COLUMNS: [&str; 6] = [
+    "vy_froude",
+    "sweep",
+    "vx_froude",
+    "alpha_rad_from_vertical",
+    "k_star",
+    "t_star",
+];
+
+/// The columns of `figure5.csv`.
+pub const FIGURE5_COLUMNS: [&str; 5] = [
+    "alpha_rad_from_vertical",
+    "k_star",
+    "k_tilde_22",
+    "k_tilde_star_24",
+    "k_star_asymptotic",
+];
+
+/// The columns of `figure6.csv`.
+pub const FIGURE6_COLUMNS: [&str; 4] = [
+    "alpha_rad_from_vertical",
+    "rel_err_k_tilde_22",
+    "rel_err_k_tilde_star_24",
+    "rel_err_k_star_asymptotic",
+];
+
 // ---------------------------------------------------------------------------------------------
 // Figure 2: K* against alpha and V_X.
 
@@ -298,17 +325,7 @@ impl Figure2 {
                 })
             })
             .collect();
-        csv_bytes(
-            &[
-                "vy_froude",
-                "sweep",
-                "vx_froude",
-                "alpha_rad_from_vertical",
-                "k_star",
-                "t_star",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE2_COLUMNS, &rows)
     }
 }
 
@@ -440,8 +457,12 @@ impl Figure56 {
     /// Figure 6: the relative errors of `K~`, `K~*` and the asymptotic stance's symmetric
     /// stiffness against alpha.
     pub fn figure6(&self) -> Figure {
-        let errors: Vec<StiffnessErrors> = self
-            .points
+        Figure56::figure6_of(&self.errors())
+    }
+
+    /// The relative errors at each point (what figure 6 and `figure6.csv` show).
+    pub fn errors(&self) -> Vec<StiffnessErrors> {
+        self.points
             .iter()
             .map(|p| StiffnessErrors {
                 alpha: p.alpha,
@@ -449,8 +470,7 @@ impl Figure56 {
                 k_tilde_star: p.rel_err_k_tilde_star(),
                 k_star_asymptotic: p.rel_err_k_star_asymptotic(),
             })
-            .collect();
-        Figure56::figure6_of(&errors)
+            .collect()
     }
 
     /// Figure 6 from the relative errors (those of its CSV).
@@ -515,40 +535,23 @@ impl Figure56 {
                 ]
             })
             .collect();
-        csv_bytes(
-            &[
-                "alpha_rad_from_vertical",
-                "k_star",
-                "k_tilde_22",
-                "k_tilde_star_24",
-                "k_star_asymptotic",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE5_COLUMNS, &rows)
     }
 
     pub(super) fn csv6(&self) -> Result<Vec<u8>, ExportError> {
         let rows: Vec<Vec<Value>> = self
-            .points
+            .errors()
             .iter()
-            .map(|p| {
+            .map(|e| {
                 vec![
-                    Value::from(p.alpha),
-                    Value::from(p.rel_err_k_tilde()),
-                    Value::from(p.rel_err_k_tilde_star()),
-                    Value::from(p.rel_err_k_star_asymptotic()),
+                    Value::from(e.alpha),
+                    Value::from(e.k_tilde),
+                    Value::from(e.k_tilde_star),
+                    Value::from(e.k_star_asymptotic),
                 ]
             })
             .collect();
-        csv_bytes(
-            &[
-                "alpha_rad_from_vertical",
-                "rel_err_k_tilde_22",
-                "rel_err_k_tilde_star_24",
-                "rel_err_k_star_asymptotic",
-            ],
-            &rows,
-        )
+        csv_bytes(&FIGURE6_COLUMNS, &rows)
     }
 }
 

@@ -229,9 +229,7 @@ impl Align {
     /// The map's own widths in an area `(w, hgt)` pixels large whose header is `header`
     /// pixels high.
     fn of(h: &HeatMap, (w, hgt): (u32, u32), header: u32) -> Align {
-        let key_w = w.saturating_sub(sc(8));
-        let rows = key_rows(&fit_key_items(key_items(h), key_w), key_w);
-        let hgt = hgt.saturating_sub(header + key_height(&rows));
+        let hgt = hgt.saturating_sub(header + map_key_height(h, w));
         let bar = ColorBar::new(h, hgt, !h.x_label.is_empty())
             .width()
             .min(w / 2);
