@@ -640,7 +640,13 @@ pub mod parquet {
                 Value::Empty => {}
             }
         }
-        match (b, i, f, t) {
+        type_of(b, i, f, t)
+    }
+
+    /// The module's rule, from which kinds of value a column holds (booleans, integers,
+    /// floats, texts).
+    fn type_of(bools: bool, ints: bool, floats: bool, texts: bool) -> ColumnType {
+        match (bools, ints, floats, texts) {
             (true, false, false, false) => ColumnType::Bool,
             (false, true, false, false) => ColumnType::Int,
             (false, _, _, false) => ColumnType::Double,
@@ -724,12 +730,7 @@ pub mod parquet {
 
         fn column_type(&self) -> ColumnType {
             let has = |t: u8| self.tags.contains(&t);
-            match (has(BOOL), has(INT) || has(SIGNED), has(FLOAT), has(TEXT)) {
-                (true, false, false, false) => ColumnType::Bool,
-                (false, true, false, false) => ColumnType::Int,
-                (false, _, _, false) => ColumnType::Double,
-                _ => ColumnType::Text,
-            }
+            type_of(has(BOOL), has(INT) || has(SIGNED), has(FLOAT), has(TEXT))
         }
     }
 
