@@ -7,7 +7,7 @@
 use super::control::StepControl;
 use super::event::{finish_at_event, rises};
 use super::native::{ending_after_step, first_step, step_underflows};
-use super::step::dop853_trial_lanes;
+use super::step::{dop853_trial_lanes, LaneStages};
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 
 /// Lanes of a batch.
@@ -75,6 +75,7 @@ where
     };
     let mut lanes: [Option<Lane<S>>; LANES] = std::array::from_fn(|_| None);
     let mut next = 0;
+    let mut room: LaneStages<LANES> = [[[0.0; 4]; 12]; LANES];
     loop {
         // Each lane ready for a step: refilled when idle, ended when it cannot step.
         for slot in lanes.iter_mut() {
@@ -114,10 +115,10 @@ where
         let live = &live[..m];
         let mut results = [([0.0; 4], 0.0); LANES];
         match m {
-            1 => results[..1].copy_from_slice(&trials::<S, 1>(&lanes, live, tol)),
-            2 => results[..2].copy_from_slice(&trials::<S, 2>(&lanes, live, tol)),
-            3 => results[..3].copy_from_slice(&trials::<S, 3>(&lanes, live, tol)),
-            _ => results = trials::<S, LANES>(&lanes, live, tol),
+            1 => results[..1].copy_from_slice(&trials::<S, 1>(&lanes, live, tol, &mut room)),
+            2 => results[..2].copy_from_slice(&trials::<S, 2>(&lanes, live, tol, &mut room)),
+            3 => results[..3].copy_from_slice(&trials::<S, 3>(&lanes, live, tol, &mut room)),
+            _ => results = trials::<S, LANES>(&lanes, live, tol, &mut room),
         }
         for (&l, &(y_new, err)) in live.iter().zip(&results) {
             let lane = lanes[l].as_mut().expect("a lane in use");
@@ -133,12 +134,14 @@ where
 }
 
 /// The trial steps of the lanes `live` (at most `L`, at least one) side by side in `L` lanes,
-/// the lanes beyond them repeating the first one's step.
+/// the lanes beyond them repeating the first one's step; the first `L` of `room` hold the
+/// stages.
 #[inline(always)]
 fn trials<S: Rhs + Copy, const L: usize>(
     lanes: &[Option<Lane<S>>; LANES],
     live: &[usize],
     tol: &Tolerances,
+    room: &mut LaneStages<LANES>,
 ) -> [(Vec4, f64); L] {
     let lane = |i: usize| {
         lanes[live[i.min(live.len() - 1)]]
@@ -149,7 +152,10 @@ fn trials<S: Rhs + Copy, const L: usize>(
     let y = std::array::from_fn(|i| lane(i).y);
     let f = std::array::from_fn(|i| lane(i).f);
     let h = std::array::from_fn(|i| lane(i).h);
-    dop853_trial_lanes::<S, L>(&sys, &y, &f, &h, tol)
+    let k: &mut LaneStages<L> = (&mut room[..L])
+        .try_into()
+        .expect("no more lanes than room for");
+    dop853_trial_lanes::<S, L>(&sys, &y, &f, &h, tol, k)
 }
 
 /// The native driver's handling of one trial step: acceptance, the event, the observer, the

@@ -113,9 +113,11 @@ fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &To
 }
 
 /// The twelve stages of `L` independent steps at once (lane `l`: system `sys[l]`, size `h[l]`
-/// from `y0[l]` with `f0[l] = f(y0[l])`): each stage of every lane before the next stage, so
-/// that the lanes' dependent chains of evaluations overlap in the processor. Every lane does
-/// exactly the arithmetic of [`stages`], so its result is the same to the bit.
+/// from `y0[l]` with `f0[l] = f(y0[l])`), written into `k`: each stage of every lane before
+/// the next stage, so that the lanes' dependent chains of evaluations overlap in the
+/// processor. Every lane does exactly the arithmetic of [`stages`], so its result is the same
+/// to the bit. (`k` is the caller's, reused from step to step: each stage is written before it
+/// is read, and clearing 1.5 kB per step cost 3 % of a sweep.)
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn stages_lanes<S: Rhs, const L: usize>(
@@ -123,8 +125,8 @@ fn stages_lanes<S: Rhs, const L: usize>(
     y0: &[Vec4; L],
     f0: &[Vec4; L],
     h: &[f64; L],
-) -> [[Vec4; 12]; L] {
-    let mut k = [[[0.0; 4]; 12]; L];
+    k: &mut [[Vec4; 12]; L],
+) {
     for l in 0..L {
         k[l][0] = f0[l];
     }
@@ -146,11 +148,14 @@ fn stages_lanes<S: Rhs, const L: usize>(
     stage!(9; 0, 3, 4, 5, 6, 7; 8);
     stage!(10; 0, 3, 4, 5, 6, 7, 8; 9);
     stage!(11; 0, 3, 4, 5, 6, 7, 8, 9; 10);
-    k
 }
 
-/// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]): each lane's new
-/// state and scaled error, equal to the bit to those of [`dop853_trial`].
+/// Room for the stages of `L` lanes' steps, reused by [`dop853_trial_lanes`] from step to step.
+pub(super) type LaneStages<const L: usize> = [[Vec4; 12]; L];
+
+/// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]), with `k` as room
+/// for the stages: each lane's new state and scaled error, equal to the bit to those of
+/// [`dop853_trial`].
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
@@ -159,8 +164,9 @@ pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
     f: &[Vec4; L],
     h: &[f64; L],
     tol: &Tolerances,
+    k: &mut LaneStages<L>,
 ) -> [(Vec4, f64); L] {
-    let k = stages_lanes(sys, y, f, h);
+    stages_lanes(sys, y, f, h, k);
     let mut out = [([0.0; 4], 0.0); L];
     for l in 0..L {
         let bsum = combine(&k[l]);
