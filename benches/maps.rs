@@ -6,7 +6,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use hopsim::apex::{ApexMap, FixedPointOptions};
-use hopsim::integrate::{dop853_step, Backend, Rhs};
+use hopsim::integrate::{dop853_step, rkn12_step, Backend, Rhs};
 use hopsim::leg::LegPolicy;
 use hopsim::model::Leg;
 use hopsim::model::{Apex, Body};
@@ -49,6 +49,17 @@ fn maps(c: &mut Criterion) {
     c.bench_function("map/numerical_retraction_same_touchdown", |b| {
         b.iter(|| same_touchdown.next_apex(black_box(&apex)).unwrap())
     });
+    let rkn12 = ApexMap::new(
+        NumericalStance {
+            backend: Backend::Rkn12,
+            ..NumericalStance::default()
+        },
+        leg,
+        e,
+    );
+    c.bench_function("map/numerical_rkn12", |b| {
+        b.iter(|| rkn12.next_apex(black_box(&apex)).unwrap())
+    });
     let via_crate = NumericalStance {
         backend: Backend::OdeSolvers,
         ..NumericalStance::default()
@@ -65,6 +76,9 @@ fn maps(c: &mut Criterion) {
     let f = rhs.rhs(&y);
     c.bench_function("unit/dop853_step", |b| {
         b.iter(|| dop853_step(&rhs, black_box(&y), black_box(&f), black_box(0.06)))
+    });
+    c.bench_function("unit/rkn12_step", |b| {
+        b.iter(|| rkn12_step(&rhs, black_box(&y), black_box(&f), black_box(0.15)))
     });
     let approximate = ApexMap::new(ApproximateStance, leg, e);
     c.bench_function("map/approximate", |b| {

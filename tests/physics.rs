@@ -8,14 +8,12 @@ use hopsim::model::Touchdown;
 use hopsim::stance::{NumericalStance, StanceModel};
 use ode_solvers::{Rk4, System, Vector4};
 
-fn backends() -> [NumericalStance; 2] {
-    [
-        NumericalStance::default(),
-        NumericalStance {
-            backend: Backend::OdeSolvers,
-            ..NumericalStance::default()
-        },
-    ]
+/// The default stance (RKN12(10)) and the two DOP853 drivers.
+fn backends() -> [NumericalStance; 3] {
+    [Backend::Rkn12, Backend::Native, Backend::OdeSolvers].map(|backend| NumericalStance {
+        backend,
+        ..NumericalStance::default()
+    })
 }
 
 #[test]
@@ -153,11 +151,16 @@ fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration() {
 #[test]
 fn integration_work_of_one_seyfarth_map_is_pinned() {
     // A silent slow-down (more steps, rejected steps, extra event iterations) fails here.
+    // RKN12(10): 4 steps of 17 evaluations, 1 re-taken step of 16 and 1 at its end, and the
+    // first; DOP853: 8 steps of 12, 1 re-taken step of 11 and 1 at its end, and the first.
     let s = hopsim::reference::seyfarth2002();
-    let map = hopsim::apex::ApexMap::new(NumericalStance::default(), s.leg, s.energy());
-    let stats = map.hop(&s.start).unwrap().lift_off.stats;
-    assert_eq!(stats.accepted_steps, 8, "{stats:?}");
-    assert_eq!(stats.rejected_steps, 0, "{stats:?}");
-    assert_eq!(stats.event_iterations, 1, "{stats:?}");
-    assert_eq!(stats.evaluations, 109, "{stats:?}");
+    let [rkn12, dop853, _] = backends();
+    for (model, steps, evaluations) in [(rkn12, 4, 86), (dop853, 8, 109)] {
+        let map = hopsim::apex::ApexMap::new(model, s.leg, s.energy());
+        let stats = map.hop(&s.start).unwrap().lift_off.stats;
+        assert_eq!(stats.accepted_steps, steps, "{stats:?}");
+        assert_eq!(stats.rejected_steps, 0, "{stats:?}");
+        assert_eq!(stats.event_iterations, 1, "{stats:?}");
+        assert_eq!(stats.evaluations, evaluations, "{stats:?}");
+    }
 }

@@ -1,10 +1,12 @@
-//! Hairer's step-size controller for DOP853, and the constants that configure it. The native
-//! driver runs [`StepControl`]; the ode_solvers driver hands the same constants to
-//! `Dop853::from_param`, so both take the same steps.
+//! Hairer's step-size controller, and the constants that configure it. The native drivers run
+//! [`StepControl`]; the ode_solvers driver hands the same constants to `Dop853::from_param`, so
+//! that both take the same DOP853 steps.
 
-/// Hairer's step-size controller for DOP853 (order 8, PI coefficient [`BETA`](Self::BETA) = 0),
-/// the same rule as ode_solvers' `Controller` written without `powf` (`err^(1/8)` by three
-/// square roots).
+use super::method::Method;
+
+/// Hairer's step-size controller (PI coefficient [`BETA`](Self::BETA) = 0), for DOP853 the
+/// same rule as ode_solvers' `Controller` written without `powf` (`err^(1/8)` by three square
+/// roots), for another method with its own error root ([`Method::error_root`]).
 pub(super) struct StepControl {
     h_max: f64,
     reject: bool,
@@ -31,10 +33,11 @@ impl StepControl {
         }
     }
 
-    /// Accept or reject a step of size `h` with scaled error `err`; returns the next size.
+    /// Accept or reject a step of method `M` of size `h` with scaled error `err`; returns the
+    /// next size.
     #[inline(always)]
-    pub(super) fn accept(&mut self, err: f64, h: f64) -> (bool, f64) {
-        let fac11 = err.sqrt().sqrt().sqrt();
+    pub(super) fn accept<M: Method>(&mut self, err: f64, h: f64) -> (bool, f64) {
+        let fac11 = M::error_root(err);
         let fac = (fac11 / Self::SAFETY).clamp(1.0 / Self::FAC_MAX, 1.0 / Self::FAC_MIN);
         let mut h_new = h / fac;
         if err <= 1.0 {
@@ -51,6 +54,6 @@ impl StepControl {
     }
 }
 
-// `accept` takes `err^(1/8)`, the exponent `1/8 - 0.2 beta` of ode_solvers for beta = 0, and
-// keeps no memory of the previous error.
+// For DOP853 `accept` takes `err^(1/8)`, the exponent `1/8 - 0.2 beta` of ode_solvers for
+// beta = 0, and keeps no memory of the previous error.
 const _: () = assert!(StepControl::BETA == 0.0);

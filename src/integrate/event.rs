@@ -2,8 +2,8 @@
 //! iteration on re-taken single steps ([`locate`]), and ending an integration there. Both
 //! drivers end at an event through [`finish_at_event`].
 
-use super::step::dop853_step;
-use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Vec4};
+use super::method::{Dop853, Method, Rkn12};
+use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Vec4};
 
 /// Whether `g` rises through zero between two consecutive values.
 #[inline(always)]
@@ -11,10 +11,76 @@ pub(super) fn rises(g0: f64, g1: f64) -> bool {
     g0 < 0.0 && g1 >= 0.0
 }
 
-/// The end of an integration whose accepted `step` crossed the event: locates the crossing,
-/// shows the observer the step cut there, and returns the state at the event with `stats`
-/// plus the work of locating it.
-pub(super) fn finish_at_event<S, E, O>(
+/// Largest value of the event function, at its peak in a step, below which no hidden crossing
+/// is looked for (see [`hidden_crossing`]): the interpolant is trusted to this much.
+const PEAK_MARGIN: f64 = 1e-3;
+
+/// A rising crossing of `event` hidden inside an accepted step of method `M` whose ends are
+/// both below zero (`g0`, `g1`): when `g` rises at the start and falls at the end, and the
+/// step's interpolant peaks above `-PEAK_MARGIN`, the step is re-taken up to the peak; if `g`
+/// is not negative there, the step cut at the peak is returned (it crosses at its end). Long
+/// steps would otherwise step over a leg that just regains its rest length and shortens again.
+/// The re-taken step's work is added to `stats`.
+pub(super) fn hidden_crossing<M, S, E>(
+    sys: &S,
+    event: &E,
+    step: &StepView,
+    (g0, g1): (f64, f64),
+    stats: &mut Stats,
+) -> Option<StepView>
+where
+    M: Method,
+    S: Rhs + ?Sized,
+    E: Event + ?Sized,
+{
+    if !(g0 < 0.0 && g1 < 0.0) {
+        return None;
+    }
+    let h1 = step.t1 - step.t0;
+    let d0 = event.rate(&step.y0, &step.f0) * h1;
+    let d1 = event.rate(&step.y1, &step.f1) * h1;
+    if !(d0 > 0.0 && d1 < 0.0) {
+        return None;
+    }
+    let interpolant = |s: f64| -> (f64, f64) {
+        if S::SECOND_ORDER {
+            let (y, f) = quintic(step, s);
+            (event.value(&y), event.rate(&y, &f) * h1)
+        } else {
+            cubic_g(g0, d0, g1, d1, s)
+        }
+    };
+    // The peak: the falling zero of the interpolant's derivative, by bisection.
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if interpolant(mid).1 > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let s = 0.5 * (lo + hi);
+    if !(interpolant(s).0 >= -PEAK_MARGIN) {
+        return None;
+    }
+    let h = s * h1;
+    let y1 = M::step(sys, &step.y0, &step.f0, h);
+    let f1 = sys.rhs(&y1);
+    stats.evaluations += M::TRIAL_EVALUATIONS + 1;
+    stats.event_iterations += 1;
+    (event.value(&y1) >= 0.0).then_some(StepView {
+        t1: step.t0 + h,
+        y1,
+        f1,
+        ..*step
+    })
+}
+
+/// The end of an integration whose accepted `step` of method `M` crossed the event: locates
+/// the crossing, shows the observer the step cut there, and returns the state at the event
+/// with `stats` plus the work of locating it.
+pub(super) fn finish_at_event<M, S, E, O>(
     sys: &S,
     event: &E,
     step: &StepView,
@@ -22,11 +88,12 @@ pub(super) fn finish_at_event<S, E, O>(
     observer: &mut O,
 ) -> Outcome
 where
+    M: Method,
     S: Rhs + ?Sized,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
 {
-    let (te, ye) = locate(sys, event, step, &mut stats);
+    let (te, ye) = locate_with::<M, S, E>(sys, event, step, &mut stats);
     let fe = sys.rhs(&ye);
     observer(&StepView {
         t1: te,
@@ -37,17 +104,40 @@ where
     Outcome::new(Ending::Event, te, ye, stats)
 }
 
-/// Locates the rising zero of `event` inside an accepted step by Newton iteration on the step
-/// size, each iterate a re-taken single step from `step.y0`. Starts from the root of the cubic
-/// Hermite interpolant of `g`, and keeps a bracket so that it falls back to bisection.
+/// Locates the rising zero of `event` inside an accepted step of the native driver of
+/// `backend` by Newton iteration on the step size, each iterate a re-taken single step from
+/// `step.y0`. Starts from the root of an interpolant of the step, and keeps a bracket so that
+/// it falls back to bisection.
 pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
+    backend: Backend,
     sys: &S,
     event: &E,
     step: &StepView,
     stats: &mut Stats,
 ) -> (f64, Vec4) {
-    let s = interpolated_root::<S, E>(event, step);
-    newton_on_steps(sys, event, step, s, stats)
+    if backend.rkn12_for::<S>() {
+        locate_with::<Rkn12, S, E>(sys, event, step, stats)
+    } else {
+        locate_with::<Dop853, S, E>(sys, event, step, stats)
+    }
+}
+
+/// [`locate`] with steps of method `M`.
+fn locate_with<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
+    sys: &S,
+    event: &E,
+    step: &StepView,
+    stats: &mut Stats,
+) -> (f64, Vec4) {
+    // The jerk at both ends, for the septic interpolant and the third-order finish.
+    let jerks = if M::JERK_FINISH && S::SECOND_ORDER {
+        sys.jerk(&step.y0, &step.f0)
+            .zip(sys.jerk(&step.y1, &step.f1))
+    } else {
+        None
+    };
+    let s = interpolated_root::<S, E>(event, step, jerks);
+    newton_on_steps::<M, S, E>(sys, event, step, s, jerks, stats)
 }
 
 /// An interval known to hold the root of a rising function: `g < 0` at `lo`, `g >= 0` at `hi`.
@@ -79,17 +169,26 @@ impl Bracket {
 }
 
 /// A first guess of the crossing, as a fraction `s` of the step: the root of an interpolant of
-/// the step (quintic Hermite of the positions for second-order systems, cubic Hermite of `g`
-/// otherwise) by safeguarded Newton in `s`. Costs no evaluation.
+/// the step (for second-order systems Hermite of the positions, septic with the `jerks` at
+/// both ends when given, quintic otherwise; cubic Hermite of `g` for others) by safeguarded
+/// Newton in `s`. Costs no evaluation.
 #[inline(always)]
-fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(event: &E, step: &StepView) -> f64 {
+fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(
+    event: &E,
+    step: &StepView,
+    jerks: Option<([f64; 2], [f64; 2])>,
+) -> f64 {
     let h1 = step.t1 - step.t0;
     let g0 = event.value(&step.y0);
     let g1 = event.value(&step.y1);
     let d0 = event.rate(&step.y0, &step.f0) * h1;
     let d1 = event.rate(&step.y1, &step.f1) * h1;
+    let septic_coefficients = jerks.map(|(j0, j1)| septic(step, &j0, &j1));
     let interpolant = |s: f64| -> (f64, f64) {
-        if S::SECOND_ORDER {
+        if let Some(c) = &septic_coefficients {
+            let (y, f) = septic_at(c, h1, s);
+            (event.value(&y), event.rate(&y, &f) * h1)
+        } else if S::SECOND_ORDER {
             let (y, f) = quintic(step, s);
             (event.value(&y), event.rate(&y, &f) * h1)
         } else {
@@ -118,13 +217,16 @@ fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(event: &E, step: &StepV
 }
 
 /// Newton on the real step size from the guess `s` (a fraction of the step): each iterate is a
-/// single DOP853 step from `step.y0` (12 evaluations). Ends with a Taylor step onto the event
-/// once the Newton correction is small enough for it.
-fn newton_on_steps<S: Rhs + ?Sized, E: Event + ?Sized>(
+/// single step of method `M` from `step.y0` (and one evaluation at its end). Ends with a Taylor
+/// step onto the event once the Newton correction is small enough for it: of second order, or
+/// with a method whose steps are long ([`Method::JERK_FINISH`]) and a system that gives its
+/// jerk, of third order, its length the root of `g` along it ([`onto_event`]).
+fn newton_on_steps<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
     sys: &S,
     event: &E,
     step: &StepView,
     s: f64,
+    jerks: Option<([f64; 2], [f64; 2])>,
     stats: &mut Stats,
 ) -> (f64, Vec4) {
     let h1 = step.t1 - step.t0;
@@ -133,16 +235,28 @@ fn newton_on_steps<S: Rhs + ?Sized, E: Event + ?Sized>(
     let mut y = step.y1;
     let mut best_h = h1;
     let jerk = velocity_curvature_bound(step);
+    let snap = jerks.map(|(j0, j1)| jerk_change_bound(step, &j0, &j1));
     for _ in 0..12 {
-        y = dop853_step(sys, &step.y0, &step.f0, h);
+        y = M::step(sys, &step.y0, &step.f0, h);
         let f = sys.rhs(&y);
-        stats.evaluations += 12;
+        stats.evaluations += M::TRIAL_EVALUATIONS + 1;
         stats.event_iterations += 1;
         best_h = h;
         let g = event.value(&y);
         bracket.narrow(h, g);
         let dh = -g / event.rate(&y, &f);
-        if dh.is_finite()
+        let third_order = snap.and_then(|snap| sys.jerk(&y, &f).map(|j| (snap, j)));
+        if let Some((snap, j)) = third_order {
+            if let Some((dt, ye)) = onto_event(event, &y, &f, &j, dh) {
+                // The third-order step's velocity error, dt^3 / 6 times the jerk's rate.
+                if dt.abs().powi(3) / 6.0 * snap < 1e-13
+                    && h + dt > bracket.lo
+                    && h + dt <= bracket.hi
+                {
+                    return (step.t0 + h + dt, ye);
+                }
+            }
+        } else if dh.is_finite()
             && 0.5 * dh * dh * jerk < 1e-13
             && h + dh > bracket.lo
             && h + dh <= bracket.hi
@@ -169,6 +283,118 @@ fn velocity_curvature_bound(step: &StepView) -> f64 {
         / h1.abs()
         * 2.0
         + 1e-300
+}
+
+/// Bound on the rate of change of a second-order system's jerk over the step, from the change
+/// of the jerk across it (`j0` at its start, `j1` at its end).
+fn jerk_change_bound(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
+    let h1 = step.t1 - step.t0;
+    (j1[0] - j0[0]).abs().max((j1[1] - j0[1]).abs()) / h1.abs() * 2.0 + 1e-300
+}
+
+/// The septic Hermite interpolant of a second-order system's step in `s` in `[0, 1]`: for each
+/// position, the coefficients of `s^0 ... s^7` that match its value, velocity, acceleration and
+/// jerk (`j0`, `j1`) at both ends.
+fn septic(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
+    // BASIS[i][k]: the coefficient of s^k of the basis polynomial of datum i (value, h q',
+    // h^2 q'', h^3 q''' at s = 0, then at s = 1).
+    const BASIS: [[f64; 8]; 8] = [
+        [1.0, 0.0, 0.0, 0.0, -35.0, 84.0, -70.0, 20.0],
+        [0.0, 1.0, 0.0, 0.0, -20.0, 45.0, -36.0, 10.0],
+        [0.0, 0.0, 0.5, 0.0, -5.0, 10.0, -7.5, 2.0],
+        [
+            0.0,
+            0.0,
+            0.0,
+            1.0 / 6.0,
+            -2.0 / 3.0,
+            1.0,
+            -2.0 / 3.0,
+            1.0 / 6.0,
+        ],
+        [0.0, 0.0, 0.0, 0.0, 35.0, -84.0, 70.0, -20.0],
+        [0.0, 0.0, 0.0, 0.0, -15.0, 39.0, -34.0, 10.0],
+        [0.0, 0.0, 0.0, 0.0, 2.5, -7.0, 6.5, -2.0],
+        [0.0, 0.0, 0.0, 0.0, -1.0 / 6.0, 0.5, -0.5, 1.0 / 6.0],
+    ];
+    let h = step.t1 - step.t0;
+    let (h2, h3) = (h * h, h * h * h);
+    let mut out = [[0.0; 8]; 2];
+    for q in 0..2 {
+        let data = [
+            step.y0[q],
+            h * step.y0[q + 2],
+            h2 * step.f0[q + 2],
+            h3 * j0[q],
+            step.y1[q],
+            h * step.y1[q + 2],
+            h2 * step.f1[q + 2],
+            h3 * j1[q],
+        ];
+        for k in 0..8 {
+            out[q][k] = (0..8).map(|i| data[i] * BASIS[i][k]).sum();
+        }
+    }
+    out
+}
+
+/// The state and its time derivative at `s` of the septic interpolant with coefficients `c`
+/// of a step of length `h`.
+fn septic_at(c: &[[f64; 8]; 2], h: f64, s: f64) -> (Vec4, Vec4) {
+    let mut y = [0.0; 4];
+    let mut f = [0.0; 4];
+    for q in 0..2 {
+        let (mut p, mut dp, mut ddp) = (0.0, 0.0, 0.0);
+        for k in (0..8).rev() {
+            ddp = ddp * s + 2.0 * dp;
+            dp = dp * s + p;
+            p = p * s + c[q][k];
+        }
+        y[q] = p;
+        y[q + 2] = dp / h;
+        f[q] = dp / h;
+        f[q + 2] = ddp / (h * h);
+    }
+    (y, f)
+}
+
+/// The state `dt` after `y` of a second-order system (`f = f(y)`, jerk `j`) by third-order
+/// Taylor in position, second-order in velocity, and its time derivative.
+fn taylor3(y: &Vec4, f: &Vec4, j: &[f64; 2], dt: f64) -> (Vec4, Vec4) {
+    let mut z = *y;
+    let mut dz = *f;
+    for d in 0..2 {
+        let (v, a) = (f[d], f[d + 2]);
+        z[d] = y[d] + dt * (v + dt * (0.5 * a + dt * j[d] / 6.0));
+        z[d + 2] = y[d + 2] + dt * (a + 0.5 * dt * j[d]);
+        dz[d] = z[d + 2];
+        dz[d + 2] = a + dt * j[d];
+    }
+    (z, dz)
+}
+
+/// The root `dt` of `g` along the third-order Taylor step from `y` ([`taylor3`]), by Newton
+/// from `dt0`, and the state there; `None` if Newton does not settle in a few iterations.
+fn onto_event<E: Event + ?Sized>(
+    event: &E,
+    y: &Vec4,
+    f: &Vec4,
+    j: &[f64; 2],
+    dt0: f64,
+) -> Option<(f64, Vec4)> {
+    let mut dt = dt0;
+    for _ in 0..6 {
+        if !dt.is_finite() {
+            return None;
+        }
+        let (z, dz) = taylor3(y, f, j, dt);
+        let step = -event.value(&z) / event.rate(&z, &dz);
+        if step.abs() <= 1e-16 * (1.0 + dt.abs()) || step == 0.0 {
+            return Some((dt, z));
+        }
+        dt += step;
+    }
+    None
 }
 
 /// The state `dt` after `y` (with `f = f(y)`): second-order Taylor in position, first-order in
@@ -293,16 +519,22 @@ mod tests {
     fn a_guess_on_the_root_is_kept() {
         // g = 2 s - 1: the secant guess 1/2 is the root itself (g = 0 there exactly). It must
         // be returned, not replaced by bisection steps away from it.
-        let s = interpolated_root::<Drift, First>(&First, &step(-1.0, 1.0));
+        let s = interpolated_root::<Drift, First>(&First, &step(-1.0, 1.0), None);
         assert_eq!(s, 0.5);
     }
 
     #[test]
     fn the_guess_converges_to_the_interpolant_root() {
         // g = 2 s - 0.6 on [0, 1]: root 0.3, reached to the resolution of s.
-        let s = interpolated_root::<Drift, First>(&First, &step(-0.6, 1.4));
+        let s = interpolated_root::<Drift, First>(&First, &step(-0.6, 1.4), None);
         assert!((s - 0.3).abs() <= 2e-16, "{s}");
-        let (t, y) = locate(&Drift, &First, &step(-0.6, 1.4), &mut Stats::default());
+        let (t, y) = locate(
+            Backend::Native,
+            &Drift,
+            &First,
+            &step(-0.6, 1.4),
+            &mut Stats::default(),
+        );
         assert!((t - 0.3).abs() <= 1e-15 && y[0].abs() <= 1e-15, "{t} {y:?}");
     }
 }

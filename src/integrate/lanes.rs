@@ -5,10 +5,11 @@
 //! decisions and the arithmetic of the native driver, so its outcome is the same to the bit.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, rises};
+use super::event::{finish_at_event, hidden_crossing, rises};
+use super::method::{Dop853, Method, Rkn12};
 use super::native::{ending_after_step, first_step, step_underflows};
-use super::step::{dop853_trial_lanes, LaneStages};
-use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
+use super::step::LaneStages;
+use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 
 /// Lanes of a batch.
 const LANES: usize = 4;
@@ -31,10 +32,12 @@ struct Lane<S> {
     last: bool,
 }
 
-/// [`integrate_to_event`](super::integrate_to_event) with the native stepper for each of
-/// `jobs` (system and start state, all from `t0`), observed by `observers[i]` for job `i`; the
-/// outcomes in the order of `jobs`, each equal to the bit to that of the native driver.
+/// [`integrate_to_event`](super::integrate_to_event) with the native stepper of `backend`
+/// (DOP853 for [`Backend::OdeSolvers`], whose steps are the same) for each of `jobs` (system
+/// and start state, all from `t0`), observed by `observers[i]` for job `i`; the outcomes in the
+/// order of `jobs`, each equal to the bit to that of the native driver.
 pub fn integrate_batch<S, E, O>(
+    backend: Backend,
     jobs: &[(S, Vec4)],
     event: &E,
     t0: f64,
@@ -43,6 +46,28 @@ pub fn integrate_batch<S, E, O>(
     observers: &mut [O],
 ) -> Vec<Outcome>
 where
+    S: Rhs + Copy,
+    E: Event + ?Sized,
+    O: FnMut(&StepView) -> Control,
+{
+    if backend.rkn12_for::<S>() {
+        batch::<Rkn12, S, E, O>(jobs, event, t0, t_max, tol, observers)
+    } else {
+        batch::<Dop853, S, E, O>(jobs, event, t0, t_max, tol, observers)
+    }
+}
+
+/// [`integrate_batch`] with steps of method `M`.
+fn batch<M, S, E, O>(
+    jobs: &[(S, Vec4)],
+    event: &E,
+    t0: f64,
+    t_max: f64,
+    tol: &Tolerances,
+    observers: &mut [O],
+) -> Vec<Outcome>
+where
+    M: Method,
     S: Rhs + Copy,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
@@ -58,7 +83,7 @@ where
         let mut stats = Stats::default();
         let f = sys.rhs(&y);
         stats.evaluations += 1;
-        let h = first_step(&sys, &y, &f, tol, span, &mut stats);
+        let h = first_step::<M, S>(&sys, &y, &f, tol, span, &mut stats);
         Lane {
             job,
             sys,
@@ -75,7 +100,7 @@ where
     };
     let mut lanes: [Option<Lane<S>>; LANES] = std::array::from_fn(|_| None);
     let mut next = 0;
-    let mut room: LaneStages<LANES> = [[[0.0; 4]; 12]; LANES];
+    let mut room: LaneStages<LANES> = [[[0.0; 4]; 17]; LANES];
     loop {
         // Each lane ready for a step: refilled when idle, ended when it cannot step.
         for slot in lanes.iter_mut() {
@@ -115,14 +140,16 @@ where
         let live = &live[..m];
         let mut results = [([0.0; 4], 0.0); LANES];
         match m {
-            1 => results[..1].copy_from_slice(&trials::<S, 1>(&lanes, live, tol, &mut room)),
-            2 => results[..2].copy_from_slice(&trials::<S, 2>(&lanes, live, tol, &mut room)),
-            3 => results[..3].copy_from_slice(&trials::<S, 3>(&lanes, live, tol, &mut room)),
-            _ => results = trials::<S, LANES>(&lanes, live, tol, &mut room),
+            1 => results[..1].copy_from_slice(&trials::<M, S, 1>(&lanes, live, tol, &mut room)),
+            2 => results[..2].copy_from_slice(&trials::<M, S, 2>(&lanes, live, tol, &mut room)),
+            3 => results[..3].copy_from_slice(&trials::<M, S, 3>(&lanes, live, tol, &mut room)),
+            _ => results = trials::<M, S, LANES>(&lanes, live, tol, &mut room),
         }
         for (&l, &(y_new, err)) in live.iter().zip(&results) {
             let lane = lanes[l].as_mut().expect("a lane in use");
-            if let Some(outcome) = after_trial(lane, y_new, err, event, &mut observers[lane.job]) {
+            if let Some(outcome) =
+                after_trial::<M, _, _, _>(lane, y_new, err, event, &mut observers[lane.job])
+            {
                 out[lane.job] = Some(outcome);
                 lanes[l] = None;
             }
@@ -137,7 +164,7 @@ where
 /// the lanes beyond them repeating the first one's step; the first `L` of `room` hold the
 /// stages.
 #[inline(always)]
-fn trials<S: Rhs + Copy, const L: usize>(
+fn trials<M: Method, S: Rhs + Copy, const L: usize>(
     lanes: &[Option<Lane<S>>; LANES],
     live: &[usize],
     tol: &Tolerances,
@@ -155,13 +182,13 @@ fn trials<S: Rhs + Copy, const L: usize>(
     let k: &mut LaneStages<L> = (&mut room[..L])
         .try_into()
         .expect("no more lanes than room for");
-    dop853_trial_lanes::<S, L>(&sys, &y, &f, &h, tol, k)
+    M::trial_lanes::<S, L>(&sys, &y, &f, &h, tol, k)
 }
 
 /// The native driver's handling of one trial step: acceptance, the event, the observer, the
 /// next step size. Returns the outcome when the integration ends.
 #[inline(always)]
-fn after_trial<S, E, O>(
+fn after_trial<M, S, E, O>(
     lane: &mut Lane<S>,
     y_new: Vec4,
     err: f64,
@@ -169,13 +196,14 @@ fn after_trial<S, E, O>(
     observer: &mut O,
 ) -> Option<Outcome>
 where
+    M: Method,
     S: Rhs,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
 {
     lane.tried += 1;
-    lane.stats.evaluations += 11;
-    let (accepted, h_new) = lane.ctl.accept(err, lane.h);
+    lane.stats.evaluations += M::TRIAL_EVALUATIONS;
+    let (accepted, h_new) = lane.ctl.accept::<M>(err, lane.h);
     if accepted {
         lane.stats.accepted_steps += 1;
         let f_new = lane.sys.rhs(&y_new);
@@ -190,8 +218,16 @@ where
         };
         let g_new = event.value(&y_new);
         if rises(lane.g, g_new) {
-            return Some(finish_at_event(
+            return Some(finish_at_event::<M, _, _, _>(
                 &lane.sys, event, &step, lane.stats, observer,
+            ));
+        }
+        let hidden = (lane.g, g_new);
+        if let Some(cut) =
+            hidden_crossing::<M, _, _>(&lane.sys, event, &step, hidden, &mut lane.stats)
+        {
+            return Some(finish_at_event::<M, _, _, _>(
+                &lane.sys, event, &cut, lane.stats, observer,
             ));
         }
         let control = observer(&step);
@@ -217,6 +253,12 @@ mod tests {
     /// and time limits.
     #[test]
     fn batch_outcomes_are_those_of_the_native_driver() {
+        for backend in [Backend::Native, Backend::Rkn12] {
+            batch_outcomes_are_those_of(backend);
+        }
+    }
+
+    fn batch_outcomes_are_those_of(backend: Backend) {
         let tol = Tolerances::default();
         let mut jobs = Vec::new();
         for i in 0..23 {
@@ -244,21 +286,20 @@ mod tests {
                     .enumerate()
                     .map(|(j, v)| move |s: &StepView| observe(j, v, s))
                     .collect();
-                let batch = integrate_batch(jobs, &LegAtRest, 0.0, t_max, &tol, &mut observers);
+                let batch =
+                    integrate_batch(backend, jobs, &LegAtRest, 0.0, t_max, &tol, &mut observers);
                 drop(observers);
                 for (j, (sys, y0)) in jobs.iter().enumerate() {
                     let mut alone = Vec::new();
-                    let one = integrate_to_event(
-                        sys,
-                        &LegAtRest,
-                        0.0,
-                        *y0,
-                        t_max,
-                        &tol,
-                        Backend::Native,
-                        |s| observe(j, &mut alone, s),
+                    let one =
+                        integrate_to_event(sys, &LegAtRest, 0.0, *y0, t_max, &tol, backend, |s| {
+                            observe(j, &mut alone, s)
+                        });
+                    assert_eq!(
+                        key(&batch[j]),
+                        key(&one),
+                        "{backend:?}: job {j} of {n}, t_max {t_max}"
                     );
-                    assert_eq!(key(&batch[j]), key(&one), "job {j} of {n}, t_max {t_max}");
                     assert_eq!(format!("{:?}", seen[j]), format!("{alone:?}"), "job {j}");
                 }
                 let endings: Vec<_> = batch.iter().map(|o| o.ending).collect();
@@ -272,6 +313,6 @@ mod tests {
         }
         let none: Vec<(SlipRhs, Vec4)> = Vec::new();
         let mut obs: Vec<fn(&StepView) -> Control> = Vec::new();
-        assert!(integrate_batch(&none, &LegAtRest, 0.0, 1.0, &tol, &mut obs).is_empty());
+        assert!(integrate_batch(backend, &none, &LegAtRest, 0.0, 1.0, &tol, &mut obs).is_empty());
     }
 }

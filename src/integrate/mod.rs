@@ -1,23 +1,30 @@
 //! Integration of autonomous 4-dimensional systems with zero-crossing events: a
 //! Dormand–Prince 8(5,3) stepper (Hairer's DOP853 coefficients, ode_solvers' step-size
-//! controller), and a driver through ode_solvers' own `Dop853`. Both locate events by Newton
-//! iteration on re-taken single steps from the start of the step that crossed the event.
+//! controller), a Runge–Kutta–Nyström 12(10) stepper for second-order systems with
+//! position-only forces, and a driver through ode_solvers' own `Dop853`. All locate events by
+//! Newton iteration on re-taken single steps from the start of the step that crossed the event.
 //!
-//! Its parts: `step`, one DOP853 step (stages, error estimate, first step size); `control`,
-//! the step-size controller, whose constants both drivers use; `event`, event location
-//! ([`locate`]) and the end of an integration at its event, shared by both drivers; `native`
-//! and `ode_solvers_driver`, the two drivers that [`integrate_to_event`] chooses from; `lanes`,
-//! the native driver for a batch of integrations run side by side ([`integrate_batch`]).
+//! Its parts: `step`, one DOP853 step (stages, error estimate, first step size); `rkn` and
+//! `rkn12_tableau`, one RKN12(10) step and its coefficients; `method`, the two behind one
+//! interface; `control`, the step-size controller, whose constants all drivers use; `event`,
+//! event location ([`locate`]) and the end of an integration at its event, shared by all
+//! drivers; `native` and `ode_solvers_driver`, the drivers that [`integrate_to_event`] chooses
+//! from; `lanes`, the native driver for a batch of integrations run side by side
+//! ([`integrate_batch`]).
 
 mod control;
 mod event;
 mod lanes;
+mod method;
 mod native;
 mod ode_solvers_driver;
+mod rkn;
+mod rkn12_tableau;
 mod step;
 
 pub use event::locate;
 pub use lanes::integrate_batch;
+pub use rkn::rkn12_step;
 pub use step::dop853_step;
 
 use serde::{Deserialize, Serialize};
@@ -34,8 +41,18 @@ pub trait Rhs {
     /// first located on a quintic Hermite interpolant of the positions.
     const SECOND_ORDER: bool = false;
 
-    /// A first step size that suits the problem, instead of Hairer's estimate.
+    /// True when the system is second-order ([`SECOND_ORDER`](Self::SECOND_ORDER)) and its
+    /// accelerations depend on the positions only: it can then be integrated by RKN12(10).
+    const POSITION_FORCES: bool = false;
+
+    /// A first step size that suits the problem (for DOP853), instead of Hairer's estimate.
     fn step_hint(&self) -> Option<f64> {
+        None
+    }
+
+    /// For a second-order system, the jerk `q'''` at `y` (given `f = f(y)`), if the system
+    /// knows it: lets an event located with long steps end with a third-order Taylor step.
+    fn jerk(&self, _y: &Vec4, _f: &Vec4) -> Option<[f64; 2]> {
         None
     }
 }
@@ -49,12 +66,17 @@ pub trait Event {
 }
 
 crate::choice! {
-    /// Which integration driver takes the adaptive steps (event location is the same for both).
+    /// Which integration driver and method take the adaptive steps (event location is the same
+    /// for all).
     pub enum Backend: "integrator" {
-        /// The allocation-free stepper of this module (same tableau and controller as ode_solvers).
+        /// The allocation-free DOP853 stepper of this module (same tableau and controller as
+        /// ode_solvers).
         Native = "native": "the allocation-free DOP853 stepper of hopsim",
         /// ode_solvers' `Dop853::integrate` with `OutputType::Sparse`.
         OdeSolvers = "ode_solvers": "ode_solvers' Dop853 driver (same tableau and controller)",
+        /// The allocation-free RKN12(10) stepper of this module, for second-order systems with
+        /// position-only forces (others are integrated with DOP853).
+        Rkn12 = "rkn12": "the allocation-free Runge-Kutta-Nystrom 12(10) stepper of hopsim",
     }
 }
 
@@ -62,7 +84,24 @@ crate::choice! {
 #[allow(clippy::derivable_impls)]
 impl Default for Backend {
     fn default() -> Self {
-        Backend::Native
+        Backend::Rkn12
+    }
+}
+
+impl Backend {
+    /// Whether this backend integrates the system `S` with RKN12(10).
+    pub(crate) fn rkn12_for<S: Rhs + ?Sized>(self) -> bool {
+        self == Backend::Rkn12 && S::SECOND_ORDER && S::POSITION_FORCES
+    }
+}
+
+/// One step of size `h` from `y` (with `f = f(y)`) of the method that `backend` integrates the
+/// system `sys` with, no error estimate: DOP853 or RKN12(10).
+pub fn single_step<S: Rhs + ?Sized>(backend: Backend, sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
+    if backend.rkn12_for::<S>() {
+        rkn12_step(sys, y, f, h)
+    } else {
+        dop853_step(sys, y, f, h)
     }
 }
 
@@ -189,7 +228,12 @@ where
     O: FnMut(&StepView) -> Control,
 {
     match backend {
-        Backend::Native => native::integrate(sys, event, t0, y0, t_max, tol, observer),
+        Backend::Rkn12 if backend.rkn12_for::<S>() => {
+            native::integrate::<method::Rkn12, _, _, _>(sys, event, t0, y0, t_max, tol, observer)
+        }
+        Backend::Native | Backend::Rkn12 => {
+            native::integrate::<method::Dop853, _, _, _>(sys, event, t0, y0, t_max, tol, observer)
+        }
         Backend::OdeSolvers => {
             ode_solvers_driver::integrate(sys, event, t0, y0, t_max, tol, observer)
         }

@@ -1,14 +1,15 @@
-//! The native driver: adaptive DOP853 steps taken by this crate's allocation-free stepper,
-//! with ode_solvers' step-size rules (first step, last step, underflow), so that it takes the
-//! same steps as the ode_solvers driver.
+//! The native driver: adaptive steps of one of this crate's allocation-free steppers (DOP853
+//! or RKN12(10)), with ode_solvers' step-size rules (first step, last step, underflow), so that
+//! with DOP853 it takes the same steps as the ode_solvers driver.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, rises};
-use super::step::{dop853_trial, initial_step};
+use super::event::{finish_at_event, hidden_crossing, rises};
+use super::method::Method;
+use super::step::initial_step;
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 
-/// [`integrate_to_event`](super::integrate_to_event) with the native stepper.
-pub(super) fn integrate<S, E, O>(
+/// [`integrate_to_event`](super::integrate_to_event) with the native stepper of method `M`.
+pub(super) fn integrate<M, S, E, O>(
     sys: &S,
     event: &E,
     t0: f64,
@@ -18,6 +19,7 @@ pub(super) fn integrate<S, E, O>(
     mut observer: O,
 ) -> Outcome
 where
+    M: Method,
     S: Rhs + ?Sized,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
@@ -28,7 +30,7 @@ where
     let (mut t, mut y) = (t0, y0);
     let mut f = sys.rhs(&y);
     stats.evaluations += 1;
-    let mut h = first_step(sys, &y, &f, tol, span, &mut stats);
+    let mut h = first_step::<M, S>(sys, &y, &f, tol, span, &mut stats);
     let mut g = event.value(&y);
     for _ in 0..StepControl::MAX_STEPS {
         if step_underflows(h, t) {
@@ -38,9 +40,9 @@ where
         if last {
             h = t_max - t;
         }
-        let (y_new, err) = dop853_trial(sys, &y, &f, h, tol);
-        stats.evaluations += 11;
-        let (accepted, h_new) = ctl.accept(err, h);
+        let (y_new, err) = M::trial(sys, &y, &f, h, tol);
+        stats.evaluations += M::TRIAL_EVALUATIONS;
+        let (accepted, h_new) = ctl.accept::<M>(err, h);
         if accepted {
             stats.accepted_steps += 1;
             let f_new = sys.rhs(&y_new);
@@ -55,7 +57,11 @@ where
             };
             let g_new = event.value(&y_new);
             if rises(g, g_new) {
-                return finish_at_event(sys, event, &step, stats, &mut observer);
+                return finish_at_event::<M, _, _, _>(sys, event, &step, stats, &mut observer);
+            }
+            if let Some(cut) = hidden_crossing::<M, _, _>(sys, event, &step, (g, g_new), &mut stats)
+            {
+                return finish_at_event::<M, _, _, _>(sys, event, &cut, stats, &mut observer);
             }
             let control = observer(&step);
             (t, y, f, g) = (t + h, y_new, f_new, g_new);
@@ -70,10 +76,10 @@ where
     Outcome::new(Ending::Failed, t, y, stats)
 }
 
-/// The first step size: the system's hint (capped at `span`), or Hairer's estimate, whose
-/// evaluation is counted in `stats`.
+/// The first step size: the system's hint scaled for method `M` (capped at `span`), or
+/// Hairer's estimate, whose evaluation is counted in `stats`.
 #[inline(always)]
-pub(super) fn first_step<S: Rhs + ?Sized>(
+pub(super) fn first_step<M: Method, S: Rhs + ?Sized>(
     sys: &S,
     y: &Vec4,
     f: &Vec4,
@@ -82,7 +88,7 @@ pub(super) fn first_step<S: Rhs + ?Sized>(
     stats: &mut Stats,
 ) -> f64 {
     match sys.step_hint() {
-        Some(h) => h.min(span),
+        Some(h) => (M::HINT_SCALE * h).min(span),
         None => {
             stats.evaluations += 1;
             initial_step(sys, y, f, tol, span)

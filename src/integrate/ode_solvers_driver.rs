@@ -4,7 +4,8 @@
 //! driver.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, rises};
+use super::event::{finish_at_event, hidden_crossing, rises};
+use super::method;
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 use ode_solvers::dop_shared::{IntegrationError, Stats as OdeStats};
 use ode_solvers::{Dop853, OutputType, System, Vector4};
@@ -20,8 +21,10 @@ struct Watch<O> {
     prev: (f64, Vec4, Vec4),
     /// The event function there.
     g_prev: f64,
-    /// The accepted step that crossed the event, if one did.
+    /// The accepted step that crossed the event (cut at a hidden crossing), if one did.
     crossing: Option<StepView>,
+    /// Work of looking for hidden crossings.
+    extra: Stats,
     /// The observer asked to stop.
     aborted: bool,
 }
@@ -64,6 +67,18 @@ where
             w.crossing = Some(step);
             return true;
         }
+        let hidden = (w.g_prev, g);
+        let cut = hidden_crossing::<method::Dop853, _, _>(
+            self.sys,
+            self.event,
+            &step,
+            hidden,
+            &mut w.extra,
+        );
+        if cut.is_some() {
+            w.crossing = cut;
+            return true;
+        }
         w.g_prev = g;
         w.prev = (x, y1, f1);
         if (w.observer)(&step) == Control::Abort {
@@ -95,6 +110,7 @@ where
         prev: (t0, y0, f0),
         g_prev: event.value(&y0),
         crossing: None,
+        extra: Stats::default(),
         aborted: false,
     };
     let system = Watched {
@@ -108,15 +124,22 @@ where
             return Outcome::new(Ending::Failed, watch.prev.0, watch.prev.1, Stats::default())
         }
     };
-    let stats = Stats {
+    let mut stats = Stats {
         // The evaluation at the start, made here for the observer.
         evaluations: ode_stats.num_eval + 1,
         accepted_steps: ode_stats.accepted_steps,
         rejected_steps: ode_stats.rejected_steps,
         event_iterations: 0,
     };
+    stats.add(&watch.extra);
     if let Some(step) = watch.crossing {
-        return finish_at_event(sys, event, &step, stats, &mut watch.observer);
+        return finish_at_event::<method::Dop853, _, _, _>(
+            sys,
+            event,
+            &step,
+            stats,
+            &mut watch.observer,
+        );
     }
     let ending = if watch.aborted {
         Ending::Aborted

@@ -91,7 +91,7 @@ fn error_terms(k: &[Vec4; 12], bsum: &Vec4) -> (Vec4, Vec4) {
 
 /// The error scale `atol + size * rtol` of a component of magnitude `size`.
 #[inline(always)]
-fn scale(tol: &Tolerances, size: f64) -> f64 {
+pub(super) fn scale(tol: &Tolerances, size: f64) -> f64 {
     tol.atol + size * tol.rtol
 }
 
@@ -125,7 +125,7 @@ fn stages_lanes<S: Rhs, const L: usize>(
     y0: &[Vec4; L],
     f0: &[Vec4; L],
     h: &[f64; L],
-    k: &mut [[Vec4; 12]; L],
+    k: &mut LaneStages<L>,
 ) {
     for l in 0..L {
         k[l][0] = f0[l];
@@ -150,8 +150,9 @@ fn stages_lanes<S: Rhs, const L: usize>(
     stage!(11; 0, 3, 4, 5, 6, 7, 8, 9; 10);
 }
 
-/// Room for the stages of `L` lanes' steps, reused by [`dop853_trial_lanes`] from step to step.
-pub(super) type LaneStages<const L: usize> = [[Vec4; 12]; L];
+/// Room for the stages of `L` lanes' steps (17, the most of any method), reused from step to
+/// step.
+pub(super) type LaneStages<const L: usize> = [[Vec4; 17]; L];
 
 /// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]), with `k` as room
 /// for the stages: each lane's new state and scaled error, equal to the bit to those of
@@ -169,9 +170,10 @@ pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
     stages_lanes(sys, y, f, h, k);
     let mut out = [([0.0; 4], 0.0); L];
     for l in 0..L {
-        let bsum = combine(&k[l]);
+        let k: &[Vec4; 12] = (&k[l][..12]).try_into().expect("12 stages");
+        let bsum = combine(k);
         let y_new = axpy(&y[l], h[l], &bsum);
-        let err = scaled_error(&y[l], &y_new, error_terms(&k[l], &bsum), h[l], tol);
+        let err = scaled_error(&y[l], &y_new, error_terms(k, &bsum), h[l], tol);
         out[l] = (y_new, err);
     }
     out

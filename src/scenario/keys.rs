@@ -260,9 +260,9 @@ pub static KEYS: &[Key] = &[
     },
     Key {
         name: "simulation.integrator",
-        meaning: "driver of the numerical stance's adaptive steps",
+        meaning: "method and driver of the numerical stance's adaptive steps: `\"rkn12\"` Runge–Kutta–Nyström 12(10), `\"native\"` DOP853, `\"ode_solvers\"` DOP853 through the ode_solvers crate",
         values: CHOICE,
-        default: KeyDefault::Value("\"native\""),
+        default: KeyDefault::Value("\"rkn12\""),
         expected: CHOICE,
     },
     Key {
@@ -534,7 +534,7 @@ mod tests {
         );
         assert_eq!(
             expected("simulation.integrator"),
-            "one of \"native\", \"ode_solvers\""
+            "one of \"native\", \"ode_solvers\", \"rkn12\""
         );
         assert_eq!(
             key("stability.criterion").unwrap().values(),

@@ -56,7 +56,7 @@ fn minimal_file_gets_defaults() {
     );
     assert_eq!(s.steps, 20);
     assert_eq!(s.dynamics, Dynamics::Numerical);
-    assert_eq!(s.integrator, Backend::Native);
+    assert_eq!(s.integrator, Backend::Rkn12);
     assert_eq!(s.tolerances, Tolerances::default());
     assert_eq!(s.max_stance_time, 10.0);
     assert_eq!(s.sample_rate_hz, 1000.0);

@@ -1,10 +1,11 @@
 //! The numerical stance: the full nonlinear equations, integrated in the Cartesian form (6)
 //! (no trigonometry in the right-hand side; equivalent to the polar form (11)) with an adaptive
-//! 8th-order method, lift-off located as the rising zero of `L^2 - 1`.
+//! 12th-order Runge–Kutta–Nyström method (or DOP853), lift-off located as the rising zero of
+//! `L^2 - 1`.
 
 use super::{check_lift_off, Failure, LiftOff, StanceModel};
 use crate::integrate::{
-    dop853_step, integrate_batch, integrate_to_event, locate, Backend, Control, Ending, Event,
+    integrate_batch, integrate_to_event, locate, single_step, Backend, Control, Ending, Event,
     Outcome, Rhs, Stats, StepView, Tolerances, Vec4,
 };
 use crate::model::{State, Touchdown};
@@ -18,18 +19,30 @@ pub struct SlipRhs {
 
 impl Rhs for SlipRhs {
     const SECOND_ORDER: bool = true;
+    const POSITION_FORCES: bool = true;
 
     #[inline(always)]
     fn rhs(&self, y: &Vec4) -> Vec4 {
-        // K (1/L - 1) as (K / L^2) L - K: the square root and the division run side by side
-        // (the evaluations of a step form one dependent chain).
+        // K (1/L - 1) X as ((K / L^2) X) L - K X: the square root and the division run side
+        // by side, K X while they do (the evaluations of a step form one dependent chain).
         let l2 = y[0] * y[0] + y[1] * y[1];
-        let s = (self.k / l2) * l2.sqrt() - self.k;
-        [y[2], y[3], s * y[0], s * y[1] - 1.0]
+        let (l, q) = (l2.sqrt(), self.k / l2);
+        let (kx, ky) = (self.k * y[0], self.k * y[1]);
+        [y[2], y[3], (q * y[0]) * l - kx, (q * y[1]) * l - ky - 1.0]
     }
 
     fn step_hint(&self) -> Option<f64> {
         Some(STEP_HINT / (self.k + 1.0).sqrt())
+    }
+
+    /// `d/dt [K (1/L - 1) X] = K (1/L - 1) X' - K (X.X' / L^3) X`, and the same for `Y`.
+    #[inline(always)]
+    fn jerk(&self, y: &Vec4, _f: &Vec4) -> Option<[f64; 2]> {
+        let l2 = y[0] * y[0] + y[1] * y[1];
+        let l = l2.sqrt();
+        let s = self.k / l - self.k;
+        let ds = -self.k * (y[0] * y[2] + y[1] * y[3]) / (l2 * l);
+        Some([s * y[2] + ds * y[0], s * y[3] + ds * y[1]])
     }
 }
 
@@ -70,7 +83,7 @@ impl Event for LegStopsShortening {
 pub struct NumericalStance {
     /// Step-size control tolerances (default 1e-10, 1e-10).
     pub tolerances: Tolerances,
-    /// Which driver takes the adaptive steps (default: the native one).
+    /// Which driver and method take the adaptive steps (default: the native RKN12(10)).
     pub backend: Backend,
     /// Bound on the dimensionless stance duration (default 10); beyond it: `no_lift_off`.
     pub max_duration: f64,
@@ -83,7 +96,7 @@ impl Default for NumericalStance {
     fn default() -> Self {
         Self {
             tolerances: Tolerances::default(),
-            backend: Backend::Native,
+            backend: Backend::default(),
             max_duration: 10.0,
             locate_max_compression: true,
         }
@@ -168,7 +181,7 @@ impl NumericalStance {
                 if locate_max {
                     let e = LegStopsShortening;
                     if e.value(&step.y0) < 0.0 && e.value(&step.y1) >= 0.0 {
-                        let (_, ym) = locate(&sys, &e, step, &mut extra);
+                        let (_, ym) = locate(self.backend, &sys, &e, step, &mut extra);
                         let lm = ym[0] * ym[0] + ym[1] * ym[1];
                         w.min_l2 = w.min_l2.min(lm);
                     }
@@ -193,7 +206,7 @@ impl NumericalStance {
     /// are integrated side by side ([`integrate_batch`]), each with the same result to the bit
     /// as on its own; otherwise one after the other.
     pub fn to_rest_lengths(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
-        if self.locate_max_compression || self.backend != Backend::Native {
+        if self.locate_max_compression || self.backend == Backend::OdeSolvers {
             return items
                 .iter()
                 .map(|(k, td)| self.to_rest_length(*k, td, None))
@@ -224,6 +237,7 @@ impl NumericalStance {
             .map(|w| move |step: &StepView| w.see(step))
             .collect();
         let outcomes = integrate_batch(
+            self.backend,
             &jobs,
             &LegAtRest,
             0.0,
@@ -319,7 +333,7 @@ impl StanceModel for NumericalStance {
         if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
             return Vec::new();
         }
-        sample_steps(k, &steps, times)
+        sample_steps(self.backend, k, &steps, times)
     }
 
     fn stance_sampled(
@@ -330,14 +344,15 @@ impl StanceModel for NumericalStance {
     ) -> Result<(LiftOff, Vec<State>), Failure> {
         let mut steps = Vec::new();
         let lo = self.integrate(k, td, Some(&mut steps))?;
-        let states = sample_steps(k, &steps, &times(lo.duration));
+        let states = sample_steps(self.backend, k, &steps, &times(lo.duration));
         Ok((lo, states))
     }
 }
 
 /// States at `times` from the recorded accepted steps of one stance: each from a single step
-/// re-taken from the start of the step that contains it (8th order, no interpolant).
-fn sample_steps(k: f64, steps: &[StepView], times: &[f64]) -> Vec<State> {
+/// re-taken from the start of the step that contains it, with the stance's method (no
+/// interpolant).
+fn sample_steps(backend: Backend, k: f64, steps: &[StepView], times: &[f64]) -> Vec<State> {
     if steps.is_empty() {
         return Vec::new();
     }
@@ -351,7 +366,7 @@ fn sample_steps(k: f64, steps: &[StepView], times: &[f64]) -> Vec<State> {
             let y = if h == 0.0 {
                 s.y0
             } else {
-                dop853_step(&sys, &s.y0, &s.f0, h)
+                single_step(backend, &sys, &s.y0, &s.f0, h)
             };
             to_state(&y)
         })
@@ -364,6 +379,39 @@ mod tests {
 
     fn mcmahon() -> Touchdown {
         Touchdown::new(1.60, 0.245, 0.50)
+    }
+
+    /// At this touchdown and stiffness the leg regains its rest length at T = 2.7212 and
+    /// shortens again within one long step of RKN12(10): without the look inside the step for a
+    /// hidden crossing, the stance went on to the next lift-off, at T = 6.016.
+    #[test]
+    fn a_lift_off_inside_a_long_step_is_found() {
+        let td = Touchdown::new(0.8, 0.2, 0.782051282051282);
+        let k = 3.104450973033181;
+        let tight = Tolerances {
+            rtol: 1e-14,
+            atol: 1e-14,
+        };
+        let reference = NumericalStance {
+            tolerances: tight,
+            backend: Backend::Native,
+            ..NumericalStance::default()
+        };
+        let want = reference.to_rest_length(k, &td, None).unwrap().duration;
+        assert!((want - 2.7212475437711).abs() < 1e-12, "{want}");
+        for backend in [Backend::Rkn12, Backend::Native, Backend::OdeSolvers] {
+            let st = NumericalStance {
+                backend,
+                ..NumericalStance::default()
+            };
+            for st in [st, st.for_maps()] {
+                let got = st.to_rest_length(k, &td, None).unwrap().duration;
+                assert!(
+                    (got - want).abs() < 1e-9,
+                    "{backend:?}: {got} against {want}"
+                );
+            }
+        }
     }
 
     #[test]
