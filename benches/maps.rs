@@ -49,16 +49,17 @@ fn maps(c: &mut Criterion) {
     c.bench_function("map/numerical_retraction_same_touchdown", |b| {
         b.iter(|| same_touchdown.next_apex(black_box(&apex)).unwrap())
     });
-    let rkn12 = ApexMap::new(
+    // The same map with DOP853 instead of the default RKN12(10).
+    let dop853 = ApexMap::new(
         NumericalStance {
-            backend: Backend::Rkn12,
+            backend: Backend::Native,
             ..NumericalStance::default()
         },
         leg,
         e,
     );
-    c.bench_function("map/numerical_rkn12", |b| {
-        b.iter(|| rkn12.next_apex(black_box(&apex)).unwrap())
+    c.bench_function("map/numerical_dop853", |b| {
+        b.iter(|| dop853.next_apex(black_box(&apex)).unwrap())
     });
     let via_crate = NumericalStance {
         backend: Backend::OdeSolvers,
@@ -68,8 +69,9 @@ fn maps(c: &mut Criterion) {
     c.bench_function("map/numerical_ode_solvers_driver", |b| {
         b.iter(|| via_crate.next_apex(black_box(&apex)).unwrap())
     });
-    // The integrator's unit costs, to compare the map with what its work allows:
-    // one right-hand-side evaluation, and one DOP853 step (11 evaluations and the stage sums).
+    // The integrators' unit costs, to compare the map with what its work allows: one
+    // right-hand-side evaluation, one DOP853 step (11 evaluations and the stage sums) and one
+    // RKN12(10) step (16 evaluations).
     let rhs = SlipRhs { k: leg.k };
     let y = [-0.37, 0.93, 1.6, -0.38];
     c.bench_function("unit/rhs_evaluation", |b| b.iter(|| rhs.rhs(black_box(&y))));

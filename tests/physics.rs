@@ -133,8 +133,15 @@ fn located_lift_off_agrees_with_a_much_finer_fixed_step_integration() {
                 (lo.duration - t_ref).abs(),
                 (lo.state.leg_angle() - th_ref).abs()
             );
+            // DOP853 at its default tolerances is within 1e-10 (seen: 5e-12 to 4e-11); the
+            // default RKN12(10) at the same tolerances within 1e-12 (seen: 6e-14 to 3.3e-13).
+            let bound = if s.backend == Backend::Rkn12 {
+                1e-12
+            } else {
+                1e-10
+            };
             assert!(
-                (lo.duration - t_ref).abs() < 1e-10,
+                (lo.duration - t_ref).abs() < bound,
                 "{:?}: T {} vs {}",
                 s.backend,
                 lo.duration,

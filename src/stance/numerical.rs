@@ -431,16 +431,38 @@ mod tests {
         let a = NumericalStance::default()
             .stance(15.493, &mcmahon())
             .unwrap();
-        let b = NumericalStance {
-            backend: Backend::OdeSolvers,
-            ..Default::default()
+        for backend in [Backend::Native, Backend::OdeSolvers] {
+            let b = NumericalStance {
+                backend,
+                ..Default::default()
+            }
+            .stance(15.493, &mcmahon())
+            .unwrap();
+            assert!((a.duration - b.duration).abs() < 1e-10);
+            assert!((a.state.vx - b.state.vx).abs() < 1e-10);
+            assert!((a.state.vy - b.state.vy).abs() < 1e-10);
+            assert!((a.max_compression - b.max_compression).abs() < 1e-10);
         }
-        .stance(15.493, &mcmahon())
-        .unwrap();
-        assert!((a.duration - b.duration).abs() < 1e-10);
-        assert!((a.state.vx - b.state.vx).abs() < 1e-10);
-        assert!((a.state.vy - b.state.vy).abs() < 1e-10);
-        assert!((a.max_compression - b.max_compression).abs() < 1e-10);
+        // At tolerances 1e-14 the two methods agree to rounding.
+        let tight = |backend| NumericalStance {
+            backend,
+            tolerances: Tolerances {
+                rtol: 1e-14,
+                atol: 1e-14,
+            },
+            ..Default::default()
+        };
+        for k in [15.493, 25.0, 70.0] {
+            let a = tight(Backend::Rkn12).stance(k, &mcmahon()).unwrap();
+            let b = tight(Backend::Native).stance(k, &mcmahon()).unwrap();
+            let d = [
+                a.duration - b.duration,
+                a.state.vx - b.state.vx,
+                a.state.vy - b.state.vy,
+                a.max_compression - b.max_compression,
+            ];
+            assert!(d.iter().all(|d| d.abs() < 2e-14), "K {k}: {d:?}");
+        }
     }
 
     #[test]
