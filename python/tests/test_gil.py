@@ -34,11 +34,11 @@ def progress_during(call):
 
 
 def sized(f, n0, seconds=0.5):
-    """The size that makes `f(size)` take about `seconds`."""
+    """The size that makes `f(size)` take about `seconds` (at most 1000 times `n0`)."""
     t = time.perf_counter()
     f(n0)
     dt = max(time.perf_counter() - t, 1e-4)
-    return int(min(max(n0 * seconds / dt, n0), 50 * n0))
+    return int(min(max(n0 * seconds / dt, n0), 1000 * n0))
 
 
 def test_apex_map_releases_the_gil():

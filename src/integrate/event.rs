@@ -1,6 +1,7 @@
-//! Events: detecting a rising zero crossing over an accepted step, locating it by Newton
-//! iteration on re-taken single steps ([`locate`]), and ending an integration there. Both
-//! drivers end at an event through [`finish_at_event`].
+//! Events: detecting a rising zero crossing over an accepted step (also one hidden inside a
+//! step, [`hidden_crossing`]), locating it by Newton iteration on re-taken single steps
+//! ([`locate`]), and ending an integration there. All drivers end at an event through
+//! [`finish_at_event`].
 
 use super::method::{Dop853, Method, Rkn12};
 use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Vec4};
