@@ -514,6 +514,11 @@ impl<W: Write> CsvBuilder<W> {
                 expected: self.columns.len(),
             });
         }
+        self.write_checked_row(row)
+    }
+
+    /// Appends one row whose length has been checked.
+    fn write_checked_row(&mut self, row: &[Value]) -> Result<(), ExportError> {
         for v in row {
             self.w.write_field(v.to_field().as_bytes())?;
         }
@@ -522,11 +527,12 @@ impl<W: Write> CsvBuilder<W> {
         Ok(())
     }
 
-    /// Appends the rows of `chunk`, whose columns must be the header's.
+    /// Appends the rows of `chunk`, whose columns must be the header's (checked, with every
+    /// row's length, before any row is written).
     pub fn push(&mut self, chunk: &Table) -> Result<(), ExportError> {
         check_chunk(&self.columns, chunk, self.rows)?;
         for r in &chunk.rows {
-            self.write_row(r)?;
+            self.write_checked_row(r)?;
         }
         Ok(())
     }
