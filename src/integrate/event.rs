@@ -1,5 +1,5 @@
-//! Events: detecting a rising zero crossing over an accepted step (also one hidden inside a
-//! step, [`hidden_crossing`]), locating it by Newton iteration on re-taken single steps
+//! Events: detecting a rising zero crossing over an accepted step, also one hidden inside it
+//! ([`crossing_step`]), locating it by Newton iteration on re-taken single steps
 //! ([`locate`]), and ending an integration there. All drivers end at an event through
 //! [`finish_at_event`].
 
@@ -8,8 +8,32 @@ use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Vec4
 
 /// Whether `g` rises through zero between two consecutive values.
 #[inline(always)]
-pub(super) fn rises(g0: f64, g1: f64) -> bool {
+fn rises(g0: f64, g1: f64) -> bool {
     g0 < 0.0 && g1 >= 0.0
+}
+
+/// The step to end an integration at, if the accepted `step` of method `M` (event function
+/// `g0`, `g1` at its ends) crosses the event: the step itself when `g` rises across it, or the
+/// step cut at a crossing hidden inside it ([`hidden_crossing`], whose work is added to
+/// `stats`).
+#[inline(always)]
+pub(super) fn crossing_step<M, S, E>(
+    sys: &S,
+    event: &E,
+    step: &StepView,
+    (g0, g1): (f64, f64),
+    stats: &mut Stats,
+) -> Option<StepView>
+where
+    M: Method,
+    S: Rhs + ?Sized,
+    E: Event + ?Sized,
+{
+    if rises(g0, g1) {
+        Some(*step)
+    } else {
+        hidden_crossing::<M, S, E>(sys, event, step, (g0, g1), stats)
+    }
 }
 
 /// Largest value of the event function, at its peak in a step, below which no hidden crossing
@@ -22,7 +46,7 @@ const PEAK_MARGIN: f64 = 1e-3;
 /// is not negative there, the step cut at the peak is returned (it crosses at its end). Long
 /// steps would otherwise step over a leg that just regains its rest length and shortens again.
 /// The re-taken step's work is added to `stats`.
-pub(super) fn hidden_crossing<M, S, E>(
+fn hidden_crossing<M, S, E>(
     sys: &S,
     event: &E,
     step: &StepView,

@@ -1,11 +1,11 @@
 //! A batch of independent integrations run side by side in lanes: every round takes one
-//! adaptive step in each lane, with the stages of all lanes interleaved
-//! ([`dop853_trial_lanes`]), so that their dependent chains of evaluations overlap; a lane whose
+//! adaptive step in each lane, with the stages of all lanes interleaved (the method's
+//! `trial_lanes`), so that their dependent chains of evaluations overlap; a lane whose
 //! integration has ended takes the next one of the batch. Each integration makes exactly the
 //! decisions and the arithmetic of the native driver, so its outcome is the same to the bit.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, hidden_crossing, rises};
+use super::event::{crossing_step, finish_at_event};
 use super::method::{Dop853, Method, Rkn12};
 use super::native::{ending_after_step, first_step, step_underflows};
 use super::step::LaneStages;
@@ -217,17 +217,11 @@ where
             f1: f_new,
         };
         let g_new = event.value(&y_new);
-        if rises(lane.g, g_new) {
-            return Some(finish_at_event::<M, _, _, _>(
-                &lane.sys, event, &step, lane.stats, observer,
-            ));
-        }
-        let hidden = (lane.g, g_new);
-        if let Some(cut) =
-            hidden_crossing::<M, _, _>(&lane.sys, event, &step, hidden, &mut lane.stats)
+        let ends = (lane.g, g_new);
+        if let Some(end) = crossing_step::<M, _, _>(&lane.sys, event, &step, ends, &mut lane.stats)
         {
             return Some(finish_at_event::<M, _, _, _>(
-                &lane.sys, event, &cut, lane.stats, observer,
+                &lane.sys, event, &end, lane.stats, observer,
             ));
         }
         let control = observer(&step);

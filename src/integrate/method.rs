@@ -2,8 +2,7 @@
 //! RKN12(10) for second-order systems with position-only forces (trial step, plain step,
 //! side-by-side trials, the controller's error root, the first step).
 
-use super::rkn::{rkn12_step, rkn12_trial, rkn12_trial_lanes};
-use super::step::{dop853_step, dop853_trial, dop853_trial_lanes, LaneStages};
+use super::step::LaneStages;
 use super::{Rhs, Tolerances, Vec4};
 
 /// An embedded explicit one-step method as the native drivers use it.
@@ -37,94 +36,11 @@ pub(super) trait Method {
     fn error_root(err: f64) -> f64;
 }
 
-/// Dormand–Prince 8(5,3) (Hairer's DOP853).
+/// Dormand–Prince 8(5,3) (Hairer's DOP853); its steps are in `step`.
 pub(super) struct Dop853;
 
-impl Method for Dop853 {
-    const TRIAL_EVALUATIONS: u32 = 11;
-    const HINT_SCALE: f64 = 1.0;
-    const JERK_FINISH: bool = false;
-
-    #[inline(always)]
-    fn trial<S: Rhs + ?Sized>(
-        sys: &S,
-        y: &Vec4,
-        f: &Vec4,
-        h: f64,
-        tol: &Tolerances,
-    ) -> (Vec4, f64) {
-        dop853_trial(sys, y, f, h, tol)
-    }
-
-    #[inline(always)]
-    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
-        dop853_step(sys, y, f, h)
-    }
-
-    #[inline(always)]
-    fn trial_lanes<S: Rhs, const L: usize>(
-        sys: &[S; L],
-        y: &[Vec4; L],
-        f: &[Vec4; L],
-        h: &[f64; L],
-        tol: &Tolerances,
-        room: &mut LaneStages<L>,
-    ) -> [(Vec4, f64); L] {
-        dop853_trial_lanes(sys, y, f, h, tol, room)
-    }
-
-    /// `err^(1/8)` by three square roots (as ode_solvers' controller for beta = 0, without
-    /// `powf`).
-    #[inline(always)]
-    fn error_root(err: f64) -> f64 {
-        err.sqrt().sqrt().sqrt()
-    }
-}
-
-/// Dormand, El-Mikkawy & Prince's RKN12(10).
+/// Dormand, El-Mikkawy & Prince's RKN12(10); its steps are in `rkn`.
 pub(super) struct Rkn12;
-
-impl Method for Rkn12 {
-    const TRIAL_EVALUATIONS: u32 = 16;
-    /// Its steps are two to three times DOP853's at the same tolerance: starting at twice the
-    /// hint saves the rejected step that growing from DOP853's first step costs.
-    const HINT_SCALE: f64 = 2.0;
-    const JERK_FINISH: bool = true;
-
-    #[inline(always)]
-    fn trial<S: Rhs + ?Sized>(
-        sys: &S,
-        y: &Vec4,
-        f: &Vec4,
-        h: f64,
-        tol: &Tolerances,
-    ) -> (Vec4, f64) {
-        rkn12_trial(sys, y, f, h, tol)
-    }
-
-    #[inline(always)]
-    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
-        rkn12_step(sys, y, f, h)
-    }
-
-    #[inline(always)]
-    fn trial_lanes<S: Rhs, const L: usize>(
-        sys: &[S; L],
-        y: &[Vec4; L],
-        f: &[Vec4; L],
-        h: &[f64; L],
-        tol: &Tolerances,
-        room: &mut LaneStages<L>,
-    ) -> [(Vec4, f64); L] {
-        rkn12_trial_lanes(sys, y, f, h, tol, room)
-    }
-
-    /// `err^(1/11)` (the estimate is that of the 10th-order solution), by [`root11`].
-    #[inline(always)]
-    fn error_root(err: f64) -> f64 {
-        root11(err)
-    }
-}
 
 /// `x^(1/11)` to within 1e-4 (relative) for positive normal `x`, plenty for a step-size
 /// controller, at a tenth of `powf`'s cost, which the next step waits for: with `x = m 2^e`,

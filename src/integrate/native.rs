@@ -3,7 +3,7 @@
 //! with DOP853 it takes the same steps as the ode_solvers driver.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, hidden_crossing, rises};
+use super::event::{crossing_step, finish_at_event};
 use super::method::Method;
 use super::step::initial_step;
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
@@ -56,12 +56,8 @@ where
                 f1: f_new,
             };
             let g_new = event.value(&y_new);
-            if rises(g, g_new) {
-                return finish_at_event::<M, _, _, _>(sys, event, &step, stats, &mut observer);
-            }
-            if let Some(cut) = hidden_crossing::<M, _, _>(sys, event, &step, (g, g_new), &mut stats)
-            {
-                return finish_at_event::<M, _, _, _>(sys, event, &cut, stats, &mut observer);
+            if let Some(end) = crossing_step::<M, _, _>(sys, event, &step, (g, g_new), &mut stats) {
+                return finish_at_event::<M, _, _, _>(sys, event, &end, stats, &mut observer);
             }
             let control = observer(&step);
             (t, y, f, g) = (t + h, y_new, f_new, g_new);

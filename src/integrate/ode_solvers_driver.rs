@@ -4,7 +4,7 @@
 //! driver.
 
 use super::control::StepControl;
-use super::event::{finish_at_event, hidden_crossing, rises};
+use super::event::{crossing_step, finish_at_event};
 use super::method;
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 use ode_solvers::dop_shared::{IntegrationError, Stats as OdeStats};
@@ -21,7 +21,8 @@ struct Watch<O> {
     prev: (f64, Vec4, Vec4),
     /// The event function there.
     g_prev: f64,
-    /// The accepted step that crossed the event (cut at a hidden crossing), if one did.
+    /// The step that crossed the event (an accepted one, or one cut at a crossing hidden in
+    /// it), if one did.
     crossing: Option<StepView>,
     /// Work of looking for hidden crossings.
     extra: Stats,
@@ -63,20 +64,10 @@ where
             f1,
         };
         let g = self.event.value(&y1);
-        if rises(w.g_prev, g) {
-            w.crossing = Some(step);
-            return true;
-        }
-        let hidden = (w.g_prev, g);
-        let cut = hidden_crossing::<method::Dop853, _, _>(
-            self.sys,
-            self.event,
-            &step,
-            hidden,
-            &mut w.extra,
-        );
-        if cut.is_some() {
-            w.crossing = cut;
+        let ends = (w.g_prev, g);
+        w.crossing =
+            crossing_step::<method::Dop853, _, _>(self.sys, self.event, &step, ends, &mut w.extra);
+        if w.crossing.is_some() {
             return true;
         }
         w.g_prev = g;

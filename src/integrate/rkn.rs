@@ -4,6 +4,7 @@
 //! `(q0, q1, q0', q1')` so that no step allocates. Only the accelerations `f[2], f[3]` of an
 //! evaluation are used.
 
+use super::method::{root11, Method, Rkn12};
 use super::rkn12_tableau as tab;
 use super::step::{scale, LaneStages};
 use super::{Rhs, Tolerances, Vec4};
@@ -102,22 +103,6 @@ fn scaled_error(y: &Vec4, y_new: &Vec4, e: &Vec4, tol: &Tolerances) -> f64 {
     (0.25 * sum).sqrt()
 }
 
-/// One RKN12(10) step of size `h` from `y` with `f = f(y)`: the new state and its scaled
-/// error (16 evaluations).
-#[inline(always)]
-pub(super) fn rkn12_trial<S: Rhs + ?Sized>(
-    sys: &S,
-    y: &Vec4,
-    f: &Vec4,
-    h: f64,
-    tol: &Tolerances,
-) -> (Vec4, f64) {
-    let mut k = [[0.0; 4]; 17];
-    stages(sys, y, f, h, &mut k);
-    let (y_new, e) = combine(y, h, &k);
-    (y_new, scaled_error(y, &y_new, &e, tol))
-}
-
 /// One RKN12(10) step of size `h` (no error estimate): 16 evaluations.
 pub fn rkn12_step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
     let mut k = [[0.0; 4]; 17];
@@ -125,37 +110,71 @@ pub fn rkn12_step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 
     combine(y, h, &k).0
 }
 
-/// [`rkn12_trial`] of `L` independent steps at once, the stages of every lane before the next
-/// stage (so that the lanes' dependent chains overlap), with `k` as room for the stages: each
-/// lane's result equal to the bit to that of [`rkn12_trial`].
-#[inline(always)]
-#[allow(clippy::needless_range_loop)]
-pub(super) fn rkn12_trial_lanes<S: Rhs, const L: usize>(
-    sys: &[S; L],
-    y: &[Vec4; L],
-    f: &[Vec4; L],
-    h: &[f64; L],
-    tol: &Tolerances,
-    k: &mut LaneStages<L>,
-) -> [(Vec4, f64); L] {
-    for l in 0..L {
-        k[l][0] = f[l];
+impl Method for Rkn12 {
+    const TRIAL_EVALUATIONS: u32 = 16;
+    /// Its steps are two to three times DOP853's at the same tolerance: starting at twice the
+    /// hint saves the rejected step that growing from DOP853's first step costs.
+    const HINT_SCALE: f64 = 2.0;
+    const JERK_FINISH: bool = true;
+
+    /// One step of size `h` from `y` with `f = f(y)`: the new state and its scaled error (16
+    /// evaluations).
+    #[inline(always)]
+    fn trial<S: Rhs + ?Sized>(
+        sys: &S,
+        y: &Vec4,
+        f: &Vec4,
+        h: f64,
+        tol: &Tolerances,
+    ) -> (Vec4, f64) {
+        let mut k = [[0.0; 4]; 17];
+        stages(sys, y, f, h, &mut k);
+        let (y_new, e) = combine(y, h, &k);
+        (y_new, scaled_error(y, &y_new, &e, tol))
     }
-    macro_rules! stage {
-        ($s:literal; $($j:literal),* ; $last:literal) => {
-            for l in 0..L {
-                k[l][$s] = sys[l].rhs(&position!(y[l], h[l], k[l], $s; $($j),* ; $last));
-            }
-        };
+
+    #[inline(always)]
+    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
+        rkn12_step(sys, y, f, h)
     }
-    each_stage!(stage);
-    let mut out = [([0.0; 4], 0.0); L];
-    for l in 0..L {
-        let stages: &[Vec4; 17] = (&k[l][..17]).try_into().expect("17 stages");
-        let (y_new, e) = combine(&y[l], h[l], stages);
-        out[l] = (y_new, scaled_error(&y[l], &y_new, &e, tol));
+
+    /// The trials of `L` independent steps at once, the stages of every lane before the next
+    /// stage (so that the lanes' dependent chains overlap), with `room` for the stages: each
+    /// lane's result equal to the bit to that of [`trial`](Self::trial).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn trial_lanes<S: Rhs, const L: usize>(
+        sys: &[S; L],
+        y: &[Vec4; L],
+        f: &[Vec4; L],
+        h: &[f64; L],
+        tol: &Tolerances,
+        room: &mut LaneStages<L>,
+    ) -> [(Vec4, f64); L] {
+        for l in 0..L {
+            room[l][0] = f[l];
+        }
+        macro_rules! stage {
+            ($s:literal; $($j:literal),* ; $last:literal) => {
+                for l in 0..L {
+                    room[l][$s] = sys[l].rhs(&position!(y[l], h[l], room[l], $s; $($j),* ; $last));
+                }
+            };
+        }
+        each_stage!(stage);
+        let mut out = [([0.0; 4], 0.0); L];
+        for l in 0..L {
+            let (y_new, e) = combine(&y[l], h[l], &room[l]);
+            out[l] = (y_new, scaled_error(&y[l], &y_new, &e, tol));
+        }
+        out
     }
-    out
+
+    /// `err^(1/11)` (the estimate is that of the 10th-order solution), by [`root11`].
+    #[inline(always)]
+    fn error_root(err: f64) -> f64 {
+        root11(err)
+    }
 }
 
 #[cfg(test)]
@@ -199,7 +218,7 @@ mod tests {
             atol: 1.0,
         };
         let ratio =
-            rkn12_trial(&Osc, &y0, &f0, 1.6, &tol).1 / rkn12_trial(&Osc, &y0, &f0, 0.8, &tol).1;
+            Rkn12::trial(&Osc, &y0, &f0, 1.6, &tol).1 / Rkn12::trial(&Osc, &y0, &f0, 0.8, &tol).1;
         assert!(ratio > 1000.0 && ratio < 4000.0, "ratio {ratio}");
     }
 }

@@ -2,6 +2,7 @@
 //! combined 5th/3rd-order error estimate, and Hairer's first step size, all written out for a
 //! 4-dimensional state so that no step allocates.
 
+use super::method::{Dop853, Method};
 use super::{Rhs, Tolerances, Vec4};
 use crate::dop853_tableau as tab;
 
@@ -154,52 +155,70 @@ fn stages_lanes<S: Rhs, const L: usize>(
 /// step.
 pub(super) type LaneStages<const L: usize> = [[Vec4; 17]; L];
 
-/// [`dop853_trial`] of `L` independent steps at once (see [`stages_lanes`]), with `k` as room
-/// for the stages: each lane's new state and scaled error, equal to the bit to those of
-/// [`dop853_trial`].
-#[inline(always)]
-#[allow(clippy::needless_range_loop)]
-pub(super) fn dop853_trial_lanes<S: Rhs, const L: usize>(
-    sys: &[S; L],
-    y: &[Vec4; L],
-    f: &[Vec4; L],
-    h: &[f64; L],
-    tol: &Tolerances,
-    k: &mut LaneStages<L>,
-) -> [(Vec4, f64); L] {
-    stages_lanes(sys, y, f, h, k);
-    let mut out = [([0.0; 4], 0.0); L];
-    for l in 0..L {
-        let k: &[Vec4; 12] = (&k[l][..12]).try_into().expect("12 stages");
-        let bsum = combine(k);
-        let y_new = axpy(&y[l], h[l], &bsum);
-        let err = scaled_error(&y[l], &y_new, error_terms(k, &bsum), h[l], tol);
-        out[l] = (y_new, err);
-    }
-    out
-}
-
 /// One Dormand–Prince 8th-order step of size `h` (no error estimate): 11 evaluations.
 pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Vec4 {
     let k = stages(sys, y0, f0, h);
     axpy(y0, h, &combine(&k))
 }
 
-/// One step of size `h` with its error estimate: the new state and the scaled error
-/// (11 evaluations).
-#[inline(always)]
-pub(super) fn dop853_trial<S: Rhs + ?Sized>(
-    sys: &S,
-    y: &Vec4,
-    f: &Vec4,
-    h: f64,
-    tol: &Tolerances,
-) -> (Vec4, f64) {
-    let k = stages(sys, y, f, h);
-    let bsum = combine(&k);
-    let y_new = axpy(y, h, &bsum);
-    let err = scaled_error(y, &y_new, error_terms(&k, &bsum), h, tol);
-    (y_new, err)
+impl Method for Dop853 {
+    const TRIAL_EVALUATIONS: u32 = 11;
+    const HINT_SCALE: f64 = 1.0;
+    const JERK_FINISH: bool = false;
+
+    /// One step of size `h` with its error estimate: the new state and the scaled error
+    /// (11 evaluations).
+    #[inline(always)]
+    fn trial<S: Rhs + ?Sized>(
+        sys: &S,
+        y: &Vec4,
+        f: &Vec4,
+        h: f64,
+        tol: &Tolerances,
+    ) -> (Vec4, f64) {
+        let k = stages(sys, y, f, h);
+        let bsum = combine(&k);
+        let y_new = axpy(y, h, &bsum);
+        let err = scaled_error(y, &y_new, error_terms(&k, &bsum), h, tol);
+        (y_new, err)
+    }
+
+    #[inline(always)]
+    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
+        dop853_step(sys, y, f, h)
+    }
+
+    /// The trials of `L` independent steps at once (see [`stages_lanes`]), with `room` for
+    /// the stages: each lane's new state and scaled error, equal to the bit to those of
+    /// [`trial`](Self::trial).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn trial_lanes<S: Rhs, const L: usize>(
+        sys: &[S; L],
+        y: &[Vec4; L],
+        f: &[Vec4; L],
+        h: &[f64; L],
+        tol: &Tolerances,
+        room: &mut LaneStages<L>,
+    ) -> [(Vec4, f64); L] {
+        stages_lanes(sys, y, f, h, room);
+        let mut out = [([0.0; 4], 0.0); L];
+        for l in 0..L {
+            let k: &[Vec4; 12] = (&room[l][..12]).try_into().expect("12 stages");
+            let bsum = combine(k);
+            let y_new = axpy(&y[l], h[l], &bsum);
+            let err = scaled_error(&y[l], &y_new, error_terms(k, &bsum), h[l], tol);
+            out[l] = (y_new, err);
+        }
+        out
+    }
+
+    /// `err^(1/8)` by three square roots (as ode_solvers' controller for beta = 0, without
+    /// `powf`).
+    #[inline(always)]
+    fn error_root(err: f64) -> f64 {
+        err.sqrt().sqrt().sqrt()
+    }
 }
 
 /// Hairer's initial step-size guess (as in ode_solvers' `hinit`): 1 evaluation.
