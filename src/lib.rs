@@ -4,9 +4,18 @@
 //! many consecutive hops, solves the boundary-value problem for the symmetric stance (the
 //! stiffness `K*` and contact time `T*`), and analyses the apex return map.
 //!
-//! Floors, from the bottom up: [`model`] and [`integrate`]; [`stance`] and [`flight`];
-//! [`sim`] and [`bvp`]; then the edges: [`scenario`] (TOML in), [`report`] and [`export`]
-//! (results out), [`plot`], and the command line ([`app`], [`cli`]).
+//! This crate is the facade over the floors of the workspace, each a crate that depends only
+//! on the ones below it:
+//!
+//! | floor | crate | modules re-exported here |
+//! |---|---|---|
+//! | physics | `hopsim-core` | [`text`], [`table`], [`choice`], [`model`], [`terrain`], [`integrate`], [`stance`], [`flight`], [`leg`], [`sim`], [`bvp`], [`reference`], [`report`] (and the map of [`apex`]) |
+//! | analyses | `hopsim-analysis` | [`apex`] (the map, fixed points, measures, sweeps, continuation, basins, viability, validity) |
+//! | inputs and outputs | `hopsim-io` (feature `scenario`) | `scenario`, `setting`, `param_sweep`, `export`, `shard` |
+//! | figures | `hopsim-plot` (feature `plot`) | `plot` |
+//! | the paper | `hopsim-paper` (feature `scenario`) | `paper` |
+//!
+//! The `hopsim` command line is this crate's binary (feature `cli`, on by default).
 //!
 //! ```
 //! use hopsim::bvp;
@@ -29,32 +38,15 @@
 //! ```
 
 #![warn(missing_docs)]
-// `!(x > 0.0)` is used on purpose: it rejects NaN along with non-positive values.
-#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod apex;
-pub mod bvp;
-pub mod choice;
-mod dop853_tableau;
-pub mod export;
-pub mod flight;
-pub mod integrate;
-pub mod leg;
-pub mod model;
+pub use hopsim_analysis::apex;
+pub use hopsim_core::{
+    bvp, choice, flight, integrate, leg, model, reference, report, sim, stance, table, terrain,
+    text,
+};
 #[cfg(feature = "scenario")]
-pub mod paper;
+pub use hopsim_io::{export, param_sweep, scenario, setting, shard};
 #[cfg(feature = "scenario")]
-pub mod param_sweep;
+pub use hopsim_paper as paper;
 #[cfg(feature = "plot")]
-pub mod plot;
-pub mod reference;
-pub mod report;
-#[cfg(feature = "scenario")]
-pub mod scenario;
-#[cfg(feature = "scenario")]
-pub mod setting;
-pub mod shard;
-pub mod sim;
-pub mod stance;
-pub mod table;
-pub mod terrain;
+pub use hopsim_plot as plot;

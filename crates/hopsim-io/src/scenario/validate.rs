@@ -1,0 +1,543 @@
+//! The rules that tie several keys together: required keys, "exactly one of", start groups,
+//! the apex above the touchdown height, the name as a folder name and the size of the stability
+//! grid. Single values were checked by their types when the file was read.
+
+use super::error::{Location, Problem, ScenarioError};
+use super::file::{
+    LegTable, ScenarioFile, StabilityTable, StartTable, TerrainTable, ViabilityTable,
+};
+use super::grid::{StabilityGrid, ViabilitySpec};
+use super::keys;
+use super::load::Locator;
+use super::values::Positive;
+use super::{
+    LegControl, Scenario, StartState, Stiffness, DEFAULT_MAX_STANCE_TIME, DEFAULT_SAMPLE_RATE_HZ,
+    DEFAULT_STABILITY_STEPS, DEFAULT_STEPS,
+};
+use hopsim_core::integrate::Tolerances;
+use hopsim_core::leg::PolicyKind;
+use hopsim_core::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
+use hopsim_core::terrain::Terrain;
+use std::path::Path;
+
+struct Checker<'a, 'b, 'i> {
+    file: &'a Path,
+    at: &'a Locator<'b, 'i>,
+}
+
+impl Checker<'_, '_, '_> {
+    fn err(&self, key: &str, problem: Problem, at: Option<Location>) -> ScenarioError {
+        ScenarioError::Invalid {
+            file: self.file.to_path_buf(),
+            key: key.to_string(),
+            problem: Box::new(problem),
+            at,
+        }
+    }
+
+    /// The table enclosing a dotted key.
+    fn table_of(key: &str) -> &str {
+        key.rsplit_once('.').map_or("", |(t, _)| t)
+    }
+
+    fn required<T>(&self, key: &'static str, v: Option<T>) -> Result<T, ScenarioError> {
+        v.ok_or_else(|| {
+            self.err(
+                key,
+                Problem::Missing {
+                    expected: keys::expected(key),
+                },
+                self.at.at(Self::table_of(key)),
+            )
+        })
+    }
+
+    /// The one given of `options` (dotted keys of `table` and their values); `None` when none
+    /// is, an error when several are.
+    fn at_most_one<T: Copy>(
+        &self,
+        table: &str,
+        what: &'static str,
+        options: &[(&'static str, Option<T>)],
+    ) -> Result<Option<(&'static str, T)>, ScenarioError> {
+        let given: Vec<(&'static str, T)> = options
+            .iter()
+            .filter_map(|&(k, v)| v.map(|v| (k, v)))
+            .collect();
+        match given[..] {
+            [] => Ok(None),
+            [one] => Ok(Some(one)),
+            _ => {
+                let given: Vec<&'static str> = given.iter().map(|(k, _)| *k).collect();
+                Err(self.err(
+                    table,
+                    Problem::SeveralOf {
+                        what,
+                        options: options.iter().map(|(k, _)| *k).collect(),
+                        given: given.clone(),
+                    },
+                    self.at.last_of(&given),
+                ))
+            }
+        }
+    }
+
+    fn exactly_one<T: Copy>(
+        &self,
+        table: &str,
+        what: &'static str,
+        options: &[(&'static str, Option<T>)],
+    ) -> Result<(&'static str, T), ScenarioError> {
+        self.at_most_one(table, what, options)?.ok_or_else(|| {
+            self.err(
+                table,
+                Problem::NoneOf {
+                    what,
+                    options: options.iter().map(|(k, _)| *k).collect(),
+                },
+                self.at.at(table),
+            )
+        })
+    }
+}
+
+/// Applies the rules to `f`, read from `file`; `at` locates keys for the messages.
+pub(super) fn scenario(
+    f: ScenarioFile,
+    file: &Path,
+    at: &Locator<'_, '_>,
+) -> Result<Scenario, ScenarioError> {
+    let c = Checker { file, at };
+
+    // [body]
+    let b = c.required("body", f.body)?;
+    let body = Body {
+        mass_kg: c.required("body.mass_kg", b.mass_kg)?.get(),
+        leg_length_m: c.required("body.leg_length_m", b.leg_length_m)?.get(),
+        gravity_m_s2: b.gravity_m_s2.map_or(STANDARD_GRAVITY, Positive::get),
+    };
+
+    // [leg]
+    let l = c.required("leg", f.leg)?;
+    let stiffness = match c.exactly_one(
+        "leg",
+        "stiffness",
+        &[
+            ("leg.k_kn_per_m", l.k_kn_per_m.map(Some)),
+            ("leg.K", l.big_k.map(Some)),
+            ("leg.stiffness", l.stiffness.map(|_| None)),
+        ],
+    )? {
+        ("leg.k_kn_per_m", Some(k)) => Stiffness::Physical {
+            k_n_per_m: k.get() * 1000.0,
+        },
+        (_, Some(k)) => Stiffness::Dimensionless(k.get()),
+        (_, None) => Stiffness::Symmetric,
+    };
+    let (_, alpha_rad) = c.exactly_one(
+        "leg",
+        "angle of attack",
+        &[
+            ("leg.alpha_rad", l.alpha_rad.map(|a| a.get())),
+            ("leg.alpha_deg", l.alpha_deg.map(|a| a.get().to_radians())),
+            (
+                "leg.alpha0_deg",
+                l.alpha0_deg.map(|a| alpha_from_horizontal_deg(a.get())),
+            ),
+        ],
+    )?;
+
+    let leg_control = leg_control(&c, &l)?;
+
+    // [start]
+    let s = c.required("start", f.start)?;
+    let start = start_state(&c, &s, &body, alpha_rad)?;
+
+    // [simulation]
+    let sim = f.simulation.unwrap_or_default();
+    let sample_rate_hz = f
+        .output
+        .and_then(|o| o.sample_rate_hz)
+        .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get());
+    representable(&c, &body, &stiffness, alpha_rad, &start, sample_rate_hz)?;
+    let defaults = Tolerances::default();
+    let tolerances = Tolerances {
+        rtol: sim.rtol.map_or(defaults.rtol, |t| t.get()),
+        atol: sim.atol.map_or(defaults.atol, |t| t.get()),
+    };
+
+    // [output]
+    let out = f.output.unwrap_or_default();
+
+    // [stability]
+    let stability = f.stability.map(|t| stability_grid(&c, &t)).transpose()?;
+
+    // [viability]
+    let viability = f.viability.map(|t| viability_grid(&c, &t)).transpose()?;
+
+    // [terrain]
+    let terrain = f
+        .terrain
+        .map(|t| terrain(&c, &t))
+        .transpose()?
+        .unwrap_or_default();
+
+    let name = match f.name {
+        Some(n) => {
+            if !is_folder_name(&n) {
+                return Err(c.err("name", Problem::NotAFolderName { name: n }, at.at("name")));
+            }
+            n
+        }
+        None => {
+            // The file stem is the folder name then: it must be as plain as a `name`
+            // (`...toml` has the stem `..`, `..toml` the stem `.`).
+            let stem = file
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scenario".to_string());
+            if !is_folder_name(&stem) {
+                return Err(c.err("name", Problem::StemNotAFolderName { stem }, None));
+            }
+            stem
+        }
+    };
+
+    Ok(Scenario {
+        name,
+        description: f.description,
+        source: file.to_path_buf(),
+        body,
+        stiffness,
+        alpha_rad,
+        start,
+        steps: sim.steps.map_or(DEFAULT_STEPS, |n| n.get()),
+        dynamics: sim.dynamics.unwrap_or_default(),
+        integrator: sim.integrator.unwrap_or_default(),
+        tolerances,
+        max_stance_time: sim
+            .max_stance_time
+            .map_or(DEFAULT_MAX_STANCE_TIME, Positive::get),
+        sample_rate_hz: out
+            .sample_rate_hz
+            .map_or(DEFAULT_SAMPLE_RATE_HZ, |r| r.get()),
+        plots: out.plots.unwrap_or(true),
+        trajectory: out.trajectory.unwrap_or(true),
+        stability,
+        viability,
+        leg_control,
+        terrain,
+    })
+}
+
+/// `leg.policy` and the keys that go with it: `retraction_deg_s` with `"retraction"` only
+/// (required there), `target_apex_height_m` with `"deadbeat"` only (required there).
+fn leg_control(c: &Checker<'_, '_, '_>, l: &LegTable) -> Result<LegControl, ScenarioError> {
+    let policy = l.policy.unwrap_or(PolicyKind::Fixed);
+    let stray = |key: &'static str, applies: &'static str| {
+        c.err(
+            key,
+            Problem::NotForPolicy {
+                applies,
+                policy: policy.name(),
+            },
+            c.at.at(key),
+        )
+    };
+    if policy != PolicyKind::Retraction && l.retraction_deg_s.is_some() {
+        return Err(stray("leg.retraction_deg_s", "retraction"));
+    }
+    if policy != PolicyKind::Deadbeat && l.target_apex_height_m.is_some() {
+        return Err(stray("leg.target_apex_height_m", "deadbeat"));
+    }
+    let needed = |key: &'static str| {
+        c.err(
+            key,
+            Problem::MissingForPolicy {
+                expected: keys::expected(key),
+                policy: policy.name(),
+            },
+            c.at.at("leg.policy"),
+        )
+    };
+    Ok(match policy {
+        PolicyKind::Fixed => LegControl::Fixed,
+        PolicyKind::Retraction => LegControl::Retraction {
+            retraction_deg_s: l
+                .retraction_deg_s
+                .ok_or_else(|| needed("leg.retraction_deg_s"))?
+                .get(),
+        },
+        PolicyKind::Deadbeat => LegControl::Deadbeat {
+            target_apex_height_m: l
+                .target_apex_height_m
+                .ok_or_else(|| needed("leg.target_apex_height_m"))?
+                .get(),
+        },
+    })
+}
+
+/// `[terrain]`: exactly one of `profile` and `random` (with both its keys).
+fn terrain(c: &Checker<'_, '_, '_>, t: &TerrainTable) -> Result<Terrain, ScenarioError> {
+    match c.exactly_one(
+        "terrain",
+        "terrain",
+        &[
+            ("terrain.profile", t.profile.as_ref().map(|_| 0)),
+            ("terrain.random", t.random.map(|_| 1)),
+        ],
+    )? {
+        (_, 0) => Ok(Terrain::Profile(
+            t.profile.iter().flatten().map(|d| d.get()).collect(),
+        )),
+        _ => {
+            let r = t.random.unwrap_or_default();
+            Ok(Terrain::Random {
+                std: c.required("terrain.random.std_m", r.std_m)?.get(),
+                seed: c.required("terrain.random.seed", r.seed)?,
+            })
+        }
+    }
+}
+
+/// Rejects in-range values whose products overflow or leave the numbers the integration can
+/// resolve: the time and speed scales of the body, the stiffness `K`, the dimensionless start
+/// state and its energy, the dimensionless sampling interval.
+fn representable(
+    c: &Checker<'_, '_, '_>,
+    body: &Body,
+    stiffness: &Stiffness,
+    alpha_rad: f64,
+    start: &StartState,
+    sample_rate_hz: f64,
+) -> Result<(), ScenarioError> {
+    let check = |key: &'static str, what: &'static str, v: f64, max: f64| {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(())
+        } else {
+            Err(c.err(
+                key,
+                Problem::NotRepresentable {
+                    what,
+                    value: v,
+                    max,
+                },
+                c.at.at(key),
+            ))
+        }
+    };
+    check(
+        "body",
+        "the time scale sqrt(l0 / g) in s",
+        body.time_scale(),
+        f64::MAX,
+    )?;
+    check(
+        "body",
+        "the speed scale sqrt(g l0) in m/s",
+        body.speed_scale(),
+        f64::MAX,
+    )?;
+    match *stiffness {
+        Stiffness::Physical { k_n_per_m } => check(
+            "leg.k_kn_per_m",
+            "the dimensionless stiffness K = k l0 / (m g)",
+            body.dimensionless_stiffness(k_n_per_m),
+            f64::MAX,
+        )?,
+        Stiffness::Dimensionless(_) | Stiffness::Symmetric => {}
+    }
+    let (keys, vx, vy, energy) = match *start {
+        StartState::Apex {
+            height_m,
+            speed_m_s,
+        } => {
+            let ya = height_m / body.leg_length_m;
+            let vx = body.froude(speed_m_s);
+            let vy = (2.0 * (ya - alpha_rad.cos())).max(0.0).sqrt();
+            ("start.apex_height_m", vx, vy, ya + 0.5 * vx * vx)
+        }
+        StartState::Touchdown { vx_m_s, vy_m_s } => {
+            let (vx, vy) = (body.froude(vx_m_s), body.froude(vy_m_s));
+            (
+                "start.touchdown_vx_m_s",
+                vx,
+                vy,
+                alpha_rad.cos() + 0.5 * (vx * vx + vy * vy),
+            )
+        }
+    };
+    check(
+        keys,
+        "the dimensionless forward touchdown speed V_X",
+        vx,
+        f64::MAX,
+    )?;
+    check(
+        keys,
+        "the dimensionless downward touchdown speed V_Y",
+        vy,
+        f64::MAX,
+    )?;
+    check(
+        keys,
+        "the dimensionless system energy (units of m g l0)",
+        energy,
+        super::MAX_ENERGY,
+    )?;
+    check(
+        "output.sample_rate_hz",
+        "the dimensionless sampling interval 1 / (rate sqrt(l0 / g))",
+        1.0 / (sample_rate_hz * body.time_scale()),
+        f64::MAX,
+    )
+}
+
+/// Whether `n` is one plain path component, usable as a folder under the output directory:
+/// not empty, `.` or `..`, without `/`, `\\` or control characters.
+pub(super) fn is_folder_name(n: &str) -> bool {
+    !n.is_empty()
+        && n != "."
+        && n != ".."
+        && !n
+            .chars()
+            .any(|ch| ch == '/' || ch == '\\' || ch.is_control())
+}
+
+/// A start group: its name and its two keys with their values.
+struct StartGroup {
+    name: &'static str,
+    keys: [(&'static str, Option<f64>); 2],
+}
+
+fn start_state(
+    c: &Checker<'_, '_, '_>,
+    s: &StartTable,
+    body: &Body,
+    alpha_rad: f64,
+) -> Result<StartState, ScenarioError> {
+    let get = |v: Option<Positive>| v.map(Positive::get);
+    let groups = [
+        StartGroup {
+            name: "apex",
+            keys: [
+                ("start.apex_height_m", s.apex_height_m),
+                ("start.apex_speed_m_s", get(s.apex_speed_m_s)),
+            ],
+        },
+        StartGroup {
+            name: "touchdown",
+            keys: [
+                ("start.touchdown_vx_m_s", get(s.touchdown_vx_m_s)),
+                ("start.touchdown_vy_m_s", get(s.touchdown_vy_m_s)),
+            ],
+        },
+        StartGroup {
+            name: "dimensionless touchdown",
+            keys: [
+                ("start.touchdown_vx_froude", get(s.touchdown_vx_froude)),
+                ("start.touchdown_vy_froude", get(s.touchdown_vy_froude)),
+            ],
+        },
+    ];
+    let present: Vec<&'static str> = groups
+        .iter()
+        .flat_map(|g| g.keys.iter().filter(|(_, v)| v.is_some()).map(|(k, _)| *k))
+        .collect();
+    let used: Vec<usize> = (0..groups.len())
+        .filter(|&i| groups[i].keys.iter().any(|(_, v)| v.is_some()))
+        .collect();
+    let index = match used[..] {
+        [] => return Err(c.err("start", Problem::NoStartGroup, c.at.at("start"))),
+        [g] => g,
+        _ => {
+            return Err(c.err(
+                "start",
+                Problem::SeveralStartGroups {
+                    given: present.clone(),
+                },
+                c.at.last_of(&present),
+            ))
+        }
+    };
+    let group = &groups[index];
+    let [(ka, a), (kb, b)] = group.keys;
+    let (a, b) = match (a, b) {
+        (Some(a), Some(b)) => (a, b),
+        (given, _) => {
+            let (key, other) = if given.is_some() { (kb, ka) } else { (ka, kb) };
+            return Err(c.err(
+                key,
+                Problem::MissingPartner {
+                    expected: keys::expected(key),
+                    group: group.name,
+                    given: other,
+                    key,
+                },
+                c.at.at("start"),
+            ));
+        }
+    };
+    Ok(match index {
+        0 => {
+            let td_height = body.leg_length_m * alpha_rad.cos();
+            if !(a.is_finite() && a > td_height) {
+                return Err(c.err(
+                    ka,
+                    Problem::ApexNotAboveTouchdown {
+                        touchdown_height_m: td_height,
+                        got_m: a,
+                    },
+                    c.at.at(ka),
+                ));
+            }
+            StartState::Apex {
+                height_m: a,
+                speed_m_s: b,
+            }
+        }
+        1 => StartState::Touchdown {
+            vx_m_s: a,
+            vy_m_s: b,
+        },
+        _ => StartState::Touchdown {
+            vx_m_s: a * body.speed_scale(),
+            vy_m_s: b * body.speed_scale(),
+        },
+    })
+}
+
+fn stability_grid(
+    c: &Checker<'_, '_, '_>,
+    t: &StabilityTable,
+) -> Result<StabilityGrid, ScenarioError> {
+    let (_, stiffness) = c.exactly_one(
+        "stability",
+        "stiffness axis",
+        &[
+            ("stability.k_kn_per_m", t.k_kn_per_m.map(|r| r.axis())),
+            ("stability.K", t.big_k.map(|r| r.axis())),
+        ],
+    )?;
+    let (_, angle) = c.exactly_one(
+        "stability",
+        "angle axis",
+        &[
+            ("stability.alpha0_deg", t.alpha0_deg.map(|r| r.axis())),
+            ("stability.alpha_rad", t.alpha_rad.map(|r| r.axis())),
+        ],
+    )?;
+    let steps = t.steps.map_or(DEFAULT_STABILITY_STEPS, |n| n.get());
+    StabilityGrid::new(stiffness, angle, steps, t.criterion.unwrap_or_default())
+        .map_err(|e| c.err("stability", Problem::Grid(e), c.at.at("stability")))
+}
+
+fn viability_grid(
+    c: &Checker<'_, '_, '_>,
+    t: &ViabilityTable,
+) -> Result<ViabilitySpec, ScenarioError> {
+    let s = c.required("viability.s", t.s)?.range();
+    let alpha = c.required("viability.alpha_deg", t.alpha_deg)?.range();
+    ViabilitySpec::new(s, alpha, t.failure_set.unwrap_or_default())
+        .map_err(|e| c.err("viability", Problem::Grid(e), c.at.at("viability")))
+}
