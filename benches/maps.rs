@@ -72,7 +72,10 @@ fn maps(c: &mut Criterion) {
     // The integrators' unit costs, to compare the map with what its work allows: one
     // right-hand-side evaluation, one DOP853 step (11 evaluations and the stage sums) and one
     // RKN12(10) step (16 evaluations).
-    let rhs = SlipRhs { k: leg.k };
+    let rhs = SlipRhs {
+        k: leg.k,
+        law: hopsim::stance::LinearSpring,
+    };
     let y = [-0.37, 0.93, 1.6, -0.38];
     c.bench_function("unit/rhs_evaluation", |b| b.iter(|| rhs.rhs(black_box(&y))));
     let f = rhs.rhs(&y);

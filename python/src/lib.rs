@@ -363,61 +363,46 @@ fn stability<'py>(
                 .into_pyarray(py)
         };
     }
-    if criterion.compute_steps() {
-        // Every cell has the measures its criterion computes (the shape checks it).
-        let outs: Vec<_> = r.cells.iter().filter_map(|c| c.output.0).collect();
-        dict.set_item(
-            "steps",
-            array2!(i64, outs.iter().map(|o| o.steps as i64).collect()),
-        )?;
-        dict.set_item(
-            "survived",
-            array2!(bool, outs.iter().map(|o| o.survived).collect()),
-        )?;
-        dict.set_item(
-            "failure_code",
-            array2!(
-                u8,
-                outs.iter()
-                    .map(|o| failure_code(o.failure.as_ref()))
-                    .collect()
-            ),
-        )?;
-    }
-    if criterion.compute_fixed_points() {
-        let outs: Vec<_> = r.cells.iter().filter_map(|c| c.output.1.as_ref()).collect();
-        dict.set_item(
-            "stable",
-            array2!(
-                bool,
-                outs.iter()
-                    .map(|o| o.stable_apex_height.is_some())
-                    .collect()
-            ),
-        )?;
-        dict.set_item(
-            "stable_apex_height",
-            array2!(
-                f64,
-                outs.iter()
-                    .map(|o| o.stable_apex_height.unwrap_or(f64::NAN))
-                    .collect()
-            ),
-        )?;
-        dict.set_item(
-            "slope",
-            array2!(
-                f64,
-                outs.iter().map(|o| o.slope.unwrap_or(f64::NAN)).collect()
-            ),
-        )?;
-        dict.set_item(
-            "fixed_points",
-            array2!(
-                i64,
-                outs.iter().map(|o| o.fixed_points.len() as i64).collect()
-            ),
-        )?;
+    // Every column of the measure's table, read by name (a measure's new columns arrive
+    // without an edit here). Lengths and speeds are dimensionless: the table is written for a
+    // unit body (l0 = 1, g = 1), and a `_m` column whose dimensionless twin exists is left out.
+    let unit = Body {
+        mass_kg: 1.0,
+        leg_length_m: 1.0,
+        gravity_m_s2: 1.0,
+    };
+    let table = r.table(&measure, &unit);
+    for (i, name) in table.columns.iter().enumerate().skip(2) {
+        let column: Vec<&Value> = table.rows.iter().map(|row| &row[i]).collect();
+        if column.iter().all(|v| **v == Value::Empty) {
+            continue;
+        }
+        if let Some(twin) = name.strip_suffix("_m") {
+            if table.columns.iter().any(|c| c == twin) {
+                continue;
+            }
+        }
+        let all = |f: fn(&Value) -> bool| column.iter().all(|v| f(v));
+        if name == "failure" {
+            // Codes (0: none), named again by the Python package.
+            let codes = column.iter().map(|v| match v {
+                Value::Text(t) => failure_code(t.parse::<Failure>().ok().as_ref()),
+                _ => 0,
+            });
+            dict.set_item("failure_code", array2!(u8, codes.collect()))?;
+        } else if all(|v| matches!(v, Value::Bool(_))) {
+            let values = column.iter().map(|v| matches!(v, Value::Bool(true)));
+            dict.set_item(name.as_ref(), array2!(bool, values.collect()))?;
+        } else if all(|v| matches!(v, Value::Int(_) | Value::SignedInt(_))) {
+            let values = column.iter().map(|v| v.as_f64().unwrap_or(0.0) as i64);
+            dict.set_item(name.as_ref(), array2!(i64, values.collect()))?;
+        } else if all(|v| v.as_f64().is_some() || *v == Value::Empty) {
+            let values = column.iter().map(|v| v.as_f64().unwrap_or(f64::NAN));
+            dict.set_item(name.as_ref(), array2!(f64, values.collect()))?;
+        } else {
+            let values: Vec<String> = column.iter().map(|v| v.to_field().into_owned()).collect();
+            dict.set_item(name.as_ref(), values)?;
+        }
     }
     dict.set_item("stable_mask", array2!(bool, r.stable_mask(&measure)))?;
     dict.set_item("criterion", criterion.name())?;

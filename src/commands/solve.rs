@@ -209,7 +209,7 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
         a_vx, a_vy, a_alpha
     );
     let shooting = match model.dynamics() {
-        Dynamics::Numerical => "shooting".to_string(),
+        d if d == Dynamics::reference() => "shooting".to_string(),
         d => format!("shooting, {d} stance"),
     };
     println!(

@@ -7,7 +7,8 @@ use crate::cli::{CliError, DynamicsChoice, StabilityArgs};
 use crate::commands::merge::RunInfo;
 use crate::commands::{merge, overrides, prepare, write};
 use anyhow::anyhow;
-use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
+use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure, SpeedTally};
+use hopsim::apex::Part;
 use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::leg::PolicyKind;
@@ -274,7 +275,7 @@ struct DynamicsSummary {
     /// Criterion `min-speed`: cells with a stable speed in the range, and the lowest and
     /// highest such speed over the grid (m/s).
     #[serde(skip_serializing_if = "Option::is_none")]
-    min_speed: Option<SpeedSummary>,
+    min_speed: Option<SpeedTally>,
     /// Criterion `full-state`: cells with a stable full-state fixed point.
     #[serde(skip_serializing_if = "Option::is_none")]
     full_state_cells: Option<usize>,
@@ -285,13 +286,6 @@ struct DynamicsSummary {
     #[serde(skip_serializing_if = "Option::is_none")]
     note: Option<&'static str>,
     csv: PathBuf,
-}
-
-#[derive(Serialize)]
-struct SpeedSummary {
-    cells: usize,
-    min_stable_speed_m_s: Option<f64>,
-    max_stable_speed_m_s: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -407,35 +401,9 @@ impl Progress for Bar {
     }
 }
 
-/// Evaluations of the apex map one cell of `criterion` over `steps` steps takes, about, and
-/// how that was counted (the terms of the sum).
-pub(crate) fn cell_work(c: Criterion, steps: usize) -> (f64, String) {
-    let mut per_cell = 0.0;
-    let mut parts = Vec::new();
-    if c.compute_steps() {
-        per_cell += steps as f64;
-        parts.push(format!("{steps} steps"));
-    }
-    let extra = match c {
-        Criterion::Steps => 0.0,
-        Criterion::FixedPoints | Criterion::Both => 100.0,
-        Criterion::Basin => 300.0,
-        Criterion::MinSpeed => 1000.0,
-        Criterion::FullState => 500.0,
-        // The fixed points, then per direction 16 sizes scanned and about 20 bisection steps,
-        // each a run of `steps` maps.
-        Criterion::StepDown => 100.0 + 2.0 * 36.0 * steps as f64,
-    };
-    if extra > 0.0 {
-        per_cell += extra;
-        parts.push(format!("about {extra} for {c}"));
-    }
-    (per_cell, parts.join(" + "))
-}
-
 /// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
 fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
-    let (per_cell, parts) = cell_work(grid.criterion, grid.steps);
+    let (per_cell, parts) = grid.criterion.cell_work(grid.steps);
     let cells = grid.cells() as f64 * dynamics as f64;
     (
         cells * per_cell,
@@ -884,10 +852,8 @@ fn summarize(
 ) -> Summary {
     let numerical = results
         .iter()
-        .find(|(d, _)| *d == Dynamics::Numerical)
+        .find(|(d, _)| *d == Dynamics::reference())
         .map(|(_, r)| r.stable_mask(measure));
-    let (steps, fixed) = measure.parts();
-    let (min_speed, full) = measure.new_parts();
     let start = s.start_apex();
     let v = s.body.speed_scale();
     Summary {
@@ -900,7 +866,7 @@ fn summarize(
             steps: g.steps,
             criterion: g.criterion.name(),
             stable_rule: measure.rule(),
-            speed_range_m_s: (g.criterion == Criterion::MinSpeed)
+            speed_range_m_s: (g.criterion.part() == Part::MinSpeed)
                 .then_some(measure.min_speed.speed_range_m_s),
         },
         out_dir: dir.to_path_buf(),
@@ -909,34 +875,16 @@ fn summarize(
             .map(|(d, r)| {
                 let mask = r.stable_mask(measure);
                 let count = |m: &[bool]| m.iter().filter(|&&x| x).count();
+                let tally = measure.tally(&r.table(measure, &s.body));
                 let x = DynamicsSummary {
                     cells: r.cells.len(),
                     stable_cells: count(&mask),
-                    survived_cells: steps.map(|m| {
-                        let o = r.cells.iter().map(|c| c.output.0.map(|o| m.stable(&o)));
-                        o.filter(|x| *x == Some(Some(true))).count()
-                    }),
-                    fixed_point_cells: fixed.map(|m| {
-                        r.cells
-                            .iter()
-                            .filter(|c| c.output.1.as_ref().and_then(|o| m.stable(o)) == Some(true))
-                            .count()
-                    }),
-                    min_speed: min_speed.map(|_| {
-                        let outs = r.cells.iter().filter_map(|c| c.output.3.as_ref());
-                        let lows = outs.clone().filter_map(|o| o.min_stable_speed_m_s);
-                        let highs = outs.clone().filter_map(|o| o.max_stable_speed_m_s);
-                        SpeedSummary {
-                            cells: outs.filter(|o| o.min_stable_speed_m_s.is_some()).count(),
-                            min_stable_speed_m_s: lows.reduce(f64::min),
-                            max_stable_speed_m_s: highs.reduce(f64::max),
-                        }
-                    }),
-                    full_state_cells: full.map(|_| {
-                        let outs = r.cells.iter().filter_map(|c| c.output.4.as_ref());
-                        outs.filter(|o| o.stable.is_some()).count()
-                    }),
-                    iou_with_numerical: (*d != Dynamics::Numerical)
+                    survived_cells: tally.survived_cells,
+                    fixed_point_cells: tally.fixed_point_cells,
+                    min_speed: tally.min_speed,
+                    full_state_cells: tally.full_state_cells,
+                    iou_with_numerical: d
+                        .is_approximation()
                         .then(|| numerical.as_ref().map(|n| mask_iou(n, &mask))),
                     note: (*d == Dynamics::Approximate)
                         .then_some(hopsim::report::APPROXIMATE_STABILITY_NOTE),
@@ -979,13 +927,7 @@ fn heat_maps(
     let mask = r.mask();
     let max_steps = measure.steps.max_steps;
     let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
-    let region = match measure.criterion {
-        Criterion::Steps => format!("stable: survived {max_steps} steps"),
-        Criterion::Basin => "stable: start apex in the basin".to_string(),
-        Criterion::MinSpeed => "stable: a stable speed in range".to_string(),
-        Criterion::FullState => "stable: full-state fixed point".to_string(),
-        _ => "stable: a stable fixed point".to_string(),
-    };
+    let region = measure.criterion.region(max_steps);
     let overlay = Series::outline_with_halo(region, &outline).to_vec();
     let base = HeatMap {
         x_label: axes.x_label().into(),

@@ -183,7 +183,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let dir = a.out.join(&name);
     let cells = grid.cells();
     let range = shard.map_or(0..cells, |s| s.cells(cells));
-    let (per_cell, parts) = crate::commands::stability::cell_work(a.criterion, steps);
+    let (per_cell, parts) = a.criterion.cell_work(steps);
     let of = if shard.is_some() {
         " of this shard"
     } else {

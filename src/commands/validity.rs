@@ -23,12 +23,12 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// The approximate dynamics: every one but the numerical reference.
+/// The approximate dynamics: every approximation of the reference (the registry's role).
 fn approximate_dynamics() -> Vec<Dynamics> {
     Dynamics::ALL
         .iter()
         .copied()
-        .filter(|&d| d != Dynamics::Numerical)
+        .filter(|d| d.is_approximation())
         .collect()
 }
 
@@ -36,15 +36,17 @@ fn approximate_dynamics() -> Vec<Dynamics> {
 fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, CliError> {
     match choice {
         None | Some(DynamicsChoice::All) => Ok(approximate_dynamics()),
-        Some(DynamicsChoice::One(Dynamics::Numerical)) => {
+        Some(DynamicsChoice::One(d)) if !d.is_approximation() => {
             let mut names: Vec<&str> = approximate_dynamics().iter().map(|d| d.name()).collect();
             names.push("all");
+            let what = if d == Dynamics::reference() {
+                "the reference of the validity maps"
+            } else {
+                "not an approximation of the reference"
+            };
             Err(bad(
                 "--dynamics",
-                format!(
-                    "numerical is the reference of the validity maps; expected {}",
-                    list_or(&names)
-                ),
+                format!("{d} is {what}; expected {}", list_or(&names)),
             ))
         }
         Some(DynamicsChoice::One(d)) => Ok(vec![d]),
@@ -246,7 +248,7 @@ fn summarize(
         energy: start.energy(),
         start_apex_height_m: start.height * l0,
         start_apex_speed_m_s: start.speed * s.body.speed_scale(),
-        reference: Dynamics::Numerical.name(),
+        reference: Dynamics::reference().name(),
         map_points: DEFAULT_MAP_POINTS,
         fixed_point_scan_points: results
             .first()

@@ -260,10 +260,10 @@ fn flight_sample(s: &State, t: f64) -> Sample {
 }
 
 /// A stance state (foot-centred) as a global trajectory sample with its leg force.
-fn stance_sample(s: &State, t: f64, foot: f64, k: f64) -> Sample {
+fn stance_sample<M: StanceModel>(model: &M, s: &State, t: f64, foot: f64, k: f64) -> Sample {
     let l = s.leg_length();
     // The leg pushes the body away from the foot, along (X, Y) / L.
-    let f = k * (1.0 - l).max(0.0);
+    let f = model.leg_force(k, 1.0 - l);
     Sample {
         t,
         x: s.x + foot,
@@ -388,7 +388,7 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
         run.stats.add(&lo.stats);
         // The same grid points, as global times.
         for (g, s) in grid_times(opts, t_td, t_td + lo.duration).zip(states) {
-            sink.push(lifted(stance_sample(&s, g, foot, leg.k), ground))?;
+            sink.push(lifted(stance_sample(model, &s, g, foot, leg.k), ground))?;
         }
         let t_lo = t_td + lo.duration;
         let t_apex = t_lo + rise_time(&lo.state);
@@ -397,7 +397,15 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
             ..lo.state
         };
         flight_samples(opts, &lo_global, t_lo, t_apex, ground, sink)?;
-        let mut record = step_record(index, &hop, t_td, t_lo, t_apex, foot, leg.k);
+        let mut record = step_record(
+            index,
+            &hop,
+            t_td,
+            t_lo,
+            t_apex,
+            foot,
+            model.leg_force(leg.k, hop.lift_off.max_compression),
+        );
         record.ground_height = ground;
         run.steps.push(record);
         clock = Clock {
@@ -463,7 +471,7 @@ fn step_record(
     t_lo: f64,
     t_apex: f64,
     foot: f64,
-    k: f64,
+    peak_force: f64,
 ) -> StepRecord {
     let (td, lo) = (&hop.touchdown, &hop.lift_off);
     StepRecord {
@@ -483,7 +491,7 @@ fn step_record(
         lift_off_vx: lo.state.vx,
         lift_off_vy: lo.state.vy,
         max_compression: lo.max_compression,
-        peak_force: k * lo.max_compression,
+        peak_force,
         energy_drift: lo.energy_drift,
         touchdown_alpha: td.alpha,
         ground_height: 0.0,

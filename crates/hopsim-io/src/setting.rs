@@ -12,7 +12,7 @@ use hopsim_core::model::Apex;
 use hopsim_core::model::{alpha0_deg_from_vertical, Body, Leg};
 use hopsim_core::report::{RunSummary, SampleSi, SummaryContext};
 use hopsim_core::sim::{self, Run, RunOptions, SampleSink};
-use hopsim_core::stance::{Dynamics, NumericalStance, Stance};
+use hopsim_core::stance::{Dynamics, LinearSpring, NumericalStance, Stance, StanceSettings};
 use hopsim_core::table::{Table, Value};
 use hopsim_core::terrain::Terrain;
 use std::path::PathBuf;
@@ -38,12 +38,20 @@ pub fn numerical_stance(s: &Scenario) -> NumericalStance {
         backend: s.integrator,
         max_duration: s.max_stance_time,
         locate_max_compression: true,
+        law: LinearSpring,
     }
 }
 
-/// The stance model of `dynamics` with the scenario's numerical settings.
+/// The settings of every stance model that a scenario asks for.
+pub fn stance_settings(s: &Scenario) -> StanceSettings {
+    StanceSettings {
+        integration: numerical_stance(s),
+    }
+}
+
+/// The stance model of `dynamics` with the scenario's settings.
 pub fn stance(s: &Scenario, dynamics: Dynamics) -> Stance {
-    Stance::new(dynamics, numerical_stance(s))
+    Stance::with_settings(dynamics, &stance_settings(s))
 }
 
 /// The dimensionless stiffness of a scenario and where it came from.
@@ -236,7 +244,7 @@ impl Simulation {
             &SummaryContext {
                 scenario: &s.name,
                 dynamics: dynamics.name(),
-                integrator: if dynamics == Dynamics::Numerical {
+                integrator: if dynamics.integrates() {
                     s.integrator.name()
                 } else {
                     "closed form"

@@ -4,13 +4,13 @@
 
 use super::basin::{BasinBound, BasinOptions};
 use super::continuation::{continuation, ContinuationOptions, Family};
+use super::criteria::{Criterion, Part};
 use super::fixed_point::{FixedPoint, FixedPointOptions};
 use super::full_state::{self, FullStateFixedPoint, FullStateOptions};
 use super::map::ApexMap;
-use super::sweep::Criterion;
 use hopsim_core::model::{Apex, Body, Failure};
 use hopsim_core::stance::StanceModel;
-use hopsim_core::table::Value;
+use hopsim_core::table::{Table, Value};
 use serde::Serialize;
 use std::fmt::Debug;
 
@@ -310,33 +310,19 @@ impl CriterionMeasure {
     }
 
     /// The minimum-speed and full-state measures, each present when the criterion computes it.
-    pub fn new_parts(&self) -> (Option<MinSpeedMeasure>, Option<FullStateMeasure>) {
+    fn new_parts(&self) -> (Option<MinSpeedMeasure>, Option<FullStateMeasure>) {
+        let part = self.criterion.part();
         (
-            (self.criterion == Criterion::MinSpeed).then_some(self.min_speed),
-            (self.criterion == Criterion::FullState).then_some(self.full_state),
+            (part == Part::MinSpeed).then_some(self.min_speed),
+            (part == Part::FullState).then_some(self.full_state),
         )
     }
 
-    /// The stable rule in words.
+    /// The stable rule in words (from the registry, [`Criterion::spec`]).
     pub fn rule(&self) -> &'static str {
-        match self.criterion {
-            Criterion::Steps => "survived: the run from the start apex completes all steps",
-            Criterion::FixedPoints | Criterion::Both => {
-                "stable fixed point: P_e has a fixed point with |slope| < 1"
-            }
-            Criterion::Basin => BasinMeasure::RULE,
-            Criterion::MinSpeed => {
-                "stable speed: P_e has a stable fixed point at some start apex speed of the range"
-            }
-            Criterion::FullState => {
-                "stable full-state fixed point: every eigenvalue but a neutral one has |lambda| < 1"
-            }
-            Criterion::StepDown => "stable fixed point: P_e has a fixed point with |slope| < 1",
-        }
+        self.criterion.rule()
     }
-}
 
-impl CriterionMeasure {
     /// A cell's output from its steps and fixed-point parts: the basin, minimum-speed and
     /// full-state parts computed on top.
     fn with_parts<M: StanceModel + Copy>(
@@ -346,28 +332,114 @@ impl CriterionMeasure {
         steps: Option<StepsOutput>,
         fixed: Option<FixedPointsOutput>,
     ) -> CriterionOutput {
-        let basin = match (&self.criterion, &fixed) {
-            (Criterion::Basin, Some(f)) => Some(self.basin.of(map, start, &f.fixed_points)),
+        let part = self.criterion.part();
+        let basin = match (part, &fixed) {
+            (Part::Basin, Some(f)) => Some(self.basin.of(map, start, &f.fixed_points)),
             _ => None,
         };
-        let (min_speed, full) = self.new_parts().compute(map, start);
-        let step_down = match (&self.criterion, &fixed) {
-            (Criterion::StepDown, Some(f)) => Some(self.step_down.at(map, f.stable_apex_height)),
+        let (min_speed, full_state) = self.new_parts().compute(map, start);
+        let step_down = match (part, &fixed) {
+            (Part::StepDown, Some(f)) => Some(self.step_down.at(map, f.stable_apex_height)),
             _ => None,
         };
-        (steps, fixed, basin, min_speed, full, step_down)
+        CriterionOutput {
+            steps,
+            fixed_points: fixed,
+            basin,
+            min_speed,
+            full_state,
+            step_down,
+        }
     }
 }
 
-/// What [`CriterionMeasure`] gives: each part when its criterion computes it.
-pub type CriterionOutput = (
-    Option<StepsOutput>,
-    Option<FixedPointsOutput>,
-    Option<BasinOutput>,
-    Option<MinSpeedOutput>,
-    Option<FullStateOutput>,
-    Option<StepDownOutput>,
-);
+/// What [`CriterionMeasure`] gives: each part when its criterion computes it. Commands and
+/// bindings read it through the table's columns ([`Measure::columns`], by name).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CriterionOutput {
+    /// The run from the start apex.
+    pub steps: Option<StepsOutput>,
+    /// The fixed points of `P_e`.
+    pub fixed_points: Option<FixedPointsOutput>,
+    /// The basin of the stable fixed point nearest the start apex.
+    pub basin: Option<BasinOutput>,
+    /// The stable speed band.
+    pub min_speed: Option<MinSpeedOutput>,
+    /// The full-state fixed points.
+    pub full_state: Option<FullStateOutput>,
+    /// The largest step down and up.
+    pub step_down: Option<StepDownOutput>,
+}
+
+/// What a summary reports of a criterion's sweep, counted from its table by column name: each
+/// count present when the criterion computes it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CriterionTally {
+    /// Cells whose run survived every step (column `survived`).
+    pub survived_cells: Option<usize>,
+    /// Cells with a stable fixed point of `P_e` (column `stable`).
+    pub fixed_point_cells: Option<usize>,
+    /// Criterion `min-speed`: the stable speed band over the grid.
+    pub min_speed: Option<SpeedTally>,
+    /// Criterion `full-state`: cells with a stable full-state fixed point (column
+    /// `full_state_stable`).
+    pub full_state_cells: Option<usize>,
+}
+
+/// The stable speed band of a `min-speed` sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SpeedTally {
+    /// Cells with a stable speed in the range.
+    pub cells: usize,
+    /// The lowest stable speed over the grid, m/s.
+    pub min_stable_speed_m_s: Option<f64>,
+    /// The highest stable speed over the grid, m/s.
+    pub max_stable_speed_m_s: Option<f64>,
+}
+
+impl CriterionMeasure {
+    /// The counts of a sweep's table (written with this measure) that summaries report.
+    pub fn tally(&self, table: &Table) -> CriterionTally {
+        let trues = |name: &str| {
+            table
+                .column(name)
+                .map(|c| c.iter().filter(|v| ***v == Value::Bool(true)).count())
+        };
+        let floats = |name: &str| -> Vec<Option<f64>> {
+            table
+                .column(name)
+                .map(|c| c.iter().map(|v| v.as_f64()).collect())
+                .unwrap_or_default()
+        };
+        let part = self.criterion.part();
+        CriterionTally {
+            survived_cells: self
+                .criterion
+                .compute_steps()
+                .then(|| trues("survived"))
+                .flatten(),
+            fixed_point_cells: self
+                .criterion
+                .compute_fixed_points()
+                .then(|| trues("stable"))
+                .flatten(),
+            min_speed: (part == Part::MinSpeed).then(|| {
+                let (lows, highs) = (
+                    floats("min_stable_speed_m_s"),
+                    floats("max_stable_speed_m_s"),
+                );
+                SpeedTally {
+                    cells: lows.iter().filter(|v| v.is_some()).count(),
+                    min_stable_speed_m_s: lows.iter().flatten().copied().reduce(f64::min),
+                    max_stable_speed_m_s: highs.iter().flatten().copied().reduce(f64::max),
+                }
+            }),
+            full_state_cells: (part == Part::FullState)
+                .then(|| trues("full_state_stable"))
+                .flatten(),
+        }
+    }
+}
 
 impl Measure for CriterionMeasure {
     type Output = CriterionOutput;
@@ -391,31 +463,40 @@ impl Measure for CriterionMeasure {
 
     fn stable(&self, out: &Self::Output) -> Option<bool> {
         let (min_speed, full) = self.new_parts();
-        match self.criterion {
-            Criterion::Basin => out.2.as_ref().and_then(|o| self.basin.stable(o)),
-            Criterion::MinSpeed => min_speed.stable(&out.3),
-            Criterion::FullState => full.stable(&out.4),
-            _ => self.parts().stable(&(out.0, out.1.clone())),
+        match self.criterion.part() {
+            Part::Basin => out.basin.as_ref().and_then(|o| self.basin.stable(o)),
+            Part::MinSpeed => min_speed.stable(&out.min_speed),
+            Part::FullState => full.stable(&out.full_state),
+            Part::None | Part::StepDown => {
+                self.parts().stable(&(out.steps, out.fixed_points.clone()))
+            }
         }
     }
 
     fn columns(&self) -> Vec<&'static str> {
         let mut c = self.steps.columns();
         c.extend(self.fixed_points.columns());
-        if self.criterion == Criterion::Basin {
+        if self.criterion.part() == Part::Basin {
             c.extend(self.basin.columns());
         }
         let (min_speed, full) = self.new_parts();
         c.extend(min_speed.columns());
         c.extend(full.columns());
-        if self.criterion == Criterion::StepDown {
+        if self.criterion.part() == Part::StepDown {
             c.extend(self.step_down.columns());
         }
         c
     }
 
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
-        let (steps, fixed, basin, min_speed, full, step_down) = out;
+        let CriterionOutput {
+            steps,
+            fixed_points: fixed,
+            basin,
+            min_speed,
+            full_state: full,
+            step_down,
+        } = out;
         match steps {
             Some(o) => self.steps.values(o, body, row),
             None => row.extend(self.steps.columns().iter().map(|_| Value::Empty)),
@@ -424,7 +505,7 @@ impl Measure for CriterionMeasure {
             Some(o) => self.fixed_points.values(o, body, row),
             None => row.extend(self.fixed_points.columns().iter().map(|_| Value::Empty)),
         }
-        if self.criterion == Criterion::Basin {
+        if self.criterion.part() == Part::Basin {
             match basin {
                 Some(o) => self.basin.values(o, body, row),
                 None => row.extend(self.basin.columns().iter().map(|_| Value::Empty)),
@@ -433,7 +514,7 @@ impl Measure for CriterionMeasure {
         let (m, f) = self.new_parts();
         m.values(min_speed, body, row);
         f.values(full, body, row);
-        if self.criterion == Criterion::StepDown {
+        if self.criterion.part() == Part::StepDown {
             match step_down {
                 Some(o) => self.step_down.values(o, body, row),
                 None => row.extend(self.step_down.columns().iter().map(|_| Value::Empty)),
@@ -934,12 +1015,12 @@ mod tests {
                 _ => 0,
             };
             assert_eq!(row.len(), 8 + extra, "{c}");
-            assert_eq!(out.0.is_some(), c.compute_steps());
-            assert_eq!(out.1.is_some(), c.compute_fixed_points());
-            assert_eq!(out.2.is_some(), c == Criterion::Basin);
-            assert_eq!(out.3.is_some(), c == Criterion::MinSpeed);
-            assert_eq!(out.4.is_some(), c == Criterion::FullState);
-            assert_eq!(out.5.is_some(), c == Criterion::StepDown);
+            assert_eq!(out.steps.is_some(), c.compute_steps());
+            assert_eq!(out.fixed_points.is_some(), c.compute_fixed_points());
+            assert_eq!(out.basin.is_some(), c == Criterion::Basin);
+            assert_eq!(out.min_speed.is_some(), c == Criterion::MinSpeed);
+            assert_eq!(out.full_state.is_some(), c == Criterion::FullState);
+            assert_eq!(out.step_down.is_some(), c == Criterion::StepDown);
             assert_eq!(m.stable(&out), Some(true));
         }
     }

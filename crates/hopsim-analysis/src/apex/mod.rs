@@ -4,6 +4,7 @@
 
 pub mod basin;
 pub mod continuation;
+pub mod criteria;
 pub mod full_state;
 pub mod measure;
 pub mod sweep;
@@ -14,6 +15,7 @@ pub use basin::{
     Basin, BasinBound, BasinOptions, BoundKind, ChartCell, ChartOptions, StartOutcome,
 };
 // The map floor (hopsim-core), so that `apex::ApexMap` and `apex::map` name it here too.
+pub use criteria::{CriterionSpec, Part};
 pub use hopsim_core::apex::*;
 pub use measure::{
     BasinMeasure, CriterionMeasure, FixedPointsMeasure, FullStateMeasure, Measure, MinSpeedMeasure,

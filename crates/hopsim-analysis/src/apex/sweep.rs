@@ -11,60 +11,7 @@ use hopsim_core::table::{Table, Value};
 use rayon::prelude::*;
 use serde::Serialize;
 
-hopsim_core::choice! {
-    /// What a sweep computes per cell.
-    pub enum Criterion: "criterion" {
-        /// Steps survived from the start apex (the 24-step criterion).
-        Steps = "steps": "steps survived from the start apex (Seyfarth et al. 2002)",
-        /// Fixed points of `P_e` and their stability.
-        FixedPoints = "fixed-points": "fixed points of the apex map P_e and their stability",
-        /// Both.
-        Both = "both": "both; the stable region is the fixed-point rule",
-        /// The basin of attraction of the stable fixed point nearest the start apex height.
-        Basin = "basin": "basin of attraction of the stable fixed point of P_e; stable: the start apex in it",
-        /// The lowest and highest start apex speed with a stable fixed point (continuation).
-        MinSpeed = "min-speed": "lowest and highest start apex speed (at the start apex height) with a stable fixed point, by continuation",
-        /// Fixed points of the full-state map (height, speed) and their eigenvalues.
-        FullState = "full-state": "fixed points of the full-state apex map (height, speed) and the eigenvalues of its Jacobian",
-        /// The largest single step down and up, at the stable fixed point, that the runner survives.
-        StepDown = "step-down": "largest single step down and up in the ground, at the stable fixed point of P_e, that the runner survives for the rest of the run",
-    }
-}
-
-// (A choice! enum cannot derive Default.) The one definition of the default criterion: what a
-// scenario without `stability.criterion` and a command without `--criterion` compute, and what
-// `--help` and the README name (tests check both).
-#[allow(clippy::derivable_impls)]
-impl Default for Criterion {
-    fn default() -> Self {
-        Criterion::Both
-    }
-}
-
-impl Criterion {
-    /// Whether the steps survived are computed.
-    pub fn compute_steps(&self) -> bool {
-        matches!(self, Criterion::Steps | Criterion::Both)
-    }
-
-    /// Whether the fixed points are computed.
-    pub fn compute_fixed_points(&self) -> bool {
-        matches!(
-            self,
-            Criterion::FixedPoints | Criterion::Both | Criterion::Basin | Criterion::StepDown
-        )
-    }
-
-    /// The criterion that computes what the two flags ask for (`None` when neither).
-    pub fn from_flags(steps: bool, fixed_points: bool) -> Option<Criterion> {
-        match (steps, fixed_points) {
-            (true, true) => Some(Criterion::Both),
-            (true, false) => Some(Criterion::Steps),
-            (false, true) => Some(Criterion::FixedPoints),
-            (false, false) => None,
-        }
-    }
-}
+pub use super::criteria::Criterion;
 
 /// The grid of a sweep: angles of attack (rows, from the vertical, rad) by dimensionless
 /// stiffnesses (columns). Cells are row-major: the cell of `alpha_values[i]` and
@@ -481,7 +428,7 @@ mod tests {
             serde_json::to_string(&b).unwrap()
         );
         assert_eq!(a, b);
-        let steps = |c: &Cell<<CriterionMeasure as Measure>::Output>| c.output.0.unwrap();
+        let steps = |c: &Cell<<CriterionMeasure as Measure>::Output>| c.output.steps.unwrap();
         assert!(a.cells.iter().any(|c| steps(c).steps == 24));
         assert!(a.cells.iter().any(|c| steps(c).failure.is_some()));
     }
@@ -528,6 +475,49 @@ mod tests {
             ["K", "alpha_rad", "steps", "survived", "failure"]
         );
         assert_eq!(t.rows.len(), 6);
+    }
+
+    /// The tally read from the table by column name counts what the typed outputs hold.
+    #[test]
+    fn the_tally_by_column_name_counts_the_outputs() {
+        use crate::apex::measure::CriterionMeasure;
+        let g = grid((10.0, 40.0, 4), (60.0, 75.0, 4));
+        let opts = SweepOptions::new(seyfarth_start());
+        let m = CriterionMeasure::new(Criterion::Both, 24);
+        let r = sweep(NumericalStance::default(), &g, &opts, &m, &());
+        let tally = m.tally(&r.table(&m, &Body::new(80.0, 1.0)));
+        let survived = r
+            .cells
+            .iter()
+            .filter(|c| c.output.steps.unwrap().survived)
+            .count();
+        let fixed = r
+            .cells
+            .iter()
+            .filter(|c| {
+                c.output
+                    .fixed_points
+                    .as_ref()
+                    .unwrap()
+                    .stable_apex_height
+                    .is_some()
+            })
+            .count();
+        assert_eq!(tally.survived_cells, Some(survived));
+        assert_eq!(tally.fixed_point_cells, Some(fixed));
+        assert!(
+            survived > 0 && survived < 16 && fixed > 0,
+            "{survived} {fixed}"
+        );
+        assert_eq!((tally.min_speed, tally.full_state_cells), (None, None));
+        // Without the steps, no count of them.
+        let m = CriterionMeasure::new(Criterion::FixedPoints, 24);
+        let r = sweep(NumericalStance::default(), &g, &opts, &m, &());
+        let tally = m.tally(&r.table(&m, &Body::new(80.0, 1.0)));
+        assert_eq!(
+            (tally.survived_cells, tally.fixed_point_cells),
+            (None, Some(fixed))
+        );
     }
 
     /// Slices of the cell list, swept on their own and put end to end, are the sweep.

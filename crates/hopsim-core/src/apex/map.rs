@@ -536,7 +536,7 @@ mod tests {
             let many = ApexMap::survived_steps_many(&maps, start, 24);
             let one: Vec<_> = maps.iter().map(|m| m.survived_steps(start, 24)).collect();
             assert_eq!(many, one, "{d}");
-            if d == crate::stance::Dynamics::Numerical {
+            if d.integrates() {
                 assert!(one.iter().any(|r| r.0 == 24) && one.iter().any(|r| r.0 < 24));
                 let failed = map.next_heights(&ys).iter().filter(|r| r.is_err()).count();
                 assert!(failed >= 3, "{failed}");

@@ -241,6 +241,7 @@ mod tests {
     use super::super::{integrate_to_event, Backend};
     use super::*;
     use crate::stance::numerical::{LegAtRest, SlipRhs};
+    use crate::stance::LinearSpring;
 
     /// Every outcome of a batch is bit for bit that of the native driver on its own, with the
     /// same observed steps, for batches shorter and longer than the lanes, with events, aborts
@@ -259,7 +260,13 @@ mod tests {
             let k = 5.0 + 3.7 * i as f64;
             let a = 0.15 + 0.02 * i as f64;
             let (vx, vy) = (0.6 + 0.1 * (i % 7) as f64, 0.1 + 0.15 * (i % 5) as f64);
-            jobs.push((SlipRhs { k }, [-f64::sin(a), a.cos(), vx, -vy]));
+            jobs.push((
+                SlipRhs {
+                    k,
+                    law: LinearSpring,
+                },
+                [-f64::sin(a), a.cos(), vx, -vy],
+            ));
         }
         // Observers that record the steps and abort the third job after two steps.
         let observe = |job: usize, seen: &mut Vec<StepView>, s: &StepView| {

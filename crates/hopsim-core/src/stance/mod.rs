@@ -1,20 +1,26 @@
 //! Stance models: each turns a touchdown state into a lift-off state or a named failure.
-//! `numerical` integrates the full equations (11); `approximate` is the paper's linearised
-//! closed form (17)-(20); `geyer` is Geyer, Seyfarth & Blickhan's (2005) closed form.
+//! `numerical` integrates the full equations (11) of a leg force law ([`force`]; the linear
+//! spring by default); `approximate` is the paper's linearised closed form (17)-(20); `geyer`
+//! is Geyer, Seyfarth & Blickhan's (2005) closed form; `asymptotic` a second-order expansion.
 //!
-//! A new model is one file implementing [`StanceModel`] (plus `Default`), its `pub mod` line
-//! and one line in the registry below: the choice of dynamics, the command line, sweeps, the
-//! apex map and the boundary-value problem then know it.
+//! A new model is one file implementing [`StanceModel`] (plus `Default`) and one line in the
+//! registry below, with its kind (integrated or closed form) and role (the reference, an
+//! approximation of it, or a variant model): the choice of dynamics, the command line,
+//! sweeps, the apex map and the boundary-value problem then know it, and nothing outside the
+//! model's file asks which model it is by name. Its settings reach it through one
+//! [`StanceSettings`] value ([`StanceModel::configured`]).
 
 pub mod approximate;
 pub mod asymptotic;
+pub mod force;
 pub mod geyer;
 pub mod numerical;
 
 pub use approximate::ApproximateStance;
 pub use asymptotic::AsymptoticStance;
+pub use force::{LegForce, LinearSpring};
 pub use geyer::GeyerStance;
-pub use numerical::NumericalStance;
+pub use numerical::{IntegratedStance, NumericalStance};
 
 pub use crate::model::Failure;
 
@@ -84,6 +90,14 @@ pub trait StanceModel: Send + Sync {
         Ok((lo, self.sample(k, td, &t)))
     }
 
+    /// The leg force at dimensionless stiffness `k` and compression `c = 1 - L` (for
+    /// trajectories and peak forces): the linear spring `k c` unless the model's leg has
+    /// another law.
+    #[inline]
+    fn leg_force(&self, k: f64, compression: f64) -> f64 {
+        LinearSpring.force(k, compression)
+    }
+
     /// The configuration for apex maps, where only the lift-off state matters (a model may
     /// skip work such as locating the largest compression precisely). The apex map applies it.
     fn for_maps(self) -> Self
@@ -93,14 +107,43 @@ pub trait StanceModel: Send + Sync {
         self
     }
 
-    /// The model with the integration settings `numerical` (tolerances, driver, stance time
-    /// bound); a closed form has no settings and ignores them.
-    fn configured(numerical: &NumericalStance) -> Self
+    /// The model with the settings `settings` (the integration settings, for a model that
+    /// integrates); a closed form without parameters ignores them.
+    fn configured(settings: &StanceSettings) -> Self
     where
         Self: Sized + Default,
     {
-        let _ = numerical;
+        let _ = settings;
         Self::default()
+    }
+}
+
+/// Everything a stance model may be configured with, in one value: the integration settings
+/// (tolerances, driver and method, stance time bound; those of [`NumericalStance`]) for the
+/// models that integrate. A model's parameters join it here, so that they reach every model
+/// through [`Stance::with_settings`] without a change of signature.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StanceSettings {
+    /// How an integrated stance integrates.
+    pub integration: NumericalStance,
+}
+
+impl From<NumericalStance> for StanceSettings {
+    fn from(integration: NumericalStance) -> Self {
+        StanceSettings { integration }
+    }
+}
+
+crate::choice! {
+    /// What a stance model is to the others: the reference that the approximations are
+    /// compared with, an approximation of it, or a model of another leg.
+    pub enum Role: "role" {
+        /// The reference dynamics (the full equations); approximations are judged against it.
+        Reference = "reference": "the full equations, the reference of the approximations",
+        /// An approximation of the reference dynamics (a closed form).
+        Approximation = "approximation": "an approximation of the reference dynamics",
+        /// Another model in its own right (another leg), not an approximation of the reference.
+        Variant = "variant": "a model of another leg, compared with nothing",
     }
 }
 
@@ -137,7 +180,7 @@ pub(crate) fn closed_form_lift_off(
 /// Declares the stance models: the [`Dynamics`] choice (name and description of each) and the
 /// [`Stance`] enum that holds any of them and dispatches statically.
 macro_rules! stance_models {
-    ($( $(#[$doc:meta])* $variant:ident($ty:ty) = $name:literal : $describe:literal ),+ $(,)?) => {
+    ($( $(#[$doc:meta])* $variant:ident($ty:ty) = $name:literal [$integrates:literal, $role:ident] : $describe:literal ),+ $(,)?) => {
         crate::choice! {
             /// The choice of stance dynamics, as named on the command line and in scenarios.
             pub enum Dynamics: "dynamics" {
@@ -152,12 +195,29 @@ macro_rules! stance_models {
             $( $(#[$doc])* $variant($ty) ),+
         }
 
+        impl Dynamics {
+            /// Whether the model integrates its stance (and so has integration settings and
+            /// statistics), rather than being a closed form.
+            pub fn integrates(self) -> bool {
+                match self {
+                    $( Dynamics::$variant => $integrates ),+
+                }
+            }
+
+            /// The model's role among the others.
+            pub fn role(self) -> Role {
+                match self {
+                    $( Dynamics::$variant => Role::$role ),+
+                }
+            }
+        }
+
         impl Stance {
-            /// The model for `dynamics`; a model that integrates takes its settings from
-            /// `numerical` ([`StanceModel::configured`]).
-            pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
+            /// The model for `dynamics` with the settings `settings`
+            /// ([`StanceModel::configured`]).
+            pub fn with_settings(dynamics: Dynamics, settings: &StanceSettings) -> Stance {
                 match dynamics {
-                    $( Dynamics::$variant => Stance::$variant(<$ty>::configured(&numerical)) ),+
+                    $( Dynamics::$variant => Stance::$variant(<$ty>::configured(settings)) ),+
                 }
             }
 
@@ -181,6 +241,13 @@ macro_rules! stance_models {
             fn name(&self) -> &'static str {
                 match self {
                     $( Stance::$variant(s) => s.name() ),+
+                }
+            }
+
+            #[inline]
+            fn leg_force(&self, k: f64, compression: f64) -> f64 {
+                match self {
+                    $( Stance::$variant(s) => s.leg_force(k, compression) ),+
                 }
             }
 
@@ -230,23 +297,48 @@ macro_rules! stance_models {
     };
 }
 
-// The registry: one line per model (and its `pub mod` above).
+// The registry: one line per model (and its `pub mod` above): its type, name, whether it
+// integrates, its role, and a one-line description.
 stance_models! {
     /// The full nonlinear equations (11), integrated numerically.
-    Numerical(NumericalStance) = "numerical": "full nonlinear stance equations (11), adaptive 8th-order integration",
+    Numerical(NumericalStance) = "numerical" [true, Reference]: "full nonlinear stance equations (11), adaptive 8th-order integration",
     /// The paper's linearised closed-form stance (17)-(20).
-    Approximate(ApproximateStance) = "approximate": "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
+    Approximate(ApproximateStance) = "approximate" [false, Approximation]: "linearised closed-form stance (17)-(20) of the paper; small angles and compressions",
     /// Geyer, Seyfarth & Blickhan (2005).
-    Geyer(GeyerStance) = "geyer": "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
+    Geyer(GeyerStance) = "geyer" [false, Approximation]: "Geyer, Seyfarth & Blickhan (2005) closed form; small compression, conserved angular momentum",
     /// The stance expanded to second order in `eps = 1/sqrt(K)`, in closed form.
-    Asymptotic(AsymptoticStance) = "asymptotic": "second-order expansion in eps = 1/sqrt(K), closed form; energy conserved, alpha of order eps",
+    Asymptotic(AsymptoticStance) = "asymptotic" [false, Approximation]: "second-order expansion in eps = 1/sqrt(K), closed form; energy conserved, alpha of order eps",
 }
 
-// (A choice! enum cannot derive Default.)
-#[allow(clippy::derivable_impls)]
+impl Stance {
+    /// The model for `dynamics`; a model that integrates takes the integration settings
+    /// `numerical` (the other settings at their defaults).
+    pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
+        Stance::with_settings(dynamics, &StanceSettings::from(numerical))
+    }
+}
+
+impl Dynamics {
+    /// The reference dynamics (the registry's model of role [`Role::Reference`]), against which
+    /// the approximations are judged.
+    pub fn reference() -> Dynamics {
+        Dynamics::ALL
+            .iter()
+            .copied()
+            .find(|d| d.role() == Role::Reference)
+            .expect("the registry has a reference model")
+    }
+
+    /// Whether this is an approximation of the reference dynamics.
+    pub fn is_approximation(self) -> bool {
+        self.role() == Role::Approximation
+    }
+}
+
 impl Default for Dynamics {
+    /// The reference dynamics.
     fn default() -> Self {
-        Dynamics::Numerical
+        Dynamics::reference()
     }
 }
 
@@ -268,6 +360,29 @@ mod tests {
                 Dynamics::Asymptotic => AsymptoticStance.stance(15.493, &td),
             };
             assert_eq!(s.stance(15.493, &td), direct);
+        }
+    }
+
+    #[test]
+    fn the_registry_says_each_models_kind_and_role() {
+        assert_eq!(Dynamics::reference(), Dynamics::Numerical);
+        assert_eq!(Dynamics::default(), Dynamics::Numerical);
+        let integrated: Vec<_> = Dynamics::ALL.iter().filter(|d| d.integrates()).collect();
+        assert_eq!(integrated, [&Dynamics::Numerical]);
+        for d in [Dynamics::Approximate, Dynamics::Geyer, Dynamics::Asymptotic] {
+            assert!(d.is_approximation(), "{d}");
+        }
+        assert!(!Dynamics::Numerical.is_approximation());
+        // The settings reach the integrated model, and only it.
+        let settings = StanceSettings {
+            integration: NumericalStance {
+                max_duration: 3.0,
+                ..Default::default()
+            },
+        };
+        match Stance::with_settings(Dynamics::Numerical, &settings) {
+            Stance::Numerical(s) => assert_eq!(s.max_duration, 3.0),
+            other => panic!("{other:?}"),
         }
     }
 }

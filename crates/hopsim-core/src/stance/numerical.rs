@@ -3,46 +3,42 @@
 //! 12th-order Runge–Kutta–Nyström method (or DOP853), lift-off located as the rising zero of
 //! `L^2 - 1`.
 
-use super::{check_lift_off, Failure, LiftOff, StanceModel};
+use super::force::{LegForce, LinearSpring};
+use super::{check_lift_off, Failure, LiftOff, StanceModel, StanceSettings};
 use crate::integrate::{
     integrate_batch, integrate_to_event, locate, single_step, Backend, Control, Ending, Event,
     Outcome, Rhs, Stats, StepView, Tolerances, Vec4,
 };
 use crate::model::{State, Touchdown};
 
-/// Stance equations (6) at stiffness `K`: `X'' = K (1/L - 1) X`, `Y'' = K (1/L - 1) Y - 1`.
+/// Stance equations (6) at stiffness `K` for the leg force law `F`:
+/// `X'' = (F(1 - L) / L) X`, `Y'' = (F(1 - L) / L) Y - 1`; for the linear spring
+/// `X'' = K (1/L - 1) X`, `Y'' = K (1/L - 1) Y - 1`.
 #[derive(Debug, Clone, Copy)]
-pub struct SlipRhs {
+pub struct SlipRhs<F = LinearSpring> {
     /// Dimensionless stiffness `K`.
     pub k: f64,
+    /// The leg force law.
+    pub law: F,
 }
 
-impl Rhs for SlipRhs {
+impl<F: LegForce> Rhs for SlipRhs<F> {
     const SECOND_ORDER: bool = true;
     const POSITION_FORCES: bool = true;
 
     #[inline(always)]
     fn rhs(&self, y: &Vec4) -> Vec4 {
-        // K (1/L - 1) X as ((K / L^2) X) L - K X: the square root and the division run side
-        // by side, K X while they do (the evaluations of a step form one dependent chain).
-        let l2 = y[0] * y[0] + y[1] * y[1];
-        let (l, q) = (l2.sqrt(), self.k / l2);
-        let (kx, ky) = (self.k * y[0], self.k * y[1]);
-        [y[2], y[3], (q * y[0]) * l - kx, (q * y[1]) * l - ky - 1.0]
+        let (ax, ay) = self.law.pull(self.k, y[0], y[1]);
+        [y[2], y[3], ax, ay - 1.0]
     }
 
     fn step_hint(&self) -> Option<f64> {
         Some(STEP_HINT / (self.k + 1.0).sqrt())
     }
 
-    /// `d/dt [K (1/L - 1) X] = K (1/L - 1) X' - K (X.X' / L^3) X`, and the same for `Y`.
     #[inline(always)]
     fn jerk(&self, y: &Vec4, _f: &Vec4) -> Option<[f64; 2]> {
-        let l2 = y[0] * y[0] + y[1] * y[1];
-        let l = l2.sqrt();
-        let s = self.k / l - self.k;
-        let ds = -self.k * (y[0] * y[2] + y[1] * y[3]) / (l2 * l);
-        Some([s * y[2] + ds * y[0], s * y[3] + ds * y[1]])
+        Some(self.law.pull_rate(self.k, y))
     }
 }
 
@@ -78,9 +74,10 @@ impl Event for LegStopsShortening {
     }
 }
 
-/// Settings of the numerical stance.
+/// The integrated stance of a leg with the force law `F`: its settings (tolerances, driver and
+/// method, stance time bound) and the law. [`NumericalStance`] is that of the linear spring.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NumericalStance {
+pub struct IntegratedStance<F = LinearSpring> {
     /// Step-size control tolerances (default 1e-10, 1e-10).
     pub tolerances: Tolerances,
     /// Which driver and method take the adaptive steps (default: the native RKN12(10)).
@@ -90,15 +87,34 @@ pub struct NumericalStance {
     /// Locate the instant of maximum compression precisely (default true). Without it the
     /// largest compression is the one seen at accepted steps, which is enough for the apex map.
     pub locate_max_compression: bool,
+    /// The leg force law (default: the linear spring).
+    pub law: F,
 }
 
-impl Default for NumericalStance {
+/// The numerical stance of the paper: the full nonlinear equations of the linear spring leg.
+pub type NumericalStance = IntegratedStance<LinearSpring>;
+
+impl<F: Default> Default for IntegratedStance<F> {
     fn default() -> Self {
         Self {
             tolerances: Tolerances::default(),
             backend: Backend::default(),
             max_duration: 10.0,
             locate_max_compression: true,
+            law: F::default(),
+        }
+    }
+}
+
+impl<F> IntegratedStance<F> {
+    /// The integration settings of `settings` with the leg force law `law`.
+    pub fn with_law<G>(settings: &IntegratedStance<G>, law: F) -> Self {
+        IntegratedStance {
+            tolerances: settings.tolerances,
+            backend: settings.backend,
+            max_duration: settings.max_duration,
+            locate_max_compression: settings.locate_max_compression,
+            law,
         }
     }
 }
@@ -122,7 +138,7 @@ struct Watch {
     fell: bool,
 }
 
-impl NumericalStance {
+impl<F: LegForce> IntegratedStance<F> {
     /// The map-speed configuration: no precise maximum-compression location.
     pub fn for_maps(self) -> Self {
         Self {
@@ -156,7 +172,7 @@ impl NumericalStance {
             // No stiffness, or the leg would not be compressed at all.
             return Err(Failure::NoFlight);
         }
-        let sys = SlipRhs { k };
+        let sys = SlipRhs { k, law: self.law };
         let s0 = td.state();
         let y0 = to_vec(&s0);
         let mut w = Watch {
@@ -198,7 +214,7 @@ impl NumericalStance {
         );
         let mut stats = out.stats;
         stats.add(&extra);
-        finish(k, &s0, &out, &w, stats)
+        finish(self.law, k, &s0, &out, &w, stats)
     }
 
     /// [`to_rest_length`](Self::to_rest_length) from each of `items` (stiffness, touchdown),
@@ -222,7 +238,13 @@ impl NumericalStance {
                 // A placeholder until the batch is done.
                 out.push(Err(Failure::IntegrationFailed));
                 let s0 = td.state();
-                jobs.push((SlipRhs { k: *k }, to_vec(&s0)));
+                jobs.push((
+                    SlipRhs {
+                        k: *k,
+                        law: self.law,
+                    },
+                    to_vec(&s0),
+                ));
                 starts.push((i, *k, s0));
             }
         }
@@ -247,7 +269,7 @@ impl NumericalStance {
         );
         drop(observers);
         for ((o, w), (i, k, s0)) in outcomes.iter().zip(&watches).zip(starts) {
-            out[i] = finish(k, &s0, o, w, o.stats);
+            out[i] = finish(self.law, k, &s0, o, w, o.stats);
         }
         out
     }
@@ -272,7 +294,14 @@ impl Watch {
 
 /// The lift-off (or failure) of an integration from `s0` at stiffness `k` that ended as `out`,
 /// watched by `w`, with `stats` the work done.
-fn finish(k: f64, s0: &State, out: &Outcome, w: &Watch, stats: Stats) -> Result<LiftOff, Failure> {
+fn finish<F: LegForce>(
+    law: F,
+    k: f64,
+    s0: &State,
+    out: &Outcome,
+    w: &Watch,
+    stats: Stats,
+) -> Result<LiftOff, Failure> {
     match out.ending {
         Ending::Event => {}
         Ending::Aborted if w.fell => return Err(Failure::Fall),
@@ -284,8 +313,8 @@ fn finish(k: f64, s0: &State, out: &Outcome, w: &Watch, stats: Stats) -> Result<
         // The leg regained its length below the ground: the body fell first.
         return Err(Failure::Fall);
     }
-    let e0 = s0.energy(k);
-    let e1 = lo.energy(k);
+    let e0 = law.energy(k, s0);
+    let e1 = law.energy(k, &lo);
     Ok(LiftOff {
         duration: out.t,
         state: lo,
@@ -295,9 +324,14 @@ fn finish(k: f64, s0: &State, out: &Outcome, w: &Watch, stats: Stats) -> Result<
     })
 }
 
-impl StanceModel for NumericalStance {
+impl<F: LegForce> StanceModel for IntegratedStance<F> {
     fn name(&self) -> &'static str {
         "numerical"
+    }
+
+    #[inline]
+    fn leg_force(&self, k: f64, compression: f64) -> f64 {
+        self.law.force(k, compression)
     }
 
     fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
@@ -321,11 +355,14 @@ impl StanceModel for NumericalStance {
     }
 
     fn for_maps(self) -> Self {
-        NumericalStance::for_maps(self)
+        IntegratedStance::for_maps(self)
     }
 
-    fn configured(numerical: &NumericalStance) -> Self {
-        *numerical
+    fn configured(settings: &StanceSettings) -> Self
+    where
+        Self: Sized + Default,
+    {
+        IntegratedStance::with_law(&settings.integration, Self::default().law)
     }
 
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
@@ -333,7 +370,7 @@ impl StanceModel for NumericalStance {
         if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
             return Vec::new();
         }
-        sample_steps(self.backend, k, &steps, times)
+        sample_steps(self.backend, SlipRhs { k, law: self.law }, &steps, times)
     }
 
     fn stance_sampled(
@@ -344,7 +381,12 @@ impl StanceModel for NumericalStance {
     ) -> Result<(LiftOff, Vec<State>), Failure> {
         let mut steps = Vec::new();
         let lo = self.integrate(k, td, Some(&mut steps))?;
-        let states = sample_steps(self.backend, k, &steps, &times(lo.duration));
+        let states = sample_steps(
+            self.backend,
+            SlipRhs { k, law: self.law },
+            &steps,
+            &times(lo.duration),
+        );
         Ok((lo, states))
     }
 }
@@ -352,11 +394,15 @@ impl StanceModel for NumericalStance {
 /// States at `times` from the recorded accepted steps of one stance: each from a single step
 /// re-taken from the start of the step that contains it, with the stance's method (no
 /// interpolant).
-fn sample_steps(backend: Backend, k: f64, steps: &[StepView], times: &[f64]) -> Vec<State> {
+fn sample_steps<F: LegForce>(
+    backend: Backend,
+    sys: SlipRhs<F>,
+    steps: &[StepView],
+    times: &[f64],
+) -> Vec<State> {
     if steps.is_empty() {
         return Vec::new();
     }
-    let sys = SlipRhs { k };
     times
         .iter()
         .map(|&t| {
@@ -499,5 +545,76 @@ mod tests {
         assert!(pts[1].leg_length() < 0.9);
         assert!((pts[2].x - lo.state.x).abs() < 1e-12);
         assert!((pts[2].vy - lo.state.vy).abs() < 1e-12);
+    }
+
+    /// A stiffening leg `F = K c (1 + 5 c)`, written only through its force, slope and
+    /// potential (the default accelerations of [`LegForce`]).
+    #[derive(Debug, Clone, Copy, Default, PartialEq)]
+    struct Stiffening;
+
+    impl LegForce for Stiffening {
+        fn name(&self) -> &'static str {
+            "stiffening"
+        }
+        fn force(&self, k: f64, c: f64) -> f64 {
+            let c = c.max(0.0);
+            k * c * (1.0 + 5.0 * c)
+        }
+        fn stiffness(&self, k: f64, c: f64) -> f64 {
+            if c > 0.0 {
+                k * (1.0 + 10.0 * c)
+            } else {
+                0.0
+            }
+        }
+        fn potential(&self, k: f64, c: f64) -> f64 {
+            let c = c.max(0.0);
+            k * c * c * (0.5 + 5.0 / 3.0 * c)
+        }
+    }
+
+    /// The linear spring written only through force, slope and potential.
+    #[derive(Debug, Clone, Copy, Default, PartialEq)]
+    struct PlainLinear;
+
+    impl LegForce for PlainLinear {
+        fn name(&self) -> &'static str {
+            "plain"
+        }
+        fn force(&self, k: f64, c: f64) -> f64 {
+            LinearSpring.force(k, c)
+        }
+        fn stiffness(&self, k: f64, c: f64) -> f64 {
+            LinearSpring.stiffness(k, c)
+        }
+        fn potential(&self, k: f64, c: f64) -> f64 {
+            LinearSpring.potential(k, c)
+        }
+    }
+
+    #[test]
+    fn any_force_law_is_integrated_and_conserves_its_energy() {
+        let td = mcmahon();
+        let plain = IntegratedStance::with_law(&NumericalStance::default(), PlainLinear);
+        let (a, b) = (
+            plain.stance(15.493, &td).unwrap(),
+            NumericalStance::default().stance(15.493, &td).unwrap(),
+        );
+        assert!((a.state.x - b.state.x).abs() < 1e-11, "{a:?} {b:?}");
+        assert!((a.duration - b.duration).abs() < 1e-11, "{a:?} {b:?}");
+        // A stiffer leg: shorter contact, less compression, and its own energy conserved.
+        let stiff = IntegratedStance::with_law(&NumericalStance::default(), Stiffening);
+        let c = stiff.stance(15.493, &td).unwrap();
+        assert!(
+            c.duration < b.duration && c.max_compression < b.max_compression,
+            "{c:?}"
+        );
+        assert!(c.energy_drift.abs() < 1e-9, "{c:?}");
+        assert_eq!(stiff.leg_force(2.0, 0.1), 2.0 * 0.1 * 1.5);
+        // Side by side (the map configuration) as one by one.
+        let maps = stiff.for_maps();
+        let many = maps.stances(&[(15.493, td), (20.0, td)]);
+        assert_eq!(many[0], maps.stance(15.493, &td));
+        assert_eq!(many[1], maps.stance(20.0, &td));
     }
 }
