@@ -4,7 +4,6 @@
 
 pub mod basin;
 pub mod continuation;
-pub mod criteria;
 pub mod full_state;
 pub mod measure;
 pub mod sweep;
@@ -15,12 +14,12 @@ pub use basin::{
     Basin, BasinBound, BasinOptions, BoundKind, ChartCell, ChartOptions, StartOutcome,
 };
 // The map floor (hopsim-core), so that `apex::ApexMap` and `apex::map` name it here too.
-pub use criteria::{CriterionSpec, Part};
 pub use hopsim_core::apex::*;
 pub use measure::{
     BasinMeasure, CriterionMeasure, FixedPointsMeasure, FullStateMeasure, Measure, MinSpeedMeasure,
     StepDownMeasure, StepsMeasure,
 };
+pub use measure::{CriterionSpec, Part, PartMeasure};
 pub use sweep::{
     linspace, mask_iou, par_map, sweep, sweep_policies, Criterion, Grid, Progress, SweepOptions,
     SweepResult,

@@ -11,7 +11,7 @@ use hopsim_core::table::{Table, Value};
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use super::criteria::Criterion;
+pub use super::measure::Criterion;
 
 /// The grid of a sweep: angles of attack (rows, from the vertical, rad) by dimensionless
 /// stiffnesses (columns). Cells are row-major: the cell of `alpha_values[i]` and
