@@ -9,10 +9,21 @@
 
 use std::fmt::Debug;
 
-/// A leg's force law `F(c)`: positive pushes the body away from the foot.
-pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
+/// A leg's force law `F(c)`: positive pushes the body away from the foot. Its `Default` is
+/// the law with its default parameters.
+pub trait LegForce: Copy + Debug + Default + PartialEq + Send + Sync {
+    /// The name of the integrated stance of a leg with this law among the dynamics (default
+    /// `numerical`: the full equations, whatever the law).
+    const DYNAMICS: &'static str = "numerical";
+
     /// Short name of the law, as scenarios and outputs name it.
     fn name(&self) -> &'static str;
+
+    /// The law with its parameters from `settings` (default: the law's default).
+    fn from_settings(settings: &super::StanceSettings) -> Self {
+        let _ = settings;
+        Self::default()
+    }
 
     /// Leg force `F` at stiffness `k` and compression `c = 1 - L` (zero for `c <= 0`: the leg
     /// only pushes).
@@ -124,7 +135,7 @@ mod tests {
 
     /// A law written only through `force`, `stiffness` and `potential`, to check the default
     /// `pull` and `pull_rate` against the linear spring's own expressions.
-    #[derive(Debug, Clone, Copy, PartialEq)]
+    #[derive(Debug, Clone, Copy, Default, PartialEq)]
     struct Plain;
 
     impl LegForce for Plain {

@@ -326,7 +326,7 @@ fn finish<F: LegForce>(
 
 impl<F: LegForce> StanceModel for IntegratedStance<F> {
     fn name(&self) -> &'static str {
-        "numerical"
+        F::DYNAMICS
     }
 
     #[inline]
@@ -362,7 +362,7 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
     where
         Self: Sized + Default,
     {
-        IntegratedStance::with_law(&settings.integration, Self::default().law)
+        IntegratedStance::with_law(&settings.integration, F::from_settings(settings))
     }
 
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {

@@ -1,6 +1,6 @@
 //! The basin of attraction of the stable fixed point nearest the start apex.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, PartMeasure};
+use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::basin::{BasinBound, BasinOptions};
 use crate::apex::fixed_point::FixedPoint;
 use crate::apex::map::ApexMap;
@@ -129,6 +129,18 @@ impl Measure for BasinMeasure {
         row.push(out.high.map(|b| b.height * l0).into());
         row.push((out.width() * l0).into());
         row.push(out.fraction().into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        vec![Panel {
+            title: "basin of attraction of the stable fixed point".into(),
+            // The basin's ends are there exactly when it has a fixed point.
+            column: "basin_fraction",
+            value: PanelValue::Where("basin_low_m"),
+            colorbar_label: "basin width / admissible range of apex heights",
+            value_range: Some((0.0, 1.0)),
+            missing_label: super::MISSING_FIXED_POINT,
+        }]
     }
 }
 

@@ -12,7 +12,7 @@
 
 use super::{
     BasinMeasure, FixedPointsMeasure, FixedPointsOutput, FullStateMeasure, Measure,
-    MinSpeedMeasure, StepDownMeasure, StepsMeasure, StepsOutput,
+    MinSpeedMeasure, Panel, StepDownMeasure, StepsMeasure, StepsOutput,
 };
 use crate::apex::map::ApexMap;
 use hopsim_core::model::{Apex, Body};
@@ -165,6 +165,14 @@ macro_rules! criteria {
                         out.$field.as_ref().and_then(|o| self.$field.stable(o)),
                     ), )+
                     _ => None,
+                }
+            }
+
+            /// The heat maps of the criterion's own measure.
+            fn own_panels(&self) -> Vec<Panel> {
+                match self.criterion.part() {
+                    $( Part::$pvariant => self.$field.panels(), )+
+                    Part::None => Vec::new(),
                 }
             }
 
@@ -451,6 +459,12 @@ impl Measure for CriterionMeasure {
             None => row.extend(self.fixed_points.columns().iter().map(|_| Value::Empty)),
         }
         self.own_values(out, body, row);
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        let mut p = self.parts().panels();
+        p.extend(self.own_panels());
+        p
     }
 }
 

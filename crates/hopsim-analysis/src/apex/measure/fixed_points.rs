@@ -1,6 +1,6 @@
 //! The fixed points of `P_e` at the start apex's energy and their stability.
 
-use super::Measure;
+use super::{Measure, Panel, PanelValue};
 use crate::apex::fixed_point::{FixedPoint, FixedPointOptions};
 use crate::apex::map::ApexMap;
 use hopsim_core::model::{Apex, Body};
@@ -80,5 +80,16 @@ impl Measure for FixedPointsMeasure {
         row.push(out.stable_apex_height.into());
         row.push(out.slope.into());
         row.push(out.stable_apex_height.is_some().into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        vec![Panel {
+            title: "stable fixed point of the apex map".into(),
+            column: "slope",
+            value: PanelValue::Abs,
+            colorbar_label: "|slope| of P_e at the stable fixed point",
+            value_range: Some((0.0, 1.0)),
+            missing_label: super::MISSING_FIXED_POINT,
+        }]
     }
 }

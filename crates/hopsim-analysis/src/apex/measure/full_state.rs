@@ -1,6 +1,6 @@
 //! The fixed points of the full-state apex map and their eigenvalues.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, PartMeasure};
+use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::fixed_point::FixedPointOptions;
 use crate::apex::full_state::{self, FullStateFixedPoint, FullStateOptions};
 use crate::apex::map::ApexMap;
@@ -78,6 +78,17 @@ impl Measure for FullStateMeasure {
         row.push(out.stable.map(|p| p.apex.speed * body.speed_scale()).into());
         row.push(out.stable.map(|p| p.spectral_radius).into());
         row.push(out.stable.is_some().into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        vec![Panel {
+            title: "stable fixed point of the full-state map".into(),
+            column: "full_state_spectral_radius",
+            value: PanelValue::Plain,
+            colorbar_label: "largest |eigenvalue| (the neutral one aside)",
+            value_range: Some((0.0, 1.0)),
+            missing_label: super::MISSING_FULL_STATE,
+        }]
     }
 }
 

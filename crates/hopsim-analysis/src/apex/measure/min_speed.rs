@@ -1,6 +1,6 @@
 //! The band of start apex speeds with a stable fixed point, by continuation.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, PartMeasure};
+use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::continuation::{continuation, ContinuationOptions, Family};
 use crate::apex::fixed_point::FixedPointOptions;
 use crate::apex::map::ApexMap;
@@ -104,6 +104,28 @@ impl Measure for MinSpeedMeasure {
     fn values(&self, out: &MinSpeedOutput, _: &Body, row: &mut Vec<Value>) {
         row.push(out.min_stable_speed_m_s.into());
         row.push(out.max_stable_speed_m_s.into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        let range = Some(self.speed_range_m_s);
+        vec![
+            Panel {
+                title: "lowest self-stable start apex speed".into(),
+                column: "min_stable_speed_m_s",
+                value: PanelValue::Plain,
+                colorbar_label: "lowest stable speed (m/s)",
+                value_range: range,
+                missing_label: super::MISSING_SPEED,
+            },
+            Panel {
+                title: "highest self-stable start apex speed".into(),
+                column: "max_stable_speed_m_s",
+                value: PanelValue::Plain,
+                colorbar_label: "highest stable speed (m/s)",
+                value_range: range,
+                missing_label: super::MISSING_SPEED,
+            },
+        ]
     }
 }
 

@@ -38,7 +38,72 @@ pub trait Measure: Sync {
 
     /// The values of the columns for one cell; lengths are converted to SI with `body`.
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>);
+
+    /// The heat maps of the measure's columns over a grid, in the order a figure shows them
+    /// (none by default).
+    fn panels(&self) -> Vec<Panel> {
+        Vec::new()
+    }
 }
+
+/// A heat-map panel of one of a measure's table columns over a sweep's grid: what a figure
+/// of the sweep draws for the measure (the stability command, its redraws).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// The panel's title.
+    pub title: String,
+    /// The column drawn.
+    pub column: &'static str,
+    /// How a cell's value is read from the column.
+    pub value: PanelValue,
+    /// The label of the colour bar.
+    pub colorbar_label: &'static str,
+    /// The range of the colour scale (`None`: the data's).
+    pub value_range: Option<(f64, f64)>,
+    /// What a cell without a value means (the legend of grey cells; empty: the figure's
+    /// default).
+    pub missing_label: &'static str,
+}
+
+/// How a [`Panel`] reads a cell's value from its column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PanelValue {
+    /// The number as it is.
+    Plain,
+    /// Its absolute value.
+    Abs,
+    /// The number where the named column has one too (else no value).
+    Where(&'static str),
+}
+
+impl PanelValue {
+    /// The values of a panel over the cells, from the column's numbers and those of the named
+    /// column by name (`numbers(column)`).
+    pub fn read(
+        self,
+        column: Vec<Option<f64>>,
+        numbers: impl Fn(&str) -> Vec<Option<f64>>,
+    ) -> Vec<Option<f64>> {
+        match self {
+            PanelValue::Plain => column,
+            PanelValue::Abs => column.into_iter().map(|v| v.map(f64::abs)).collect(),
+            PanelValue::Where(other) => column
+                .into_iter()
+                .zip(numbers(other))
+                .map(|(v, o)| o.and(v))
+                .collect(),
+        }
+    }
+}
+
+/// What a grey cell of the steps map means: no run could be made there.
+pub const MISSING_RUN: &str = "no run (setting not computable)";
+/// What a grey cell of the fixed-point and basin maps means.
+pub const MISSING_FIXED_POINT: &str = "no stable fixed point";
+/// What a grey cell of the speed maps means.
+pub const MISSING_SPEED: &str = "no stable speed in the range";
+/// What a grey cell of the full-state map means.
+pub const MISSING_FULL_STATE: &str = "no stable full-state fixed point";
 
 /// A measure that may be switched off: its columns stay, empty.
 impl<A: Measure> Measure for Option<A> {
@@ -79,6 +144,10 @@ impl<A: Measure> Measure for Option<A> {
             a.values(o, body, row);
         }
     }
+
+    fn panels(&self) -> Vec<Panel> {
+        self.as_ref().map_or_else(Vec::new, A::panels)
+    }
 }
 
 /// Two measures in one sweep. The pair's stable rule is the second's where it has one, the
@@ -114,6 +183,12 @@ impl<A: Measure, B: Measure> Measure for (A, B) {
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
         self.0.values(&out.0, body, row);
         self.1.values(&out.1, body, row);
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        let mut p = self.0.panels();
+        p.extend(self.1.panels());
+        p
     }
 }
 

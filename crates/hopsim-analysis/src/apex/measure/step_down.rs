@@ -1,6 +1,6 @@
 //! The largest single step down and up of the ground that the runner survives.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, PartMeasure};
+use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::map::ApexMap;
 use hopsim_core::model::{Apex, Body};
 use hopsim_core::stance::StanceModel;
@@ -117,6 +117,27 @@ impl Measure for StepDownMeasure {
         let l = body.leg_length_m;
         row.push(out.max_step_down.map(|d| d * l).into());
         row.push(out.max_step_up.map(|d| d * l).into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        vec![
+            Panel {
+                title: "largest step down survived at the fixed point".into(),
+                column: "max_step_down_m",
+                value: PanelValue::Plain,
+                colorbar_label: "max step down (m)",
+                value_range: None,
+                missing_label: "",
+            },
+            Panel {
+                title: "largest step up survived at the fixed point".into(),
+                column: "max_step_up_m",
+                value: PanelValue::Plain,
+                colorbar_label: "max step up (m)",
+                value_range: None,
+                missing_label: "",
+            },
+        ]
     }
 }
 

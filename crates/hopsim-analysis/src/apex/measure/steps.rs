@@ -1,6 +1,6 @@
 //! Steps survived from the start apex (Seyfarth et al. 2002).
 
-use super::Measure;
+use super::{Measure, Panel, PanelValue};
 use crate::apex::map::ApexMap;
 use hopsim_core::model::{Apex, Body, Failure};
 use hopsim_core::stance::StanceModel;
@@ -72,5 +72,16 @@ impl Measure for StepsMeasure {
         row.push(out.steps.into());
         row.push(out.survived.into());
         row.push(out.failure.map(|f| f.name()).into());
+    }
+
+    fn panels(&self) -> Vec<Panel> {
+        vec![Panel {
+            title: format!("steps survived from the start apex (of {})", self.max_steps),
+            column: "steps",
+            value: PanelValue::Plain,
+            colorbar_label: "steps survived",
+            value_range: Some((0.0, self.max_steps as f64)),
+            missing_label: super::MISSING_RUN,
+        }]
     }
 }
