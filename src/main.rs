@@ -1,4 +1,5 @@
-//! The `hopsim` command line: parses arguments ([`cli`]) and runs a command ([`commands`]).
+//! The `hopsim` command line: parses the arguments ([`cli`]), converts them into the options of
+//! the command they name and runs it ([`commands`]), then reports its error and exit status.
 
 // `!(x > 0.0)` is used on purpose: it rejects NaN along with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -7,6 +8,9 @@ mod cli;
 mod commands;
 
 use clap::Parser;
+use cli::Command;
+use commands::common::error::{message, CommandError};
+use commands::common::output::finish_stdout;
 use hopsim::export::cut_text;
 use std::io::Write;
 
@@ -20,12 +24,12 @@ fn main() {
         }
         Err(e) => e.exit(),
     };
-    let result = cli::execute(cli);
+    let result = dispatch(cli.command);
     // What the command printed, flushed; a closed pipe ends the program quietly.
-    let stdout = commands::finish_stdout();
+    let stdout = finish_stdout();
     let code = match (result, stdout) {
         (Err(e), _) => {
-            report(&cli::message(&e));
+            report(&message(&e));
             e.exit_code()
         }
         (Ok(()), Err(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => 0,
@@ -36,6 +40,25 @@ fn main() {
         (Ok(()), Ok(())) => 0,
     };
     std::process::exit(code);
+}
+
+/// Runs the command of a parsed command line with its options.
+fn dispatch(command: Command) -> Result<(), CommandError> {
+    match command {
+        Command::Run(a) => commands::run::execute(a.into()),
+        Command::Solve(a) => commands::solve::execute(a.into()),
+        Command::Paper(a) => commands::paper::execute(a.into()),
+        Command::FixedPoints(a) => commands::fixed_points::execute(a.into()),
+        Command::ReturnMap(a) => commands::return_map::execute(a.into()),
+        Command::Stability(a) => commands::stability::execute(a.into()),
+        Command::Validity(a) => commands::validity::execute(a.into()),
+        Command::Basin(a) => commands::basin::execute(a.into()),
+        Command::Viability(a) => commands::viability::execute(a.into()),
+        Command::Continuation(a) => commands::continuation::execute(a.into()),
+        Command::Plot(a) => commands::plot::execute(a.into()),
+        Command::Sweep(a) => commands::sweep::execute(a.into()),
+        Command::Merge(a) => commands::merge::execute(a.into()),
+    }
 }
 
 /// Prints `error: MESSAGE` on stderr, ignoring a closed or failing stderr (there is nowhere

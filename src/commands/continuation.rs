@@ -3,17 +3,21 @@
 //! [`hopsim::apex::continuation::continuation`], for one or all stance dynamics; writes one CSV
 //! per dynamics and the bifurcation diagram, and prints the events.
 
-use super::return_map::dynamics_color;
-use crate::cli::{dynamics_or_all, ChoiceParser, CliError, DynamicsChoice};
-use crate::commands::{prepare, write};
+use super::common::dynamics::DynamicsChoice;
+use super::common::error::CommandError;
+use super::common::figures::continuation::{
+    chart, FigureSettings, CONTINUATION_COLUMNS, FIGURE_SETTINGS,
+};
+use super::common::output::Outputs;
+use super::common::style::FigureOptions;
+use super::common::work::check_work;
 use anyhow::anyhow;
-use clap::Args;
 use hopsim::apex::continuation::{
     continuation, Continuation, ContinuationOptions, EventKind, Family, Param,
 };
 use hopsim::apex::par_map;
 use hopsim::export::{csv_table, json_bytes};
-use hopsim::plot::{self, Figure, LineChart, Marker, Scale, Series};
+use hopsim::plot::{self, Figure};
 use hopsim::scenario::Scenario;
 use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
@@ -22,52 +26,33 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// The arguments of `hopsim continuation`.
-#[derive(Debug, Args)]
-pub struct ContinuationArgs {
+/// The options of `hopsim continuation`.
+#[derive(Debug, Clone)]
+pub struct Options {
     /// Scenario file (TOML): the runner, the leg and the start apex the other parameters keep.
     pub scenario: PathBuf,
     /// The parameter to follow the fixed points in.
-    #[arg(long, value_name = "P", value_parser = ChoiceParser::<Param>::new())]
     pub param: Param,
     /// First value of the parameter (in its unit: m/s, deg, rad, kN/m or dimensionless).
-    #[arg(long, value_name = "A", allow_negative_numbers = true)]
     pub from: f64,
     /// Last value of the parameter (greater than --from).
-    #[arg(long, value_name = "B", allow_negative_numbers = true)]
     pub to: f64,
     /// Stance dynamics or `all` for one set of branches each; default: the scenario's
     /// `simulation.dynamics`.
-    #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
-    #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// Largest number of evaluations of the apex map the branches may take (estimated: per
     /// dynamics, the fixed-point searches at the ends and the interior seeds, about 150
     /// evaluations each with the branches followed between them).
-    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
     pub max_work: f64,
     /// Print the branches and events as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
     /// Write no plots (CSV only).
-    #[arg(long)]
     pub no_plots: bool,
-    #[command(flatten)]
-    pub figure: crate::cli::FigureArgs,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
 }
-
-/// Columns of `continuation_<dynamics>.csv`.
-pub const CONTINUATION_COLUMNS: [&str; 7] = [
-    "branch",
-    "param",
-    "apex_height_m",
-    "apex_height",
-    "slope",
-    "stable",
-    "event",
-];
 
 #[derive(Serialize)]
 struct PointReport {
@@ -122,7 +107,7 @@ struct Report {
 }
 
 /// The parameter interval, checked against the parameter's domain; errors name the flag.
-fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
+fn check_range(a: &Options) -> Result<(), CommandError> {
     let (lo, hi) = a.param.domain();
     let unit = a.param.label();
     for (flag, v) in [("--from", a.from), ("--to", a.to)] {
@@ -132,14 +117,14 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
             } else {
                 format!("above {lo}")
             };
-            return Err(CliError::input(anyhow!(
+            return Err(CommandError::input(anyhow!(
                 "{flag}: expected a value of the {} {domain} ({unit}), got {v}",
                 a.param
             )));
         }
     }
     if a.from >= a.to {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--to: expected a value above --from ({}), got {}",
             a.from,
             a.to
@@ -148,48 +133,31 @@ fn check_range(a: &ContinuationArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// What the bifurcation diagram needs besides the CSVs, written beside them as
-/// [`FIGURE_SETTINGS`] so that `hopsim plot continuation_D.csv` redraws it.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub(crate) struct FigureSettings {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The parameter followed.
-    pub param: Param,
-    /// First value of the parameter.
-    pub from: f64,
-    /// Last value of the parameter.
-    pub to: f64,
-    /// The scenario's start apex height (dimensionless).
-    pub start_apex_height: f64,
-    /// The leg length in m (the unit of the dimensionless heights).
-    pub leg_length_m: f64,
-    /// The dynamics drawn, in order (one `continuation_D.csv` each).
-    pub dynamics: Vec<Dynamics>,
-}
-
-/// The file name of the [`FigureSettings`] beside the continuation CSVs.
-pub(crate) const FIGURE_SETTINGS: &str = "continuation_figure.json";
-
 /// Evaluations of the apex map per seed of a continuation, about: its fixed-point search and its
 /// share of following the branches (measured: 880 to 1100 evaluations per dynamics over the
 /// shipped Seyfarth setting for every parameter, with 7 seeds).
 const EVALUATIONS_PER_SEED: usize = 150;
 
 /// Follows the branches, writes the CSVs and the diagram, prints the summary or the JSON.
-pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
     check_range(a)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let settings = dynamics
         .iter()
         .map(|&d| MapSetting::of(&s, d).map(|m| (d, m)))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(CliError::input)?;
+        .map_err(CommandError::input)?;
     let opts = ContinuationOptions::default();
     let seeds = opts.interior_seeds + 2;
-    crate::commands::check_work(
+    check_work(
         "this continuation",
         &format!(
             "{} dynamics x {seeds} fixed-point searches x about {EVALUATIONS_PER_SEED}, with the \
@@ -200,7 +168,7 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
         a.max_work,
     )?;
     let dir = a.out.join(&s.name);
-    prepare(&dir)?;
+    outputs.prepare(&dir)?;
     let start_height = s.start_apex().height;
     let results: Vec<(Dynamics, Continuation)> = par_map(
         &settings,
@@ -224,10 +192,10 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
     };
     for (d, c) in &results {
         let name = format!("continuation_{d}.csv");
-        write(
+        outputs.write(
             &dir,
             &name,
-            &csv_table(&table(c, l0)).map_err(CliError::runtime)?,
+            &csv_table(&table(c, l0)).map_err(CommandError::runtime)?,
         )?;
         let family = Family::new(
             settings
@@ -290,22 +258,22 @@ pub fn execute(a: &ContinuationArgs) -> Result<(), CliError> {
         leg_length_m: l0,
         dynamics: results.iter().map(|r| r.0).collect(),
     };
-    write(
+    outputs.write(
         &dir,
         FIGURE_SETTINGS,
-        &json_bytes(&figure_settings).map_err(CliError::runtime)?,
+        &json_bytes(&figure_settings).map_err(CommandError::runtime)?,
     )?;
     if s.plots && !a.no_plots {
         let fig = chart(&figure_settings, &results);
         plot::save_styled(
             &Figure::Lines(fig),
-            &crate::commands::staged(&dir).join("continuation"),
+            &outputs.staged(&dir).join("continuation"),
             &style,
         )
-        .map_err(CliError::runtime)?;
+        .map_err(CommandError::runtime)?;
     }
     if a.json {
-        let bytes = json_bytes(&report).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&report).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         print!("{}", summary(&report));
@@ -366,108 +334,6 @@ fn summary(r: &Report) -> String {
     }
     out.push_str(&format!("results in {}\n", r.out_dir.display()));
     out
-}
-
-/// The bifurcation diagram: apex height of the fixed points against the parameter, stable
-/// stretches solid and unstable ones dashed, events marked, one colour per dynamics.
-pub(crate) fn chart(s: &FigureSettings, results: &[(Dynamics, Continuation)]) -> LineChart {
-    let l0 = s.leg_length_m;
-    let mut lines = Vec::new();
-    let mut markers = Vec::new();
-    for (d, c) in results {
-        let color = dynamics_color(*d);
-        for b in &c.branches {
-            let pts = &b.points;
-            // Stretches of one stability; an event point belongs to both sides.
-            let mut run: Vec<(f64, f64)> = Vec::new();
-            let mut run_stable = None;
-            for w in pts.windows(2) {
-                let stable = if w[0].event.is_some() {
-                    w[1].stable
-                } else {
-                    w[0].stable
-                };
-                if run_stable.is_some_and(|s| s != stable) {
-                    lines.push(stretch(*d, run_stable == Some(true), &run, color));
-                    run = vec![*run.last().unwrap()];
-                }
-                if run.is_empty() {
-                    run.push((w[0].param, w[0].apex_height * l0));
-                }
-                run.push((w[1].param, w[1].apex_height * l0));
-                run_stable = Some(stable);
-            }
-            if run.len() > 1 {
-                lines.push(stretch(*d, run_stable == Some(true), &run, color));
-            } else if let [p] = pts.as_slice() {
-                let marker = if p.stable {
-                    Marker::FilledCircle
-                } else {
-                    Marker::HollowCircle
-                };
-                markers.push(
-                    Series::markers(
-                        format!("{d} fixed point"),
-                        vec![(p.param, p.apex_height * l0)],
-                        marker,
-                    )
-                    .with_color(color),
-                );
-            }
-        }
-        for (kind, marker, label) in [
-            (EventKind::Fold, Marker::HollowCircle, "fold (slope +1)"),
-            (EventKind::Flip, Marker::Cross, "flip (slope -1)"),
-            (
-                EventKind::Boundary,
-                Marker::FilledCircle,
-                "boundary (map undefined)",
-            ),
-        ] {
-            let pts: Vec<(f64, f64)> = c
-                .events
-                .iter()
-                .filter(|e| e.kind == kind)
-                .map(|e| (e.param, e.apex_height * l0))
-                .collect();
-            if !pts.is_empty() {
-                let mut m = Series::markers(label, pts, marker).with_color(color);
-                m.width = 3;
-                markers.push(m);
-            }
-        }
-    }
-    lines.extend(markers);
-    LineChart {
-        square: false,
-        min_y_half_span: None,
-        title: "Fixed points of the apex map".into(),
-        subtitle: format!(
-            "{}, in {}; start apex height {:.2} m",
-            s.scenario,
-            s.param.label(),
-            s.start_apex_height * l0
-        ),
-        x_label: s.param.label().into(),
-        y_label: "apex height of the fixed point (m)".into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
-        series: lines,
-        vlines: Vec::new(),
-        x_range: Some((s.from, s.to)),
-        y_range: None,
-        equal_aspect: false,
-    }
-}
-
-/// One stretch of a branch: solid when stable, dashed when not.
-fn stretch(d: Dynamics, stable: bool, pts: &[(f64, f64)], color: (u8, u8, u8)) -> Series {
-    let s = if stable {
-        Series::line(format!("{d}, stable"), pts.to_vec())
-    } else {
-        Series::dashed(format!("{d}, unstable"), pts.to_vec())
-    };
-    s.with_color(color)
 }
 
 #[cfg(test)]

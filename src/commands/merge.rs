@@ -2,81 +2,27 @@
 //! together: checks that their manifests agree and cover every cell exactly once
 //! ([`hopsim::shard::plan_merge`]), then writes exactly the files the unsharded run writes,
 //! byte for byte (for `stability` the figures too, drawn from the merged tables by the code
-//! that draws them in an unsharded run). Also the shards' writing of their parts.
+//! that draws them in an unsharded run).
 
-use crate::cli::CliError;
-use crate::commands::{stability, write};
+use super::common::error::CommandError;
+use super::common::figures::stability::FigureSettings;
+use super::common::output::Outputs;
+use super::common::stability_files::{write_outputs, ShardSettings};
 use anyhow::anyhow;
-use clap::Args;
 use hopsim::export::{self, json_bytes};
-use hopsim::shard::{self, Manifest, MergePlan, Shard, MANIFEST_FORMAT};
+use hopsim::shard::{self, MergePlan};
 use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Args)]
-pub struct MergeArgs {
+/// The options of `hopsim merge`.
+#[derive(Debug, Clone)]
+pub struct Options {
     /// Folder holding the part files and manifests (`*.part-I-of-N.*`) of one or more runs;
     /// the merged files are written there.
     pub dir: PathBuf,
     /// Print a summary as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
-}
-
-/// The description of a run that every shard's manifest repeats.
-pub(crate) struct RunInfo {
-    pub command: &'static str,
-    pub scenario: String,
-    pub scenario_hash: String,
-    pub criterion: String,
-    pub dynamics: Vec<String>,
-    pub grid: serde_json::Value,
-    pub cells: usize,
-    pub output_format: &'static str,
-    pub settings: serde_json::Value,
-}
-
-/// Writes a shard's parts (`outputs`: the unsharded file names with this shard's bytes)
-/// and then its manifest `PREFIX.part-I-of-N.json` into `dir`; returns the manifest.
-pub(crate) fn write_part(
-    dir: &Path,
-    prefix: &str,
-    run: &RunInfo,
-    shard: Shard,
-    outputs: &[(String, Vec<u8>)],
-) -> Result<Manifest, CliError> {
-    let range = shard.cells(run.cells);
-    let mut parts = Vec::new();
-    for (name, bytes) in outputs {
-        let part = Manifest::part_name(name, &shard);
-        write(dir, &part, bytes)?;
-        parts.push(part);
-    }
-    let m = Manifest {
-        format: MANIFEST_FORMAT.to_string(),
-        hopsim_version: env!("CARGO_PKG_VERSION").to_string(),
-        command: run.command.to_string(),
-        scenario: run.scenario.clone(),
-        scenario_hash: run.scenario_hash.clone(),
-        criterion: run.criterion.clone(),
-        dynamics: run.dynamics.clone(),
-        grid: run.grid.clone(),
-        cells: run.cells,
-        output_format: run.output_format.to_string(),
-        settings: run.settings.clone(),
-        outputs: outputs.iter().map(|(n, _)| n.clone()).collect(),
-        shard,
-        cell_range: [range.start, range.end],
-        parts,
-    };
-    // The manifest last: a shard whose manifest is there has written its parts.
-    write(
-        dir,
-        &Manifest::file_name(prefix, &shard),
-        &json_bytes(&m).map_err(CliError::runtime)?,
-    )?;
-    Ok(m)
 }
 
 #[derive(Serialize)]
@@ -88,12 +34,19 @@ struct MergedRun {
     files: Vec<PathBuf>,
 }
 
-pub fn execute(a: &MergeArgs) -> Result<(), CliError> {
-    let groups = shard::read_manifests(&a.dir).map_err(CliError::input)?;
+/// Merges the runs whose parts are in the folder and prints what it wrote.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
+    let groups = shard::read_manifests(&a.dir).map_err(CommandError::input)?;
     let mut merged = Vec::new();
     for (_prefix, parts) in groups {
-        let plan = shard::plan_merge(&a.dir, parts).map_err(CliError::input)?;
-        let files = merge_run(&a.dir, &plan)?;
+        let plan = shard::plan_merge(&a.dir, parts).map_err(CommandError::input)?;
+        let files = merge_run(outputs, &a.dir, &plan)?;
         let run = plan.run();
         merged.push(MergedRun {
             command: run.command.clone(),
@@ -104,7 +57,7 @@ pub fn execute(a: &MergeArgs) -> Result<(), CliError> {
         });
     }
     if a.json {
-        let bytes = json_bytes(&merged).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&merged).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         for m in &merged {
@@ -126,13 +79,13 @@ pub fn execute(a: &MergeArgs) -> Result<(), CliError> {
 }
 
 /// The part files of output `k` of every shard, read, in cell order, with their cell counts.
-fn read_parts(dir: &Path, plan: &MergePlan, k: usize) -> Result<Vec<Part>, CliError> {
+fn read_parts(dir: &Path, plan: &MergePlan, k: usize) -> Result<Vec<Part>, CommandError> {
     plan.parts
         .iter()
         .map(|(file, m)| {
             let path = dir.join(&m.parts[k]);
             let bytes = std::fs::read(&path).map_err(|e| {
-                CliError::input(anyhow!(
+                CommandError::input(anyhow!(
                     "{}: part {} of {} listed in {} cannot be read: {e}",
                     path.display(),
                     m.shard.index,
@@ -150,7 +103,7 @@ fn read_parts(dir: &Path, plan: &MergePlan, k: usize) -> Result<Vec<Part>, CliEr
 }
 
 /// One shard's part of one output.
-pub(crate) struct Part {
+struct Part {
     pub path: PathBuf,
     pub bytes: Vec<u8>,
     pub cells: usize,
@@ -158,15 +111,15 @@ pub(crate) struct Part {
 
 /// The CSV of the whole run from its parts: the header once, then every part's rows, after
 /// checking that the headers agree and each part has one row per cell.
-pub(crate) fn concat_csv(parts: &[Part]) -> Result<Vec<u8>, CliError> {
-    let header_of = |p: &Part| -> Result<(usize, Vec<u8>), CliError> {
+fn concat_csv(parts: &[Part]) -> Result<Vec<u8>, CommandError> {
+    let header_of = |p: &Part| -> Result<(usize, Vec<u8>), CommandError> {
         let end = p
             .bytes
             .iter()
             .position(|&b| b == b'\n')
             .map(|i| i + 1)
             .ok_or_else(|| {
-                CliError::input(anyhow!("{}: not a part file (no header)", p.path.display()))
+                CommandError::input(anyhow!("{}: not a part file (no header)", p.path.display()))
             })?;
         Ok((end, p.bytes[..end].to_vec()))
     };
@@ -180,7 +133,7 @@ pub(crate) fn concat_csv(parts: &[Part]) -> Result<Vec<u8>, CliError> {
                 first_header = Some((header, &p.path));
             }
             Some((h, f)) if *h != header => {
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "{}: foreign part: its columns differ from those of {}",
                     p.path.display(),
                     f.display()
@@ -193,7 +146,7 @@ pub(crate) fn concat_csv(parts: &[Part]) -> Result<Vec<u8>, CliError> {
             .records()
             .count();
         if rows != p.cells {
-            return Err(CliError::input(anyhow!(
+            return Err(CommandError::input(anyhow!(
                 "{}: {rows} rows, expected {} (one per cell of its shard): an incomplete part",
                 p.path.display(),
                 p.cells
@@ -205,7 +158,7 @@ pub(crate) fn concat_csv(parts: &[Part]) -> Result<Vec<u8>, CliError> {
 }
 
 /// Writes the files of the run of `plan`; returns their names.
-fn merge_run(dir: &Path, plan: &MergePlan) -> Result<Vec<String>, CliError> {
+fn merge_run(outputs: &Outputs, dir: &Path, plan: &MergePlan) -> Result<Vec<String>, CommandError> {
     let run = plan.run();
     let mut merged: Vec<(String, Vec<u8>)> = Vec::new();
     for (k, name) in run.outputs.iter().enumerate() {
@@ -218,9 +171,9 @@ fn merge_run(dir: &Path, plan: &MergePlan) -> Result<Vec<String>, CliError> {
                     .map(|p| (p.path.as_path(), &p.bytes[..], p.cells))
                     .collect::<Vec<_>>(),
             )
-            .map_err(CliError::input)?,
+            .map_err(CommandError::input)?,
             other => {
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "{}: unknown output format {other:?}",
                     plan.parts[0].0.display()
                 )))
@@ -230,27 +183,35 @@ fn merge_run(dir: &Path, plan: &MergePlan) -> Result<Vec<String>, CliError> {
     }
     match run.command.as_str() {
         "stability" => {
-            let settings: stability::ShardSettings = serde_json::from_value(run.settings.clone())
-                .map_err(|e| {
-                CliError::input(anyhow!("{}: settings: {e}", plan.parts[0].0.display()))
-            })?;
+            let settings: ShardSettings =
+                serde_json::from_value(run.settings.clone()).map_err(|e| {
+                    CommandError::input(anyhow!("{}: settings: {e}", plan.parts[0].0.display()))
+                })?;
             let (axes, measure) = settings.axes_and_measure();
             let mut tables = Vec::new();
             for (d, (_, bytes)) in run.dynamics.iter().zip(merged) {
-                let d: Dynamics = d.parse().map_err(|e| CliError::input(anyhow!("{e}")))?;
+                let d: Dynamics = d.parse().map_err(|e| CommandError::input(anyhow!("{e}")))?;
                 tables.push((d, bytes));
             }
-            let figure = stability::FigureSettings::new(
+            let figure = FigureSettings::new(
                 &settings.scenario,
                 &settings.grid,
                 settings.speed_range_m_s,
                 None,
             );
-            stability::write_outputs(dir, &figure, &axes, &measure, &tables, settings.plots)?;
+            write_outputs(
+                outputs,
+                dir,
+                &figure,
+                &axes,
+                &measure,
+                &tables,
+                settings.plots,
+            )?;
         }
         _ => {
             for (name, bytes) in &merged {
-                write(dir, name, bytes)?;
+                outputs.write(dir, name, bytes)?;
             }
         }
     }

@@ -1,71 +1,36 @@
 //! `hopsim paper`: the paper's figures 2-6 (CSV, PNG, SVG), tables 4-5 and `REPORT.md`.
 
-use crate::cli::{CliError, PaperArgs};
-use hopsim::paper::{self, Figure as PaperFigure, Scale as PaperScale};
-use hopsim::plot::{self, Figure, LineChart, Panels, Scale, Series, VLine};
+use super::common::error::CommandError;
+use super::common::figures::paper::to_plot;
+use super::common::output::Outputs;
+use super::common::style::FigureOptions;
+use hopsim::paper;
+use hopsim::plot;
+use std::path::PathBuf;
 
-fn scale(s: PaperScale) -> Scale {
-    match s {
-        PaperScale::Linear => Scale::Linear,
-        PaperScale::Log => Scale::Log,
-    }
+/// The options of `hopsim paper`.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Output folder.
+    pub out: PathBuf,
+    /// Athletes' data (TOML): Tables 2-3 inputs, and optionally the video and published values
+    /// (default: the shipped scenarios/athletes.toml, compiled in).
+    pub athletes: Option<PathBuf>,
+    /// Write no plots (CSV and REPORT.md only).
+    pub no_plots: bool,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
 }
 
-/// Approximations (`theta~`, `L~`, `K~`, `K~*`) and reference lines are drawn dashed.
-fn is_dashed(label: &str) -> bool {
-    label == "eps^2" || ["theta~", "L~", "K~"].iter().any(|p| label.starts_with(p))
+/// Computes the paper's results, writes them and prints how they compare with the published
+/// values.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
 }
 
-/// The plot of one of the paper's figures: one chart, or a grid of panels.
-pub fn to_plot(f: &PaperFigure) -> Figure {
-    let charts: Vec<LineChart> = f
-        .panels
-        .iter()
-        .map(|p| LineChart {
-            title: p.title.clone(),
-            x_label: p.x_label.clone(),
-            y_label: p.y_label.clone(),
-            x_scale: scale(p.x_scale),
-            y_scale: scale(p.y_scale),
-            series: p
-                .series
-                .iter()
-                .map(|s| {
-                    if is_dashed(&s.label) {
-                        Series::dashed(s.label.clone(), s.points.clone())
-                    } else {
-                        Series::line(s.label.clone(), s.points.clone())
-                    }
-                })
-                .collect(),
-            vlines: p
-                .markers
-                .iter()
-                .map(|m| VLine {
-                    x: m.x,
-                    label: m.label.clone(),
-                })
-                .collect(),
-            ..Default::default()
-        })
-        .collect();
-    // A short title; the caption (the setting) goes into the subtitle.
-    if charts.len() == 1 {
-        let mut c = charts.into_iter().next().unwrap_or_default();
-        c.title = format!("{}: {}", f.id, c.title);
-        c.subtitle = f.caption.clone();
-        Figure::Lines(c)
-    } else {
-        Figure::Panels(Panels {
-            title: f.id.clone(),
-            subtitle: f.caption.clone(),
-            columns: 2,
-            panels: charts,
-        })
-    }
-}
-
-pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     // A bad athletes file is reported before anything is created. Without `--athletes`, the
     // shipped file compiled into the program, so that `hopsim paper` works from any folder.
     let (athletes, athletes_path) = match &a.athletes {
@@ -75,19 +40,19 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
             std::path::PathBuf::from(paper::DEFAULT_ATHLETES_PATH),
         ),
     };
-    let athletes = athletes.map_err(|e| CliError::input(anyhow::anyhow!("--athletes: {e}")))?;
+    let athletes = athletes.map_err(|e| CommandError::input(anyhow::anyhow!("--athletes: {e}")))?;
     let style = a.figure.style()?;
-    super::prepare(&a.out)?;
-    let staging = super::staged(&a.out);
+    outputs.prepare(&a.out)?;
+    let staging = outputs.staged(&a.out);
     let out = paper::generate_for(&staging, &athletes, &athletes_path).map_err(|e| match e {
-        paper::PaperError::Athletes { .. } => CliError::input(e),
-        other => CliError::runtime(other),
+        paper::PaperError::Athletes { .. } => CommandError::input(e),
+        other => CommandError::runtime(other),
     })?;
     let mut written = out.files;
     if !a.no_plots {
         for f in out.data.figures() {
             let files = plot::save_styled(&to_plot(&f), &staging.join(&f.id), &style)
-                .map_err(CliError::runtime)?;
+                .map_err(CommandError::runtime)?;
             written.extend(files);
         }
     }
@@ -113,13 +78,13 @@ pub fn execute(a: &PaperArgs) -> Result<(), CliError> {
     // `hopsim solve` for the same touchdown (2), once the files of the others are in place.
     let failed = &out.data.tables.not_computable;
     if !failed.is_empty() {
-        super::commit_outputs()?;
+        outputs.commit()?;
         const SHOWN: usize = 5;
         let mut list: Vec<String> = failed.iter().take(SHOWN).map(|(_, w)| w.clone()).collect();
         if failed.len() > SHOWN {
             list.push(format!("and {} more", failed.len() - SHOWN));
         }
-        return Err(CliError::input(anyhow::anyhow!(
+        return Err(CommandError::input(anyhow::anyhow!(
             "--athletes {}: {} of {} athletes could not be computed (recorded in REPORT.md; the \
              others are computed): {}",
             athletes_path.display(),

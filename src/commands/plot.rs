@@ -15,20 +15,26 @@
 //! `run`, `return-map`, `stability`, `continuation`, `basin`, `viability`, `validity` and
 //! `paper` come out exactly as the command draws them.
 
-use crate::cli::{CliError, FigureArgs};
-use crate::commands::return_map::{chart, MapCurve, MapMeta, Zoom};
-use crate::commands::run::{
-    apex_figure, parse_window, path_figures, time_window, Decimated, RunData, RunMeta, StepPoint,
+use super::common::error::CommandError;
+use super::common::figures as fig;
+use super::common::figures::continuation::CONTINUATION_COLUMNS;
+use super::common::figures::paper::to_plot;
+use super::common::figures::return_map::{chart, MapCurve, MapMeta, Zoom};
+use super::common::figures::run::{
+    apex_figure, parse_window, path_figures, setting, time_window, Decimated, RunData, RunMeta,
+    StepPoint,
 };
+use super::common::figures::stability::{MISSING_FIXED_POINT, MISSING_RUN};
+use super::common::style::FigureOptions;
 use anyhow::{anyhow, Context};
-use clap::Args;
 use hopsim::paper;
 use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, Series};
 use hopsim::stance::Dynamics;
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Args)]
-pub struct PlotArgs {
+/// The options of `hopsim plot`.
+#[derive(Debug, Clone)]
+pub struct Options {
     /// A CSV written by a command: trajectory.csv, steps.csv, return_map.csv, stability_D.csv,
     /// continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, or the paper's
     /// figure2.csv ... figure6.csv, figure_asymptotic.csv.
@@ -37,19 +43,15 @@ pub struct PlotArgs {
     /// stability-compare (from every stability_D.csv in the folder), continuation, basin,
     /// viability, validity, figure2 ... figure6 or figure-asymptotic (default: from the
     /// CSV's columns; trajectory.csv gives both trajectory and forces).
-    #[arg(long, value_name = "KIND")]
     pub kind: Option<String>,
     /// Output path without extension (default: the figure's own name beside the CSV).
-    #[arg(long, value_name = "BASE")]
     pub out: Option<PathBuf>,
     /// Return map: `auto`, `full` or A:B (apex heights in m).
-    #[arg(long, value_name = "auto|full|A:B", default_value = "auto")]
     pub zoom: String,
     /// Trajectory and forces: steps A:B.
-    #[arg(long, value_name = "A:B")]
     pub steps_window: Option<String>,
-    #[command(flatten)]
-    pub figure: FigureArgs,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
 }
 
 /// The figure kinds `hopsim plot` draws.
@@ -190,7 +192,7 @@ fn detect(c: &Csv) -> Option<&'static str> {
         "next_apex_height_m",
     ]) {
         Some("return-map")
-    } else if starts(&crate::commands::continuation::CONTINUATION_COLUMNS) {
+    } else if starts(&CONTINUATION_COLUMNS) {
         Some("continuation")
     } else if starts(&[
         "apex_height_m",
@@ -223,17 +225,18 @@ fn detect(c: &Csv) -> Option<&'static str> {
     }
 }
 
-pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
+/// Draws the figure (or figures) of the CSV and prints the files written.
+pub fn execute(a: Options) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let zoom: Zoom = a.zoom.parse().map_err(CliError::input)?;
+    let zoom: Zoom = a.zoom.parse().map_err(CommandError::input)?;
     let window = a
         .steps_window
         .as_deref()
-        .map(|w| parse_window(w).map_err(CliError::input))
+        .map(|w| parse_window(w).map_err(CommandError::input))
         .transpose()?;
     if let Some(k) = &a.kind {
         if !KINDS.contains(&k.as_str()) {
-            return Err(CliError::input(anyhow!(
+            return Err(CommandError::input(anyhow!(
                 "--kind: unknown figure '{k}': expected {}",
                 hopsim::choice::list_or(&KINDS)
             )));
@@ -244,15 +247,15 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
     {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "{}: expected a CSV file written by a command (trajectory.csv, steps.csv, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, figureN.csv)",
             a.csv.display()
         )));
     }
-    let csv = Csv::read(&a.csv).map_err(CliError::input)?;
+    let csv = Csv::read(&a.csv).map_err(CommandError::input)?;
     let detected = detect(&csv);
     let Some(found) = detected else {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "cannot draw {}: its columns ({}) are not those of a CSV hopsim draws \
              (trajectory.csv and steps.csv of run, return_map.csv, stability_D.csv, continuation_D.csv, basin_D.csv, viability.csv, validity_D.csv, the figureN.csv of paper)",
             a.csv.display(),
@@ -274,7 +277,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
                 } else {
                     format!("a {found} figure")
                 };
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "--kind {k}: {} holds the data of {what}",
                     a.csv.display()
                 )));
@@ -283,7 +286,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
         }
     };
     let dir = a.csv.parent().map(Path::to_path_buf).unwrap_or_default();
-    let figs = figures(&csv, &dir, &kinds, zoom, window).map_err(CliError::input)?;
+    let figs = figures(&csv, &dir, &kinds, zoom, window).map_err(CommandError::input)?;
     let single = figs.len() == 1;
     for (name, fig) in figs {
         let base = match &a.out {
@@ -291,7 +294,7 @@ pub fn execute(a: &PlotArgs) -> Result<(), CliError> {
             Some(o) => PathBuf::from(format!("{}_{name}", o.display())),
             None => dir.join(&name),
         };
-        let files = plot::save_styled(&fig, &base, &style).map_err(CliError::runtime)?;
+        let files = plot::save_styled(&fig, &base, &style).map_err(CommandError::runtime)?;
         for f in files {
             println!("{}", f.display());
         }
@@ -316,7 +319,7 @@ fn run_meta(dir: &Path) -> anyhow::Result<RunMeta> {
     };
     let txt = |k: &str| v[k].as_str().unwrap_or_default().to_string();
     Ok(RunMeta {
-        setting: crate::commands::run::setting(
+        setting: setting(
             &txt("scenario"),
             &txt("dynamics"),
             num("K")?,
@@ -408,7 +411,7 @@ fn figures(
         "viability" => out.push(("viability".into(), viability(c, dir)?)),
         kind if kind.starts_with("figure") => {
             let f = paper_figure(c, dir, kind)?;
-            out.push((f.id.clone(), super::paper::to_plot(&f)));
+            out.push((f.id.clone(), to_plot(&f)));
         }
         "basin" => {
             let d = dynamics_of(c, "basin_")?;
@@ -420,7 +423,7 @@ fn figures(
                 .file_stem()
                 .map(|s| s.to_string_lossy().into_owned())
                 .unwrap_or_else(|| "stability".into());
-            let settings = dir.join(super::stability::FIGURE_SETTINGS);
+            let settings = dir.join(fig::stability::FIGURE_SETTINGS);
             let fig = if settings.is_file() {
                 stability_from_settings(c, dir)?
             } else {
@@ -633,7 +636,7 @@ fn dynamics_of(c: &Csv, prefix: &str) -> anyhow::Result<Dynamics> {
 
 /// The chart of `basin_D.csv` with `basin_D_figure.json` beside it.
 fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
-    use super::basin::{category, figure, figure_settings_name, FigureSettings};
+    use fig::basin::{category, figure, figure_settings_name, FigureSettings};
     use hopsim::apex::basin::StartOutcome;
     use hopsim::model::Failure;
     let s: FigureSettings = settings_of(dir, &figure_settings_name(d), "basin")?;
@@ -673,8 +676,8 @@ fn basin(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
 /// folder (in the order of [`Dynamics::ALL`], as `stability --dynamics all` draws it) with
 /// `stability_figure.json` beside them.
 fn stability_compare(dir: &Path) -> anyhow::Result<Figure> {
-    let s: super::stability::FigureSettings =
-        settings_of(dir, super::stability::FIGURE_SETTINGS, "stability")?;
+    let s: fig::stability::FigureSettings =
+        settings_of(dir, fig::stability::FIGURE_SETTINGS, "stability")?;
     let mut tables = Vec::new();
     for &d in Dynamics::ALL {
         let path = dir.join(format!("stability_{d}.csv"));
@@ -696,7 +699,7 @@ fn stability_compare(dir: &Path) -> anyhow::Result<Figure> {
 
 /// The heat maps of `validity_D.csv` with `validity_figure.json` beside it.
 fn validity(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
-    use super::validity::{heat_maps, Cells, FigureSettings, FIGURE_SETTINGS};
+    use fig::validity::{heat_maps, Cells, FigureSettings, FIGURE_SETTINGS};
     let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "validity")?;
     let axes = hopsim::setting::Axes::new(&s.grid, &s.scenario.body);
     let cells = axes.k_axis.len() * axes.a_axis.len();
@@ -724,7 +727,7 @@ fn validity(c: &Csv, dir: &Path, d: Dynamics) -> anyhow::Result<Figure> {
 
 /// The state-action space of `viability.csv` with `viability_figure.json` beside it.
 fn viability(c: &Csv, dir: &Path) -> anyhow::Result<Figure> {
-    use super::viability::{figure, FigureSettings, FIGURE_SETTINGS};
+    use fig::viability::{figure, FigureSettings, FIGURE_SETTINGS};
     let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "viability")?;
     let pairs = s.s.len() * s.alpha_deg.len();
     if c.rows.len() != pairs || s.failures.len() != pairs || s.measure.len() != s.s.len() {
@@ -743,7 +746,7 @@ fn viability(c: &Csv, dir: &Path) -> anyhow::Result<Figure> {
 /// The bifurcation diagram from `continuation_figure.json` and the `continuation_D.csv` of
 /// every dynamics it lists.
 fn continuation(dir: &Path) -> anyhow::Result<Figure> {
-    use super::continuation::{FigureSettings, FIGURE_SETTINGS};
+    use fig::continuation::{FigureSettings, FIGURE_SETTINGS};
     use hopsim::apex::continuation::{Branch, BranchPoint, Continuation, Event, EventKind};
     let s: FigureSettings = settings_of(dir, FIGURE_SETTINGS, "continuation")?;
     let mut results = Vec::new();
@@ -808,15 +811,15 @@ fn continuation(dir: &Path) -> anyhow::Result<Figure> {
             },
         ));
     }
-    Ok(Figure::Lines(super::continuation::chart(&s, &results)))
+    Ok(Figure::Lines(fig::continuation::chart(&s, &results)))
 }
 
 /// The stability figure of `stability_D.csv` exactly as the command drew it, from the
 /// settings it wrote beside the CSV (`stability_figure.json`: the grid, the criterion, the
 /// scenario).
 fn stability_from_settings(c: &Csv, dir: &Path) -> anyhow::Result<Figure> {
-    let s: super::stability::FigureSettings =
-        settings_of(dir, super::stability::FIGURE_SETTINGS, "stability")?;
+    let s: fig::stability::FigureSettings =
+        settings_of(dir, fig::stability::FIGURE_SETTINGS, "stability")?;
     let d = dynamics_of(c, "stability_")?;
     let bytes =
         std::fs::read(&c.path).with_context(|| format!("cannot read {}", c.path.display()))?;
@@ -881,7 +884,7 @@ fn stability(c: &Csv, name: &str) -> anyhow::Result<Figure> {
             values: grid(steps),
             colorbar_label: "steps survived".into(),
             value_range: Some((0.0, max.max(1.0))),
-            missing_label: super::stability::MISSING_RUN.into(),
+            missing_label: MISSING_RUN.into(),
             ..base.clone()
         });
     }
@@ -898,7 +901,7 @@ fn stability(c: &Csv, name: &str) -> anyhow::Result<Figure> {
             values: grid(v),
             colorbar_label: "|slope| of P_e at the stable fixed point".into(),
             value_range: Some((0.0, 1.0)),
-            missing_label: super::stability::MISSING_FIXED_POINT.into(),
+            missing_label: MISSING_FIXED_POINT.into(),
             ..base.clone()
         });
     }

@@ -1,6 +1,6 @@
 //! `hopsim solve`: the boundary-value problem (15) and its closed-form approximations.
 
-use crate::cli::{CliError, SolveArgs};
+use super::common::error::CommandError;
 use anyhow::anyhow;
 use hopsim::bvp;
 use hopsim::export::fmt_num;
@@ -8,8 +8,33 @@ use hopsim::model::{alpha_from_horizontal_deg, Body, Touchdown};
 use hopsim::stance::{Dynamics, NumericalStance, Stance};
 use serde::Serialize;
 
+/// The options of `hopsim solve`: the touchdown, dimensionless or in SI units.
+#[derive(Debug, Clone, Default)]
+pub struct Options {
+    /// Forward Froude number at touchdown, V_X = v_x / sqrt(g l0).
+    pub vx: Option<f64>,
+    /// Downward Froude number at touchdown, V_Y = v_y / sqrt(g l0) (positive when falling).
+    pub vy: Option<f64>,
+    /// Angle of attack from the VERTICAL, in radians (the paper's alpha).
+    pub alpha: Option<f64>,
+    /// SI inputs instead: body mass in kg (for k in kN/m).
+    pub mass_kg: Option<f64>,
+    /// SI inputs: leg length l0 in m.
+    pub leg_length_m: Option<f64>,
+    /// SI inputs: forward touchdown speed in m/s.
+    pub vx_m_s: Option<f64>,
+    /// SI inputs: downward touchdown speed in m/s (positive when falling).
+    pub vy_m_s: Option<f64>,
+    /// SI inputs: angle of attack in degrees from the HORIZONTAL (alpha = 90 - alpha0).
+    pub alpha0_deg: Option<f64>,
+    /// Stance model whose symmetric stiffness is solved for (default numerical).
+    pub dynamics: Option<Dynamics>,
+    /// Print JSON on stdout instead of the table.
+    pub json: bool,
+}
+
 /// The touchdown from the dimensionless flags, or from the SI ones (then with the body).
-fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
+fn inputs(a: &Options) -> Result<(f64, f64, f64, Option<Body>), CommandError> {
     let dimensionless = [("--vx", a.vx), ("--vy", a.vy), ("--alpha", a.alpha)];
     let si = [
         ("--mass-kg", a.mass_kg),
@@ -31,11 +56,11 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
             .map(|(f, _)| *f)
             .collect()
     };
-    let all_finite = |set: &[(&'static str, Option<f64>)]| -> Result<(), CliError> {
+    let all_finite = |set: &[(&'static str, Option<f64>)]| -> Result<(), CommandError> {
         for (flag, v) in set {
             if let Some(v) = v {
                 if !v.is_finite() {
-                    return Err(CliError::input(anyhow!(
+                    return Err(CommandError::input(anyhow!(
                         "{flag}: expected a finite number, got {}",
                         fmt_num(*v)
                     )));
@@ -47,12 +72,12 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
     all_finite(&dimensionless)?;
     all_finite(&si)?;
     match (d.is_empty(), i.is_empty()) {
-        (false, false) => Err(CliError::input(anyhow!(
+        (false, false) => Err(CommandError::input(anyhow!(
             "give either the dimensionless touchdown (--vx, --vy, --alpha) or the SI one \
              (--mass-kg, --leg-length-m, --vx-m-s, --vy-m-s, --alpha0-deg), not both: got {}",
             d.iter().chain(&i).copied().collect::<Vec<_>>().join(", ")
         ))),
-        (true, true) => Err(CliError::input(anyhow!(
+        (true, true) => Err(CommandError::input(anyhow!(
             "missing touchdown: give --vx, --vy and --alpha (Froude numbers, rad from the \
              vertical), or --mass-kg, --leg-length-m, --vx-m-s, --vy-m-s and --alpha0-deg (SI, \
              deg from the horizontal)"
@@ -60,7 +85,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
         (false, true) => {
             let m = missing(&dimensionless);
             if !m.is_empty() {
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "{}: missing (the dimensionless touchdown needs --vx, --vy and --alpha)",
                     m.join(", ")
                 )));
@@ -75,7 +100,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
         (true, false) => {
             let m = missing(&si);
             if !m.is_empty() {
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "{}: missing (the SI touchdown needs --mass-kg, --leg-length-m, --vx-m-s, \
                      --vy-m-s and --alpha0-deg)",
                     m.join(", ")
@@ -91,7 +116,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
             ] {
                 let v = v.unwrap_or(0.0);
                 if !(v > 0.0) {
-                    return Err(CliError::input(anyhow!(
+                    return Err(CommandError::input(anyhow!(
                         "{flag}: expected {what}, got {}",
                         fmt_num(v)
                     )));
@@ -99,7 +124,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
             }
             let alpha0 = a.alpha0_deg.unwrap_or(0.0);
             if !(alpha0 > 0.0 && alpha0 < 90.0) {
-                return Err(CliError::input(anyhow!(
+                return Err(CommandError::input(anyhow!(
                     "--alpha0-deg: expected an angle of attack in (0, 90) degrees from the \
                      horizontal, got {}",
                     fmt_num(alpha0)
@@ -112,7 +137,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
                 ("--vy-m-s", vy, "a positive downward speed in m/s"),
             ] {
                 if !(v > 0.0) {
-                    return Err(CliError::input(anyhow!(
+                    return Err(CommandError::input(anyhow!(
                         "{flag}: expected {what}, got {}",
                         fmt_num(v)
                     )));
@@ -125,7 +150,7 @@ fn inputs(a: &SolveArgs) -> Result<(f64, f64, f64, Option<Body>), CliError> {
                 ("sqrt(l0 / g)", body.time_scale()),
             ] {
                 if !(v.is_finite() && v > 0.0) {
-                    return Err(CliError::input(anyhow!(
+                    return Err(CommandError::input(anyhow!(
                         "--leg-length-m, --vx-m-s, --vy-m-s: {what} = {} is not a finite \
                          positive number: the values are too extreme",
                         fmt_num(v)
@@ -151,29 +176,30 @@ struct SiReport<'a> {
     contact_time_s: f64,
 }
 
-pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
-    let (a_vx, a_vy, a_alpha, body) = inputs(a)?;
+/// Solves the boundary-value problem and prints its solution with the approximations.
+pub fn execute(a: Options) -> Result<(), CommandError> {
+    let (a_vx, a_vy, a_alpha, body) = inputs(&a)?;
     if !(a_vx > 0.0) {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--vx: expected a positive forward Froude number V_X, got {}",
             fmt_num(a_vx)
         )));
     }
     if !(a_vy > 0.0) {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--vy: expected a positive downward Froude number V_Y, got {}",
             fmt_num(a_vy)
         )));
     }
     if !(a_alpha > 0.0 && a_alpha < std::f64::consts::FRAC_PI_2) {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--alpha: expected an angle of attack in (0, pi/2) rad from the vertical, got {}",
             fmt_num(a_alpha)
         )));
     }
     let td = Touchdown::new(a_vx, a_vy, a_alpha);
     let model = Stance::new(a.dynamics.unwrap_or_default(), NumericalStance::default());
-    let r = bvp::report(&td, &model).map_err(CliError::input)?;
+    let r = bvp::report(&td, &model).map_err(CommandError::input)?;
     let si = body.map(|b| SiReport {
         report: &r,
         mass_kg: b.mass_kg,
@@ -188,7 +214,7 @@ pub fn execute(a: &SolveArgs) -> Result<(), CliError> {
             Some(si) => hopsim::export::json_bytes(si),
             None => hopsim::export::json_bytes(&r),
         }
-        .map_err(CliError::runtime)?;
+        .map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
         return Ok(());
     }

@@ -2,19 +2,27 @@
 //! with [`hopsim::apex::sweep()`], for one or all stance dynamics; writes one CSV per dynamics,
 //! heat maps, a comparison of the stable regions, and prints a summary.
 
-use super::return_map::dynamics_color;
-use crate::cli::{CliError, DynamicsChoice, StabilityArgs};
-use crate::commands::merge::RunInfo;
-use crate::commands::{merge, overrides, prepare, write};
+use super::common::axes::{
+    axis_keys, bad_range, resolve_axes, AxisFlags, GridAxes, GridAxesSummary, ResolvedAxes,
+};
+use super::common::dynamics::DynamicsChoice;
+use super::common::error::{bad, CommandError};
+use super::common::figures::stability::FigureSettings;
+use super::common::output::Outputs;
+use super::common::progress::{Bar, ProgressOptions};
+use super::common::scenario::{load_scenario, overrides, shard_arg};
+use super::common::shards::{write_part, RunInfo};
+use super::common::stability_files::{write_outputs_styled, ShardSettings};
+use super::common::style::FigureOptions;
+use super::common::work::{cell_work, check_work};
 use anyhow::anyhow;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
-use hopsim::apex::{self, mask_iou, Measure, Progress, SweepOptions, SweepResult};
+use hopsim::apex::{self, mask_iou, Measure, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::leg::PolicyKind;
-use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, LineChart, Scale, Series};
 use hopsim::scenario::{
-    parse_range, AngleAxis, Criterion, GridError, NamedRangeError, Overlay, Range, Scenario,
-    StabilityGrid, StiffnessAxis, DEFAULT_STABILITY_STEPS,
+    parse_range, Criterion, GridError, Overlay, Range, Scenario, StabilityGrid,
+    DEFAULT_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
 use hopsim::shard::{Manifest, Shard};
@@ -22,100 +30,51 @@ use hopsim::stance::Dynamics;
 use hopsim::table::{Table, Value};
 use serde::Serialize;
 use std::collections::BTreeMap;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
-/// The axis flags of a grid command (`--k-kn`, `--K`, `--alpha0-deg`, `--alpha`).
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct AxisFlags<'a> {
-    pub k_kn: Option<&'a str>,
-    pub big_k: Option<&'a str>,
-    pub alpha0_deg: Option<&'a str>,
-    pub alpha: Option<&'a str>,
-}
-
-/// A grid's two axes, each with the flag or key it came from (for error messages).
+/// The options of `hopsim stability`.
 #[derive(Debug, Clone)]
-pub(crate) struct ResolvedAxes {
-    pub stiffness: StiffnessAxis,
-    pub k_name: String,
-    pub angle: AngleAxis,
-    pub a_name: String,
-}
-
-/// The scenario keys of a grid's axes: (`k_kn_per_m` or `K`, `alpha0_deg` or `alpha_rad`).
-pub(crate) fn axis_keys(
-    stiffness: &StiffnessAxis,
-    angle: &AngleAxis,
-) -> (&'static str, &'static str) {
-    (
-        match stiffness {
-            StiffnessAxis::KknPerM(_) => "k_kn_per_m",
-            StiffnessAxis::K(_) => "K",
-        },
-        match angle {
-            AngleAxis::Alpha0Deg(_) => "alpha0_deg",
-            AngleAxis::AlphaRad(_) => "alpha_rad",
-        },
-    )
-}
-
-/// The axes from the command line and the scenario's `[stability]` table; every error names
-/// the flag or key concerned.
-pub(crate) fn resolve_axes(f: AxisFlags, s: &Scenario) -> Result<ResolvedAxes, CliError> {
-    let file = s.source.display();
-    let table = s.stability.as_ref();
-    let (stiffness, k_name) = match (f.k_kn, f.big_k, table) {
-        (Some(t), _, _) => (
-            StiffnessAxis::KknPerM(parse_range("--k-kn", t).map_err(bad_msg)?),
-            "--k-kn".to_string(),
-        ),
-        (None, Some(t), _) => (
-            StiffnessAxis::K(parse_range("--K", t).map_err(bad_msg)?),
-            "--K".to_string(),
-        ),
-        (None, None, Some(g)) => (
-            g.stiffness,
-            format!("stability.{}", axis_keys(&g.stiffness, &g.angle).0),
-        ),
-        (None, None, None) => {
-            return Err(CliError::input(anyhow!(
-                "no stiffness axis: give --k-kn A:B:N (kN/m) or --K A:B:N, or set stability.k_kn_per_m or stability.K in {file}"
-            )))
-        }
-    };
-    stiffness.validate().map_err(|e| bad(&k_name, e))?;
-    let (angle, a_name) = match (f.alpha0_deg, f.alpha, table) {
-        (Some(t), _, _) => (
-            AngleAxis::Alpha0Deg(parse_range("--alpha0-deg", t).map_err(bad_msg)?),
-            "--alpha0-deg".to_string(),
-        ),
-        (None, Some(t), _) => (
-            AngleAxis::AlphaRad(parse_range("--alpha", t).map_err(bad_msg)?),
-            "--alpha".to_string(),
-        ),
-        (None, None, Some(g)) => (
-            g.angle,
-            format!("stability.{}", axis_keys(&g.stiffness, &g.angle).1),
-        ),
-        (None, None, None) => {
-            return Err(CliError::input(anyhow!(
-                "no angle axis: give --alpha0-deg A:B:N (deg from horizontal) or --alpha A:B:N (rad from vertical), or set stability.alpha0_deg or stability.alpha_rad in {file}"
-            )))
-        }
-    };
-    angle.validate().map_err(|e| bad(&a_name, e))?;
-    Ok(ResolvedAxes {
-        stiffness,
-        k_name,
-        angle,
-        a_name,
-    })
+pub struct Options {
+    /// Scenario file (TOML); its `[stability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    pub set: Vec<String>,
+    /// Stance dynamics or `all`; default: the scenario's
+    /// `simulation.dynamics`.
+    pub dynamics: Option<DynamicsChoice>,
+    /// The grid's axes.
+    pub axes: GridAxes,
+    /// Swing-leg retraction axis A:B:N in deg/s, in place of the stiffness axis (at the
+    /// scenario's stiffness; the angle axis is the angle at the apex).
+    pub retraction_deg_s: Option<String>,
+    /// Steps a run must survive (default: `stability.steps`, or 24).
+    pub steps: Option<usize>,
+    /// What to compute (default: `stability.criterion`, or both).
+    pub criterion: Option<Criterion>,
+    /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
+    pub speed_range: Option<String>,
+    /// Write no plots (CSV only).
+    pub no_plots: bool,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    pub out: PathBuf,
+    /// How the sweep reports its progress.
+    pub report: ProgressOptions,
+    /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
+    /// steps, plus about 100 per cell for fixed points, 1000 for min-speed).
+    pub max_work: f64,
+    /// Print the summary as JSON on stdout.
+    pub json: bool,
+    /// Compute only shard I of N (1-based) of the cells, or `slurm` for the shard of this
+    /// Slurm array task; writes part files and a manifest for `hopsim merge`.
+    pub shard: Option<String>,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
 }
 
 /// The grid from the command line and the scenario's `[stability]` table; every error names
 /// the flag or key concerned.
-pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
+fn resolve_grid(a: &Options, s: &Scenario) -> Result<StabilityGrid, CommandError> {
     // A retraction axis stands in for the stiffness axis: a placeholder stiffness axis of as
     // many values (the cells' stiffness is the scenario's, see `retraction_axis`).
     let placeholder = retraction_axis(a, s)?.map(|r| match r.count {
@@ -162,11 +121,11 @@ pub fn resolve_grid(a: &StabilityArgs, s: &Scenario) -> Result<StabilityGrid, Cl
 }
 
 /// `--retraction-deg-s A:B:N` (deg/s, finite), not with the deadbeat policy.
-pub fn retraction_axis(a: &StabilityArgs, s: &Scenario) -> Result<Option<Range>, CliError> {
+fn retraction_axis(a: &Options, s: &Scenario) -> Result<Option<Range>, CommandError> {
     let Some(text) = &a.retraction_deg_s else {
         return Ok(None);
     };
-    let r = parse_range("--retraction-deg-s", text).map_err(bad_msg)?;
+    let r = parse_range("--retraction-deg-s", text).map_err(bad_range)?;
     if !(r.from.is_finite() && r.to.is_finite()) {
         return Err(bad(
             "--retraction-deg-s",
@@ -195,12 +154,12 @@ pub fn retraction_axis(a: &StabilityArgs, s: &Scenario) -> Result<Option<Range>,
 }
 
 /// `--speed-range A:B` (m/s, `0 < A < B`), only with the `min-speed` criterion.
-fn speed_range(a: &StabilityArgs, criterion: Criterion) -> Result<(f64, f64), CliError> {
+fn speed_range(a: &Options, criterion: Criterion) -> Result<(f64, f64), CommandError> {
     let Some(text) = &a.speed_range else {
         return Ok(MinSpeedMeasure::DEFAULT_SPEED_RANGE_M_S);
     };
     if criterion != Criterion::MinSpeed {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--speed-range: applies only to --criterion min-speed (the criterion is {criterion})"
         )));
     }
@@ -208,46 +167,10 @@ fn speed_range(a: &StabilityArgs, criterion: Criterion) -> Result<(f64, f64), Cl
     let nums: Option<Vec<f64>> = parts.iter().map(|p| p.trim().parse::<f64>().ok()).collect();
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
-        _ => Err(CliError::input(anyhow!(
+        _ => Err(CommandError::input(anyhow!(
             "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
             hopsim::export::cut_text(text)
         ))),
-    }
-}
-
-pub(crate) fn bad(flag: &str, e: impl std::fmt::Display) -> CliError {
-    CliError::input(anyhow!("{flag}: {e}"))
-}
-
-fn bad_msg(e: NamedRangeError) -> CliError {
-    CliError::input(anyhow!("{e}"))
-}
-
-/// The axes of a stability grid as the summaries of `stability` and `validity` report them.
-#[derive(Serialize)]
-pub(crate) struct GridAxesSummary {
-    pub stiffness_axis: &'static str,
-    pub stiffness: String,
-    pub angle_axis: &'static str,
-    pub angle: String,
-    pub k_values: usize,
-    pub angle_values: usize,
-    pub cells: usize,
-}
-
-impl GridAxesSummary {
-    /// The axes of `g`.
-    pub(crate) fn of(g: &StabilityGrid) -> GridAxesSummary {
-        let (stiffness_axis, angle_axis) = axis_keys(&g.stiffness, &g.angle);
-        GridAxesSummary {
-            stiffness_axis,
-            stiffness: g.stiffness.range().to_string(),
-            angle_axis,
-            angle: g.angle.range().to_string(),
-            k_values: g.stiffness.range().count,
-            angle_values: g.angle.range().count,
-            cells: g.cells(),
-        }
     }
 }
 
@@ -309,130 +232,6 @@ struct Summary {
 /// What one dynamics' sweep gave.
 type Swept = SweepResult<<CriterionMeasure as Measure>::Output>;
 
-/// Progress of one dynamics' sweep: a bar on a terminal; elsewhere (a log file, a batch job)
-/// a line every few seconds once the sweep has run that long, from the start with `--progress`.
-pub(crate) struct Bar(Option<Shown>);
-
-enum Shown {
-    Terminal(indicatif::ProgressBar),
-    Lines(Lines),
-}
-
-/// Progress as lines on stderr.
-pub(crate) struct Lines {
-    name: &'static str,
-    total: usize,
-    done: std::sync::atomic::AtomicUsize,
-    start: std::time::Instant,
-    last: std::sync::Mutex<std::time::Instant>,
-    forced: bool,
-}
-
-/// Seconds between progress lines.
-const LINE_INTERVAL_S: u64 = 5;
-
-impl Lines {
-    fn line(&self, done: usize) {
-        let s = self.start.elapsed().as_secs_f64();
-        let pct = 100.0 * done as f64 / self.total.max(1) as f64;
-        eprintln!(
-            "{}: {done}/{} cells ({pct:.0} %), {s:.0} s",
-            self.name, self.total
-        );
-    }
-}
-
-impl Bar {
-    /// `--quiet`: nothing; `--progress`: lines from the start when stderr is not a terminal.
-    pub(crate) fn new(report: crate::cli::ProgressArgs, cells: usize, d: Dynamics) -> Bar {
-        let progress = report.progress;
-        if report.quiet {
-            return Bar(None);
-        }
-        if std::io::stderr().is_terminal() {
-            let b = indicatif::ProgressBar::new(cells as u64);
-            if let Ok(style) = indicatif::ProgressStyle::with_template(
-                "{prefix:>12} [{bar:40}] {pos}/{len} cells, {elapsed} (eta {eta})",
-            ) {
-                b.set_style(style.progress_chars("=> "));
-            }
-            b.set_prefix(d.name());
-            return Bar(Some(Shown::Terminal(b)));
-        }
-        let now = std::time::Instant::now();
-        let lines = Lines {
-            name: d.name(),
-            total: cells,
-            done: Default::default(),
-            start: now,
-            last: std::sync::Mutex::new(now),
-            forced: progress,
-        };
-        if progress {
-            lines.line(0);
-        }
-        Bar(Some(Shown::Lines(lines)))
-    }
-}
-
-impl Progress for Bar {
-    fn cell_done(&self) {
-        match &self.0 {
-            Some(Shown::Terminal(b)) => b.inc(1),
-            Some(Shown::Lines(l)) => {
-                let done = l.done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-                let interval = std::time::Duration::from_secs(LINE_INTERVAL_S);
-                if let Ok(mut last) = l.last.try_lock() {
-                    if last.elapsed() >= interval {
-                        *last = std::time::Instant::now();
-                        l.line(done);
-                    }
-                }
-            }
-            None => {}
-        }
-    }
-
-    fn finish(&self) {
-        match &self.0 {
-            Some(Shown::Terminal(b)) => b.finish_and_clear(),
-            Some(Shown::Lines(l)) => {
-                let long = l.start.elapsed().as_secs() >= LINE_INTERVAL_S;
-                if l.forced || long {
-                    l.line(l.done.load(std::sync::atomic::Ordering::Relaxed));
-                }
-            }
-            None => {}
-        }
-    }
-}
-
-/// Evaluations of the apex map one cell of `criterion` over `steps` steps takes, about, and
-/// how that was counted (the terms of the sum).
-pub(crate) fn cell_work(c: Criterion, steps: usize) -> (f64, String) {
-    let mut per_cell = 0.0;
-    let mut parts = Vec::new();
-    if c.compute_steps() {
-        per_cell += steps as f64;
-        parts.push(format!("{steps} steps"));
-    }
-    let extra = match c {
-        Criterion::Steps => 0.0,
-        Criterion::FixedPoints | Criterion::Both => 100.0,
-        Criterion::Basin => 300.0,
-        Criterion::MinSpeed => 1000.0,
-        Criterion::FullState => 500.0,
-        // The fixed points, then per direction 16 sizes scanned and about 20 bisection steps,
-        // each a run of `steps` maps.
-        Criterion::StepDown => 100.0 + 2.0 * 36.0 * steps as f64,
-    };
-    if extra > 0.0 {
-        per_cell += extra;
-        parts.push(format!("about {extra} for {c}"));
-    }
-    (per_cell, parts.join(" + "))
-}
-
 /// Evaluations of the apex map a sweep of `grid` with `criterion` takes, about.
 fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
     let (per_cell, parts) = cell_work(grid.criterion, grid.steps);
@@ -443,16 +242,24 @@ fn sweep_work(grid: &StabilityGrid, dynamics: usize) -> (f64, String) {
     )
 }
 
-pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
+/// Sweeps the grid for each dynamics (or one shard of its cells), writes the files and prints
+/// the summary.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = crate::commands::load_scenario(&a.scenario, &a.set)?;
+    let s = load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
-    let shard = super::shard_arg(a.shard.as_deref())?;
+    let shard = shard_arg(a.shard.as_deref())?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let (work, how) = sweep_work(&grid, dynamics.len());
-    super::check_work("this sweep", &how, work, a.max_work)?;
+    check_work("this sweep", &how, work, a.max_work)?;
     let dir = a.out.join(&s.name);
-    prepare(&dir)?;
+    outputs.prepare(&dir)?;
     let rates = retraction_axis(a, &s)?;
     let mut axes = Axes::new(&grid, &s.body);
     let opts = SweepOptions::new(s.start_apex()).with_policy(s.leg_policy());
@@ -462,7 +269,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     let plots = s.plots && !a.no_plots;
 
     if let Some(shard) = shard {
-        return write_shard(a, &s, &grid, &dynamics, shard, &dir, speeds, plots);
+        return write_shard(outputs, a, &s, &grid, &dynamics, shard, &dir, speeds, plots);
     }
 
     let mut results: Vec<(Dynamics, Swept)> = Vec::new();
@@ -471,20 +278,23 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         let bar = Bar::new(a.report, grid.cells(), d);
         if let Some(r) = &rates {
             // The scenario's stiffness, resolved for this dynamics (symmetric: its own K*).
-            let k = setting::MapSetting::of(&s, d).map_err(CliError::input)?.k;
+            let k = setting::MapSetting::of(&s, d)
+                .map_err(CommandError::input)?
+                .k;
             axes = Axes::new(&grid, &s.body).with_retraction(r.values(), k, &s.body);
         }
         let policies = axes.column_policies(opts.policy, &s.body);
         let model = setting::stance(&s, d);
         let r = apex::sweep_policies(model, &axes.grid(), &policies, &opts, &measure, &bar);
         let t = cells_table(&axes, 0, &r.cells, &measure, &s.body);
-        tables.push((d, csv_table(&t).map_err(CliError::runtime)?));
+        tables.push((d, csv_table(&t).map_err(CommandError::runtime)?));
         results.push((d, r));
     }
     // (With a retraction axis the dynamics differ in their stiffness only, not in the axes
     // the figures draw.)
     let settings = FigureSettings::new(&s, &grid, speeds, rates);
     write_outputs_styled(
+        outputs,
         &dir,
         &settings,
         &axes,
@@ -499,7 +309,7 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
         summary.grid.axes.stiffness = r.to_string();
     }
     if a.json {
-        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&summary).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         println!(
@@ -543,126 +353,11 @@ pub fn execute(a: &StabilityArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The settings a merge of `stability` shards needs to write what an unsharded run writes.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub(crate) struct ShardSettings {
-    /// The scenario (with its `--set` overrides; without its file's path).
-    pub scenario: Scenario,
-    /// The grid.
-    pub grid: StabilityGrid,
-    /// `--speed-range`, m/s.
-    pub speed_range_m_s: (f64, f64),
-    /// Whether plots are written.
-    pub plots: bool,
-}
-
-impl ShardSettings {
-    /// The axes and the measure of the run.
-    pub(crate) fn axes_and_measure(&self) -> (Axes, CriterionMeasure) {
-        let s = &self.scenario;
-        let mut measure = CriterionMeasure::new(self.grid.criterion, self.grid.steps);
-        measure.min_speed = MinSpeedMeasure::new(&s.body, self.speed_range_m_s);
-        (Axes::new(&self.grid, &s.body), measure)
-    }
-}
-
-/// What `hopsim plot stability_D.csv` needs to redraw the stability figures exactly as the
-/// command drew them (the grid, the criterion and its settings, the scenario for the subtitle),
-/// written beside the CSVs as [`FIGURE_SETTINGS`].
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub(crate) struct FigureSettings {
-    /// The scenario (with its `--set` overrides; without its file's path).
-    pub scenario: Scenario,
-    /// The grid.
-    pub grid: StabilityGrid,
-    /// `--speed-range`, m/s.
-    pub speed_range_m_s: (f64, f64),
-    /// `--retraction-deg-s`, the retraction-rate axis in place of the stiffness axis.
-    pub retraction_deg_s: Option<Range>,
-}
-
-/// The file name of the [`FigureSettings`] beside the stability CSVs.
-pub(crate) const FIGURE_SETTINGS: &str = "stability_figure.json";
-
-impl FigureSettings {
-    /// The settings of a run of `scenario` (its source path left out, so that a merge of
-    /// shards writes the same file).
-    pub(crate) fn new(
-        scenario: &Scenario,
-        grid: &StabilityGrid,
-        speed_range_m_s: (f64, f64),
-        retraction_deg_s: Option<Range>,
-    ) -> FigureSettings {
-        let mut scenario = scenario.clone();
-        scenario.source = PathBuf::new();
-        FigureSettings {
-            scenario,
-            grid: *grid,
-            speed_range_m_s,
-            retraction_deg_s,
-        }
-    }
-
-    /// The axes and the measure of the figures of dynamics `d`, as the command builds them.
-    pub(crate) fn axes_and_measure(
-        &self,
-        d: Dynamics,
-    ) -> Result<(Axes, CriterionMeasure), CliError> {
-        let s = &self.scenario;
-        let mut measure = CriterionMeasure::new(self.grid.criterion, self.grid.steps);
-        measure.min_speed = MinSpeedMeasure::new(&s.body, self.speed_range_m_s);
-        let mut axes = Axes::new(&self.grid, &s.body);
-        if let Some(r) = &self.retraction_deg_s {
-            let k = setting::MapSetting::of(s, d).map_err(CliError::input)?.k;
-            axes = axes.with_retraction(r.values(), k, &s.body);
-        }
-        Ok((axes, measure))
-    }
-
-    /// The stability figure of dynamics `d` from its CSV `bytes`, as the command draws it.
-    pub(crate) fn figure(&self, d: Dynamics, bytes: &[u8]) -> anyhow::Result<Heatmaps> {
-        let (axes, measure) = self.axes_and_measure(d).map_err(|e| anyhow!("{e}"))?;
-        let cols = grid_columns(&axes, bytes)?;
-        Ok(heat_maps(&self.scenario, &axes, d, &cols, &measure))
-    }
-
-    /// The comparison of the stable regions of the dynamics of `tables` (each with its CSV's
-    /// bytes, in the command's order), as the command draws it.
-    pub(crate) fn compare_figure(
-        &self,
-        tables: &[(Dynamics, Vec<u8>)],
-    ) -> anyhow::Result<LineChart> {
-        let Some((first, _)) = tables.first() else {
-            return Err(anyhow!("no stability CSV to compare"));
-        };
-        let (axes, _) = self.axes_and_measure(*first).map_err(|e| anyhow!("{e}"))?;
-        let mut columns = Vec::new();
-        for (d, bytes) in tables {
-            let cols = grid_columns(&axes, bytes).map_err(|e| anyhow!("stability_{d}.csv: {e}"))?;
-            columns.push((*d, cols));
-        }
-        Ok(compare(&self.scenario, &axes, &columns))
-    }
-}
-
-/// The columns of a stability CSV's `bytes`, whose rows must fill the grid of `axes`.
-fn grid_columns(axes: &Axes, bytes: &[u8]) -> anyhow::Result<Columns> {
-    let cols = Columns::parse(bytes)?;
-    if cols.rows.len() != axes.k_axis.len() * axes.a_axis.len() {
-        return Err(anyhow!(
-            "{} rows, but the settings in {FIGURE_SETTINGS} give a grid of {} x {} cells",
-            cols.rows.len(),
-            axes.k_axis.len(),
-            axes.a_axis.len()
-        ));
-    }
-    Ok(cols)
-}
-
 /// `--shard I/N`: sweeps the shard's cells and writes its parts and manifest.
 #[allow(clippy::too_many_arguments)]
 fn write_shard(
-    a: &StabilityArgs,
+    outputs: &Outputs,
+    a: &Options,
     s: &Scenario,
     grid: &StabilityGrid,
     dynamics: &[Dynamics],
@@ -670,8 +365,9 @@ fn write_shard(
     dir: &Path,
     speeds: (f64, f64),
     plots: bool,
-) -> Result<(), CliError> {
-    let overlay = Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CliError::input)?;
+) -> Result<(), CommandError> {
+    let overlay =
+        Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CommandError::input)?;
     let mut scenario = s.clone();
     scenario.source = PathBuf::new();
     let settings = ShardSettings {
@@ -683,7 +379,7 @@ fn write_shard(
     let (axes, measure) = settings.axes_and_measure();
     let range = shard.cells(grid.cells());
     let opts = SweepOptions::new(s.start_apex()).with_policy(s.leg_policy());
-    let mut outputs = Vec::new();
+    let mut files = Vec::new();
     for &d in dynamics {
         let bar = Bar::new(a.report, range.len(), d);
         let cells = apex::sweep::sweep_range(
@@ -695,9 +391,9 @@ fn write_shard(
             &bar,
         );
         let t = cells_table(&axes, range.start, &cells, &measure, &s.body);
-        outputs.push((
+        files.push((
             format!("stability_{d}.csv"),
-            csv_table(&t).map_err(CliError::runtime)?,
+            csv_table(&t).map_err(CommandError::runtime)?,
         ));
     }
     let (k_key, a_key) = axis_keys(&grid.stiffness, &grid.angle);
@@ -714,11 +410,11 @@ fn write_shard(
         }),
         cells: grid.cells(),
         output_format: "csv",
-        settings: serde_json::to_value(&settings).map_err(CliError::runtime)?,
+        settings: serde_json::to_value(&settings).map_err(CommandError::runtime)?,
     };
-    let manifest = merge::write_part(dir, "stability", &run, shard, &outputs)?;
+    let manifest = write_part(outputs, dir, "stability", &run, shard, &files)?;
     if a.json {
-        let bytes = json_bytes(&manifest).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&manifest).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         println!(
@@ -736,7 +432,7 @@ fn write_shard(
 /// The table of the cells `first..` of a stability grid: `k_kn_per_m`, `K`, `alpha0_deg`,
 /// `alpha_rad`, the measure's columns and `in_stable_region` (the measure's rule); with a
 /// retraction axis also `retraction_deg_s`, last.
-pub(crate) fn cells_table(
+fn cells_table(
     axes: &Axes,
     first: usize,
     cells: &[apex::sweep::Cell<<CriterionMeasure as Measure>::Output>],
@@ -768,111 +464,6 @@ pub(crate) fn cells_table(
         t.rows.push(row);
     }
     t
-}
-
-/// Writes the CSV of each dynamics and, with `plots`, the figures drawn from those CSVs (so
-/// that a merge of shards, which has only the tables, draws the same figures).
-/// The [`FigureSettings`] are written beside them, for `hopsim plot`.
-pub(crate) fn write_outputs(
-    dir: &Path,
-    settings: &FigureSettings,
-    axes: &Axes,
-    measure: &CriterionMeasure,
-    tables: &[(Dynamics, Vec<u8>)],
-    plots: bool,
-) -> Result<(), CliError> {
-    let style = hopsim::plot::Style::default();
-    write_outputs_styled(
-        dir,
-        settings,
-        axes,
-        measure,
-        tables,
-        plots.then_some(&style),
-    )
-}
-
-/// [`write_outputs`] with the figures in `style` (none for `None`).
-pub(crate) fn write_outputs_styled(
-    dir: &Path,
-    settings: &FigureSettings,
-    axes: &Axes,
-    measure: &CriterionMeasure,
-    tables: &[(Dynamics, Vec<u8>)],
-    style: Option<&hopsim::plot::Style>,
-) -> Result<(), CliError> {
-    let s = &settings.scenario;
-    write(
-        dir,
-        FIGURE_SETTINGS,
-        &json_bytes(settings).map_err(CliError::runtime)?,
-    )?;
-    let mut columns = Vec::new();
-    for (d, bytes) in tables {
-        write(dir, &format!("stability_{d}.csv"), bytes)?;
-        if let Some(style) = style {
-            let cols = Columns::parse(bytes).map_err(CliError::runtime)?;
-            let fig = heat_maps(s, axes, *d, &cols, measure);
-            plot::save_styled(
-                &Figure::Heats(fig),
-                &crate::commands::staged(dir).join(format!("stability_{d}")),
-                style,
-            )
-            .map_err(CliError::runtime)?;
-            columns.push((*d, cols));
-        }
-    }
-    if let (Some(style), true) = (style, columns.len() > 1) {
-        let fig = compare(s, axes, &columns);
-        plot::save_styled(
-            &Figure::Lines(fig),
-            &crate::commands::staged(dir).join("stability_compare"),
-            style,
-        )
-        .map_err(CliError::runtime)?;
-    }
-    Ok(())
-}
-
-/// A stability CSV read back: its header and its fields, for the figures.
-pub(crate) struct Columns {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Columns {
-    pub(crate) fn parse(bytes: &[u8]) -> anyhow::Result<Columns> {
-        let mut r = csv::ReaderBuilder::new().from_reader(bytes);
-        let header = r.headers()?.iter().map(str::to_string).collect();
-        let mut rows = Vec::new();
-        for rec in r.records() {
-            rows.push(rec?.iter().map(str::to_string).collect());
-        }
-        Ok(Columns { header, rows })
-    }
-
-    fn field(&self, name: &str) -> Vec<&str> {
-        match self.header.iter().position(|h| h == name) {
-            Some(i) => self.rows.iter().map(|r| r[i].as_str()).collect(),
-            None => vec![""; self.rows.len()],
-        }
-    }
-
-    /// The numbers of a column (`None` for an empty field).
-    fn numbers(&self, name: &str) -> Vec<Option<f64>> {
-        self.field(name)
-            .into_iter()
-            .map(|f| f.parse::<f64>().ok())
-            .collect()
-    }
-
-    /// The stable region (`in_stable_region`).
-    fn mask(&self) -> Vec<bool> {
-        self.field("in_stable_region")
-            .into_iter()
-            .map(|f| f == "true")
-            .collect()
-    }
 }
 
 fn summarize(
@@ -945,209 +536,5 @@ fn summarize(
                 (d.name(), x)
             })
             .collect(),
-    }
-}
-
-/// The setting of the stability figures, for their subtitle.
-pub(crate) fn setting(s: &Scenario) -> String {
-    format!(
-        "{}, start apex {:.2} m at {:.2} m/s",
-        s.name,
-        s.start_apex().height * s.body.leg_length_m,
-        s.start_apex().speed * s.body.speed_scale()
-    )
-}
-
-/// What a grey cell of the steps map means: no run could be made there.
-pub(crate) const MISSING_RUN: &str = "no run (setting not computable)";
-/// What a grey cell of the fixed-point and basin maps means.
-pub(crate) const MISSING_FIXED_POINT: &str = "no stable fixed point";
-/// What a grey cell of the speed maps means.
-pub(crate) const MISSING_SPEED: &str = "no stable speed in the range";
-/// What a grey cell of the full-state map means.
-pub(crate) const MISSING_FULL_STATE: &str = "no stable full-state fixed point";
-
-/// Steps survived and |slope| of the stable fixed point (the maps that were computed), with
-/// the stable region's outline on each.
-fn heat_maps(
-    s: &Scenario,
-    axes: &Axes,
-    d: Dynamics,
-    r: &Columns,
-    measure: &CriterionMeasure,
-) -> Heatmaps {
-    let mask = r.mask();
-    let max_steps = measure.steps.max_steps;
-    let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
-    let region = match measure.criterion {
-        Criterion::Steps => format!("stable: survived {max_steps} steps"),
-        Criterion::Basin => "stable: start apex in the basin".to_string(),
-        Criterion::MinSpeed => "stable: a stable speed in range".to_string(),
-        Criterion::FullState => "stable: full-state fixed point".to_string(),
-        _ => "stable: a stable fixed point".to_string(),
-    };
-    let overlay = Series::outline_with_halo(region, &outline).to_vec();
-    let base = HeatMap {
-        x_label: axes.x_label().into(),
-        y_label: axes.y_label().into(),
-        x_values: axes.k_axis.clone(),
-        y_values: axes.a_axis.clone(),
-        overlay,
-        ..Default::default()
-    };
-    let mut maps = Vec::new();
-    if measure.criterion.compute_steps() {
-        maps.push(HeatMap {
-            title: format!("steps survived from the start apex (of {max_steps})"),
-            values: r.numbers("steps"),
-            colorbar_label: "steps survived".into(),
-            value_range: Some((0.0, max_steps as f64)),
-            missing_label: MISSING_RUN.into(),
-            ..base.clone()
-        });
-    }
-    if measure.criterion.compute_fixed_points() {
-        maps.push(HeatMap {
-            title: "stable fixed point of the apex map".into(),
-            values: r
-                .numbers("slope")
-                .into_iter()
-                .map(|v| v.map(f64::abs))
-                .collect(),
-            colorbar_label: "|slope| of P_e at the stable fixed point".into(),
-            value_range: Some((0.0, 1.0)),
-            missing_label: MISSING_FIXED_POINT.into(),
-            ..base.clone()
-        });
-    }
-    if measure.criterion == Criterion::Basin {
-        maps.push(HeatMap {
-            title: "basin of attraction of the stable fixed point".into(),
-            // The basin's ends are there exactly when it has a fixed point.
-            values: r
-                .numbers("basin_low_m")
-                .into_iter()
-                .zip(r.numbers("basin_fraction"))
-                .map(|(low, fraction)| low.and(fraction))
-                .collect(),
-            colorbar_label: "basin width / admissible range of apex heights".into(),
-            value_range: Some((0.0, 1.0)),
-            missing_label: MISSING_FIXED_POINT.into(),
-            ..base.clone()
-        });
-    }
-    if measure.criterion == Criterion::MinSpeed {
-        let (lo, hi) = measure.min_speed.speed_range_m_s;
-        for (title, values, label) in [
-            (
-                "lowest self-stable start apex speed",
-                r.numbers("min_stable_speed_m_s"),
-                "lowest stable speed (m/s)",
-            ),
-            (
-                "highest self-stable start apex speed",
-                r.numbers("max_stable_speed_m_s"),
-                "highest stable speed (m/s)",
-            ),
-        ] {
-            maps.push(HeatMap {
-                title: title.into(),
-                values,
-                colorbar_label: label.into(),
-                value_range: Some((lo, hi)),
-                missing_label: MISSING_SPEED.into(),
-                ..base.clone()
-            });
-        }
-    }
-    if measure.criterion == Criterion::StepDown {
-        for (title, column, label) in [
-            (
-                "largest step down survived at the fixed point",
-                "max_step_down_m",
-                "max step down (m)",
-            ),
-            (
-                "largest step up survived at the fixed point",
-                "max_step_up_m",
-                "max step up (m)",
-            ),
-        ] {
-            maps.push(HeatMap {
-                title: title.into(),
-                values: r.numbers(column),
-                colorbar_label: label.into(),
-                ..base.clone()
-            });
-        }
-    }
-    if measure.criterion == Criterion::FullState {
-        maps.push(HeatMap {
-            title: "stable fixed point of the full-state map".into(),
-            values: r.numbers("full_state_spectral_radius"),
-            colorbar_label: "largest |eigenvalue| (the neutral one aside)".into(),
-            value_range: Some((0.0, 1.0)),
-            missing_label: MISSING_FULL_STATE.into(),
-            ..base.clone()
-        });
-    }
-    let subtitle = if d == Dynamics::Approximate {
-        format!(
-            "{}; {}",
-            setting(s),
-            hopsim::report::APPROXIMATE_STABILITY_NOTE_SHORT
-        )
-    } else {
-        setting(s)
-    };
-    Heatmaps {
-        title: format!("Stability, {d} dynamics"),
-        subtitle,
-        maps,
-    }
-}
-
-/// The stable regions' outlines of every dynamics on one chart.
-fn compare(s: &Scenario, axes: &Axes, results: &[(Dynamics, Columns)]) -> LineChart {
-    let edges = |v: &[f64]| -> (f64, f64) {
-        let (a, b) = (v[0], v[v.len() - 1]);
-        if v.len() > 1 {
-            (
-                a - 0.5 * (v[1] - v[0]),
-                b + 0.5 * (v[v.len() - 1] - v[v.len() - 2]),
-            )
-        } else {
-            let w = if a != 0.0 { 0.1 * a.abs() } else { 0.5 };
-            (a - w, a + w)
-        }
-    };
-    let series = results
-        .iter()
-        .enumerate()
-        .map(|(i, (d, r))| {
-            let mask = r.mask();
-            let outline = mask_outline(&axes.k_axis, &axes.a_axis, &mask);
-            let n = mask.iter().filter(|&&x| x).count();
-            let mut line = Series::segments(format!("{d} ({n} stable cells)"), &outline)
-                .with_color(dynamics_color(*d));
-            // Later outlines thinner, so that coinciding edges show every colour.
-            line.width = (6 - 2 * i as u32).max(2);
-            line
-        })
-        .collect();
-    LineChart {
-        square: false,
-        min_y_half_span: None,
-        title: "Stable regions by dynamics".into(),
-        subtitle: setting(s),
-        x_label: axes.x_label().into(),
-        y_label: axes.y_label().into(),
-        x_scale: Scale::Linear,
-        y_scale: Scale::Linear,
-        series,
-        vlines: Vec::new(),
-        x_range: Some(edges(&axes.k_axis)),
-        y_range: Some(edges(&axes.a_axis)),
-        equal_aspect: false,
     }
 }

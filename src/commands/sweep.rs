@@ -3,12 +3,14 @@
 //! per axis, the criterion's columns, `in_stable_region` and `reason` (why a cell is not a
 //! valid scenario), or with `--shard` one part of it and a manifest for `hopsim merge`.
 
-use crate::cli::{ChoiceParser, CliError, DynamicsChoice};
-use crate::commands::merge::{self, RunInfo};
-use crate::commands::stability::Bar;
-use crate::commands::{overrides, prepare, write};
+use super::common::dynamics::DynamicsChoice;
+use super::common::error::CommandError;
+use super::common::output::Outputs;
+use super::common::progress::{Bar, ProgressOptions};
+use super::common::scenario::{overrides, shard_arg};
+use super::common::shards::{write_part, RunInfo};
+use super::common::work::{cell_work, check_work};
 use anyhow::anyhow;
-use clap::Args;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::apex::Progress;
 use hopsim::choice::Choice;
@@ -34,48 +36,38 @@ hopsim::choice! {
     }
 }
 
-#[derive(Debug, Args)]
-pub struct SweepArgs {
+/// The options of `hopsim sweep`.
+#[derive(Debug, Clone)]
+pub struct Options {
     /// Scenario file (TOML).
     pub scenario: PathBuf,
     /// An axis KEY=A:B:N: a dotted numeric scenario key (leg.k_kn_per_m, leg.K,
     /// leg.alpha0_deg, start.apex_speed_m_s, body.mass_kg, ...) and N values from A to B;
     /// one to four, the first varying slowest.
-    #[arg(long = "axis", value_name = "KEY=A:B:N", required = true)]
     pub axis: Vec<String>,
     /// What each cell computes.
-    #[arg(long, value_name = "C", value_parser = ChoiceParser::<Criterion>::new())]
     pub criterion: Criterion,
     /// Stance dynamics or `all`; default: the scenario's `simulation.dynamics`.
-    #[arg(long, value_name = "D|all", value_parser = crate::cli::dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
-    #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
     /// Start apex speeds A:B in m/s of `--criterion min-speed` (default 1:15).
-    #[arg(long, value_name = "A:B")]
     pub speed_range: Option<String>,
     /// Override a scenario key: KEY=VALUE (repeatable), applied before the axes.
-    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
     /// Table format.
-    #[arg(long, value_name = "F", default_value = "csv", value_parser = ChoiceParser::<Format>::new())]
     pub format: Format,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
-    #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// Compute only shard I of N (1-based) of the cells, or `slurm` for the shard of this
     /// Slurm array task; writes part files and a manifest for `hopsim merge`.
-    #[arg(long, value_name = "I/N|slurm")]
     pub shard: Option<String>,
-    #[command(flatten)]
-    pub report: crate::cli::ProgressArgs,
+    /// How the sweep reports its progress.
+    pub report: ProgressOptions,
     /// Largest number of evaluations of the apex map the sweep may take (estimated: cells x
     /// dynamics x steps, plus about 100 per cell for fixed points, 1000 for min-speed).
-    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
     pub max_work: f64,
     /// Print the summary as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
 }
 
@@ -109,19 +101,19 @@ struct ShardSummary {
 }
 
 /// `--speed-range A:B` (m/s, `0 < A < B`).
-fn speed_range(text: Option<&str>, criterion: Criterion) -> Result<(f64, f64), CliError> {
+fn speed_range(text: Option<&str>, criterion: Criterion) -> Result<(f64, f64), CommandError> {
     let Some(text) = text else {
         return Ok(MinSpeedMeasure::DEFAULT_SPEED_RANGE_M_S);
     };
     if criterion != Criterion::MinSpeed {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--speed-range: applies only to --criterion min-speed (the criterion is {criterion})"
         )));
     }
     let nums: Option<Vec<f64>> = text.split(':').map(|p| p.trim().parse().ok()).collect();
     match nums.as_deref() {
         Some(&[lo, hi]) if lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < hi => Ok((lo, hi)),
-        _ => Err(CliError::input(anyhow!(
+        _ => Err(CommandError::input(anyhow!(
             "--speed-range: expected A:B, start apex speeds in m/s with 0 < A < B, got {:?}",
             hopsim::export::cut_text(text)
         ))),
@@ -150,15 +142,24 @@ enum Builder {
     Parquet(ColumnStore),
 }
 
-pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
-    let overlay = Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CliError::input)?;
+/// Sweeps the grid of the axes for each dynamics (or one shard of its cells), writes the
+/// tables (or the shard's parts and manifest) and prints the summary.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
+    let overlay =
+        Overlay::from_file(&a.scenario, &overrides(&a.set)?).map_err(CommandError::input)?;
     let axes: Vec<ParamAxis> = a
         .axis
         .iter()
-        .map(|t| t.parse().map_err(CliError::input))
+        .map(|t| t.parse().map_err(CommandError::input))
         .collect::<Result<_, _>>()?;
-    let grid = ParamGrid::new(axes).map_err(CliError::input)?;
-    let shard = super::shard_arg(a.shard.as_deref())?;
+    let grid = ParamGrid::new(axes).map_err(CommandError::input)?;
+    let shard = shard_arg(a.shard.as_deref())?;
     // The scenario without the axes, where it is valid on its own, gives the defaults.
     let base = overlay.scenario().ok();
     let name = base
@@ -166,14 +167,14 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         .map_or_else(|| scenario_name(&overlay), |s| s.name.clone());
     if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
         // A bad name is reported by the scenario's own check.
-        overlay.scenario().map_err(CliError::input)?;
+        overlay.scenario().map_err(CommandError::input)?;
     }
     let steps = a
         .steps
         .or(base.as_ref().and_then(|s| s.stability.map(|g| g.steps)))
         .unwrap_or(DEFAULT_STABILITY_STEPS);
     if !(1..=MAX_STABILITY_STEPS).contains(&steps) {
-        return Err(CliError::input(anyhow!(
+        return Err(CommandError::input(anyhow!(
             "--steps: expected an integer number of steps in 1..={MAX_STABILITY_STEPS}, got {steps}"
         )));
     }
@@ -183,13 +184,13 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
     let dir = a.out.join(&name);
     let cells = grid.cells();
     let range = shard.map_or(0..cells, |s| s.cells(cells));
-    let (per_cell, parts) = crate::commands::stability::cell_work(a.criterion, steps);
+    let (per_cell, parts) = cell_work(a.criterion, steps);
     let of = if shard.is_some() {
         " of this shard"
     } else {
         ""
     };
-    crate::commands::check_work(
+    check_work(
         "this sweep",
         &format!(
             "{} cells{of} x {} dynamics x ({parts})",
@@ -199,11 +200,11 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         range.len() as f64 * dynamics.len() as f64 * per_cell,
         a.max_work,
     )?;
-    prepare(&dir)?;
+    outputs.prepare(&dir)?;
     let ext = a.format.name();
 
     let checks = AxisChecks::of(&overlay, &grid);
-    let mut outputs = Vec::new();
+    let mut files = Vec::new();
     let mut per_dynamics = BTreeMap::new();
     for &d in &dynamics {
         let spec = SweepSpec {
@@ -218,7 +219,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         // the cells' outcomes.
         let mut out = match a.format {
             Format::Csv => Builder::Csv(Box::new(
-                CsvBuilder::new(&columns).map_err(CliError::runtime)?,
+                CsvBuilder::new(&columns).map_err(CommandError::runtime)?,
             )),
             Format::Parquet => Builder::Parquet(ColumnStore::new(&columns)),
         };
@@ -240,7 +241,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
                 Builder::Csv(b) => b.push(&table),
                 Builder::Parquet(b) => b.push(&table),
             }
-            .map_err(CliError::runtime)?;
+            .map_err(CommandError::runtime)?;
             start = end;
         }
         bar.finish();
@@ -248,7 +249,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
             Builder::Csv(b) => b.finish(),
             Builder::Parquet(b) => b.bytes(),
         }
-        .map_err(CliError::runtime)?;
+        .map_err(CommandError::runtime)?;
         let file = format!("sweep_{d}.{ext}");
         per_dynamics.insert(
             d.name(),
@@ -262,13 +263,13 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
                 }),
             },
         );
-        outputs.push((file, bytes));
+        files.push((file, bytes));
     }
 
     let shard_summary = match shard {
         None => {
-            for (file, bytes) in &outputs {
-                write(&dir, file, bytes)?;
+            for (file, bytes) in &files {
+                outputs.write(&dir, file, bytes)?;
             }
             None
         }
@@ -284,7 +285,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
                 output_format: ext,
                 settings: serde_json::json!({ "speed_range_m_s": speeds }),
             };
-            merge::write_part(&dir, "sweep", &run, shard, &outputs)?;
+            write_part(outputs, &dir, "sweep", &run, shard, &files)?;
             Some(ShardSummary {
                 shard: shard.to_string(),
                 cell_range: [range.start, range.end],
@@ -304,7 +305,7 @@ pub fn execute(a: &SweepArgs) -> Result<(), CliError> {
         dynamics: per_dynamics,
     };
     if a.json {
-        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&summary).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         let what = match &summary.shard {

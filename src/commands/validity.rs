@@ -3,25 +3,47 @@
 //! [`hopsim::apex::validity::ValidityMeasure`] (each approximate model against the numerical
 //! map); writes one CSV and one figure of heat maps per model, and prints a summary.
 
-use super::return_map::dynamics_color;
-use super::stability::{bad, resolve_axes, AxisFlags, Bar, GridAxesSummary, ResolvedAxes};
-use crate::cli::{CliError, DynamicsChoice, ValidityArgs};
-use crate::commands::{prepare, write};
+use super::common::axes::{resolve_axes, GridAxes, GridAxesSummary, ResolvedAxes};
+use super::common::dynamics::DynamicsChoice;
+use super::common::error::{bad, CommandError};
+use super::common::figures::validity::{heat_maps, Cells, FigureSettings, FIGURE_SETTINGS};
+use super::common::output::Outputs;
+use super::common::progress::{Bar, ProgressOptions};
+use super::common::style::FigureOptions;
 use hopsim::apex::validity::{
-    paper_33_boundary, paper_34_crossings, ValidityMeasure, ValidityOutput, ValiditySummary,
-    DEFAULT_MAP_POINTS,
+    ValidityMeasure, ValidityOutput, ValiditySummary, DEFAULT_MAP_POINTS,
 };
 use hopsim::apex::{self, SweepOptions, SweepResult};
 use hopsim::choice::list_or;
 use hopsim::export::{csv_table, json_bytes};
-use hopsim::model::{alpha_from_horizontal_deg, Apex};
-use hopsim::plot::{self, mask_outline, Figure, HeatMap, Heatmaps, Series};
+use hopsim::plot::{self, Figure};
 use hopsim::scenario::{Criterion, Scenario, StabilityGrid, DEFAULT_STABILITY_STEPS};
 use hopsim::setting::{self, Axes};
 use hopsim::stance::{Dynamics, Stance};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// The options of `hopsim validity`.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Scenario file (TOML); its `[stability]` table gives the default grid.
+    pub scenario: PathBuf,
+    /// Approximate stance dynamics or `all` (every one but numerical, the reference); default: all.
+    pub dynamics: Option<DynamicsChoice>,
+    /// The grid's axes.
+    pub axes: GridAxes,
+    /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
+    pub out: PathBuf,
+    /// Print the summary as JSON on stdout.
+    pub json: bool,
+    /// Write no plots (CSV only).
+    pub no_plots: bool,
+    /// How the sweep reports its progress.
+    pub report: ProgressOptions,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
+}
 
 /// The approximate dynamics: every one but the numerical reference.
 fn approximate_dynamics() -> Vec<Dynamics> {
@@ -33,7 +55,7 @@ fn approximate_dynamics() -> Vec<Dynamics> {
 }
 
 /// The dynamics asked for (default: all approximate ones); the numerical one is the reference.
-fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, CliError> {
+fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, CommandError> {
     match choice {
         None | Some(DynamicsChoice::All) => Ok(approximate_dynamics()),
         Some(DynamicsChoice::One(Dynamics::Numerical)) => {
@@ -52,13 +74,8 @@ fn resolve_dynamics(choice: Option<DynamicsChoice>) -> Result<Vec<Dynamics>, Cli
 }
 
 /// The grid from the command line and the scenario's `[stability]` table.
-fn resolve_grid(a: &ValidityArgs, s: &Scenario) -> Result<StabilityGrid, CliError> {
-    let flags = AxisFlags {
-        k_kn: a.axes.k_kn.as_deref(),
-        big_k: a.axes.big_k.as_deref(),
-        alpha0_deg: a.axes.alpha0_deg.as_deref(),
-        alpha: a.axes.alpha.as_deref(),
-    };
+fn resolve_grid(a: &Options, s: &Scenario) -> Result<StabilityGrid, CommandError> {
+    let flags = a.axes.flags();
     let ResolvedAxes {
         stiffness,
         k_name,
@@ -109,13 +126,21 @@ struct Summary {
 /// What one dynamics' sweep gave.
 type Swept = SweepResult<ValidityOutput>;
 
-pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
+/// Sweeps the grid for each approximate dynamics against the numerical one, writes the files
+/// and prints the summary.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let dynamics = resolve_dynamics(a.dynamics)?;
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
     let grid = resolve_grid(a, &s)?;
     let dir = a.out.join(&s.name);
-    prepare(&dir)?;
+    outputs.prepare(&dir)?;
     let axes = Axes::new(&grid, &s.body);
     let opts = SweepOptions::new(s.start_apex());
     let reference = setting::numerical_stance(&s);
@@ -135,17 +160,17 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
         },
         grid,
     };
-    write(
+    outputs.write(
         &dir,
         FIGURE_SETTINGS,
-        &json_bytes(&settings).map_err(CliError::runtime)?,
+        &json_bytes(&settings).map_err(CommandError::runtime)?,
     )?;
     let plots = s.plots && !a.no_plots;
     for (d, measure, r) in &results {
-        write(
+        outputs.write(
             &dir,
             &format!("validity_{d}.csv"),
-            &csv_table(&axes.sweep_table(r, measure, &s.body)).map_err(CliError::runtime)?,
+            &csv_table(&axes.sweep_table(r, measure, &s.body)).map_err(CommandError::runtime)?,
         )?;
         if plots {
             let l0 = s.body.leg_length_m;
@@ -167,16 +192,16 @@ pub fn execute(a: &ValidityArgs) -> Result<(), CliError> {
             let fig = heat_maps(&s, &axes, *d, &cells);
             plot::save_styled(
                 &Figure::Heats(fig),
-                &crate::commands::staged(&dir).join(format!("validity_{d}")),
+                &outputs.staged(&dir).join(format!("validity_{d}")),
                 &style,
             )
-            .map_err(CliError::runtime)?;
+            .map_err(CommandError::runtime)?;
         }
     }
 
     let summary = summarize(&s, &grid, &dir, &results);
     if a.json {
-        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&summary).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         print_summary(&s, &summary);
@@ -276,166 +301,5 @@ fn summarize(
                 (d.name(), x)
             })
             .collect(),
-    }
-}
-
-/// The setting of the figures, for their subtitle.
-fn setting_line(s: &Scenario) -> String {
-    format!(
-        "{}; against the numerical stance",
-        super::stability::setting(s)
-    )
-}
-
-/// Colour of the paper's validity lines.
-const PAPER_LINE: (u8, u8, u8) = (255, 0, 255);
-
-/// Angle-axis values (in the axis's unit) to angles from the vertical, rad.
-fn alpha_of(axes: &Axes, a: f64) -> f64 {
-    if axes.physical.1 {
-        alpha_from_horizontal_deg(a)
-    } else {
-        a
-    }
-}
-
-/// The paper's conditions as lines on the map: (33)'s boundary stiffness along the angle
-/// axis, and (34)'s boundaries (horizontal lines) where they cross the angle range.
-fn paper_lines(s: &Scenario, axes: &Axes, start: Apex) -> Vec<Series> {
-    let (a_lo, a_hi) = (axes.a_axis[0], axes.a_axis[axes.a_axis.len() - 1]);
-    let n = 400;
-    let a_values: Vec<f64> = (0..n)
-        .map(|i| a_lo + (a_hi - a_lo) * i as f64 / (n - 1) as f64)
-        .collect();
-    let alphas: Vec<f64> = a_values.iter().map(|&a| alpha_of(axes, a)).collect();
-    let to_x = |k: f64| {
-        if axes.physical.0 {
-            s.body.physical_stiffness(k) / 1000.0
-        } else {
-            k
-        }
-    };
-    let points = paper_33_boundary(start, &alphas)
-        .into_iter()
-        .zip(&a_values)
-        .map(|(k, &a)| k.map_or((f64::NAN, f64::NAN), |k| (to_x(k), a)))
-        .collect();
-    let mut lines = vec![Series::dashed(
-        "paper (33): V_Y = V_X^2 / sqrt(K) (holds to the right)",
-        points,
-    )
-    .with_color(PAPER_LINE)];
-    let (al0, al1) = (alphas[0].min(alphas[n - 1]), alphas[0].max(alphas[n - 1]));
-    let (x0, x1) = (axes.k_axis[0], axes.k_axis[axes.k_axis.len() - 1]);
-    let mut crossing = Vec::new();
-    for alpha in paper_34_crossings(start, (al0, al1), 400) {
-        let a = if axes.physical.1 {
-            hopsim::model::alpha0_deg_from_vertical(alpha)
-        } else {
-            alpha
-        };
-        if !crossing.is_empty() {
-            crossing.push((f64::NAN, f64::NAN));
-        }
-        crossing.extend([(2.0 * x0 - x1, a), (2.0 * x1 - x0, a)]);
-    }
-    if !crossing.is_empty() {
-        lines.push(Series::dashed("paper (34) boundary", crossing).with_color((255, 255, 0)));
-    }
-    lines
-}
-
-/// What the figures need besides the CSVs, written beside them as [`FIGURE_SETTINGS`] so that
-/// `hopsim plot validity_D.csv` redraws them.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub(crate) struct FigureSettings {
-    /// The scenario (with its `--set` overrides; without its file's path).
-    pub scenario: Scenario,
-    /// The grid.
-    pub grid: StabilityGrid,
-}
-
-/// The file name of the [`FigureSettings`] beside the validity CSVs.
-pub(crate) const FIGURE_SETTINGS: &str = "validity_figure.json";
-
-/// What the figures of one dynamics draw, per cell in the order of the CSV's rows.
-pub(crate) struct Cells {
-    /// The numerical map has a stable fixed point.
-    pub numerical: Vec<bool>,
-    /// The model's map has one.
-    pub model: Vec<bool>,
-    /// `max_rel_err_map`.
-    pub max_rel_err_map: Vec<Option<f64>>,
-    /// `fixed_point_err_m`.
-    pub fixed_point_err_m: Vec<Option<f64>>,
-    /// `slope_err`.
-    pub slope_err: Vec<Option<f64>>,
-}
-
-/// The errors of one dynamics' map as heat maps (log10), with the numerical and the model's
-/// stable regions outlined and the paper's conditions drawn.
-pub(crate) fn heat_maps(s: &Scenario, axes: &Axes, d: Dynamics, r: &Cells) -> Heatmaps {
-    let (numerical, model) = (&r.numerical, &r.model);
-    let mut overlay = Series::outline_with_halo(
-        "numerical stable region",
-        &mask_outline(&axes.k_axis, &axes.a_axis, numerical),
-    )
-    .to_vec();
-    overlay.extend([{
-        let mut o = Series::segments(
-            format!("{d} stable region"),
-            &mask_outline(&axes.k_axis, &axes.a_axis, model),
-        )
-        .with_color(dynamics_color(d));
-        o.width = 2;
-        o
-    }]);
-    overlay.extend(paper_lines(s, axes, s.start_apex()));
-    let base = HeatMap {
-        x_label: axes.x_label().into(),
-        y_label: axes.y_label().into(),
-        x_values: axes.k_axis.clone(),
-        y_values: axes.a_axis.clone(),
-        overlay,
-        ..Default::default()
-    };
-    let log = |v: &[Option<f64>]| -> Vec<Option<f64>> {
-        v.iter().map(|v| v.map(|v| v.abs().log10())).collect()
-    };
-    let both = r.fixed_point_err_m.iter().any(|e| e.is_some());
-    let fp_title = |what: &str| {
-        if both {
-            format!("stable fixed point: {what} error")
-        } else {
-            format!("stable fixed point: {what} error (no cell where both have one)")
-        }
-    };
-    let maps = vec![
-        HeatMap {
-            title: "largest relative error of P_e over the admissible range".into(),
-            values: log(&r.max_rel_err_map),
-            colorbar_label: "log10 max |P~(y) - P(y)| / P(y)".into(),
-            missing_label: "P_e not comparable (undefined for one)".into(),
-            ..base.clone()
-        },
-        HeatMap {
-            title: fp_title("height"),
-            values: log(&r.fixed_point_err_m),
-            colorbar_label: "log10 |y~* - y*| (m)".into(),
-            missing_label: "no stable fixed point for one or both".into(),
-            ..base.clone()
-        },
-        HeatMap {
-            title: fp_title("slope"),
-            values: log(&r.slope_err),
-            colorbar_label: "log10 |P~'(y~*) - P'(y*)|".into(),
-            missing_label: "no stable fixed point for one or both".into(),
-            ..base
-        },
-    ];
-    Heatmaps {
-        title: format!("Validity of the {d} stance's apex map"),
-        subtitle: setting_line(s),
-        maps,
     }
 }

@@ -2,56 +2,50 @@
 //! of normalised apex heights and angles of attack (chosen anew at each apex), with hopsim's or
 //! vibly's failure set; CSV, a figure of the state-action space and a summary.
 
-use crate::cli::{ChoiceParser, CliError};
-use crate::commands::stability::Bar;
-use crate::commands::{prepare, write};
+use super::common::error::CommandError;
+use super::common::figures::viability::{figure, FigureSettings, FIGURE_SETTINGS};
+use super::common::output::Outputs;
+use super::common::progress::{Bar, ProgressOptions};
+use super::common::style::FigureOptions;
+use super::common::work::check_work;
 use anyhow::anyhow;
-use clap::Args;
 use hopsim::apex::viability::{viability, FailureSet, Viability, ViabilityGrid};
 use hopsim::apex::ApexMap;
 use hopsim::export::{csv_table, json_bytes};
-use hopsim::plot::{self, heat_color, Figure, HeatMap, Marker, Series};
+use hopsim::plot::{self, Figure};
 use hopsim::scenario::{parse_range, Range, Scenario, ViabilitySpec};
 use hopsim::setting::{self, MapSetting};
-use hopsim::stance::Dynamics;
 use hopsim::table::Table;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// Arguments of `hopsim viability`.
-#[derive(Debug, Args)]
-pub struct ViabilityArgs {
+/// The options of `hopsim viability`.
+#[derive(Debug, Clone)]
+pub struct Options {
     /// Scenario file (TOML): body, leg stiffness, dynamics and the start apex, whose energy the
     /// grid is at; its `[viability]` table gives the default grid.
     pub scenario: PathBuf,
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
-    #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub states: Option<String>,
     /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
     /// (negative: the foot lands behind the hip).
-    #[arg(long = "alpha-deg", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha_deg: Option<String>,
     /// The failure rules (default: `viability.failure_set`, or hopsim).
-    #[arg(long = "failure-set", value_name = "SET", value_parser = ChoiceParser::<FailureSet>::new())]
     pub failure_set: Option<FailureSet>,
     /// Largest number of evaluations of the apex map the kernel may take (estimated: states x
     /// angles, one step of each pair, plus the start state's row).
-    #[arg(long, value_name = "N", default_value_t = crate::commands::DEFAULT_MAX_WORK)]
     pub max_work: f64,
-    #[command(flatten)]
-    pub report: crate::cli::ProgressArgs,
+    /// How the kernel's computation reports its progress.
+    pub report: ProgressOptions,
     /// Print the summary as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
     /// Output folder; results go to DIR/NAME/, NAME being the scenario's name.
-    #[arg(long, value_name = "DIR", default_value = "output")]
     pub out: PathBuf,
     /// Write no plots (CSV only).
-    #[arg(long)]
     pub no_plots: bool,
-    #[command(flatten)]
-    pub figure: crate::cli::FigureArgs,
+    /// How the figures are sized and written.
+    pub figure: FigureOptions,
 }
 
 #[derive(Serialize)]
@@ -82,15 +76,15 @@ struct Summary {
 }
 
 /// The grid from the flags and the scenario's `[viability]` table; errors name the flag or key.
-fn resolve(a: &ViabilityArgs, s: &Scenario) -> Result<ViabilitySpec, CliError> {
+fn resolve(a: &Options, s: &Scenario) -> Result<ViabilitySpec, CommandError> {
     let file = s.source.display();
     let table = s.viability.as_ref();
     let range = |flag: &str, text: &Option<String>, from_table: Option<Range>, key: &str| match (
         text, from_table,
     ) {
-        (Some(t), _) => parse_range(flag, t).map_err(|e| CliError::input(anyhow!("{e}"))),
+        (Some(t), _) => parse_range(flag, t).map_err(|e| CommandError::input(anyhow!("{e}"))),
         (None, Some(r)) => Ok(r),
-        (None, None) => Err(CliError::input(anyhow!(
+        (None, None) => Err(CommandError::input(anyhow!(
             "no {key} axis: give {flag} A:B:N, or set viability.{key} in {file}"
         ))),
     };
@@ -118,25 +112,33 @@ fn resolve(a: &ViabilityArgs, s: &Scenario) -> Result<ViabilitySpec, CliError> {
             }
             _ => "--states x --alpha-deg".to_string(),
         };
-        CliError::input(anyhow!("{what}: {e}"))
+        CommandError::input(anyhow!("{what}: {e}"))
     })
 }
 
-pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
+/// Computes the kernel on the grid and the start state's row, writes the files and prints
+/// the summary.
+pub fn execute(o: Options) -> Result<(), CommandError> {
+    let mut outputs = Outputs::new();
+    let result = execute_with(&o, &mut outputs);
+    outputs.finish(result)
+}
+
+fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = Scenario::from_file(&a.scenario).map_err(CliError::input)?;
+    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
     let spec = resolve(a, &s)?;
     let d = s.dynamics;
     let (ns, na) = (spec.s.count, spec.alpha_deg.count);
-    crate::commands::check_work(
+    check_work(
         "this viability kernel",
         &format!("{ns} states x {na} angles, one step each, + {na} for the start state"),
         ns as f64 * na as f64 + na as f64,
         a.max_work,
     )?;
-    let m = MapSetting::of(&s, d).map_err(CliError::input)?;
+    let m = MapSetting::of(&s, d).map_err(CommandError::input)?;
     let dir = a.out.join(&s.name);
-    prepare(&dir)?;
+    outputs.prepare(&dir)?;
     let alpha_deg = spec.alpha_deg.values();
     let grid = ViabilityGrid {
         s: spec.s.values(),
@@ -162,10 +164,10 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
         _ => None,
     };
 
-    write(
+    outputs.write(
         &dir,
         "viability.csv",
-        &csv_table(&table(&v, &alpha_deg)).map_err(CliError::runtime)?,
+        &csv_table(&table(&v, &alpha_deg)).map_err(CommandError::runtime)?,
     )?;
     let settings = FigureSettings {
         scenario: s.name.clone(),
@@ -183,19 +185,19 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
             .map(|t| t.failure.map(|f| f.name().to_string()))
             .collect(),
     };
-    write(
+    outputs.write(
         &dir,
         FIGURE_SETTINGS,
-        &json_bytes(&settings).map_err(CliError::runtime)?,
+        &json_bytes(&settings).map_err(CommandError::runtime)?,
     )?;
     if s.plots && !a.no_plots {
         let fig = figure(&settings, &v.kernel.viable_pairs);
         plot::save_styled(
             &Figure::Heat(fig),
-            &crate::commands::staged(&dir).join("viability"),
+            &outputs.staged(&dir).join("viability"),
             &style,
         )
-        .map_err(CliError::runtime)?;
+        .map_err(CommandError::runtime)?;
     }
 
     let k = &v.kernel;
@@ -227,7 +229,7 @@ pub fn execute(a: &ViabilityArgs) -> Result<(), CliError> {
         out_dir: dir.clone(),
     };
     if a.json {
-        let bytes = json_bytes(&summary).map_err(CliError::runtime)?;
+        let bytes = json_bytes(&summary).map_err(CommandError::runtime)?;
         print!("{}", String::from_utf8_lossy(&bytes));
     } else {
         println!(
@@ -267,113 +269,4 @@ fn table(v: &Viability, alpha_deg: &[f64]) -> Table {
         ]);
     }
     t
-}
-
-/// What the figure needs besides `viability.csv`, written beside it as [`FIGURE_SETTINGS`] so
-/// that `hopsim plot viability.csv` redraws it.
-#[derive(Debug, Clone, Serialize, serde::Deserialize)]
-pub(crate) struct FigureSettings {
-    /// The scenario's name.
-    pub scenario: String,
-    /// The stance dynamics.
-    pub dynamics: Dynamics,
-    /// Dimensionless stiffness.
-    #[serde(rename = "K")]
-    pub k: f64,
-    /// The energy (units of `m g l0`).
-    pub energy: f64,
-    /// The failure set.
-    pub failure_set: FailureSet,
-    /// The normalised apex heights of the grid.
-    pub s: Vec<f64>,
-    /// The angles of the grid, deg from the vertical.
-    pub alpha_deg: Vec<f64>,
-    /// The measure (viable fraction of the angles) of each state.
-    pub measure: Vec<f64>,
-    /// The start state.
-    pub start_s: f64,
-    /// The failure of each pair by name, state-major as in the CSV (`null` where the step
-    /// succeeds).
-    pub failures: Vec<Option<String>>,
-}
-
-/// The file name of the [`FigureSettings`] beside `viability.csv`.
-pub(crate) const FIGURE_SETTINGS: &str = "viability_figure.json";
-
-/// The state-action space: each pair coloured by its category (failed, by failure; survives a
-/// step but leaves the viable set; viable), with the measure of each state and the start state;
-/// `viable` per pair, state-major.
-pub(crate) fn figure(f: &FigureSettings, viable: &[bool]) -> HeatMap {
-    let alpha_deg = &f.alpha_deg;
-    // Categories: the failures that occur (sorted by name), then not viable, then viable.
-    let mut names: Vec<&str> = f.failures.iter().filter_map(|t| t.as_deref()).collect();
-    names.sort_unstable();
-    names.dedup();
-    let category = |i: usize| -> usize {
-        match f.failures[i].as_deref() {
-            Some(x) => names.iter().position(|n| *n == x).unwrap_or(0),
-            None if viable[i] => names.len() + 1,
-            None => names.len(),
-        }
-    };
-    let top = names.len() + 1;
-    let range = (0.0, top.max(1) as f64);
-    let label = |k: usize| -> String {
-        if k < names.len() {
-            format!("{k}: failed: {}", names[k])
-        } else if k == names.len() {
-            format!("{k}: not viable (leaves the viable set)")
-        } else {
-            format!("{k}: viable")
-        }
-    };
-    let mut overlay: Vec<Series> = (0..=top)
-        .rev()
-        .map(|k| {
-            Series::markers(label(k), Vec::new(), Marker::FilledCircle)
-                .with_color(heat_color(k as f64, range))
-        })
-        .collect();
-    let (a0, a1) = (alpha_deg[0], alpha_deg[alpha_deg.len() - 1]);
-    let span = if a1 > a0 { a1 - a0 } else { 1.0 };
-    let start_s = f.start_s;
-    let measure: Vec<(f64, f64)> =
-        f.s.iter()
-            .zip(&f.measure)
-            .map(|(&x, &q)| (x, a0 + q * span))
-            .collect();
-    overlay.push(
-        Series::line(
-            "measure per state (viable fraction: 0 at the bottom, 1 at the top)",
-            measure,
-        )
-        .with_color((255, 255, 255)),
-    );
-    overlay.push(
-        Series::dashed(
-            format!("start state s = {start_s:.3}"),
-            vec![(start_s, a0), (start_s, a1)],
-        )
-        .with_color((255, 0, 0)),
-    );
-    HeatMap {
-        missing_label: String::new(),
-        title: format!("Viable set, {} failure set", f.failure_set),
-        subtitle: format!(
-            "{}, {} dynamics, K = {:.2}, energy e = {:.4} (m g l0)",
-            f.scenario, f.dynamics, f.k, f.energy
-        ),
-        x_label: "normalised apex height s = y / e".into(),
-        y_label: "angle of attack (deg, from vertical)".into(),
-        x_values: f.s.clone(),
-        y_values: alpha_deg.to_vec(),
-        // values[iy * nx + ix]: rows by angle, columns by state.
-        values: (0..alpha_deg.len())
-            .flat_map(|j| (0..f.s.len()).map(move |i| (i, j)))
-            .map(|(i, j)| Some(category(i * alpha_deg.len() + j) as f64))
-            .collect(),
-        colorbar_label: "category (see the legend)".into(),
-        value_range: Some(range),
-        overlay,
-    }
 }
