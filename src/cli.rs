@@ -370,9 +370,12 @@ pub struct StabilityArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(mut_arg("scenario", |a| a.help(
+    "Scenario file (TOML); its `[stability]` table gives the default grid"
+)))]
 pub struct ValidityArgs {
-    /// Scenario file (TOML); its `[stability]` table gives the default grid.
-    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Approximate stance dynamics or `all` (every one but numerical, the reference); default: all.
     #[arg(long, value_name = "D|all", value_parser = dynamics_or_all())]
     pub dynamics: Option<DynamicsChoice>,
@@ -387,10 +390,13 @@ pub struct ValidityArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(mut_arg("scenario", |a| a.help(
+    "Scenario file (TOML): body, leg, dynamics and the start apex (whose energy level gets the \
+     exact basin)"
+)))]
 pub struct BasinArgs {
-    /// Scenario file (TOML): body, leg, dynamics and the start apex (whose energy level gets
-    /// the exact basin).
-    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Start apex heights A:B:N in m (default: from the touchdown height l0 cos(alpha) to
     /// 0.6 l0 above it, 81 values).
     #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
@@ -417,10 +423,13 @@ pub struct BasinArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(mut_arg("scenario", |a| a.help(
+    "Scenario file (TOML): body, leg stiffness, dynamics and the start apex, whose energy the \
+     grid is at; its `[viability]` table gives the default grid"
+)))]
 pub struct ViabilityArgs {
-    /// Scenario file (TOML): body, leg stiffness, dynamics and the start apex, whose energy the
-    /// grid is at; its `[viability]` table gives the default grid.
-    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
     #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub states: Option<String>,
@@ -444,10 +453,13 @@ pub struct ViabilityArgs {
 }
 
 #[derive(Debug, Args)]
+#[command(mut_arg("scenario", |a| a.help(
+    "Scenario file (TOML): the runner, the leg and the start apex the other parameters keep"
+)))]
 #[command(mut_arg("json", |a| a.help("Print the branches and events as JSON on stdout")))]
 pub struct ContinuationArgs {
-    /// Scenario file (TOML): the runner, the leg and the start apex the other parameters keep.
-    pub scenario: PathBuf,
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// The parameter to follow the fixed points in.
     #[arg(long, value_name = "P", value_parser = ChoiceParser::<Param>::new())]
     pub param: Param,
@@ -686,7 +698,8 @@ impl From<StabilityArgs> for stability::Options {
 impl From<ValidityArgs> for validity::Options {
     fn from(a: ValidityArgs) -> validity::Options {
         validity::Options {
-            scenario: a.scenario,
+            scenario: a.scenario.scenario,
+            set: a.scenario.set,
             dynamics: a.dynamics,
             axes: a.axes.into(),
             out: a.output.out,
@@ -701,7 +714,8 @@ impl From<ValidityArgs> for validity::Options {
 impl From<BasinArgs> for basin::Options {
     fn from(a: BasinArgs) -> basin::Options {
         basin::Options {
-            scenario: a.scenario,
+            scenario: a.scenario.scenario,
+            set: a.scenario.set,
             heights: a.heights,
             speeds: a.speeds,
             steps: a.steps,
@@ -719,7 +733,8 @@ impl From<BasinArgs> for basin::Options {
 impl From<ViabilityArgs> for viability::Options {
     fn from(a: ViabilityArgs) -> viability::Options {
         viability::Options {
-            scenario: a.scenario,
+            scenario: a.scenario.scenario,
+            set: a.scenario.set,
             states: a.states,
             alpha_deg: a.alpha_deg,
             failure_set: a.failure_set,
@@ -736,7 +751,8 @@ impl From<ViabilityArgs> for viability::Options {
 impl From<ContinuationArgs> for continuation::Options {
     fn from(a: ContinuationArgs) -> continuation::Options {
         continuation::Options {
-            scenario: a.scenario,
+            scenario: a.scenario.scenario,
+            set: a.scenario.set,
             param: a.param,
             from: a.from,
             to: a.to,

@@ -218,3 +218,30 @@ fn basin_input_errors_name_the_flag() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+/// `--set` overrides the scenario as editing its file does; a bad one is an input error.
+#[test]
+fn basin_set_equals_editing_the_file() {
+    let args = [
+        "basin",
+        "--heights",
+        "0.95:1.1:4",
+        "--speeds",
+        "4:6:3",
+        "--steps",
+        "10",
+        "--quiet",
+        "--no-plots",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = common::set_equals_editing(
+        &with_json,
+        &["--set", "leg.k_kn_per_m=30"],
+        &[("k_kn_per_m = 20.0", "k_kn_per_m = 30.0")],
+    );
+    // K = k l0 / (m g) of the overridden stiffness.
+    let k = v["K"].as_f64().unwrap();
+    assert!((k - 30e3 / (80.0 * 9.81)).abs() < 1e-9, "{v}");
+    common::bad_sets_are_input_errors(&args);
+}

@@ -394,3 +394,27 @@ fn stability_rejects_a_bad_speed_range_naming_the_flag() {
         rejects(&a, &needles);
     }
 }
+
+/// `--set` overrides the scenario as editing its file does; a bad one is an input error.
+#[test]
+fn continuation_set_equals_editing_the_file() {
+    let args = [
+        "continuation",
+        "--param",
+        "apex-speed",
+        "--from",
+        "3",
+        "--to",
+        "8",
+        "--no-plots",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = common::set_equals_editing(
+        &with_json,
+        &["--set", "leg.k_kn_per_m=30"],
+        &[("k_kn_per_m = 20.0", "k_kn_per_m = 30.0")],
+    );
+    assert!(v["dynamics"]["numerical"]["branches"].is_array(), "{v}");
+    common::bad_sets_are_input_errors(&args);
+}

@@ -301,3 +301,26 @@ fn bad_arguments_exit_2_naming_the_flag() {
     assert!(!dir.path().join("seyfarth2002").exists());
     assert!(!dir.path().join("sprinter").exists());
 }
+
+/// `--set` overrides the scenario as editing its file does; a bad one is an input error.
+#[test]
+fn validity_set_equals_editing_the_file() {
+    let args = [
+        "validity",
+        "--k-kn",
+        "15:25:3",
+        "--alpha0-deg",
+        "64:70:3",
+        "--quiet",
+        "--no-plots",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = common::set_equals_editing(
+        &with_json,
+        &["--set", "start.apex_speed_m_s=6"],
+        &[("apex_speed_m_s = 5.0", "apex_speed_m_s = 6.0")],
+    );
+    assert_eq!(v["start_apex_speed_m_s"].as_f64(), Some(6.0), "{v}");
+    common::bad_sets_are_input_errors(&args);
+}

@@ -204,3 +204,27 @@ fn the_figure_is_written() {
     let svg = std::fs::read_to_string(format!("{out}/vibly_slip/viability.svg")).unwrap();
     assert!(svg.contains("viable") && svg.contains("start state"));
 }
+
+/// `--set` overrides the scenario as editing its file does; a bad one is an input error.
+#[test]
+fn viability_set_equals_editing_the_file() {
+    let args = [
+        "viability",
+        "--states",
+        "0.2:0.9:8",
+        "--alpha-deg",
+        "10:40:7",
+        "--quiet",
+        "--no-plots",
+    ];
+    let mut with_json = args.to_vec();
+    with_json.push("--json");
+    let v = common::set_equals_editing(
+        &with_json,
+        &["--set", "leg.k_kn_per_m=30"],
+        &[("k_kn_per_m = 20.0", "k_kn_per_m = 30.0")],
+    );
+    let k = v["K"].as_f64().unwrap();
+    assert!((k - 30e3 / (80.0 * 9.81)).abs() < 1e-9, "{v}");
+    common::bad_sets_are_input_errors(&args);
+}

@@ -7,6 +7,7 @@ use super::common::error::CommandError;
 use super::common::figures::basin::{category, figure, figure_settings_name, Axis, FigureSettings};
 use super::common::output::Outputs;
 use super::common::progress::{Bar, ProgressOptions};
+use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
 use anyhow::anyhow;
@@ -15,7 +16,7 @@ use hopsim::apex::measure::{BasinMeasure, FixedPointsMeasure};
 use hopsim::apex::{BasinOptions, FixedPointOptions, Measure};
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, Figure};
-use hopsim::scenario::{parse_range, Scenario, MAX_GRID_CELLS};
+use hopsim::scenario::{parse_range, MAX_GRID_CELLS};
 use hopsim::setting::{self, MapSetting};
 use hopsim::stance::Dynamics;
 use hopsim::table::Table;
@@ -29,6 +30,9 @@ pub struct Options {
     /// Scenario file (TOML): body, leg, dynamics and the start apex (whose energy level gets
     /// the exact basin).
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    pub set: Vec<String>,
     /// Start apex heights A:B:N in m (default: from the touchdown height l0 cos(alpha) to
     /// 0.6 l0 above it, 81 values).
     pub heights: Option<String>,
@@ -116,7 +120,7 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
+    let s = load_scenario(&a.scenario, &a.set)?;
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CommandError::input)?;
     let (l0, v_unit) = (s.body.leg_length_m, s.body.speed_scale());

@@ -9,6 +9,7 @@ use super::common::figures::continuation::{
     chart, FigureSettings, CONTINUATION_COLUMNS, FIGURE_SETTINGS,
 };
 use super::common::output::Outputs;
+use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
 use anyhow::anyhow;
@@ -18,7 +19,6 @@ use hopsim::apex::continuation::{
 use hopsim::apex::par_map;
 use hopsim::export::{csv_table, json_bytes};
 use hopsim::plot::{self, Figure};
-use hopsim::scenario::Scenario;
 use hopsim::setting::MapSetting;
 use hopsim::stance::Dynamics;
 use hopsim::table::Table;
@@ -31,6 +31,9 @@ use std::path::PathBuf;
 pub struct Options {
     /// Scenario file (TOML): the runner, the leg and the start apex the other parameters keep.
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    pub set: Vec<String>,
     /// The parameter to follow the fixed points in.
     pub param: Param,
     /// First value of the parameter (in its unit: m/s, deg, rad, kN/m or dimensionless).
@@ -147,7 +150,7 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
+    let s = load_scenario(&a.scenario, &a.set)?;
     check_range(a)?;
     let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
     let settings = dynamics

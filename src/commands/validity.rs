@@ -9,6 +9,7 @@ use super::common::error::{bad, CommandError};
 use super::common::figures::validity::{heat_maps, Cells, FigureSettings, FIGURE_SETTINGS};
 use super::common::output::Outputs;
 use super::common::progress::{Bar, ProgressOptions};
+use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use hopsim::apex::validity::{
     ValidityMeasure, ValidityOutput, ValiditySummary, DEFAULT_MAP_POINTS,
@@ -29,6 +30,9 @@ use std::path::{Path, PathBuf};
 pub struct Options {
     /// Scenario file (TOML); its `[stability]` table gives the default grid.
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    pub set: Vec<String>,
     /// Approximate stance dynamics or `all` (every one but numerical, the reference); default: all.
     pub dynamics: Option<DynamicsChoice>,
     /// The grid's axes.
@@ -137,7 +141,7 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let dynamics = resolve_dynamics(a.dynamics)?;
-    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
+    let s = load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
     let dir = a.out.join(&s.name);
     outputs.prepare(&dir)?;

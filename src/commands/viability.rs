@@ -6,6 +6,7 @@ use super::common::error::CommandError;
 use super::common::figures::viability::{figure, FigureSettings, FIGURE_SETTINGS};
 use super::common::output::Outputs;
 use super::common::progress::{Bar, ProgressOptions};
+use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
 use anyhow::anyhow;
@@ -26,6 +27,9 @@ pub struct Options {
     /// Scenario file (TOML): body, leg stiffness, dynamics and the start apex, whose energy the
     /// grid is at; its `[viability]` table gives the default grid.
     pub scenario: PathBuf,
+    /// Override a scenario key: KEY=VALUE with a dotted key (`leg.k_kn_per_m=25`), VALUE
+    /// read as TOML (else as a string); repeatable, applied in order after the file.
+    pub set: Vec<String>,
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
     pub states: Option<String>,
     /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
@@ -126,7 +130,7 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
-    let s = Scenario::from_file(&a.scenario).map_err(CommandError::input)?;
+    let s = load_scenario(&a.scenario, &a.set)?;
     let spec = resolve(a, &s)?;
     let d = s.dynamics;
     let (ns, na) = (spec.s.count, spec.alpha_deg.count);
