@@ -14,8 +14,7 @@ use anyhow::anyhow;
 use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure};
 use hopsim::apex::Progress;
 use hopsim::choice::Choice;
-use hopsim::export::parquet::ColumnStore;
-use hopsim::export::{json_bytes, CsvBuilder};
+use hopsim::export::json_bytes;
 use hopsim::param_sweep::{
     sweep_checked_cells, sweep_table, AxisChecks, CellOutcome, ParamAxis, ParamGrid, SweepSpec,
 };
@@ -26,15 +25,8 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-hopsim::choice! {
-    /// The format of a sweep's table.
-    pub enum Format: "format" {
-        /// Comma-separated text.
-        Csv = "csv": "CSV text (the default)",
-        /// Apache Parquet, typed columns.
-        Parquet = "parquet": "Apache Parquet with typed columns (for big sweeps; pandas, polars, pyarrow)",
-    }
-}
+/// The format of a sweep's table.
+pub use hopsim::export::TableFormat as Format;
 
 /// The options of `hopsim sweep`.
 #[derive(Debug, Clone)]
@@ -136,12 +128,6 @@ fn scenario_name(o: &Overlay) -> String {
 /// few enough that their outcomes take a few megabytes.
 const CHUNK_CELLS: usize = 1 << 14;
 
-/// The output file being built, in its format.
-enum Builder {
-    Csv(Box<CsvBuilder>),
-    Parquet(ColumnStore),
-}
-
 /// Sweeps the grid of the axes for each dynamics (or one shard of its cells), writes the
 /// tables (or the shard's parts and manifest) and prints the summary.
 pub fn execute(o: Options) -> Result<(), CommandError> {
@@ -217,12 +203,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
         // The cells in consecutive slices: each slice's outcomes become rows of the output
         // (held compactly) and are dropped, so that memory grows with the file, not with
         // the cells' outcomes.
-        let mut out = match a.format {
-            Format::Csv => Builder::Csv(Box::new(
-                CsvBuilder::new(&columns).map_err(CommandError::runtime)?,
-            )),
-            Format::Parquet => Builder::Parquet(ColumnStore::new(&columns)),
-        };
+        let mut out = a.format.encoder(&columns).map_err(CommandError::runtime)?;
         let (mut stable_cells, mut invalid_cells) = (0, 0);
         let mut start = range.start;
         while start < range.end {
@@ -237,19 +218,11 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
                 .filter(|o| matches!(o, CellOutcome::Invalid(_)))
                 .count();
             let table = sweep_table(&grid, &spec, start, &outcomes);
-            match &mut out {
-                Builder::Csv(b) => b.push(&table),
-                Builder::Parquet(b) => b.push(&table),
-            }
-            .map_err(CommandError::runtime)?;
+            out.push(&table).map_err(CommandError::runtime)?;
             start = end;
         }
         bar.finish();
-        let bytes = match out {
-            Builder::Csv(b) => b.finish(),
-            Builder::Parquet(b) => b.bytes(),
-        }
-        .map_err(CommandError::runtime)?;
+        let bytes = out.finish().map_err(CommandError::runtime)?;
         let file = format!("sweep_{d}.{ext}");
         per_dynamics.insert(
             d.name(),
