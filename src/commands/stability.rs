@@ -503,8 +503,7 @@ fn summarize(
                     iou_with_numerical: d
                         .is_approximation()
                         .then(|| numerical.as_ref().map(|n| mask_iou(n, &mask))),
-                    note: (*d == Dynamics::Approximate)
-                        .then_some(hopsim::report::APPROXIMATE_STABILITY_NOTE),
+                    note: d.stability_note(),
                     csv: dir.join(format!("stability_{d}.csv")),
                 };
                 (d.name(), x)

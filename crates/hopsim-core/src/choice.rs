@@ -24,6 +24,7 @@ pub trait Choice: Copy + Eq + fmt::Debug + fmt::Display + Send + Sync + 'static 
     fn describe(self) -> &'static str;
 
     /// The value called `name`, or an error listing the names.
+    #[inline]
     fn parse_name(name: &str) -> Result<Self, UnknownChoice> {
         Self::ALL
             .iter()
@@ -51,6 +52,7 @@ pub struct UnknownChoice {
 pub use crate::text::list_or;
 
 impl fmt::Display for UnknownChoice {
+    #[inline]
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
@@ -104,12 +106,14 @@ macro_rules! choice {
             const ALL: &'static [Self] = &[$($ty::$variant),+];
             const NAMES: &'static [&'static str] = &[$($name),+];
 
+            #[inline]
             fn name(self) -> &'static str {
                 match self {
                     $($ty::$variant => $name),+
                 }
             }
 
+            #[inline]
             fn describe(self) -> &'static str {
                 match self {
                     $($ty::$variant => $describe),+
@@ -122,17 +126,20 @@ macro_rules! choice {
             pub const ALL: &'static [$ty] = <$ty as $crate::choice::Choice>::ALL;
 
             /// The name used in scenarios, on the command line and in outputs.
+            #[inline]
             pub fn name(&self) -> &'static str {
                 $crate::choice::Choice::name(*self)
             }
 
             /// One line saying what this value means.
+            #[inline]
             pub fn describe(&self) -> &'static str {
                 $crate::choice::Choice::describe(*self)
             }
         }
 
         impl ::std::fmt::Display for $ty {
+            #[inline]
             fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                 f.write_str(self.name())
             }
@@ -140,26 +147,31 @@ macro_rules! choice {
 
         impl ::std::str::FromStr for $ty {
             type Err = $crate::choice::UnknownChoice;
+            #[inline]
             fn from_str(s: &str) -> Result<Self, Self::Err> {
                 <$ty as $crate::choice::Choice>::parse_name(s)
             }
         }
 
         impl ::serde::Serialize for $ty {
+            #[inline]
             fn serialize<S: ::serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
                 s.serialize_str(self.name())
             }
         }
 
         impl<'de> ::serde::Deserialize<'de> for $ty {
+            #[inline]
             fn deserialize<D: ::serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
                 struct V;
                 impl ::serde::de::Visitor<'_> for V {
                     type Value = $ty;
+                    #[inline]
                     fn expecting(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result {
                         write!(f, "one of {}", $crate::choice::list_or(
                             <$ty as $crate::choice::Choice>::NAMES))
                     }
+                    #[inline]
                     fn visit_str<E: ::serde::de::Error>(self, v: &str) -> Result<$ty, E> {
                         <$ty as $crate::choice::Choice>::parse_name(v).map_err(|_| {
                             E::unknown_variant(v, <$ty as $crate::choice::Choice>::NAMES)

@@ -5,6 +5,7 @@ use crate::model::{Apex, State, Touchdown};
 use crate::stance::Failure;
 
 /// The apex that follows a lift-off: height `Y_lo + Y'_lo^2 / 2`, speed `X'_lo`.
+#[inline]
 pub fn apex_after(lo: &State) -> Apex {
     Apex {
         height: lo.y + 0.5 * lo.vy * lo.vy,
@@ -13,12 +14,14 @@ pub fn apex_after(lo: &State) -> Apex {
 }
 
 /// Time from lift-off to the apex (dimensionless), `Y'_lo`.
+#[inline]
 pub fn rise_time(lo: &State) -> f64 {
     lo.vy
 }
 
 /// Time from the apex down to touchdown at angle `alpha`, `sqrt(2 (Y_a - cos(alpha)))`, or
 /// `stumble` when the apex is not above the touchdown height.
+#[inline]
 pub fn fall_time(apex: &Apex, alpha: f64) -> Result<f64, Failure> {
     let drop = apex.height - alpha.cos();
     if drop > 0.0 {
@@ -29,6 +32,7 @@ pub fn fall_time(apex: &Apex, alpha: f64) -> Result<f64, Failure> {
 }
 
 /// The touchdown that follows an apex: `V_Y = sqrt(2 (Y_a - cos(alpha)))`, `V_X` unchanged.
+#[inline]
 pub fn touchdown_after(apex: &Apex, alpha: f64) -> Result<Touchdown, Failure> {
     if !(apex.speed > 0.0) {
         return Err(Failure::BounceBackwards);
@@ -37,6 +41,7 @@ pub fn touchdown_after(apex: &Apex, alpha: f64) -> Result<Touchdown, Failure> {
 }
 
 /// Ballistic state `t` after `s` (`X'' = 0`, `Y'' = -1`).
+#[inline]
 pub fn ballistic(s: &State, t: f64) -> State {
     State {
         x: s.x + s.vx * t,

@@ -82,6 +82,7 @@ pub struct FlightState<'a> {
 
 impl LegPolicy {
     /// The policy's name.
+    #[inline]
     pub fn kind(&self) -> PolicyKind {
         match self {
             LegPolicy::Fixed => PolicyKind::Fixed,
@@ -118,6 +119,7 @@ impl LegPolicy {
     /// The lowest apex height from which the leg can be placed: `cos(alpha)` for the fixed
     /// and retraction policies (the retraction starts at `alpha_R` at the apex), `0` for the
     /// deadbeat policy (any angle may be chosen).
+    #[inline]
     pub fn lowest_apex(&self, alpha: f64) -> f64 {
         match self {
             LegPolicy::Deadbeat { .. } => 0.0,
@@ -151,6 +153,7 @@ pub fn retraction_angle(alpha: f64, rate: f64, t: f64) -> f64 {
 /// step below 1e-7, which leaves an error of order 1e-21: the foot lies on the ground to
 /// rounding (about 1e-16). `rate = 0` is the fixed
 /// policy's closed form, bit for bit.
+#[inline]
 pub fn retraction_touchdown(apex: &Apex, alpha: f64, rate: f64) -> Result<Touchdown, Failure> {
     if rate == 0.0 {
         return touchdown_after(apex, alpha);
@@ -171,6 +174,7 @@ pub fn retraction_touchdown(apex: &Apex, alpha: f64, rate: f64) -> Result<Touchd
 }
 
 /// The root of `y - t^2/2 - cos(alpha(t))` in `(0, sqrt(2 y)]` (see [`retraction_touchdown`]).
+#[inline]
 fn retraction_root(y: f64, alpha: f64, rate: f64) -> f64 {
     let (mut a, mut b) = (0.0, (2.0 * y).sqrt());
     // First guess: the root of f with cos(alpha(t)) expanded to second order in `rate t`,
@@ -237,6 +241,7 @@ pub const DEADBEAT_SCAN_POINTS: usize = 48;
 /// between its neighbours (to 1e-12 rad), and `target_reached = Some(false)`. When every
 /// scanned angle fails, the step fails as the fixed policy's would at `leg.alpha` (`stumble`
 /// when even that is placed).
+#[inline]
 pub fn deadbeat_touchdown<M: StanceModel>(
     model: &M,
     leg: Leg,
@@ -328,6 +333,7 @@ pub fn deadbeat_touchdown<M: StanceModel>(
 
 /// Regula falsi with the Illinois modification on `[a, b]` (`f(a) fa` and `f(b) fb` of
 /// opposite signs) until the bracket is narrower than `tol`; `None` where `f` is undefined.
+#[inline]
 fn illinois(
     f: &impl Fn(f64) -> Option<f64>,
     mut a: f64,
@@ -369,6 +375,7 @@ fn illinois(
 }
 
 /// Golden-section search for a minimum of `f` on `[a, b]` to a bracket of `tol`.
+#[inline]
 fn golden_min(f: &impl Fn(f64) -> f64, mut a: f64, mut b: f64, tol: f64) -> f64 {
     let r = 0.5 * (5f64.sqrt() - 1.0);
     let mut c = b - r * (b - a);

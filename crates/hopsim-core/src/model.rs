@@ -19,6 +19,7 @@ pub struct Body {
 
 impl Body {
     /// A body with standard gravity.
+    #[inline]
     pub fn new(mass_kg: f64, leg_length_m: f64) -> Self {
         Self {
             mass_kg,
@@ -28,41 +29,49 @@ impl Body {
     }
 
     /// Unit of time, `sqrt(l0/g)` in s.
+    #[inline]
     pub fn time_scale(&self) -> f64 {
         (self.leg_length_m / self.gravity_m_s2).sqrt()
     }
 
     /// Unit of speed, `sqrt(g l0)` in m/s (a speed divided by it is a Froude number).
+    #[inline]
     pub fn speed_scale(&self) -> f64 {
         (self.gravity_m_s2 * self.leg_length_m).sqrt()
     }
 
     /// Unit of force, the body weight `m g` in N.
+    #[inline]
     pub fn force_scale(&self) -> f64 {
         self.mass_kg * self.gravity_m_s2
     }
 
     /// Unit of energy, `m g l0` in J.
+    #[inline]
     pub fn energy_scale(&self) -> f64 {
         self.mass_kg * self.gravity_m_s2 * self.leg_length_m
     }
 
     /// Dimensionless stiffness `K = k l0 / (m g)` of a leg of stiffness `k` in N/m.
+    #[inline]
     pub fn dimensionless_stiffness(&self, k_n_per_m: f64) -> f64 {
         k_n_per_m * self.leg_length_m / self.force_scale()
     }
 
     /// Physical stiffness `k` in N/m of a dimensionless stiffness `K`.
+    #[inline]
     pub fn physical_stiffness(&self, big_k: f64) -> f64 {
         big_k * self.force_scale() / self.leg_length_m
     }
 
     /// Froude number of a speed in m/s.
+    #[inline]
     pub fn froude(&self, speed_m_s: f64) -> f64 {
         speed_m_s / self.speed_scale()
     }
 
     /// Dimensionless energy `e = E / (m g l0)` of an apex at `height_m` with forward speed `speed_m_s`.
+    #[inline]
     pub fn apex_energy(&self, height_m: f64, speed_m_s: f64) -> f64 {
         Apex {
             height: height_m / self.leg_length_m,
@@ -74,11 +83,13 @@ impl Body {
 
 /// Angle of attack measured from the vertical (the paper's `alpha`), in radians, from one
 /// measured from the horizontal (Seyfarth et al.'s `alpha0`), in degrees.
+#[inline]
 pub fn alpha_from_horizontal_deg(alpha0_deg: f64) -> f64 {
     (90.0 - alpha0_deg).to_radians()
 }
 
 /// Angle of attack from the horizontal in degrees, from the paper's `alpha` (from vertical, rad).
+#[inline]
 pub fn alpha0_deg_from_vertical(alpha_rad: f64) -> f64 {
     90.0 - alpha_rad.to_degrees()
 }
@@ -99,33 +110,39 @@ pub struct State {
 
 impl State {
     /// Leg length `L = sqrt(x^2 + y^2)` (meaningful in stance).
+    #[inline]
     pub fn leg_length(&self) -> f64 {
         self.x.hypot(self.y)
     }
 
     /// Leg angle from the vertical, `theta = atan2(x, y)` (negative before mid-stance).
+    #[inline]
     pub fn leg_angle(&self) -> f64 {
         self.x.atan2(self.y)
     }
 
     /// Rate of change of the leg length, `L'`.
+    #[inline]
     pub fn leg_rate(&self) -> f64 {
         (self.x * self.vx + self.y * self.vy) / self.leg_length()
     }
 
     /// Rate of change of the leg angle, `theta'`.
+    #[inline]
     pub fn angle_rate(&self) -> f64 {
         (self.y * self.vx - self.x * self.vy) / (self.x * self.x + self.y * self.y)
     }
 
     /// Dimensionless mechanical energy with a leg of stiffness `k` in contact:
     /// `e = Y + (X'^2 + Y'^2)/2 + K (1 - L)^2 / 2` (the spring term only while compressed).
+    #[inline]
     pub fn energy(&self, big_k: f64) -> f64 {
         let c = (1.0 - self.leg_length()).max(0.0);
         self.y + 0.5 * (self.vx * self.vx + self.vy * self.vy) + 0.5 * big_k * c * c
     }
 
     /// Energy in flight (no spring term).
+    #[inline]
     pub fn flight_energy(&self) -> f64 {
         self.y + 0.5 * (self.vx * self.vx + self.vy * self.vy)
     }
@@ -145,21 +162,25 @@ pub struct Touchdown {
 
 impl Touchdown {
     /// The touchdown `(V_X, V_Y, alpha)`.
+    #[inline]
     pub fn new(vx: f64, vy: f64, alpha: f64) -> Self {
         Self { vx, vy, alpha }
     }
 
     /// Angular velocity at touchdown, `theta_d = V_X cos(alpha) - V_Y sin(alpha)` (13).
+    #[inline]
     pub fn theta_d(&self) -> f64 {
         self.vx * self.alpha.cos() - self.vy * self.alpha.sin()
     }
 
     /// Shortening speed at touchdown, `L_d = V_X sin(alpha) + V_Y cos(alpha)` (13); `L'(0) = -L_d`.
+    #[inline]
     pub fn l_d(&self) -> f64 {
         self.vx * self.alpha.sin() + self.vy * self.alpha.cos()
     }
 
     /// The Cartesian state at touchdown, foot at the origin: `X = -sin(alpha)`, `Y = cos(alpha)`.
+    #[inline]
     pub fn state(&self) -> State {
         State {
             x: -self.alpha.sin(),
@@ -170,6 +191,7 @@ impl Touchdown {
     }
 
     /// The apex that this touchdown falls from: height `cos(alpha) + V_Y^2/2`, speed `V_X`.
+    #[inline]
     pub fn apex(&self) -> Apex {
         Apex {
             height: self.alpha.cos() + 0.5 * self.vy * self.vy,
@@ -189,12 +211,14 @@ pub struct Apex {
 
 impl Apex {
     /// System energy `e = Y_a + V_X^2 / 2`.
+    #[inline]
     pub fn energy(&self) -> f64 {
         self.height + 0.5 * self.speed * self.speed
     }
 
     /// The apex at height `y` on the energy level `e`: `V_X = sqrt(2 (e - y))`.
     /// `None` when `y >= e` (no forward speed is left).
+    #[inline]
     pub fn at_energy(y: f64, e: f64) -> Option<Apex> {
         let v2 = 2.0 * (e - y);
         (v2 > 0.0).then(|| Apex {

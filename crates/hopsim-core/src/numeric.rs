@@ -2,6 +2,7 @@
 //! finder.
 
 /// `n` evenly spaced values from `a` to `b` inclusive (`[a]` when `n == 1`).
+#[inline]
 pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     match n {
         0 => Vec::new(),
@@ -15,6 +16,7 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
 /// Brent's bracketing root finder on `[a, b]` with `f(a) fa`, `f(b) fb` of opposite signs.
 /// Returns the last iterate and its value once the bracket is narrower than `tol`, or `None`
 /// when `f` is undefined at an iterate.
+#[inline]
 pub fn brent(
     f: &mut impl FnMut(f64) -> Option<f64>,
     mut a: f64,

@@ -83,6 +83,7 @@ pub enum RunOutcome {
 
 impl RunOutcome {
     /// `"completed"` or the failure's name.
+    #[inline]
     pub fn name(&self) -> &'static str {
         match self {
             RunOutcome::Completed => "completed",
@@ -160,6 +161,7 @@ pub struct Run {
 impl Run {
     /// Largest relative energy change from the start over the run's lift-offs (the energy
     /// measured from the ground under the start apex, so that a step down or up is no drift).
+    #[inline]
     pub fn max_energy_drift(&self) -> f64 {
         let e0 = self.start.energy();
         self.steps
@@ -177,6 +179,7 @@ impl Run {
 
 /// Sample times of the grid `j dt` (`j >= 0`) inside `[a, b)`, produced one at a time (a long
 /// flight has many).
+#[inline]
 fn grid_times(opts: &RunOptions, a: f64, b: f64) -> impl Iterator<Item = f64> {
     let dt = opts.sample_interval;
     let lo = a.max(0.0);
@@ -203,6 +206,7 @@ pub trait SampleSink {
     /// How many more samples the sink takes before it refuses one, if it has a limit; a run
     /// then computes no more of a stance's states than that and one more. `None` (the
     /// default): no limit.
+    #[inline]
     fn room(&self) -> Option<u64> {
         None
     }
@@ -211,12 +215,14 @@ pub trait SampleSink {
 impl SampleSink for Vec<Sample> {
     type Error = std::convert::Infallible;
 
+    #[inline]
     fn push(&mut self, sample: Sample) -> Result<(), Self::Error> {
         Vec::push(self, sample);
         Ok(())
     }
 }
 
+#[inline]
 fn flight_samples<S: SampleSink>(
     opts: &RunOptions,
     from: &State,
@@ -244,6 +250,7 @@ struct Clock {
     ground: f64,
 }
 
+#[inline]
 fn flight_sample(s: &State, t: f64) -> Sample {
     Sample {
         t,
@@ -260,6 +267,7 @@ fn flight_sample(s: &State, t: f64) -> Sample {
 }
 
 /// A stance state (foot-centred) as a global trajectory sample with its leg force.
+#[inline]
 fn stance_sample<M: StanceModel>(model: &M, s: &State, t: f64, foot: f64, k: f64) -> Sample {
     let l = s.leg_length();
     // The leg pushes the body away from the foot, along (X, Y) / L.
@@ -281,6 +289,7 @@ fn stance_sample<M: StanceModel>(model: &M, s: &State, t: f64, foot: f64, k: f64
 /// Runs `opts.steps` apex-to-apex steps from the apex `start` with the model as configured
 /// (its every stance measure recorded), through the apex map's hop iterator, with the fixed
 /// leg-placement policy on flat ground (see [`simulate_with`]).
+#[inline]
 pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &RunOptions) -> Run {
     simulate_with(model, leg, LegPolicy::Fixed, &Terrain::Flat, start, opts)
 }
@@ -291,6 +300,7 @@ pub fn simulate<M: StanceModel + Copy>(model: &M, leg: Leg, start: Apex, opts: &
 /// step whose apex is not above the new touchdown height is a `stumble`. Apex heights are
 /// measured from the ground of the stance before them, trajectory heights from the ground under
 /// the start apex (each step's ground is [`StepRecord::ground_height`]).
+#[inline]
 pub fn simulate_with<M: StanceModel + Copy>(
     model: &M,
     leg: Leg,
@@ -312,6 +322,7 @@ pub fn simulate_with<M: StanceModel + Copy>(
 /// trajectory can go to a file in bounded memory. The samples are those `simulate_with`
 /// records, in the same order. When the sink refuses a sample the run stops there and returns
 /// the sink's error.
+#[inline]
 pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
     model: &M,
     leg: Leg,
@@ -426,6 +437,7 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
 }
 
 /// A sample `dy` higher (the ground of a stance above the start's).
+#[inline]
 fn lifted(mut p: Sample, dy: f64) -> Sample {
     p.y += dy;
     p
@@ -442,6 +454,7 @@ struct Flight {
 
 /// The flight from the current apex down to the touchdown at `t_td`, and the aerial time and
 /// step length of the previous step, which end at this touchdown.
+#[inline]
 fn record_flight_down<S: SampleSink>(
     run: &mut Run,
     opts: &RunOptions,
@@ -464,6 +477,7 @@ fn record_flight_down<S: SampleSink>(
 }
 
 /// The per-step record of a completed hop.
+#[inline]
 fn step_record(
     index: usize,
     hop: &Hop,
@@ -503,6 +517,7 @@ fn step_record(
 /// would follow (`next`, if the leg can be placed from `above_next`, the final apex above that
 /// touchdown's ground), and the record closes with the final apex `last` (above the ground of
 /// the last stance).
+#[inline]
 fn finish_run<S: SampleSink>(
     run: &mut Run,
     opts: &RunOptions,

@@ -28,6 +28,7 @@ pub enum Terrain {
 
 impl Terrain {
     /// The ground height changes at touchdown 1, 2, ... (an endless sequence).
+    #[inline]
     pub fn changes(&self) -> GroundChanges<'_> {
         GroundChanges {
             terrain: self,
@@ -40,6 +41,7 @@ impl Terrain {
     }
 
     /// Whether the ground is flat (no change at any touchdown).
+    #[inline]
     pub fn is_flat(&self) -> bool {
         match self {
             Terrain::Flat => true,
@@ -49,6 +51,7 @@ impl Terrain {
     }
 
     /// The same terrain in other units: every height multiplied by `scale`.
+    #[inline]
     pub fn scaled(&self, scale: f64) -> Terrain {
         match self {
             Terrain::Flat => Terrain::Flat,
@@ -72,6 +75,7 @@ pub struct GroundChanges<'a> {
 impl Iterator for GroundChanges<'_> {
     type Item = f64;
 
+    #[inline]
     fn next(&mut self) -> Option<f64> {
         let i = self.index;
         self.index += 1;
@@ -94,11 +98,13 @@ pub struct SplitMix64 {
 
 impl SplitMix64 {
     /// The generator seeded with `seed`.
+    #[inline]
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }
 
     /// The next 64 random bits.
+    #[inline]
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;
@@ -108,6 +114,7 @@ impl SplitMix64 {
     }
 
     /// A uniform number in `(0, 1]`: the top 53 bits plus one, times `2^-53`.
+    #[inline]
     pub fn next_open01(&mut self) -> f64 {
         ((self.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
     }
@@ -125,6 +132,7 @@ pub struct RandomSteps {
 
 impl RandomSteps {
     /// The sequence of standard deviation `std` from `seed`.
+    #[inline]
     pub fn new(seed: u64, std: f64) -> Self {
         Self {
             rng: SplitMix64::new(seed),
@@ -134,6 +142,7 @@ impl RandomSteps {
     }
 
     /// The next change.
+    #[inline]
     pub fn next_step(&mut self) -> f64 {
         if let Some(z) = self.spare.take() {
             return self.std * z;

@@ -26,6 +26,7 @@ pub struct Grid {
 
 impl Grid {
     /// The grid of `alpha_values` rows by `k_values` columns.
+    #[inline]
     pub fn new(k_values: Vec<f64>, alpha_values: Vec<f64>) -> Self {
         Grid {
             k_values,
@@ -34,16 +35,19 @@ impl Grid {
     }
 
     /// Number of cells.
+    #[inline]
     pub fn len(&self) -> usize {
         self.k_values.len() * self.alpha_values.len()
     }
 
     /// Whether the grid has no cell.
+    #[inline]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
     /// The legs of the cells, row-major.
+    #[inline]
     pub fn legs(&self) -> Vec<Leg> {
         self.alpha_values
             .iter()
@@ -63,6 +67,7 @@ pub struct SweepOptions {
 
 impl SweepOptions {
     /// A sweep from the start apex `start` with the fixed leg-placement policy.
+    #[inline]
     pub fn new(start: Apex) -> Self {
         Self {
             start,
@@ -71,11 +76,13 @@ impl SweepOptions {
     }
 
     /// The same options with the leg-placement policy `policy`.
+    #[inline]
     pub fn with_policy(self, policy: LegPolicy) -> Self {
         Self { policy, ..self }
     }
 
     /// The system energy of the start apex.
+    #[inline]
     pub fn energy(&self) -> f64 {
         self.start.energy()
     }
@@ -84,10 +91,13 @@ impl SweepOptions {
 /// Observes a sweep's progress (called from the worker threads). `()` observes nothing.
 pub trait Progress: Sync {
     /// The sweep starts with `cells` cells.
+    #[inline]
     fn start(&self, _cells: usize) {}
     /// One more cell is done (in any order across threads).
+    #[inline]
     fn cell_done(&self) {}
     /// The sweep is over.
+    #[inline]
     fn finish(&self) {}
 }
 
@@ -119,16 +129,19 @@ pub struct SweepResult<O> {
 
 impl<O> SweepResult<O> {
     /// Index of the cell at row `i_alpha`, column `i_k`.
+    #[inline]
     pub fn index(&self, i_alpha: usize, i_k: usize) -> usize {
         i_alpha * self.grid.k_values.len() + i_k
     }
 
     /// The cell at row `i_alpha`, column `i_k`.
+    #[inline]
     pub fn cell(&self, i_alpha: usize, i_k: usize) -> &Cell<O> {
         &self.cells[self.index(i_alpha, i_k)]
     }
 
     /// The stable region by the measure's rule (false where it has none).
+    #[inline]
     pub fn stable_mask<X: Measure<Output = O>>(&self, measure: &X) -> Vec<bool> {
         self.cells
             .iter()
@@ -137,6 +150,7 @@ impl<O> SweepResult<O> {
     }
 
     /// The table of the sweep: `K`, `alpha_rad`, then the measure's columns.
+    #[inline]
     pub fn table<X: Measure<Output = O>>(&self, measure: &X, body: &Body) -> Table {
         let mut t = Table::new(["K", "alpha_rad"].into_iter().chain(measure.columns()));
         for c in &self.cells {
@@ -153,6 +167,7 @@ pub use hopsim_core::numeric::linspace;
 /// Maps `f` over `items` in parallel on the current rayon pool and returns the results in the
 /// order of `items`. Each item is computed on its own, so the results do not depend on the
 /// number of threads. `progress` is told of each finished item (in any order across threads).
+#[inline]
 pub fn par_map<T, R, F>(items: &[T], f: F, progress: &dyn Progress) -> Vec<R>
 where
     T: Sync,
@@ -190,6 +205,7 @@ where
 /// assert_eq!(mask.len(), 6);
 /// assert!(mask[4]); // K = 25.48, alpha = 22 deg: the Seyfarth runner survives
 /// ```
+#[inline]
 pub fn sweep<M, X>(
     model: M,
     grid: &Grid,
@@ -211,6 +227,7 @@ where
 ///
 /// # Panics
 /// When `policies` has not one policy per column.
+#[inline]
 pub fn sweep_policies<M, X>(
     model: M,
     grid: &Grid,
@@ -245,6 +262,7 @@ where
 /// [`sweep()`] gives for them, cell for cell (a shard of a sweep). Computed in parallel on the
 /// current rayon pool, in chunks of consecutive cells ([`Measure::compute_many`], whose results
 /// are those of the cells one by one, so the chunking changes no result), in cell order.
+#[inline]
 pub fn sweep_range<M, X>(
     model: M,
     grid: &Grid,
@@ -263,6 +281,7 @@ where
 
 /// [`sweep_range`] with a leg-placement policy per column (as [`sweep_policies`]).
 #[allow(clippy::too_many_arguments)]
+#[inline]
 fn sweep_range_policies<M, X>(
     model: M,
     grid: &Grid,
@@ -313,6 +332,7 @@ where
 }
 
 /// Intersection over union of two masks of equal length: 1 when both are empty (they agree).
+#[inline]
 pub fn mask_iou(a: &[bool], b: &[bool]) -> f64 {
     assert_eq!(a.len(), b.len(), "masks of different sizes");
     let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count();

@@ -35,6 +35,7 @@ pub struct FixedPointOptions {
 }
 
 impl Default for FixedPointOptions {
+    #[inline]
     fn default() -> Self {
         Self {
             scan_points: 64,
@@ -65,6 +66,7 @@ pub struct FixedPoint {
 
 impl FixedPoint {
     /// See [`loss_of_stability`].
+    #[inline]
     pub fn loss_of_stability(&self) -> Option<&'static str> {
         loss_of_stability(self.slope)
     }
@@ -73,6 +75,7 @@ impl FixedPoint {
 /// How a fixed point with this slope lost (or would lose) stability: `"saddle-node (slope
 /// through +1)"` for `slope >= 1`, `"flip (slope through -1)"` for `slope <= -1`, `None` when it
 /// is stable.
+#[inline]
 pub fn loss_of_stability(slope: f64) -> Option<&'static str> {
     if slope >= 1.0 {
         Some("saddle-node (slope through +1)")
@@ -98,6 +101,7 @@ pub struct FixedPointSearch {
 
 impl FixedPointSearch {
     /// The stable fixed point closest to `y` (there is usually at most one).
+    #[inline]
     pub fn stable_nearest(&self, y: f64) -> Option<&FixedPoint> {
         self.fixed_points
             .iter()
@@ -110,6 +114,7 @@ impl FixedPointSearch {
     }
 
     /// Whether any fixed point is stable.
+    #[inline]
     pub fn has_stable(&self) -> bool {
         self.fixed_points.iter().any(|p| p.stable)
     }
@@ -119,6 +124,7 @@ use crate::numeric::brent;
 
 /// Slope of `p` at `y` by central differences at `h` and `h/2` (Richardson), `h` shrunk until
 /// all four points are defined. Returns `(slope, error estimate)`.
+#[inline]
 fn slope(
     p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>,
     y: f64,
@@ -149,6 +155,7 @@ fn slope(
 /// scan values as the bracket. Fixed points closer than the scan spacing to the edge of the
 /// region where the runner survives one step, or two fixed points inside one scan cell that
 /// the near-miss refinement does not separate, are not found.
+#[inline]
 pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> FixedPointSearch {
     let mut evaluations = 0usize;
     let Some(range) = map.range() else {
@@ -213,6 +220,7 @@ pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FixedPointOptions) -> Fix
 type Bracket = (f64, f64, f64, f64);
 
 /// The bracket between two points `(y, g(y))`, in increasing `y`.
+#[inline]
 fn ordered(a: (f64, f64), b: (f64, f64)) -> Bracket {
     if a.0 < b.0 {
         (a.0, b.0, a.1, b.1)
@@ -234,6 +242,7 @@ struct Scan {
 impl Scan {
     /// `n` points uniform in `u`, i.e. in the touchdown's vertical speed: dense near the
     /// touchdown height, where running gaits (small `V_Y`) have their fixed points.
+    #[inline]
     fn new(range: (f64, f64), n: usize, p: &mut impl FnMut(&[f64]) -> Vec<Option<f64>>) -> Scan {
         let us: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
         let mut scan = Scan {
@@ -251,6 +260,7 @@ impl Scan {
         scan
     }
 
+    #[inline]
     fn to_y(&self, u: f64) -> f64 {
         let (lo, hi) = self.range;
         lo + (hi - lo) * u * u
@@ -258,6 +268,7 @@ impl Scan {
 
     /// Brackets between consecutive defined points with a sign change, and exact zeros; with
     /// `near_misses`, also the brackets found by [`Scan::near_miss`].
+    #[inline]
     fn brackets(
         &self,
         near_misses: bool,
@@ -290,6 +301,7 @@ impl Scan {
     /// the undefined side for `steps` steps, stopping at the first sign change of `g`, which
     /// becomes a bracket. The bisections of all edges run in lockstep, their midpoints
     /// evaluated together (each edge's evaluations are those of its bisection on its own).
+    #[inline]
     fn edges(
         &self,
         steps: u32,
@@ -371,6 +383,7 @@ impl Scan {
     /// Three defined points of one sign around `i` with `|g|` smallest in the middle: the
     /// vertex of the parabola through them may dip through zero; one evaluation there splits
     /// the pair of roots into two brackets.
+    #[inline]
     fn near_miss(
         &self,
         i: usize,

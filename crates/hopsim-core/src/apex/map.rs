@@ -51,6 +51,7 @@ impl<M: StanceModel> ApexMap<M> {
     /// The map of `model` in its map configuration ([`StanceModel::for_maps`]: only the
     /// lift-off state is computed precisely), with `leg`, on the energy level `energy`, and
     /// the fixed leg-placement policy (see [`ApexMap::with_policy`]).
+    #[inline]
     pub fn new(model: M, leg: Leg, energy: f64) -> Self {
         Self {
             model: model.for_maps(),
@@ -62,17 +63,20 @@ impl<M: StanceModel> ApexMap<M> {
 
     /// The same map with the leg-placement policy `policy` (the leg's `alpha` is its angle at
     /// the apex).
+    #[inline]
     pub fn with_policy(self, policy: LegPolicy) -> Self {
         Self { policy, ..self }
     }
 
     /// The leg-placement policy.
+    #[inline]
     pub fn policy(&self) -> LegPolicy {
         self.policy
     }
 
     /// The map of `model` exactly as configured, for runs that record every stance measure
     /// (the largest compression, say). `energy` is used by the 1-D map only.
+    #[inline]
     pub fn with_model_as_given(model: M, leg: Leg, energy: f64) -> Self {
         Self {
             model,
@@ -83,21 +87,25 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The stance model.
+    #[inline]
     pub fn model(&self) -> &M {
         &self.model
     }
 
     /// The leg.
+    #[inline]
     pub fn leg(&self) -> Leg {
         self.leg
     }
 
     /// The system energy `e` of the 1-D map.
+    #[inline]
     pub fn energy(&self) -> f64 {
         self.energy
     }
 
     /// The same map on another energy level.
+    #[inline]
     pub fn at_energy(&self, energy: f64) -> Self
     where
         M: Copy,
@@ -106,6 +114,7 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The same map with another leg.
+    #[inline]
     pub fn with_leg(&self, leg: Leg) -> Self
     where
         M: Copy,
@@ -116,6 +125,7 @@ impl<M: StanceModel> ApexMap<M> {
     /// The apex heights on which `P_e` can be defined: `(cos(alpha), e)`, above the touchdown
     /// height and with forward speed left (`(0, e)` for the deadbeat policy, which may choose
     /// any angle; see [`LegPolicy::lowest_apex`]). `None` when that interval is empty.
+    #[inline]
     pub fn range(&self) -> Option<(f64, f64)> {
         match self.policy {
             LegPolicy::Deadbeat { .. } => (0.0 < self.energy).then_some((0.0, self.energy)),
@@ -174,6 +184,7 @@ impl<M: StanceModel> ApexMap<M> {
 
     /// [`next_height`](Self::next_height) at each of `ys`, in their order, with the stances
     /// computed together ([`StanceModel::stances`]); the same results as one by one.
+    #[inline]
     pub fn next_heights(&self, ys: &[f64]) -> Vec<Result<f64, Failure>> {
         let mut out = Vec::with_capacity(ys.len());
         let mut items = Vec::with_capacity(ys.len());
@@ -203,6 +214,7 @@ impl<M: StanceModel> ApexMap<M> {
     /// ([`StanceModel::stances`]); the same results as one by one. The maps are those of one
     /// stance model with other legs (as in a sweep): the first map's model computes every
     /// stance.
+    #[inline]
     pub fn survived_steps_many(
         maps: &[ApexMap<M>],
         start: Apex,
@@ -247,6 +259,7 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The hops from `start`, one per apex-to-apex map, ending after the first failure.
+    #[inline]
     pub fn hops(&self, start: Apex) -> Hops<'_, M> {
         Hops {
             map: self,
@@ -258,6 +271,7 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The apexes of at most `steps` hops from `start` (the iterates of a cobweb).
+    #[inline]
     pub fn orbit(&self, start: Apex, steps: usize) -> Orbit {
         let mut apexes = Vec::with_capacity(steps + 1);
         apexes.push(start);
@@ -273,6 +287,7 @@ impl<M: StanceModel> ApexMap<M> {
 
     /// Apex-to-apex maps completed from `start` (at most `max_steps`), and the failure that
     /// ended the run (`None` if it survived).
+    #[inline]
     pub fn survived_steps(&self, start: Apex, max_steps: usize) -> (usize, Option<Failure>) {
         let mut done = 0;
         for hop in self.hops(start).take(max_steps) {
@@ -285,6 +300,7 @@ impl<M: StanceModel> ApexMap<M> {
     }
 
     /// The fixed points of `P_e` on the admissible range (see [`fixed_point::search`]).
+    #[inline]
     pub fn fixed_points(&self, opts: &FixedPointOptions) -> FixedPointSearch {
         fixed_point::search(self, opts)
     }
@@ -305,12 +321,14 @@ pub struct Hops<'a, M> {
 
 impl<M: StanceModel> Hops<'_, M> {
     /// The apex the next hop starts from.
+    #[inline]
     pub fn apex(&self) -> Apex {
         self.apex
     }
 
     /// The ground changes by `dy` (units of `l0`, positive up) at the next touchdown: the apex
     /// the next hop starts from is `dy` lower above the new ground.
+    #[inline]
     pub fn change_ground(&mut self, dy: f64) {
         self.apex.height -= dy;
         self.pending = None;
@@ -318,6 +336,7 @@ impl<M: StanceModel> Hops<'_, M> {
 
     /// The touchdown the next hop will start with (the policy's placement after the current
     /// apex), computed once.
+    #[inline]
     pub fn placement(&mut self) -> Result<Placement, Failure> {
         let (map, apex, previous) = (self.map, self.apex, self.previous);
         *self
@@ -326,6 +345,7 @@ impl<M: StanceModel> Hops<'_, M> {
     }
 
     /// The next hop with the stance's states at `times(duration)` since touchdown.
+    #[inline]
     pub fn next_sampled(
         &mut self,
         times: &dyn Fn(f64) -> Vec<f64>,
@@ -334,6 +354,7 @@ impl<M: StanceModel> Hops<'_, M> {
         self.advance(|td| model.stance_sampled(k, td, times))
     }
 
+    #[inline]
     fn advance<T>(
         &mut self,
         stance: impl FnOnce(&Touchdown) -> Result<(LiftOff, T), Failure>,
@@ -379,6 +400,7 @@ impl<M: StanceModel> Iterator for Hops<'_, M> {
 
 /// The apex heights on which `P_e` can be defined at energy `e`: `(cos(alpha), e)`, above the
 /// touchdown height and with forward speed left. `None` when that interval is empty.
+#[inline]
 pub fn admissible_range(alpha: f64, e: f64) -> Option<(f64, f64)> {
     let lo = alpha.cos();
     (lo < e).then_some((lo, e))
@@ -396,6 +418,7 @@ pub struct Orbit {
 
 impl Orbit {
     /// The apex heights, start included.
+    #[inline]
     pub fn heights(&self) -> Vec<f64> {
         self.apexes.iter().map(|a| a.height).collect()
     }
@@ -404,6 +427,7 @@ impl Orbit {
 /// The staircase of a cobweb diagram through the iterates `y_0, y_1, ...`: from `(y_0, y_0)`
 /// on the diagonal up (or down) to the map at `(y_0, y_1)`, across to the diagonal at
 /// `(y_1, y_1)`, to `(y_1, y_2)`, and so on. Empty for no iterates.
+#[inline]
 pub fn cobweb(heights: &[f64]) -> Vec<(f64, f64)> {
     let mut pts = Vec::with_capacity(2 * heights.len());
     if let Some(&y0) = heights.first() {

@@ -26,6 +26,7 @@ impl StepControl {
     pub(super) const MAX_STEPS: u32 = 100_000;
 
     /// A controller whose steps never exceed `h_max`.
+    #[inline]
     pub(super) fn new(h_max: f64) -> Self {
         Self {
             h_max,

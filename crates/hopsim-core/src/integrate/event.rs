@@ -46,6 +46,7 @@ const PEAK_MARGIN: f64 = 1e-3;
 /// is not negative there, the step cut at the peak is returned (it crosses at its end). Long
 /// steps would otherwise step over a leg that just regains its rest length and shortens again.
 /// The re-taken step's work is added to `stats`.
+#[inline]
 fn hidden_crossing<M, S, E>(
     sys: &S,
     event: &E,
@@ -105,6 +106,7 @@ where
 /// The end of an integration whose accepted `step` of method `M` crossed the event: locates
 /// the crossing, shows the observer the step cut there, and returns the state at the event
 /// with `stats` plus the work of locating it.
+#[inline]
 pub(super) fn finish_at_event<M, S, E, O>(
     sys: &S,
     event: &E,
@@ -133,6 +135,7 @@ where
 /// `backend` by Newton iteration on the step size, each iterate a re-taken single step from
 /// `step.y0`. Starts from the root of an interpolant of the step, and keeps a bracket so that
 /// it falls back to bisection.
+#[inline]
 pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
     backend: Backend,
     sys: &S,
@@ -148,6 +151,7 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
 }
 
 /// [`locate`] with steps of method `M`.
+#[inline]
 fn locate_with<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
     sys: &S,
     event: &E,
@@ -300,6 +304,7 @@ fn newton_on_steps<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
 
 /// Bound on the second derivative of the velocity components over the step, from the change
 /// of acceleration across it.
+#[inline]
 fn velocity_curvature_bound(step: &StepView) -> f64 {
     let h1 = step.t1 - step.t0;
     (2..4)
@@ -312,6 +317,7 @@ fn velocity_curvature_bound(step: &StepView) -> f64 {
 
 /// Bound on the rate of change of a second-order system's jerk over the step, from the change
 /// of the jerk across it (`j0` at its start, `j1` at its end).
+#[inline]
 fn jerk_change_bound(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
     let h1 = step.t1 - step.t0;
     (j1[0] - j0[0]).abs().max((j1[1] - j0[1]).abs()) / h1.abs() * 2.0 + 1e-300
@@ -320,6 +326,7 @@ fn jerk_change_bound(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
 /// The septic Hermite interpolant of a second-order system's step in `s` in `[0, 1]`: for each
 /// position, the coefficients of `s^0 ... s^7` that match its value, velocity, acceleration and
 /// jerk (`j0`, `j1`) at both ends.
+#[inline]
 fn septic(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
     // BASIS[i][k]: the coefficient of s^k of the basis polynomial of datum i (value, h q',
     // h^2 q'', h^3 q''' at s = 0, then at s = 1).
@@ -365,6 +372,7 @@ fn septic(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
 
 /// The state and its time derivative at `s` of the septic interpolant with coefficients `c`
 /// of a step of length `h`.
+#[inline]
 fn septic_at(c: &[[f64; 8]; 2], h: f64, s: f64) -> (Vec4, Vec4) {
     let mut y = [0.0; 4];
     let mut f = [0.0; 4];
@@ -385,6 +393,7 @@ fn septic_at(c: &[[f64; 8]; 2], h: f64, s: f64) -> (Vec4, Vec4) {
 
 /// The state `dt` after `y` of a second-order system (`f = f(y)`, jerk `j`) by third-order
 /// Taylor in position, second-order in velocity, and its time derivative.
+#[inline]
 fn taylor3(y: &Vec4, f: &Vec4, j: &[f64; 2], dt: f64) -> (Vec4, Vec4) {
     let mut z = *y;
     let mut dz = *f;
@@ -424,6 +433,7 @@ fn onto_event<E: Event + ?Sized>(
 
 /// The state `dt` after `y` (with `f = f(y)`): second-order Taylor in position, first-order in
 /// velocity.
+#[inline]
 fn taylor_step(y: &Vec4, f: &Vec4, dt: f64) -> Vec4 {
     let mut z = *y;
     for d in 0..2 {
@@ -434,6 +444,7 @@ fn taylor_step(y: &Vec4, f: &Vec4, dt: f64) -> Vec4 {
 }
 
 /// Cubic Hermite interpolant of a scalar `g` on `s` in `[0, 1]` and its `s`-derivative.
+#[inline]
 fn cubic_g(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> (f64, f64) {
     let s2 = s * s;
     let s3 = s2 * s;

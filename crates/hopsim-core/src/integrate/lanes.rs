@@ -36,6 +36,7 @@ struct Lane<S> {
 /// (DOP853 for [`Backend::OdeSolvers`], whose steps are the same) for each of `jobs` (system
 /// and start state, all from `t0`), observed by `observers[i]` for job `i`; the outcomes in the
 /// order of `jobs`, each equal to the bit to that of the native driver.
+#[inline]
 pub fn integrate_batch<S, E, O>(
     backend: Backend,
     jobs: &[(S, Vec4)],
@@ -58,6 +59,7 @@ where
 }
 
 /// [`integrate_batch`] with steps of method `M`.
+#[inline]
 fn batch<M, S, E, O>(
     jobs: &[(S, Vec4)],
     event: &E,

@@ -47,12 +47,14 @@ pub trait Rhs {
     const POSITION_FORCES: bool = false;
 
     /// A first step size that suits the problem (for DOP853), instead of Hairer's estimate.
+    #[inline]
     fn step_hint(&self) -> Option<f64> {
         None
     }
 
     /// For a second-order system, the jerk `q'''` at `y` (given `f = f(y)`), if the system
     /// knows it: lets an event located with long steps end with a third-order Taylor step.
+    #[inline]
     fn jerk(&self, _y: &Vec4, _f: &Vec4) -> Option<[f64; 2]> {
         None
     }
@@ -84,6 +86,7 @@ crate::choice! {
 // (A choice! enum cannot derive Default.)
 #[allow(clippy::derivable_impls)]
 impl Default for Backend {
+    #[inline]
     fn default() -> Self {
         Backend::Rkn12
     }
@@ -91,6 +94,7 @@ impl Default for Backend {
 
 impl Backend {
     /// Whether this backend integrates the system `S` with RKN12(10).
+    #[inline]
     pub(crate) fn rkn12_for<S: Rhs + ?Sized>(self) -> bool {
         self == Backend::Rkn12 && S::SECOND_ORDER && S::POSITION_FORCES
     }
@@ -98,6 +102,7 @@ impl Backend {
 
 /// One step of size `h` from `y` (with `f = f(y)`) of the method that `backend` integrates the
 /// system `sys` with, no error estimate: DOP853 or RKN12(10).
+#[inline]
 pub fn single_step<S: Rhs + ?Sized>(backend: Backend, sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
     if backend.rkn12_for::<S>() {
         rkn12_step(sys, y, f, h)
@@ -116,6 +121,7 @@ pub struct Tolerances {
 }
 
 impl Default for Tolerances {
+    #[inline]
     fn default() -> Self {
         Self {
             rtol: 1e-10,
@@ -139,6 +145,7 @@ pub struct Stats {
 
 impl Stats {
     /// Adds the work of another integration (or event location) to this one.
+    #[inline]
     pub fn add(&mut self, o: &Stats) {
         self.evaluations += o.evaluations;
         self.accepted_steps += o.accepted_steps;
@@ -200,6 +207,7 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    #[inline]
     fn new(ending: Ending, t: f64, y: Vec4, stats: Stats) -> Self {
         Self {
             ending,
@@ -213,6 +221,7 @@ impl Outcome {
 /// Integrates `y' = f(y)` from `(t0, y0)` until the rising zero crossing of `event`, the time
 /// `t_max`, or the observer's abort, whichever comes first.
 #[allow(clippy::too_many_arguments)]
+#[inline]
 pub fn integrate_to_event<S, E, O>(
     sys: &S,
     event: &E,

@@ -9,6 +9,7 @@ use super::step::initial_step;
 use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
 
 /// [`integrate_to_event`](super::integrate_to_event) with the native stepper of method `M`.
+#[inline]
 pub(super) fn integrate<M, S, E, O>(
     sys: &S,
     event: &E,

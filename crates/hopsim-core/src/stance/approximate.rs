@@ -64,6 +64,13 @@ impl StanceModel for ApproximateStance {
         "approximate"
     }
 
+    fn stability_note(&self) -> Option<(&'static str, &'static str)> {
+        Some((
+            crate::report::APPROXIMATE_STABILITY_NOTE,
+            crate::report::APPROXIMATE_STABILITY_NOTE_SHORT,
+        ))
+    }
+
     fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         if !(k > 0.0 && k.is_finite()) || td.l_d() <= 0.0 {
             // No stiffness, or the leg would not be compressed at all (as the numerical model).

@@ -129,14 +129,16 @@ impl LegForce for LinearSpring {
     }
 }
 
+/// Laws for tests: the linear spring written only through its force, slope and potential
+/// (the default accelerations of [`LegForce`]).
 #[cfg(test)]
-mod tests {
+pub(crate) mod test_laws {
     use super::*;
 
     /// A law written only through `force`, `stiffness` and `potential`, to check the default
     /// `pull` and `pull_rate` against the linear spring's own expressions.
     #[derive(Debug, Clone, Copy, Default, PartialEq)]
-    struct Plain;
+    pub(crate) struct Plain;
 
     impl LegForce for Plain {
         fn name(&self) -> &'static str {
@@ -152,6 +154,12 @@ mod tests {
             LinearSpring.potential(k, c)
         }
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_laws::Plain;
+    use super::*;
 
     #[test]
     fn the_default_accelerations_agree_with_the_linear_springs() {

@@ -69,6 +69,7 @@ pub trait StanceModel: Send + Sync {
     /// [`stance`](Self::stance) from each of `items` (stiffness, touchdown), in their order.
     /// A model may compute them together (the numerical one integrates them side by side);
     /// each result is the same as [`stance`](Self::stance)'s.
+    #[inline]
     fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
         items.iter().map(|(k, td)| self.stance(*k, td)).collect()
     }
@@ -79,6 +80,7 @@ pub trait StanceModel: Send + Sync {
 
     /// The stance and its states at `times(duration)` since touchdown, in one go (a model that
     /// integrates can sample the same integration instead of repeating it).
+    #[inline]
     fn stance_sampled(
         &self,
         k: f64,
@@ -98,8 +100,17 @@ pub trait StanceModel: Send + Sync {
         LinearSpring.force(k, compression)
     }
 
+    /// What a reader of a stability chart of this model must know (a long form for JSON and
+    /// reports, a short one for a figure's caption), if anything: the approximate stance says
+    /// why it has no stable region.
+    #[inline]
+    fn stability_note(&self) -> Option<(&'static str, &'static str)> {
+        None
+    }
+
     /// The configuration for apex maps, where only the lift-off state matters (a model may
     /// skip work such as locating the largest compression precisely). The apex map applies it.
+    #[inline]
     fn for_maps(self) -> Self
     where
         Self: Sized,
@@ -109,6 +120,7 @@ pub trait StanceModel: Send + Sync {
 
     /// The model with the settings `settings` (the integration settings, for a model that
     /// integrates); a closed form without parameters ignores them.
+    #[inline]
     fn configured(settings: &StanceSettings) -> Self
     where
         Self: Sized + Default,
@@ -129,6 +141,7 @@ pub struct StanceSettings {
 }
 
 impl From<NumericalStance> for StanceSettings {
+    #[inline]
     fn from(integration: NumericalStance) -> Self {
         StanceSettings { integration }
     }
@@ -148,6 +161,7 @@ crate::choice! {
 }
 
 /// Lift-off checks shared by every model: forward and upward motion are needed for a flight.
+#[inline]
 pub fn check_lift_off(state: &State) -> Result<(), Failure> {
     if state.vx <= 0.0 {
         Err(Failure::BounceBackwards)
@@ -160,6 +174,7 @@ pub fn check_lift_off(state: &State) -> Result<(), Failure> {
 
 /// The rest-length return of a closed-form model, with the energy change from touchdown
 /// (closed forms need not conserve it).
+#[inline]
 pub(crate) fn closed_form_lift_off(
     k: f64,
     td: &Touchdown,
@@ -198,6 +213,7 @@ macro_rules! stance_models {
         impl Dynamics {
             /// Whether the model integrates its stance (and so has integration settings and
             /// statistics), rather than being a closed form.
+            #[inline]
             pub fn integrates(self) -> bool {
                 match self {
                     $( Dynamics::$variant => $integrates ),+
@@ -205,9 +221,27 @@ macro_rules! stance_models {
             }
 
             /// The model's role among the others.
+            #[inline]
             pub fn role(self) -> Role {
                 match self {
                     $( Dynamics::$variant => Role::$role ),+
+                }
+            }
+
+            /// What a reader of the model's stability chart must know, in full (JSON,
+            /// reports), if anything ([`StanceModel::stability_note`]).
+            #[inline]
+            pub fn stability_note(self) -> Option<&'static str> {
+                match self {
+                    $( Dynamics::$variant => <$ty>::default().stability_note().map(|n| n.0) ),+
+                }
+            }
+
+            /// The same in short, for a figure's caption.
+            #[inline]
+            pub fn stability_note_short(self) -> Option<&'static str> {
+                match self {
+                    $( Dynamics::$variant => <$ty>::default().stability_note().map(|n| n.1) ),+
                 }
             }
         }
@@ -215,6 +249,7 @@ macro_rules! stance_models {
         impl Stance {
             /// The model for `dynamics` with the settings `settings`
             /// ([`StanceModel::configured`]).
+            #[inline]
             pub fn with_settings(dynamics: Dynamics, settings: &StanceSettings) -> Stance {
                 match dynamics {
                     $( Dynamics::$variant => Stance::$variant(<$ty>::configured(settings)) ),+
@@ -222,6 +257,7 @@ macro_rules! stance_models {
             }
 
             /// Which dynamics this is.
+            #[inline]
             pub fn dynamics(&self) -> Dynamics {
                 match self {
                     $( Stance::$variant(_) => Dynamics::$variant ),+
@@ -231,6 +267,7 @@ macro_rules! stance_models {
 
         $(
             impl From<$ty> for Stance {
+                #[inline]
                 fn from(s: $ty) -> Self {
                     Stance::$variant(s)
                 }
@@ -238,6 +275,7 @@ macro_rules! stance_models {
         )+
 
         impl StanceModel for Stance {
+            #[inline]
             fn name(&self) -> &'static str {
                 match self {
                     $( Stance::$variant(s) => s.name() ),+
@@ -265,18 +303,21 @@ macro_rules! stance_models {
                 }
             }
 
+            #[inline]
             fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
                 match self {
                     $( Stance::$variant(s) => s.stances(items) ),+
                 }
             }
 
+            #[inline]
             fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
                 match self {
                     $( Stance::$variant(s) => s.sample(k, td, times) ),+
                 }
             }
 
+            #[inline]
             fn stance_sampled(
                 &self,
                 k: f64,
@@ -288,6 +329,14 @@ macro_rules! stance_models {
                 }
             }
 
+            #[inline]
+            fn stability_note(&self) -> Option<(&'static str, &'static str)> {
+                match self {
+                    $( Stance::$variant(s) => s.stability_note() ),+
+                }
+            }
+
+            #[inline]
             fn for_maps(self) -> Self {
                 match self {
                     $( Stance::$variant(s) => Stance::$variant(s.for_maps()) ),+
@@ -313,6 +362,7 @@ stance_models! {
 impl Stance {
     /// The model for `dynamics`; a model that integrates takes the integration settings
     /// `numerical` (the other settings at their defaults).
+    #[inline]
     pub fn new(dynamics: Dynamics, numerical: NumericalStance) -> Stance {
         Stance::with_settings(dynamics, &StanceSettings::from(numerical))
     }
@@ -321,6 +371,7 @@ impl Stance {
 impl Dynamics {
     /// The reference dynamics (the registry's model of role [`Role::Reference`]), against which
     /// the approximations are judged.
+    #[inline]
     pub fn reference() -> Dynamics {
         Dynamics::ALL
             .iter()
@@ -330,6 +381,7 @@ impl Dynamics {
     }
 
     /// Whether this is an approximation of the reference dynamics.
+    #[inline]
     pub fn is_approximation(self) -> bool {
         self.role() == Role::Approximation
     }
@@ -337,6 +389,7 @@ impl Dynamics {
 
 impl Default for Dynamics {
     /// The reference dynamics.
+    #[inline]
     fn default() -> Self {
         Dynamics::reference()
     }

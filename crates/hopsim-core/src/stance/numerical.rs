@@ -32,6 +32,7 @@ impl<F: LegForce> Rhs for SlipRhs<F> {
         [y[2], y[3], ax, ay - 1.0]
     }
 
+    #[inline]
     fn step_hint(&self) -> Option<f64> {
         Some(STEP_HINT / (self.k + 1.0).sqrt())
     }
@@ -95,6 +96,7 @@ pub struct IntegratedStance<F = LinearSpring> {
 pub type NumericalStance = IntegratedStance<LinearSpring>;
 
 impl<F: Default> Default for IntegratedStance<F> {
+    #[inline]
     fn default() -> Self {
         Self {
             tolerances: Tolerances::default(),
@@ -108,6 +110,7 @@ impl<F: Default> Default for IntegratedStance<F> {
 
 impl<F> IntegratedStance<F> {
     /// The integration settings of `settings` with the leg force law `law`.
+    #[inline]
     pub fn with_law<G>(settings: &IntegratedStance<G>, law: F) -> Self {
         IntegratedStance {
             tolerances: settings.tolerances,
@@ -119,10 +122,12 @@ impl<F> IntegratedStance<F> {
     }
 }
 
+#[inline]
 fn to_vec(s: &State) -> Vec4 {
     [s.x, s.y, s.vx, s.vy]
 }
 
+#[inline]
 fn to_state(v: &Vec4) -> State {
     State {
         x: v[0],
@@ -140,6 +145,7 @@ struct Watch {
 
 impl<F: LegForce> IntegratedStance<F> {
     /// The map-speed configuration: no precise maximum-compression location.
+    #[inline]
     pub fn for_maps(self) -> Self {
         Self {
             locate_max_compression: false,
@@ -149,6 +155,7 @@ impl<F: LegForce> IntegratedStance<F> {
 
     /// Integrates one stance; `record` receives every accepted step (the last one cut at
     /// lift-off).
+    #[inline]
     pub fn integrate(
         &self,
         k: f64,
@@ -162,6 +169,7 @@ impl<F: LegForce> IntegratedStance<F> {
 
     /// Integrates until the leg regains its rest length, without the lift-off checks of
     /// [`check_lift_off`] (the shooting method needs the angle there whatever the velocity).
+    #[inline]
     pub fn to_rest_length(
         &self,
         k: f64,
@@ -221,6 +229,7 @@ impl<F: LegForce> IntegratedStance<F> {
     /// in the order of `items`. In the map configuration with the native driver the stances
     /// are integrated side by side ([`integrate_batch`]), each with the same result to the bit
     /// as on its own; otherwise one after the other.
+    #[inline]
     pub fn to_rest_lengths(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
         if self.locate_max_compression || self.backend == Backend::OdeSolvers {
             return items
@@ -294,6 +303,7 @@ impl Watch {
 
 /// The lift-off (or failure) of an integration from `s0` at stiffness `k` that ended as `out`,
 /// watched by `w`, with `stats` the work done.
+#[inline]
 fn finish<F: LegForce>(
     law: F,
     k: f64,
@@ -325,6 +335,7 @@ fn finish<F: LegForce>(
 }
 
 impl<F: LegForce> StanceModel for IntegratedStance<F> {
+    #[inline]
     fn name(&self) -> &'static str {
         F::DYNAMICS
     }
@@ -334,14 +345,17 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
         self.law.force(k, compression)
     }
 
+    #[inline]
     fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         self.to_rest_length(k, td, None)
     }
 
+    #[inline]
     fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
         self.integrate(k, td, None)
     }
 
+    #[inline]
     fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
         let mut out = self.to_rest_lengths(items);
         for r in out.iter_mut() {
@@ -354,10 +368,12 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
         out
     }
 
+    #[inline]
     fn for_maps(self) -> Self {
         IntegratedStance::for_maps(self)
     }
 
+    #[inline]
     fn configured(settings: &StanceSettings) -> Self
     where
         Self: Sized + Default,
@@ -365,6 +381,7 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
         IntegratedStance::with_law(&settings.integration, F::from_settings(settings))
     }
 
+    #[inline]
     fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
         let mut steps = Vec::new();
         if self.integrate(k, td, Some(&mut steps)).is_err() && steps.is_empty() {
@@ -373,6 +390,7 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
         sample_steps(self.backend, SlipRhs { k, law: self.law }, &steps, times)
     }
 
+    #[inline]
     fn stance_sampled(
         &self,
         k: f64,
@@ -394,6 +412,7 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
 /// States at `times` from the recorded accepted steps of one stance: each from a single step
 /// re-taken from the start of the step that contains it, with the stance's method (no
 /// interpolant).
+#[inline]
 fn sample_steps<F: LegForce>(
     backend: Backend,
     sys: SlipRhs<F>,
@@ -573,29 +592,13 @@ mod tests {
         }
     }
 
-    /// The linear spring written only through force, slope and potential.
-    #[derive(Debug, Clone, Copy, Default, PartialEq)]
-    struct PlainLinear;
-
-    impl LegForce for PlainLinear {
-        fn name(&self) -> &'static str {
-            "plain"
-        }
-        fn force(&self, k: f64, c: f64) -> f64 {
-            LinearSpring.force(k, c)
-        }
-        fn stiffness(&self, k: f64, c: f64) -> f64 {
-            LinearSpring.stiffness(k, c)
-        }
-        fn potential(&self, k: f64, c: f64) -> f64 {
-            LinearSpring.potential(k, c)
-        }
-    }
-
     #[test]
     fn any_force_law_is_integrated_and_conserves_its_energy() {
         let td = mcmahon();
-        let plain = IntegratedStance::with_law(&NumericalStance::default(), PlainLinear);
+        let plain = IntegratedStance::with_law(
+            &NumericalStance::default(),
+            super::super::force::test_laws::Plain,
+        );
         let (a, b) = (
             plain.stance(15.493, &td).unwrap(),
             NumericalStance::default().stance(15.493, &td).unwrap(),

@@ -196,14 +196,9 @@ pub fn heat_maps(
             ..base.clone()
         })
         .collect();
-    let subtitle = if d == Dynamics::Approximate {
-        format!(
-            "{}; {}",
-            setting(s),
-            hopsim::report::APPROXIMATE_STABILITY_NOTE_SHORT
-        )
-    } else {
-        setting(s)
+    let subtitle = match d.stability_note_short() {
+        Some(note) => format!("{}; {note}", setting(s)),
+        None => setting(s),
     };
     Heatmaps {
         title: format!("Stability, {d} dynamics"),

@@ -147,10 +147,6 @@ impl Measure for BasinMeasure {
 impl PartMeasure for BasinMeasure {
     const JUDGES: bool = true;
 
-    fn for_steps(_: usize) -> Self {
-        Self::default()
-    }
-
     fn compute_part<M: StanceModel + Copy>(
         &self,
         map: &ApexMap<M>,

@@ -21,22 +21,32 @@ use hopsim_core::table::{Table, Value};
 use serde::Serialize;
 
 /// A criterion's own measure, computed on top of what the criterion builds on.
-pub trait PartMeasure: Measure + Copy {
+pub trait PartMeasure: Measure + Copy + Default {
     /// Whether the criterion's stable rule is this measure's own (else the fixed points' or
     /// the steps').
     const JUDGES: bool;
 
-    /// The measure with default settings for runs of `max_steps` maps.
-    fn for_steps(max_steps: usize) -> Self;
+    /// The measure with default settings for runs of `max_steps` maps (default: its
+    /// `Default`).
+    #[inline]
+    fn for_steps(max_steps: usize) -> Self {
+        let _ = max_steps;
+        Self::default()
+    }
 
     /// The measure of `map` from `start`; `fixed` is the fixed-point output when the criterion
-    /// computes it (`None` when the measure needs it and it is missing).
+    /// computes it (`None` when the measure needs it and it is missing). Default: the measure
+    /// on its own, [`Measure::compute`].
+    #[inline]
     fn compute_part<M: StanceModel + Copy>(
         &self,
         map: &ApexMap<M>,
         start: Apex,
         fixed: Option<&FixedPointsOutput>,
-    ) -> Option<Self::Output>;
+    ) -> Option<Self::Output> {
+        let _ = fixed;
+        Some(self.compute(map, start))
+    }
 }
 
 /// What the registry declares of a criterion.
@@ -85,6 +95,7 @@ macro_rules! criteria {
 
         impl Criterion {
             /// What the registry declares of this criterion.
+            #[inline]
             pub fn spec(self) -> &'static CriterionSpec {
                 match self {
                     $( Criterion::$variant => {
@@ -130,6 +141,7 @@ macro_rules! criteria {
 
         impl CriterionMeasure {
             /// The criterion's measure with `max_steps` and default settings otherwise.
+            #[inline]
             pub fn new(criterion: Criterion, max_steps: usize) -> Self {
                 CriterionMeasure {
                     criterion,
@@ -141,6 +153,7 @@ macro_rules! criteria {
 
             /// A cell's output from its steps and fixed-point parts, the criterion's own
             /// measure computed on top.
+            #[inline]
             fn with_parts<M: StanceModel + Copy>(
                 &self,
                 map: &ApexMap<M>,
@@ -159,6 +172,7 @@ macro_rules! criteria {
             }
 
             /// The criterion's own verdict on a cell, when its measure judges.
+            #[inline]
             fn own_stable(&self, out: &CriterionOutput) -> Option<Option<bool>> {
                 match self.criterion.part() {
                     $( Part::$pvariant if <$ty as PartMeasure>::JUDGES => Some(
@@ -169,6 +183,7 @@ macro_rules! criteria {
             }
 
             /// The heat maps of the criterion's own measure.
+            #[inline]
             fn own_panels(&self) -> Vec<Panel> {
                 match self.criterion.part() {
                     $( Part::$pvariant => self.$field.panels(), )+
@@ -177,6 +192,7 @@ macro_rules! criteria {
             }
 
             /// The columns of the criterion's own measure.
+            #[inline]
             fn own_columns(&self) -> Vec<&'static str> {
                 match self.criterion.part() {
                     $( Part::$pvariant => self.$field.columns(), )+
@@ -185,6 +201,7 @@ macro_rules! criteria {
             }
 
             /// The values of the criterion's own measure (empty fields where not computed).
+            #[inline]
             fn own_values(&self, out: &CriterionOutput, body: &Body, row: &mut Vec<Value>) {
                 match self.criterion.part() {
                     $( Part::$pvariant => match &out.$field {
@@ -270,6 +287,7 @@ criteria! {
 // `--help` and the README name (tests check both).
 #[allow(clippy::derivable_impls)]
 impl Default for Criterion {
+    #[inline]
     fn default() -> Self {
         Criterion::Both
     }
@@ -277,32 +295,38 @@ impl Default for Criterion {
 
 impl Criterion {
     /// Whether the steps survived are computed.
+    #[inline]
     pub fn compute_steps(&self) -> bool {
         self.spec().steps
     }
 
     /// Whether the fixed points are computed.
+    #[inline]
     pub fn compute_fixed_points(&self) -> bool {
         self.spec().fixed_points
     }
 
     /// The measure of its own.
+    #[inline]
     pub fn part(&self) -> Part {
         self.spec().part
     }
 
     /// The stable rule in words.
+    #[inline]
     pub fn rule(&self) -> &'static str {
         self.spec().rule
     }
 
     /// The label of the stable region on heat maps, for a run of `steps` maps.
+    #[inline]
     pub fn region(&self, steps: usize) -> String {
         self.spec().region.replace("{steps}", &steps.to_string())
     }
 
     /// Evaluations of the apex map one cell takes over `steps` steps, about, and how that was
     /// counted (the terms of the sum).
+    #[inline]
     pub fn cell_work(&self, steps: usize) -> (f64, String) {
         let mut per_cell = 0.0;
         let mut parts = Vec::new();
@@ -319,6 +343,7 @@ impl Criterion {
     }
 
     /// The criterion that computes what the two flags ask for (`None` when neither).
+    #[inline]
     pub fn from_flags(steps: bool, fixed_points: bool) -> Option<Criterion> {
         Criterion::ALL.iter().copied().find(|c| {
             c.compute_steps() == steps
@@ -330,6 +355,7 @@ impl Criterion {
 
 impl CriterionMeasure {
     /// The steps and fixed-point measures, each present when the criterion computes it.
+    #[inline]
     pub fn parts(&self) -> (Option<StepsMeasure>, Option<FixedPointsMeasure>) {
         (
             self.criterion.compute_steps().then_some(self.steps),
@@ -340,6 +366,7 @@ impl CriterionMeasure {
     }
 
     /// The stable rule in words (from the registry, [`Criterion::spec`]).
+    #[inline]
     pub fn rule(&self) -> &'static str {
         self.criterion.rule()
     }
@@ -373,6 +400,7 @@ pub struct SpeedTally {
 
 impl CriterionMeasure {
     /// The counts of a sweep's table (written with this measure) that summaries report.
+    #[inline]
     pub fn tally(&self, table: &Table) -> CriterionTally {
         let trues = |name: &str| {
             table
@@ -418,11 +446,13 @@ impl CriterionMeasure {
 impl Measure for CriterionMeasure {
     type Output = CriterionOutput;
 
+    #[inline]
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         let (steps, fixed) = self.parts().compute(map, start);
         self.with_parts(map, start, steps, fixed)
     }
 
+    #[inline]
     fn compute_many<M: StanceModel + Copy>(
         &self,
         maps: &[ApexMap<M>],
@@ -435,6 +465,7 @@ impl Measure for CriterionMeasure {
             .collect()
     }
 
+    #[inline]
     fn stable(&self, out: &Self::Output) -> Option<bool> {
         match self.own_stable(out) {
             Some(verdict) => verdict,
@@ -442,6 +473,7 @@ impl Measure for CriterionMeasure {
         }
     }
 
+    #[inline]
     fn columns(&self) -> Vec<&'static str> {
         let mut c = self.steps.columns();
         c.extend(self.fixed_points.columns());
@@ -449,6 +481,7 @@ impl Measure for CriterionMeasure {
         c
     }
 
+    #[inline]
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
         match &out.steps {
             Some(o) => self.steps.values(o, body, row),
@@ -461,6 +494,7 @@ impl Measure for CriterionMeasure {
         self.own_values(out, body, row);
     }
 
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         let mut p = self.parts().panels();
         p.extend(self.own_panels());

@@ -23,6 +23,7 @@ impl FixedPointsMeasure {
 }
 
 impl Default for FixedPointsMeasure {
+    #[inline]
     fn default() -> Self {
         FixedPointsMeasure {
             options: FixedPointOptions {
@@ -49,6 +50,7 @@ pub struct FixedPointsOutput {
 impl Measure for FixedPointsMeasure {
     type Output = FixedPointsOutput;
 
+    #[inline]
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> FixedPointsOutput {
         let r = map.fixed_points(&self.options);
         let nearest = r.stable_nearest(start.height).copied();
@@ -60,10 +62,12 @@ impl Measure for FixedPointsMeasure {
         }
     }
 
+    #[inline]
     fn stable(&self, out: &FixedPointsOutput) -> Option<bool> {
         Some(out.stable_apex_height.is_some())
     }
 
+    #[inline]
     fn columns(&self) -> Vec<&'static str> {
         vec![
             "fixed_points",
@@ -74,6 +78,7 @@ impl Measure for FixedPointsMeasure {
         ]
     }
 
+    #[inline]
     fn values(&self, out: &FixedPointsOutput, body: &Body, row: &mut Vec<Value>) {
         row.push(out.fixed_points.len().into());
         row.push(out.stable_apex_height.map(|y| y * body.leg_length_m).into());
@@ -82,6 +87,7 @@ impl Measure for FixedPointsMeasure {
         row.push(out.stable_apex_height.is_some().into());
     }
 
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         vec![Panel {
             title: "stable fixed point of the apex map".into(),

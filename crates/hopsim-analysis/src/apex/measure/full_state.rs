@@ -1,6 +1,6 @@
 //! The fixed points of the full-state apex map and their eigenvalues.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
+use super::{FixedPointsMeasure, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::fixed_point::FixedPointOptions;
 use crate::apex::full_state::{self, FullStateFixedPoint, FullStateOptions};
 use crate::apex::map::ApexMap;
@@ -94,17 +94,4 @@ impl Measure for FullStateMeasure {
 
 impl PartMeasure for FullStateMeasure {
     const JUDGES: bool = true;
-
-    fn for_steps(_: usize) -> Self {
-        Self::default()
-    }
-
-    fn compute_part<M: StanceModel + Copy>(
-        &self,
-        map: &ApexMap<M>,
-        start: Apex,
-        _: Option<&FixedPointsOutput>,
-    ) -> Option<FullStateOutput> {
-        Some(self.compute(map, start))
-    }
 }

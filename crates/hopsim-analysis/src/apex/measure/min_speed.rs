@@ -1,6 +1,6 @@
 //! The band of start apex speeds with a stable fixed point, by continuation.
 
-use super::{FixedPointsMeasure, FixedPointsOutput, Measure, Panel, PanelValue, PartMeasure};
+use super::{FixedPointsMeasure, Measure, Panel, PanelValue, PartMeasure};
 use crate::apex::continuation::{continuation, ContinuationOptions, Family};
 use crate::apex::fixed_point::FixedPointOptions;
 use crate::apex::map::ApexMap;
@@ -131,17 +131,4 @@ impl Measure for MinSpeedMeasure {
 
 impl PartMeasure for MinSpeedMeasure {
     const JUDGES: bool = true;
-
-    fn for_steps(_: usize) -> Self {
-        Self::default()
-    }
-
-    fn compute_part<M: StanceModel + Copy>(
-        &self,
-        map: &ApexMap<M>,
-        start: Apex,
-        _: Option<&FixedPointsOutput>,
-    ) -> Option<MinSpeedOutput> {
-        Some(self.compute(map, start))
-    }
 }

@@ -21,6 +21,7 @@ pub trait Measure: Sync {
     /// [`compute`](Self::compute) for each of `maps` (one stance model, other legs), in their
     /// order. A measure may compute the cells together (the steps measure takes each round of
     /// steps side by side); the results are the same as one by one.
+    #[inline]
     fn compute_many<M: StanceModel + Copy>(
         &self,
         maps: &[ApexMap<M>],
@@ -41,6 +42,7 @@ pub trait Measure: Sync {
 
     /// The heat maps of the measure's columns over a grid, in the order a figure shows them
     /// (none by default).
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         Vec::new()
     }
@@ -79,6 +81,7 @@ pub enum PanelValue {
 impl PanelValue {
     /// The values of a panel over the cells, from the column's numbers and those of the named
     /// column by name (`numbers(column)`).
+    #[inline]
     pub fn read(
         self,
         column: Vec<Option<f64>>,
@@ -109,10 +112,12 @@ pub const MISSING_FULL_STATE: &str = "no stable full-state fixed point";
 impl<A: Measure> Measure for Option<A> {
     type Output = Option<A::Output>;
 
+    #[inline]
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         self.as_ref().map(|a| a.compute(map, start))
     }
 
+    #[inline]
     fn compute_many<M: StanceModel + Copy>(
         &self,
         maps: &[ApexMap<M>],
@@ -124,6 +129,7 @@ impl<A: Measure> Measure for Option<A> {
         }
     }
 
+    #[inline]
     fn stable(&self, out: &Self::Output) -> Option<bool> {
         match (self, out) {
             (Some(a), Some(o)) => a.stable(o),
@@ -131,6 +137,7 @@ impl<A: Measure> Measure for Option<A> {
         }
     }
 
+    #[inline]
     fn columns(&self) -> Vec<&'static str> {
         // Without the measure its settings are unknown; the columns are those of a default one.
         match self {
@@ -139,12 +146,14 @@ impl<A: Measure> Measure for Option<A> {
         }
     }
 
+    #[inline]
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
         if let (Some(a), Some(o)) = (self, out) {
             a.values(o, body, row);
         }
     }
 
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         self.as_ref().map_or_else(Vec::new, A::panels)
     }
@@ -156,10 +165,12 @@ impl<A: Measure> Measure for Option<A> {
 impl<A: Measure, B: Measure> Measure for (A, B) {
     type Output = (A::Output, B::Output);
 
+    #[inline]
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> Self::Output {
         (self.0.compute(map, start), self.1.compute(map, start))
     }
 
+    #[inline]
     fn compute_many<M: StanceModel + Copy>(
         &self,
         maps: &[ApexMap<M>],
@@ -170,21 +181,25 @@ impl<A: Measure, B: Measure> Measure for (A, B) {
         a.into_iter().zip(b).collect()
     }
 
+    #[inline]
     fn stable(&self, out: &Self::Output) -> Option<bool> {
         self.1.stable(&out.1).or_else(|| self.0.stable(&out.0))
     }
 
+    #[inline]
     fn columns(&self) -> Vec<&'static str> {
         let mut c = self.0.columns();
         c.extend(self.1.columns());
         c
     }
 
+    #[inline]
     fn values(&self, out: &Self::Output, body: &Body, row: &mut Vec<Value>) {
         self.0.values(&out.0, body, row);
         self.1.values(&out.1, body, row);
     }
 
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         let mut p = self.0.panels();
         p.extend(self.1.panels());

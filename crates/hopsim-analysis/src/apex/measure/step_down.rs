@@ -28,6 +28,12 @@ pub struct StepDownMeasure {
     pub max_steps: usize,
 }
 
+impl Default for StepDownMeasure {
+    fn default() -> Self {
+        StepDownMeasure { max_steps: 24 }
+    }
+}
+
 impl StepDownMeasure {
     /// End of the bracket of a step down, units of `l0`.
     pub const MAX_STEP_DOWN: f64 = 1.0;

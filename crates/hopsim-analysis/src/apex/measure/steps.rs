@@ -17,6 +17,7 @@ pub struct StepsMeasure {
 }
 
 impl Default for StepsMeasure {
+    #[inline]
     fn default() -> Self {
         StepsMeasure { max_steps: 24 }
     }
@@ -36,6 +37,7 @@ pub struct StepsOutput {
 impl Measure for StepsMeasure {
     type Output = StepsOutput;
 
+    #[inline]
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> StepsOutput {
         let (steps, failure) = map.survived_steps(start, self.max_steps);
         StepsOutput {
@@ -45,6 +47,7 @@ impl Measure for StepsMeasure {
         }
     }
 
+    #[inline]
     fn compute_many<M: StanceModel + Copy>(
         &self,
         maps: &[ApexMap<M>],
@@ -60,20 +63,24 @@ impl Measure for StepsMeasure {
             .collect()
     }
 
+    #[inline]
     fn stable(&self, out: &StepsOutput) -> Option<bool> {
         Some(out.survived)
     }
 
+    #[inline]
     fn columns(&self) -> Vec<&'static str> {
         vec!["steps", "survived", "failure"]
     }
 
+    #[inline]
     fn values(&self, out: &StepsOutput, _: &Body, row: &mut Vec<Value>) {
         row.push(out.steps.into());
         row.push(out.survived.into());
         row.push(out.failure.map(|f| f.name()).into());
     }
 
+    #[inline]
     fn panels(&self) -> Vec<Panel> {
         vec![Panel {
             title: format!("steps survived from the start apex (of {})", self.max_steps),
