@@ -274,6 +274,8 @@ macro_rules! stance_models {
             }
         )+
 
+        // The stance methods are not `#[inline]`: the integration behind them is compiled
+        // once, here, for every crate that holds a `Stance`.
         impl StanceModel for Stance {
             #[inline]
             fn name(&self) -> &'static str {
@@ -289,35 +291,30 @@ macro_rules! stance_models {
                 }
             }
 
-            #[inline]
             fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
                 match self {
                     $( Stance::$variant(s) => s.rest_length_return(k, td) ),+
                 }
             }
 
-            #[inline]
             fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
                 match self {
                     $( Stance::$variant(s) => s.stance(k, td) ),+
                 }
             }
 
-            #[inline]
             fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
                 match self {
                     $( Stance::$variant(s) => s.stances(items) ),+
                 }
             }
 
-            #[inline]
             fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
                 match self {
                     $( Stance::$variant(s) => s.sample(k, td, times) ),+
                 }
             }
 
-            #[inline]
             fn stance_sampled(
                 &self,
                 k: f64,
