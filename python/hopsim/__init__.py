@@ -265,9 +265,12 @@ def stability(
         start_height: apex height of the start (units of ``l0``).
         start_speed: forward speed at the start apex (Froude number).
         steps: steps a run must survive (1 to 10000).
-        criterion: one of :data:`CRITERIA`. ``basin``, ``min-speed`` and ``full-state``
-            give the fixed-point arrays (``basin``) and ``stable_mask`` by their own rule; their
-            own columns are in the command line's CSV (``hopsim stability --criterion ...``).
+        criterion: one of :data:`CRITERIA`. Every criterion gives the arrays of its own
+            measure too, named as the columns of ``hopsim stability --criterion ...``
+            (``basin_fraction``, ``min_stable_speed_m_s``, ``full_state_spectral_radius``,
+            ``max_step_down_m``, ...), for a leg of 1 m at standard gravity (so lengths in m
+            are in units of ``l0``; speeds in m/s are ``sqrt(9.80665 m/s^2 * 1 m)`` times the
+            Froude speed), and ``stable_mask`` by its own rule.
         dynamics: the stance model, one of :data:`DYNAMICS`.
 
     Returns:

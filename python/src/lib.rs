@@ -364,14 +364,10 @@ fn stability<'py>(
         };
     }
     // Every column of the measure's table, read by name (a measure's new columns arrive
-    // without an edit here). Lengths and speeds are dimensionless: the table is written for a
-    // unit body (l0 = 1, g = 1), and a `_m` column whose dimensionless twin exists is left out.
-    let unit = Body {
-        mass_kg: 1.0,
-        leg_length_m: 1.0,
-        gravity_m_s2: 1.0,
-    };
-    let table = r.table(&measure, &unit);
+    // without an edit here). The table is written for a leg of 1 m at standard gravity (the
+    // measures' default runner): lengths in m equal the dimensionless ones, and a `_m` column
+    // whose dimensionless twin exists is left out.
+    let table = r.table(&measure, &Body::new(1.0, 1.0));
     for (i, name) in table.columns.iter().enumerate().skip(2) {
         let column: Vec<&Value> = table.rows.iter().map(|row| &row[i]).collect();
         if column.iter().all(|v| **v == Value::Empty) {

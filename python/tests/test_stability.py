@@ -98,3 +98,30 @@ def test_bad_input_raises_value_error(change, message):
     with pytest.raises(ValueError) as e:
         hopsim.stability(**args)
     assert str(e.value) == message
+
+
+@pytest.mark.parametrize(
+    "criterion, columns",
+    [
+        ("basin", ["basin_fraction", "basin_low_m", "basin_width_m"]),
+        ("step-down", ["max_step_down_m", "max_step_up_m"]),
+        ("full-state", ["full_state_spectral_radius", "full_state_fixed_points"]),
+    ],
+)
+def test_each_criterion_gives_its_own_columns(cli, tmp_path, criterion, columns):
+    # The Seyfarth scenario is a 1 m leg, so its lengths in m are the chart's, and the
+    # command line's columns are the chart's arrays, read by name.
+    table = cli_chart(cli, tmp_path, criterion, k="20:30:3", alpha="0.36:0.40:2", steps=6)
+    K, alpha = axes(table)
+    s = hopsim.load_scenario(SCENARIO)
+    chart = hopsim.stability(
+        K=K, alpha=alpha, start_height=s["start_apex_height"], start_speed=s["start_apex_speed"],
+        steps=6, criterion=criterion,
+    )
+    shape = (len(alpha), len(K))
+    for c in columns:
+        want = floats(table[c]).reshape(shape)
+        assert chart[c].shape == shape, c
+        assert np.allclose(chart[c], want, rtol=1e-12, atol=1e-12, equal_nan=True), c
+    assert np.isfinite(chart[columns[0]]).any(), columns[0]
+    assert "steps" not in chart or criterion in ("steps", "both")
