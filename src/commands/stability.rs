@@ -16,7 +16,7 @@ use super::common::stability_files::{write_outputs_styled, ShardSettings};
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
 use anyhow::anyhow;
-use hopsim::apex::measure::{CriterionMeasure, MinSpeedMeasure, SpeedTally};
+use hopsim::apex::measure::{CriterionMeasure, CriterionTally, MinSpeedMeasure, SpeedTally};
 use hopsim::apex::Part;
 use hopsim::apex::{self, mask_iou, Measure, SweepOptions, SweepResult};
 use hopsim::export::{csv_table, json_bytes};
@@ -266,7 +266,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
         return write_shard(outputs, a, &s, &grid, &dynamics, shard, &dir, speeds, plots);
     }
 
-    let mut results: Vec<(Dynamics, Swept)> = Vec::new();
+    let mut results: Vec<(Dynamics, Swept, CriterionTally)> = Vec::new();
     let mut tables = Vec::new();
     for &d in &dynamics {
         let bar = Bar::new(a.report, grid.cells(), d);
@@ -282,7 +282,8 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
         let r = apex::sweep_policies(model, &axes.grid(), &policies, &opts, &measure, &bar);
         let t = cells_table(&axes, 0, &r.cells, &measure, &s.body);
         tables.push((d, csv_table(&t).map_err(CommandError::runtime)?));
-        results.push((d, r));
+        // The summary's counts, from the same table, by column name.
+        results.push((d, r, measure.tally(&t)));
     }
     // (With a retraction axis the dynamics differ in their stiffness only, not in the axes
     // the figures draw.)
@@ -320,7 +321,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
             grid.criterion,
             summary.grid.stable_rule
         );
-        for (d, _) in &results {
+        for (d, _, _) in &results {
             let x = &summary.dynamics[d.name()];
             let mut line = format!("  {d}: {} stable cells", x.stable_cells);
             if let Some(n) = x.survived_cells {
@@ -465,12 +466,12 @@ fn summarize(
     g: &StabilityGrid,
     measure: &CriterionMeasure,
     dir: &Path,
-    results: &[(Dynamics, Swept)],
+    results: &[(Dynamics, Swept, CriterionTally)],
 ) -> Summary {
     let numerical = results
         .iter()
-        .find(|(d, _)| *d == Dynamics::reference())
-        .map(|(_, r)| r.stable_mask(measure));
+        .find(|(d, _, _)| *d == Dynamics::reference())
+        .map(|(_, r, _)| r.stable_mask(measure));
     let start = s.start_apex();
     let v = s.body.speed_scale();
     Summary {
@@ -489,10 +490,9 @@ fn summarize(
         out_dir: dir.to_path_buf(),
         dynamics: results
             .iter()
-            .map(|(d, r)| {
+            .map(|(d, r, tally)| {
                 let mask = r.stable_mask(measure);
                 let count = |m: &[bool]| m.iter().filter(|&&x| x).count();
-                let tally = measure.tally(&r.table(measure, &s.body));
                 let x = DynamicsSummary {
                     cells: r.cells.len(),
                     stable_cells: count(&mask),
