@@ -17,7 +17,10 @@ for s in scenarios/*.toml; do
   [ "$name" = athletes ] && continue
   "$bin" run "$s" --out "$out/run" --no-plots > "$out/$name.run.txt"
   "$bin" run "$s" --out "$out/run-json" --no-plots --json > "$out/$name.run.json"
-  for d in numerical approximate geyer asymptotic; do
+  dynamics="numerical approximate geyer asymptotic"
+  # The closed forms apply to the linear leg only.
+  grep -q '^law = ' "$s" && dynamics=numerical
+  for d in $dynamics; do
     "$bin" fixed-points "$s" --dynamics "$d" > "$out/$name.fixed-points.$d.txt"
     "$bin" fixed-points "$s" --dynamics "$d" --json > "$out/$name.fixed-points.$d.json"
   done

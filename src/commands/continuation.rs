@@ -152,7 +152,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
     check_range(a)?;
-    let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let settings = dynamics
         .iter()
         .map(|&d| MapSetting::of(&s, d).map(|m| (d, m)))

@@ -34,7 +34,7 @@ pub fn execute(a: Options) -> Result<(), CommandError> {
     let s = load_scenario(&a.scenario, &a.set)?;
     let all = matches!(a.dynamics, Some(DynamicsChoice::All));
     let mut reports = Vec::new();
-    for d in DynamicsChoice::resolve(a.dynamics, s.dynamics) {
+    for d in DynamicsChoice::resolve_for(a.dynamics, &s)? {
         let m = MapSetting::of(&s, d).map_err(CommandError::input)?;
         let map = m.apex_map(&s);
         let r = map.fixed_points(&FixedPointOptions::default());

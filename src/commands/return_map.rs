@@ -209,7 +209,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let zoom: Zoom = a.zoom.parse().map_err(CommandError::input)?;
     let s = load_scenario(&a.scenario, &a.set)?;
     let steps = check_args(a, &s)?;
-    let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let m = MapSetting::of(&s, dynamics[0]).map_err(CommandError::input)?;
     let Some((lo, hi)) = m.apex_map(&s).range() else {
         return Err(CommandError::input(anyhow!(

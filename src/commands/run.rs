@@ -69,7 +69,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     }
     let dir: PathBuf = a.out.join(&scenario.name);
     let all = matches!(a.dynamics, Some(DynamicsChoice::All));
-    let dynamics = DynamicsChoice::resolve(a.dynamics, scenario.dynamics);
+    let dynamics = DynamicsChoice::resolve_for(a.dynamics, &scenario)?;
     // Every setting is resolved (the symmetric stiffness solved) before anything is written, so
     // that a bad setting of one dynamics leaves no files of the others; a run that fails later
     // (the trajectory over its limit) discards the staged files of all.
@@ -186,7 +186,8 @@ fn stream_trajectory(
     let file =
         std::fs::File::create_new(outputs.staged(dir).join(name)).map_err(|e| write_error(&e))?;
     let mut sink = TrajectoryFile {
-        csv: CsvRecordWriter::new::<SampleSi>(file).map_err(|e| write_error(&e))?,
+        csv: CsvRecordWriter::like(file, &SampleSi::columns_for(&s.law))
+            .map_err(|e| write_error(&e))?,
         body: s.body,
         written: 0,
         figure: figures.then(Decimated::new),

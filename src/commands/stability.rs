@@ -249,7 +249,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let s = load_scenario(&a.scenario, &a.set)?;
     let grid = resolve_grid(a, &s)?;
     let shard = shard_arg(a.shard.as_deref())?;
-    let dynamics = DynamicsChoice::resolve(a.dynamics, s.dynamics);
+    let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let (work, how) = sweep_work(&grid, dynamics.len());
     check_work("this sweep", &how, work, a.max_work)?;
     let dir = a.out.join(&s.name);

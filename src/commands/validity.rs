@@ -11,6 +11,7 @@ use super::common::output::Outputs;
 use super::common::progress::{Bar, ProgressOptions};
 use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
+use anyhow::anyhow;
 use hopsim::apex::validity::{
     ValidityMeasure, ValidityOutput, ValiditySummary, DEFAULT_MAP_POINTS,
 };
@@ -144,6 +145,15 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let dynamics = resolve_dynamics(a.dynamics)?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    if !s.law.is_linear() {
+        return Err(CommandError::input(anyhow!(
+            "{}: leg.law = \"{}\": validity compares the closed-form stances with the \
+             integrated one, and the closed forms are derived for the linear leg only; for \
+             this leg use stability, sweep or fixed-points (numerical dynamics)",
+            s.source.display(),
+            s.law.name()
+        )));
+    }
     let grid = resolve_grid(a, &s)?;
     let dir = a.out.join(&s.name);
     outputs.prepare(&dir)?;

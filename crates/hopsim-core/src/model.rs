@@ -276,6 +276,10 @@ crate::choice! {
         BounceBackwards = "bounce_backwards": "lift-off without forward speed: the runner bounces backwards",
         /// The integrator could not continue (step-size underflow).
         IntegrationFailed = "integration_failed": "the integrator could not continue (step-size underflow)",
+        /// The segmented leg's knee folds flat (knee angle near zero): the leg collapses.
+        KneeFolded = "knee_folded": "the segmented leg's knee folds flat: the leg collapses under the load",
+        /// The leg is compressed beyond the last point of its measured force table.
+        BeyondForceTable = "beyond_force_table": "the leg is compressed beyond the last point of its force table",
     }
 }
 

@@ -233,9 +233,22 @@ pub struct SampleSi {
     pub grf_x_n: f64,
     /// Ground reaction force on the body: vertical (N).
     pub grf_y_n: f64,
+    /// Knee angle of a segmented leg (degrees; the rest angle in flight); no column for a leg
+    /// without a joint.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub knee_angle_deg: Option<f64>,
 }
 
 impl SampleSi {
+    /// A sample with the columns of a trajectory of a leg with the law `law` (the knee angle
+    /// for a leg with a joint).
+    pub fn columns_for(law: &crate::stance::LegLaw) -> SampleSi {
+        SampleSi {
+            knee_angle_deg: law.joint_angle(0.0),
+            ..SampleSi::default()
+        }
+    }
+
     /// The sample `s` in SI units.
     pub fn new(s: &Sample, body: &Body) -> Self {
         let (l, v) = (body.leg_length_m, body.speed_scale());
@@ -250,6 +263,7 @@ impl SampleSi {
             phase: s.phase.name(),
             grf_x_n: s.force_x * body.force_scale(),
             grf_y_n: s.force_y * body.force_scale(),
+            knee_angle_deg: s.joint_angle.map(f64::to_degrees),
         }
     }
 }
@@ -332,6 +346,7 @@ mod tests {
                 force_x: 0.0,
                 force_y: 0.0,
                 phase: crate::sim::Phase::Flight,
+                joint_angle: None,
             },
             &body,
         );

@@ -127,6 +127,9 @@ pub struct Sample {
     pub force_y: f64,
     /// Flight or stance.
     pub phase: Phase,
+    /// The angle of the leg's joint (the segmented leg's knee), radians, for a leg that has
+    /// one (at its rest angle in flight).
+    pub joint_angle: Option<f64>,
 }
 
 /// Options of a multi-step run.
@@ -222,6 +225,30 @@ impl SampleSink for Vec<Sample> {
     }
 }
 
+/// A sink that gives flight samples the joint's rest angle (a leg with a joint has it in
+/// flight) and passes every sample on.
+struct JointAtRest<'a, S> {
+    rest: Option<f64>,
+    sink: &'a mut S,
+}
+
+impl<S: SampleSink> SampleSink for JointAtRest<'_, S> {
+    type Error = S::Error;
+
+    #[inline]
+    fn push(&mut self, mut sample: Sample) -> Result<(), S::Error> {
+        if sample.phase == Phase::Flight {
+            sample.joint_angle = self.rest;
+        }
+        self.sink.push(sample)
+    }
+
+    #[inline]
+    fn room(&self) -> Option<u64> {
+        self.sink.room()
+    }
+}
+
 #[inline]
 fn flight_samples<S: SampleSink>(
     opts: &RunOptions,
@@ -263,6 +290,7 @@ fn flight_sample(s: &State, t: f64) -> Sample {
         force_x: 0.0,
         force_y: 0.0,
         phase: Phase::Flight,
+        joint_angle: None,
     }
 }
 
@@ -283,6 +311,7 @@ fn stance_sample<M: StanceModel>(model: &M, s: &State, t: f64, foot: f64, k: f64
         force_x: f * s.x / l,
         force_y: f * s.y / l,
         phase: Phase::Stance,
+        joint_angle: model.joint_angle(1.0 - l),
     }
 }
 
@@ -333,6 +362,10 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
     sink: &mut S,
 ) -> Result<Run, S::Error> {
     let map = ApexMap::with_model_as_given(*model, leg, start.energy()).with_policy(policy);
+    let sink = &mut JointAtRest {
+        rest: model.joint_angle(0.0),
+        sink,
+    };
     let mut run = Run {
         leg,
         start,

@@ -12,7 +12,7 @@ use hopsim_core::model::Apex;
 use hopsim_core::model::{alpha0_deg_from_vertical, Body, Leg};
 use hopsim_core::report::{RunSummary, SampleSi, SummaryContext};
 use hopsim_core::sim::{self, Run, RunOptions, SampleSink};
-use hopsim_core::stance::{Dynamics, LinearSpring, NumericalStance, Stance, StanceSettings};
+use hopsim_core::stance::{Dynamics, NumericalStance, Stance, StanceSettings};
 use hopsim_core::table::{Table, Value};
 use hopsim_core::terrain::Terrain;
 use std::path::PathBuf;
@@ -29,16 +29,48 @@ pub enum SettingError {
         /// Why the boundary-value problem failed.
         source: BvpError,
     },
+    /// A closed-form stance with a leg force law other than the linear spring.
+    #[error("{}: leg.law = \"{law}\" with dynamics \"{dynamics}\": the closed-form stances are derived for the linear leg only; use a dynamics that integrates the leg's force ({integrating})", file.display())]
+    LawNeedsIntegration {
+        /// The scenario file.
+        file: PathBuf,
+        /// The scenario's law.
+        law: &'static str,
+        /// The dynamics asked for.
+        dynamics: &'static str,
+        /// The dynamics that integrate, quoted.
+        integrating: String,
+    },
 }
 
-/// The numerical stance settings a scenario asks for (tolerances, integrator, stance bound).
+/// Whether the model of `dynamics` applies to the scenario's leg: a closed form only to the
+/// linear spring.
+pub fn check_law(s: &Scenario, dynamics: Dynamics) -> Result<(), SettingError> {
+    if s.law.is_linear() || dynamics.integrates() {
+        return Ok(());
+    }
+    let integrating: Vec<String> = Dynamics::ALL
+        .iter()
+        .filter(|d| d.integrates())
+        .map(|d| format!("\"{d}\""))
+        .collect();
+    Err(SettingError::LawNeedsIntegration {
+        file: s.source.clone(),
+        law: s.law.name(),
+        dynamics: dynamics.name(),
+        integrating: integrating.join(" or "),
+    })
+}
+
+/// The numerical stance settings a scenario asks for (tolerances, integrator, stance bound)
+/// with its leg force law.
 pub fn numerical_stance(s: &Scenario) -> NumericalStance {
     NumericalStance {
         tolerances: s.tolerances,
         backend: s.integrator,
         max_duration: s.max_stance_time,
         locate_max_compression: true,
-        law: LinearSpring,
+        law: s.law,
     }
 }
 
@@ -69,6 +101,7 @@ pub fn resolve_stiffness(
     s: &Scenario,
     dynamics: Dynamics,
 ) -> Result<ResolvedStiffness, SettingError> {
+    check_law(s, dynamics)?;
     let given = |k| Ok(ResolvedStiffness { k, source: "given" });
     match s.stiffness {
         Stiffness::Physical { k_n_per_m } => given(s.body.dimensionless_stiffness(k_n_per_m)),

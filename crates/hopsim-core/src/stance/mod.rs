@@ -18,7 +18,7 @@ pub mod numerical;
 
 pub use approximate::ApproximateStance;
 pub use asymptotic::AsymptoticStance;
-pub use force::{LegForce, LinearSpring};
+pub use force::{LawKind, LegForce, LegLaw, LinearSpring, SegmentedLeg, TableLeg};
 pub use geyer::GeyerStance;
 pub use numerical::{IntegratedStance, NumericalStance};
 
@@ -98,6 +98,14 @@ pub trait StanceModel: Send + Sync {
     #[inline]
     fn leg_force(&self, k: f64, compression: f64) -> f64 {
         LinearSpring.force(k, compression)
+    }
+
+    /// The angle of the leg's joint at compression `c` (radians), for a leg that has one (the
+    /// segmented leg's knee); `None` for a leg without a joint.
+    #[inline]
+    fn joint_angle(&self, compression: f64) -> Option<f64> {
+        let _ = compression;
+        None
     }
 
     /// What a reader of a stability chart of this model must know (a long form for JSON and
@@ -288,6 +296,13 @@ macro_rules! stance_models {
             fn leg_force(&self, k: f64, compression: f64) -> f64 {
                 match self {
                     $( Stance::$variant(s) => s.leg_force(k, compression) ),+
+                }
+            }
+
+            #[inline]
+            fn joint_angle(&self, compression: f64) -> Option<f64> {
+                match self {
+                    $( Stance::$variant(s) => s.joint_angle(compression) ),+
                 }
             }
 

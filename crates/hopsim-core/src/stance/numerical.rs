@@ -3,7 +3,7 @@
 //! 12th-order Runge–Kutta–Nyström method (or DOP853), lift-off located as the rising zero of
 //! `L^2 - 1`.
 
-use super::force::{LegForce, LinearSpring};
+use super::force::{LawVisitor, LegForce, LegLaw, LinearSpring};
 use super::{check_lift_off, Failure, LiftOff, StanceModel, StanceSettings};
 use crate::integrate::{
     integrate_batch, integrate_to_event, locate, single_step, Backend, Control, Ending, Event,
@@ -76,9 +76,11 @@ impl Event for LegStopsShortening {
 }
 
 /// The integrated stance of a leg with the force law `F`: its settings (tolerances, driver and
-/// method, stance time bound) and the law. [`NumericalStance`] is that of the linear spring.
+/// method, stance time bound) and the law. [`NumericalStance`] is that of any law of the
+/// registry ([`LegLaw`], the linear spring by default), its integration compiled for each law
+/// and chosen once per stance.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct IntegratedStance<F = LinearSpring> {
+pub struct IntegratedStance<F = LegLaw> {
     /// Step-size control tolerances (default 1e-10, 1e-10).
     pub tolerances: Tolerances,
     /// Which driver and method take the adaptive steps (default: the native RKN12(10)).
@@ -92,8 +94,9 @@ pub struct IntegratedStance<F = LinearSpring> {
     pub law: F,
 }
 
-/// The numerical stance of the paper: the full nonlinear equations of the linear spring leg.
-pub type NumericalStance = IntegratedStance<LinearSpring>;
+/// The numerical stance: the full nonlinear equations of a leg with any of the registry's force
+/// laws (by default the paper's linear spring).
+pub type NumericalStance = IntegratedStance<LegLaw>;
 
 impl<F: Default> Default for IntegratedStance<F> {
     #[inline]
@@ -137,13 +140,21 @@ fn to_state(v: &Vec4) -> State {
     }
 }
 
-/// What the observer finds along the way.
+/// What the observer finds along the way: the smallest squared leg length, and the failure
+/// that ended the integration early (a fall, or the leg outside its law's range).
 struct Watch {
     min_l2: f64,
-    fell: bool,
+    ended: Option<Failure>,
 }
 
-impl<F: LegForce> IntegratedStance<F> {
+impl Watch {
+    const START: Watch = Watch {
+        min_l2: 1.0,
+        ended: None,
+    };
+}
+
+impl<F: Copy> IntegratedStance<F> {
     /// The map-speed configuration: no precise maximum-compression location.
     #[inline]
     pub fn for_maps(self) -> Self {
@@ -152,7 +163,9 @@ impl<F: LegForce> IntegratedStance<F> {
             ..self
         }
     }
+}
 
+impl<F: LegForce> IntegratedStance<F> {
     /// Integrates one stance; `record` receives every accepted step (the last one cut at
     /// lift-off).
     #[inline]
@@ -183,10 +196,8 @@ impl<F: LegForce> IntegratedStance<F> {
         let sys = SlipRhs { k, law: self.law };
         let s0 = td.state();
         let y0 = to_vec(&s0);
-        let mut w = Watch {
-            min_l2: 1.0,
-            fell: false,
-        };
+        let mut w = Watch::START;
+        let law = self.law;
         let mut extra = Stats::default();
         let locate_max = self.locate_max_compression;
         let out = integrate_to_event(
@@ -213,8 +224,8 @@ impl<F: LegForce> IntegratedStance<F> {
                 if let Some(r) = record.as_deref_mut() {
                     r.push(*step);
                 }
-                if step.y1[1] <= 0.0 || l2 < 1e-6 {
-                    w.fell = true;
+                w.ended = ending(law, step.y1[1], l2);
+                if w.ended.is_some() {
                     return Control::Abort;
                 }
                 Control::Continue
@@ -257,15 +268,11 @@ impl<F: LegForce> IntegratedStance<F> {
                 starts.push((i, *k, s0));
             }
         }
-        let mut watches: Vec<Watch> = (0..jobs.len())
-            .map(|_| Watch {
-                min_l2: 1.0,
-                fell: false,
-            })
-            .collect();
+        let mut watches: Vec<Watch> = (0..jobs.len()).map(|_| Watch::START).collect();
+        let law = self.law;
         let mut observers: Vec<_> = watches
             .iter_mut()
-            .map(|w| move |step: &StepView| w.see(step))
+            .map(|w| move |step: &StepView| w.see(law, step))
             .collect();
         let outcomes = integrate_batch(
             self.backend,
@@ -284,17 +291,31 @@ impl<F: LegForce> IntegratedStance<F> {
     }
 }
 
+/// The failure that ends a stance at an accepted step with the body at height `y` and the
+/// squared leg length `l2`, if any: the leg outside its law's range, or a fall (the body at
+/// the ground, or the leg nearly fully compressed).
+#[inline(always)]
+fn ending<F: LegForce>(law: F, y: f64, l2: f64) -> Option<Failure> {
+    if let Some(f) = law.limit(l2) {
+        Some(f)
+    } else if y <= 0.0 || l2 < 1e-6 {
+        Some(Failure::Fall)
+    } else {
+        None
+    }
+}
+
 impl Watch {
     /// The map configuration's observer of an accepted step: the smallest leg length seen,
-    /// and a fall (the body at the ground, or the leg nearly fully compressed) ends it.
+    /// and a failure ([`ending`]) ends it.
     #[inline(always)]
-    fn see(&mut self, step: &StepView) -> Control {
+    fn see<F: LegForce>(&mut self, law: F, step: &StepView) -> Control {
         let l2 = step.y1[0] * step.y1[0] + step.y1[1] * step.y1[1];
         if l2 < self.min_l2 {
             self.min_l2 = l2;
         }
-        if step.y1[1] <= 0.0 || l2 < 1e-6 {
-            self.fell = true;
+        self.ended = ending(law, step.y1[1], l2);
+        if self.ended.is_some() {
             return Control::Abort;
         }
         Control::Continue
@@ -314,8 +335,8 @@ fn finish<F: LegForce>(
 ) -> Result<LiftOff, Failure> {
     match out.ending {
         Ending::Event => {}
-        Ending::Aborted if w.fell => return Err(Failure::Fall),
-        Ending::Aborted | Ending::TimeLimit => return Err(Failure::NoLiftOff),
+        Ending::Aborted => return Err(w.ended.unwrap_or(Failure::NoLiftOff)),
+        Ending::TimeLimit => return Err(Failure::NoLiftOff),
         Ending::Failed => return Err(Failure::IntegrationFailed),
     }
     let lo = to_state(&out.y);
@@ -337,12 +358,17 @@ fn finish<F: LegForce>(
 impl<F: LegForce> StanceModel for IntegratedStance<F> {
     #[inline]
     fn name(&self) -> &'static str {
-        F::DYNAMICS
+        "numerical"
     }
 
     #[inline]
     fn leg_force(&self, k: f64, compression: f64) -> f64 {
         self.law.force(k, compression)
+    }
+
+    #[inline]
+    fn joint_angle(&self, compression: f64) -> Option<f64> {
+        self.law.joint_angle(compression)
     }
 
     #[inline]
@@ -378,7 +404,7 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
     where
         Self: Sized + Default,
     {
-        IntegratedStance::with_law(&settings.integration, F::from_settings(settings))
+        IntegratedStance::with_law(&settings.integration, Self::default().law)
     }
 
     #[inline]
@@ -406,6 +432,116 @@ impl<F: LegForce> StanceModel for IntegratedStance<F> {
             &times(lo.duration),
         );
         Ok((lo, states))
+    }
+}
+
+/// Declares a [`LawVisitor`] that runs `$body` on the stance `$s` of the law once its type is
+/// known, with the named values it needs: the one place where a [`NumericalStance`] chooses
+/// its law's integration.
+macro_rules! on_law {
+    ($stance:expr, [$($name:ident: $ty:ty = $value:expr),*], $out:ty, |$s:ident| $body:expr) => {{
+        struct OnLaw<'a> {
+            stance: &'a NumericalStance,
+            $($name: $ty,)*
+        }
+        impl LawVisitor for OnLaw<'_> {
+            type Output = $out;
+            #[inline]
+            fn visit<F: LegForce>(self, law: F) -> $out {
+                let OnLaw { stance, $($name,)* } = self;
+                let $s = IntegratedStance::with_law(stance, law);
+                $body
+            }
+        }
+        let stance: &NumericalStance = $stance;
+        stance.law.visit(OnLaw { stance, $($name: $value,)* })
+    }};
+}
+
+impl NumericalStance {
+    /// [`IntegratedStance::integrate`] with the stance's law.
+    #[inline]
+    pub fn integrate(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        record: Option<&mut Vec<StepView>>,
+    ) -> Result<LiftOff, Failure> {
+        on_law!(self, [k: f64 = k, td: &'a Touchdown = td, record: Option<&'a mut Vec<StepView>> = record],
+            Result<LiftOff, Failure>, |s| s.integrate(k, td, record))
+    }
+
+    /// [`IntegratedStance::to_rest_length`] with the stance's law.
+    #[inline]
+    pub fn to_rest_length(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        record: Option<&mut Vec<StepView>>,
+    ) -> Result<LiftOff, Failure> {
+        on_law!(self, [k: f64 = k, td: &'a Touchdown = td, record: Option<&'a mut Vec<StepView>> = record],
+            Result<LiftOff, Failure>, |s| s.to_rest_length(k, td, record))
+    }
+}
+
+impl StanceModel for NumericalStance {
+    #[inline]
+    fn name(&self) -> &'static str {
+        "numerical"
+    }
+
+    #[inline]
+    fn leg_force(&self, k: f64, compression: f64) -> f64 {
+        self.law.force(k, compression)
+    }
+
+    #[inline]
+    fn joint_angle(&self, compression: f64) -> Option<f64> {
+        self.law.joint_angle(compression)
+    }
+
+    #[inline]
+    fn rest_length_return(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        self.to_rest_length(k, td, None)
+    }
+
+    #[inline]
+    fn stance(&self, k: f64, td: &Touchdown) -> Result<LiftOff, Failure> {
+        self.integrate(k, td, None)
+    }
+
+    #[inline]
+    fn stances(&self, items: &[(f64, Touchdown)]) -> Vec<Result<LiftOff, Failure>> {
+        on_law!(self, [items: &'a [(f64, Touchdown)] = items], Vec<Result<LiftOff, Failure>>,
+            |s| s.stances(items))
+    }
+
+    #[inline]
+    fn sample(&self, k: f64, td: &Touchdown, times: &[f64]) -> Vec<State> {
+        on_law!(self, [k: f64 = k, td: &'a Touchdown = td, times: &'a [f64] = times], Vec<State>,
+            |s| s.sample(k, td, times))
+    }
+
+    #[inline]
+    fn stance_sampled(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, Vec<State>), Failure> {
+        on_law!(self, [k: f64 = k, td: &'a Touchdown = td, times: &'a dyn Fn(f64) -> Vec<f64> = times],
+            Result<(LiftOff, Vec<State>), Failure>, |s| s.stance_sampled(k, td, times))
+    }
+
+    #[inline]
+    fn for_maps(self) -> Self {
+        IntegratedStance::for_maps(self)
+    }
+
+    /// The integration settings with their law ([`StanceSettings::integration`]).
+    #[inline]
+    fn configured(settings: &StanceSettings) -> Self {
+        settings.integration
     }
 }
 

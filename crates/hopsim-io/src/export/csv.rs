@@ -140,6 +140,14 @@ impl<W: Write> CsvRecordWriter<W> {
         Ok(CsvRecordWriter(CsvBuilder::into_writer(out, &columns)?))
     }
 
+    /// Writes the header of the records like `example` (its field names, as
+    /// [`Table::from_records`] names the columns: a record with optional columns names those
+    /// it has) to `out`.
+    pub fn like<T: Serialize>(out: W, example: &T) -> Result<Self, ExportError> {
+        let columns = hopsim_core::table::record_columns(example)?;
+        Ok(CsvRecordWriter(CsvBuilder::into_writer(out, &columns)?))
+    }
+
     /// Writes one record as the next row.
     pub fn write<T: Serialize>(&mut self, row: &T) -> Result<(), ExportError> {
         self.0.write_row(&hopsim_core::table::record_values(row)?)

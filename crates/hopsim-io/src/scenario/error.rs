@@ -227,6 +227,40 @@ pub enum Problem {
         /// The scenario's policy.
         policy: &'static str,
     },
+    /// A key of one leg force law given with another law.
+    #[error(
+        "applies only to leg.law = \"{applies}\" (the law is \"{law}\"); remove it or set the law"
+    )]
+    NotForLaw {
+        /// The law the key belongs to.
+        applies: &'static str,
+        /// The scenario's law.
+        law: &'static str,
+    },
+    /// A key the law needs is absent.
+    #[error("missing; leg.law = \"{law}\" needs it: expected {expected}")]
+    MissingForLaw {
+        /// What the key holds.
+        expected: &'static str,
+        /// The scenario's law.
+        law: &'static str,
+    },
+    /// A law's parameter that does not make a leg.
+    #[error("{message}")]
+    Law {
+        /// Why, in the law's words.
+        message: String,
+    },
+    /// A closed-form stance asked for with a leg that is not the linear spring.
+    #[error("leg.law = \"{law}\" needs a stance that integrates the leg's force (simulation.dynamics = {integrating}); the closed forms ({dynamics} among them) are derived for the linear leg only")]
+    LawNeedsIntegration {
+        /// The scenario's law.
+        law: &'static str,
+        /// The dynamics asked for.
+        dynamics: &'static str,
+        /// The dynamics that integrate, quoted.
+        integrating: String,
+    },
     /// No `name` key, and a file stem that is not one plain path component.
     #[error("missing; the file name's stem {:?} is not usable as a folder name (no '/', '\\', '.' or '..'): give a `name` key", cut_text(stem))]
     StemNotAFolderName {

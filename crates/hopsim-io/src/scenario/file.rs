@@ -17,6 +17,7 @@ use hopsim_analysis::apex::viability::FailureSet;
 use hopsim_core::integrate::Backend;
 use hopsim_core::leg::PolicyKind;
 use hopsim_core::stance::Dynamics;
+use hopsim_core::stance::LawKind;
 use serde::Deserialize;
 
 /// A whole scenario file.
@@ -58,7 +59,7 @@ pub struct BodyTable {
 }
 
 /// `[leg]`: exactly one stiffness key and exactly one angle-of-attack key.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LegTable {
     /// `leg.k_kn_per_m`.
@@ -80,6 +81,12 @@ pub struct LegTable {
     pub retraction_deg_s: Option<Finite>,
     /// `leg.target_apex_height_m`.
     pub target_apex_height_m: Option<Positive>,
+    /// `leg.law`.
+    pub law: Option<LawKind>,
+    /// `leg.knee_rest_deg`.
+    pub knee_rest_deg: Option<Finite>,
+    /// `leg.force_table`: `[[compression_m, force_n], ...]`.
+    pub force_table: Option<Vec<[Finite; 2]>>,
 }
 
 /// `[start]`: exactly one group of two keys.

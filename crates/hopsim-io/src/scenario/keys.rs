@@ -7,7 +7,7 @@ use hopsim_analysis::apex::Criterion;
 use hopsim_core::choice::{list_or, Choice};
 use hopsim_core::integrate::Backend;
 use hopsim_core::leg::PolicyKind;
-use hopsim_core::stance::Dynamics;
+use hopsim_core::stance::{Dynamics, LawKind};
 use std::fmt::Write as _;
 use std::sync::LazyLock;
 
@@ -187,6 +187,27 @@ pub static KEYS: &[Key] = &[
         values: "m, > 0; only with `policy = \"deadbeat\"`",
         default: KeyDefault::Rule("required with `policy = \"deadbeat\"`, else an error"),
         expected: "a positive finite target apex height in metres",
+    },
+    Key {
+        name: "leg.law",
+        meaning: "the leg's force law; the stiffness keys give its secant stiffness at 10 % compression, `F(0.9 l0) = 0.1 k l0`",
+        values: CHOICE,
+        default: KeyDefault::Value("\"linear\""),
+        expected: CHOICE,
+    },
+    Key {
+        name: "leg.knee_rest_deg",
+        meaning: "rest knee angle `beta0` of the segmented leg (two equal segments of length `l0 / sqrt(2 (1 - cos beta0))`)",
+        values: "degrees, in (0, 180); only with `law = \"segmented\"`",
+        default: KeyDefault::Value("170"),
+        expected: "a knee angle in degrees, in (0, 180)",
+    },
+    Key {
+        name: "leg.force_table",
+        meaning: "measured leg force `[[compression_m, force_n], ...]`, monotone cubic interpolation; scaled by the stiffness key to its secant stiffness at 10 % compression",
+        values: "from `[0, 0]`, increasing in both, reaching 10 % of `l0`; only with `law = \"table\"`",
+        default: KeyDefault::Rule("required with `law = \"table\"`, else an error"),
+        expected: "an array of [compression_m, force_n] pairs from [0, 0], increasing in both",
     },
     Key {
         name: "start",
@@ -456,8 +477,10 @@ fn choice_texts(name: &str) -> Option<&'static ChoiceTexts> {
     static CRITERION: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<Criterion>);
     static FAILURE_SET: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<FailureSet>);
     static POLICY: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<PolicyKind>);
+    static LAW: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<LawKind>);
     match name {
         "leg.policy" => Some(&POLICY),
+        "leg.law" => Some(&LAW),
         "simulation.dynamics" => Some(&DYNAMICS),
         "simulation.integrator" => Some(&INTEGRATOR),
         "stability.criterion" => Some(&CRITERION),

@@ -103,7 +103,7 @@ pub use values::{
 use hopsim_core::integrate::{Backend, Tolerances};
 use hopsim_core::leg::LegPolicy;
 use hopsim_core::model::{Apex, Body, Touchdown};
-use hopsim_core::stance::Dynamics;
+use hopsim_core::stance::{Dynamics, LegLaw};
 use hopsim_core::terrain::Terrain;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -262,6 +262,9 @@ pub struct Scenario {
     pub leg_control: LegControl,
     /// The ground of runs (`[terrain]`), heights in m.
     pub terrain: Terrain,
+    /// The leg's force law with its parameters (`leg.law` and its keys), dimensionless.
+    #[serde(default, skip_serializing_if = "LegLaw::is_linear")]
+    pub law: LegLaw,
 }
 
 impl Scenario {

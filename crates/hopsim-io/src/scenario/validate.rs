@@ -17,7 +17,10 @@ use super::{
 use hopsim_core::integrate::Tolerances;
 use hopsim_core::leg::PolicyKind;
 use hopsim_core::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
+use hopsim_core::stance::force::{segmented, TableError};
+use hopsim_core::stance::{Dynamics, LawKind, LegLaw, LinearSpring, SegmentedLeg, TableLeg};
 use hopsim_core::terrain::Terrain;
+use hopsim_core::text::fmt_num;
 use std::path::Path;
 
 struct Checker<'a, 'b, 'i> {
@@ -148,6 +151,7 @@ pub(super) fn scenario(
     )?;
 
     let leg_control = leg_control(&c, &l)?;
+    let law = leg_law(&c, &l, &body)?;
 
     // [start]
     let s = c.required("start", f.start)?;
@@ -155,6 +159,15 @@ pub(super) fn scenario(
 
     // [simulation]
     let sim = f.simulation.unwrap_or_default();
+    let dynamics = sim.dynamics.unwrap_or_default();
+    if !law.is_linear() && !dynamics.integrates() {
+        return Err(c.err(
+            "leg.law",
+            law_needs_integration(law, dynamics),
+            c.at.at("simulation.dynamics")
+                .or_else(|| c.at.at("leg.law")),
+        ));
+    }
     let sample_rate_hz = f
         .output
         .and_then(|o| o.sample_rate_hz)
@@ -212,7 +225,7 @@ pub(super) fn scenario(
         alpha_rad,
         start,
         steps: sim.steps.map_or(DEFAULT_STEPS, |n| n.get()),
-        dynamics: sim.dynamics.unwrap_or_default(),
+        dynamics,
         integrator: sim.integrator.unwrap_or_default(),
         tolerances,
         max_stance_time: sim
@@ -227,7 +240,110 @@ pub(super) fn scenario(
         viability,
         leg_control,
         terrain,
+        law,
     })
+}
+
+/// The problem of a closed-form `dynamics` asked for with the leg force law `law` (any but
+/// the linear spring): both keys named, and the dynamics that do integrate the law.
+pub fn law_needs_integration(law: LegLaw, dynamics: Dynamics) -> Problem {
+    let integrating: Vec<String> = Dynamics::ALL
+        .iter()
+        .filter(|d| d.integrates())
+        .map(|d| format!("\"{d}\""))
+        .collect();
+    Problem::LawNeedsIntegration {
+        law: law.name(),
+        dynamics: dynamics.name(),
+        integrating: integrating.join(" or "),
+    }
+}
+
+/// `leg.law` and the keys that go with it: `knee_rest_deg` with `"segmented"` only (170
+/// degrees by default), `force_table` with `"table"` only (required there), in SI units made
+/// dimensionless with `body`.
+fn leg_law(c: &Checker<'_, '_, '_>, l: &LegTable, body: &Body) -> Result<LegLaw, ScenarioError> {
+    let kind = l.law.unwrap_or_default();
+    let stray = |key: &'static str, applies: &'static str| {
+        c.err(
+            key,
+            Problem::NotForLaw {
+                applies,
+                law: kind.name(),
+            },
+            c.at.at(key),
+        )
+    };
+    if kind != LawKind::Segmented && l.knee_rest_deg.is_some() {
+        return Err(stray("leg.knee_rest_deg", "segmented"));
+    }
+    if kind != LawKind::Table && l.force_table.is_some() {
+        return Err(stray("leg.force_table", "table"));
+    }
+    let bad =
+        |key: &'static str, message: String| c.err(key, Problem::Law { message }, c.at.at(key));
+    Ok(match kind {
+        LawKind::Linear => LegLaw::Linear(LinearSpring),
+        LawKind::Segmented => {
+            let deg = l
+                .knee_rest_deg
+                .map_or(segmented::DEFAULT_KNEE_REST_DEG, |d| d.get());
+            SegmentedLeg::from_degrees(deg)
+                .map_err(|e| bad("leg.knee_rest_deg", e.to_string()))?
+                .into()
+        }
+        LawKind::Table => {
+            let rows = l.force_table.as_ref().ok_or_else(|| {
+                c.err(
+                    "leg.force_table",
+                    Problem::MissingForLaw {
+                        expected: keys::expected("leg.force_table"),
+                        law: kind.name(),
+                    },
+                    c.at.at("leg.law"),
+                )
+            })?;
+            let weight = body.mass_kg * body.gravity_m_s2;
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .map(|[x, f]| (x.get() / body.leg_length_m, f.get() / weight))
+                .collect();
+            TableLeg::new(&points)
+                .map_err(|e| bad("leg.force_table", table_message(&e, body)))?
+                .into()
+        }
+    })
+}
+
+/// A table's error in the scenario's units (metres rather than leg lengths).
+fn table_message(e: &TableError, body: &Body) -> String {
+    match e {
+        TableError::DoesNotStartAtZero(..) | TableError::Range(..) => {
+            let (c, force) = match *e {
+                TableError::DoesNotStartAtZero(c, f) => (c, f),
+                TableError::Range(c) => (c, 0.0),
+                _ => (0.0, 0.0),
+            };
+            let l0 = body.leg_length_m;
+            let (c_m, f_n) = (c * l0, force * body.mass_kg * body.gravity_m_s2);
+            match e {
+                TableError::DoesNotStartAtZero(..) => format!(
+                    "the first point must be [0, 0] (no force at zero compression), got [{}, {}]",
+                    fmt_num(c_m),
+                    fmt_num(f_n)
+                ),
+                _ => format!(
+                    "the last compression must reach 10 % of the leg length ({} m, where the \
+                     table's secant stiffness is taken) and stay below the leg length ({} m); \
+                     got {} m",
+                    fmt_num(0.1 * l0),
+                    fmt_num(l0),
+                    fmt_num(c_m)
+                ),
+            }
+        }
+        other => other.to_string(),
+    }
 }
 
 /// `leg.policy` and the keys that go with it: `retraction_deg_s` with `"retraction"` only

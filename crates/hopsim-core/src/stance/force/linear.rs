@@ -1,80 +1,9 @@
-//! Leg force laws: the radial force of a leg as a function of its compression, apart from how
-//! a stance is solved. The integrated stance ([`super::IntegratedStance`]) integrates any law;
-//! the closed-form models are derived for the linear spring ([`LinearSpring`]).
-//!
-//! Everything is dimensionless: lengths in leg lengths `l0`, forces in body weights `m g`, the
-//! stiffness `K = k l0 / (m g)`. A law is given the stiffness `K` of the leg (the linear
-//! spring's slope; another law's meaning of `K` is its own, documented with it) and the
-//! compression `c = 1 - L`.
+//! The linear spring leg `F = K (1 - L)`: the paper's leg, and the default law.
 
-use std::fmt::Debug;
-
-/// A leg's force law `F(c)`: positive pushes the body away from the foot. Its `Default` is
-/// the law with its default parameters.
-pub trait LegForce: Copy + Debug + Default + PartialEq + Send + Sync {
-    /// The name of the integrated stance of a leg with this law among the dynamics (default
-    /// `numerical`: the full equations, whatever the law).
-    const DYNAMICS: &'static str = "numerical";
-
-    /// Short name of the law, as scenarios and outputs name it.
-    fn name(&self) -> &'static str;
-
-    /// The law with its parameters from `settings` (default: the law's default).
-    fn from_settings(settings: &super::StanceSettings) -> Self {
-        let _ = settings;
-        Self::default()
-    }
-
-    /// Leg force `F` at stiffness `k` and compression `c = 1 - L` (zero for `c <= 0`: the leg
-    /// only pushes).
-    fn force(&self, k: f64, c: f64) -> f64;
-
-    /// `dF/dc`, the leg's local stiffness, at compression `c`.
-    fn stiffness(&self, k: f64, c: f64) -> f64;
-
-    /// Elastic energy stored at compression `c`: `U(c) = integral of F from 0 to c`, so that
-    /// `F = dU/dc` and energy is checked for every law.
-    fn potential(&self, k: f64, c: f64) -> f64;
-
-    /// Compressions `[0, c_max)` where the law is valid; a stance that compresses the leg
-    /// beyond `c_max` is outside the model. `None`: valid up to full compression.
-    fn max_compression(&self) -> Option<f64> {
-        None
-    }
-
-    /// The stance acceleration from the leg in Cartesian components, `(F(1 - L) / L) (X, Y)`,
-    /// at the body position `(x, y)` relative to the foot.
-    #[inline(always)]
-    fn pull(&self, k: f64, x: f64, y: f64) -> (f64, f64) {
-        let l = (x * x + y * y).sqrt();
-        let s = self.force(k, 1.0 - l) / l;
-        (s * x, s * y)
-    }
-
-    /// The time derivative of [`pull`](Self::pull) along the motion `(x, y, vx, vy)`:
-    /// `d/dt [(F/L) X] = (F/L) X' + d(F/L)/dL L' X`, with `L' = (X X' + Y Y') / L`.
-    #[inline(always)]
-    fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
-        let l2 = s[0] * s[0] + s[1] * s[1];
-        let l = l2.sqrt();
-        let f = self.force(k, 1.0 - l);
-        // d(F/L)/dL = (dF/dL L - F) / L^2 = -(stiffness L + F) / L^2.
-        let d = -(self.stiffness(k, 1.0 - l) * l + f) / l2;
-        let ld = (s[0] * s[2] + s[1] * s[3]) / l;
-        let q = f / l;
-        [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
-    }
-
-    /// Mechanical energy of the state `(x, y, vx, vy)` in stance: height, kinetic and stored
-    /// elastic energy.
-    #[inline]
-    fn energy(&self, k: f64, s: &crate::model::State) -> f64 {
-        s.flight_energy() + self.potential(k, 1.0 - s.leg_length())
-    }
-}
+use super::LegForce;
 
 /// The linear spring `F = K (1 - L)`: the paper's leg.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LinearSpring;
 
 impl LegForce for LinearSpring {
@@ -133,7 +62,8 @@ impl LegForce for LinearSpring {
 /// (the default accelerations of [`LegForce`]).
 #[cfg(test)]
 pub(crate) mod test_laws {
-    use super::*;
+    use super::super::LegForce;
+    use super::LinearSpring;
 
     /// A law written only through `force`, `stiffness` and `potential`, to check the default
     /// `pull` and `pull_rate` against the linear spring's own expressions.

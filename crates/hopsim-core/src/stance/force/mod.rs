@@ -1,0 +1,239 @@
+//! Leg force laws: the radial force of a leg as a function of its length, apart from how a
+//! stance is solved. A law is a value with parameters ([`LegLaw`]); the integrated stance
+//! ([`super::IntegratedStance`]) integrates any law, while the closed-form models are derived
+//! for the linear spring ([`LinearSpring`]) alone.
+//!
+//! Everything is dimensionless: lengths in leg lengths `l0`, forces in body weights `m g`, the
+//! stiffness `K = k l0 / (m g)`. A law is given the stiffness `K` and the compression
+//! `c = 1 - L`; for every law `K` is the secant stiffness at 10 % compression,
+//! `F(c = 0.1) = 0.1 K` (for the linear spring, its slope).
+//!
+//! A new law is one file implementing [`LegForce`] and one line in the registry below (its
+//! keys are read by the scenario layer).
+
+pub mod linear;
+pub mod segmented;
+pub mod table;
+
+pub use linear::LinearSpring;
+pub use segmented::SegmentedLeg;
+pub use table::{TableError, TableLeg};
+
+#[cfg(test)]
+pub(crate) use linear::test_laws;
+
+use crate::model::Failure;
+use std::fmt::Debug;
+
+/// A leg's force law `F(c)`: positive pushes the body away from the foot.
+pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
+    /// Short name of the law, as scenarios and outputs name it.
+    fn name(&self) -> &'static str;
+
+    /// Leg force `F` at stiffness `k` and compression `c = 1 - L` (zero for `c <= 0`: the leg
+    /// only pushes).
+    fn force(&self, k: f64, c: f64) -> f64;
+
+    /// `dF/dc`, the leg's local stiffness, at compression `c`.
+    fn stiffness(&self, k: f64, c: f64) -> f64;
+
+    /// Elastic energy stored at compression `c`: `U(c) = integral of F from 0 to c`, so that
+    /// `F = dU/dc` and energy is checked for every law.
+    fn potential(&self, k: f64, c: f64) -> f64;
+
+    /// Compressions `[0, c_max)` where the law is valid; a stance that compresses the leg
+    /// beyond `c_max` is outside the model. `None`: valid up to full compression.
+    #[inline]
+    fn max_compression(&self) -> Option<f64> {
+        None
+    }
+
+    /// The failure of a stance at the squared leg length `l2` (seen at each accepted step),
+    /// if the law is not valid there: a segmented leg's folded knee, a compression beyond a
+    /// measured table. The default (a law valid at every length) is `None`.
+    #[inline(always)]
+    fn limit(&self, l2: f64) -> Option<Failure> {
+        let _ = l2;
+        None
+    }
+
+    /// The angle of the leg's joint at compression `c`, in radians, for a leg that has one
+    /// (the segmented leg's knee), for trajectories.
+    #[inline]
+    fn joint_angle(&self, c: f64) -> Option<f64> {
+        let _ = c;
+        None
+    }
+
+    /// The stance acceleration from the leg in Cartesian components, `(F(1 - L) / L) (X, Y)`,
+    /// at the body position `(x, y)` relative to the foot.
+    #[inline(always)]
+    fn pull(&self, k: f64, x: f64, y: f64) -> (f64, f64) {
+        let l = (x * x + y * y).sqrt();
+        let s = self.force(k, 1.0 - l) / l;
+        (s * x, s * y)
+    }
+
+    /// The time derivative of [`pull`](Self::pull) along the motion `(x, y, vx, vy)`:
+    /// `d/dt [(F/L) X] = (F/L) X' + d(F/L)/dL L' X`, with `L' = (X X' + Y Y') / L`.
+    #[inline(always)]
+    fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
+        let l2 = s[0] * s[0] + s[1] * s[1];
+        let l = l2.sqrt();
+        let f = self.force(k, 1.0 - l);
+        // d(F/L)/dL = (dF/dL L - F) / L^2 = -(stiffness L + F) / L^2.
+        let d = -(self.stiffness(k, 1.0 - l) * l + f) / l2;
+        let ld = (s[0] * s[2] + s[1] * s[3]) / l;
+        let q = f / l;
+        [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
+    }
+
+    /// Mechanical energy of the state `(x, y, vx, vy)` in stance: height, kinetic and stored
+    /// elastic energy.
+    #[inline]
+    fn energy(&self, k: f64, s: &crate::model::State) -> f64 {
+        s.flight_energy() + self.potential(k, 1.0 - s.leg_length())
+    }
+}
+
+/// Declares the leg force laws: the [`LawKind`] choice (name and description of each, as
+/// `leg.law` names them) and the [`LegLaw`] value that holds any of them with its parameters.
+macro_rules! leg_laws {
+    ($( $(#[$doc:meta])* $variant:ident($ty:ty) = $name:literal : $describe:literal ),+ $(,)?) => {
+        crate::choice! {
+            /// The kind of leg force law, as `leg.law` names it.
+            pub enum LawKind: "leg law" {
+                $( $(#[$doc])* $variant = $name : $describe ),+
+            }
+        }
+
+        /// A leg force law with its parameters: any of the registry's laws.
+        #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum LegLaw {
+            $( $(#[$doc])* $variant($ty) ),+
+        }
+
+        impl LegLaw {
+            /// Which law this is.
+            #[inline]
+            pub fn kind(&self) -> LawKind {
+                match self {
+                    $( LegLaw::$variant(_) => LawKind::$variant ),+
+                }
+            }
+
+            /// Calls `visitor` with the law itself (statically typed), so that an
+            /// integration is compiled for each law and chosen once per stance.
+            #[inline]
+            pub fn visit<V: LawVisitor>(&self, visitor: V) -> V::Output {
+                match *self {
+                    $( LegLaw::$variant(law) => visitor.visit(law) ),+
+                }
+            }
+        }
+
+        $(
+            impl From<$ty> for LegLaw {
+                #[inline]
+                fn from(law: $ty) -> Self {
+                    LegLaw::$variant(law)
+                }
+            }
+        )+
+    };
+}
+
+// The registry: one line per law (and its `pub mod` above): its type, name and description.
+leg_laws! {
+    /// The linear spring, the paper's leg.
+    Linear(LinearSpring) = "linear": "linear spring F = k (l0 - L), the paper's leg",
+    /// Two equal segments and a knee torsion spring.
+    Segmented(SegmentedLeg) = "segmented": "two equal segments and a knee torsion spring (Rummel & Seyfarth 2008)",
+    /// A measured force-length curve.
+    Table(TableLeg) = "table": "a measured force-length curve, monotone cubic interpolation",
+}
+
+/// What is done with a law once its type is known ([`LegLaw::visit`]).
+pub trait LawVisitor {
+    /// The result.
+    type Output;
+    /// Does it with the law `law`.
+    fn visit<F: LegForce>(self, law: F) -> Self::Output;
+}
+
+impl Default for LawKind {
+    /// The linear spring.
+    #[inline]
+    fn default() -> Self {
+        LawKind::Linear
+    }
+}
+
+impl Default for LegLaw {
+    /// The linear spring.
+    #[inline]
+    fn default() -> Self {
+        LegLaw::Linear(LinearSpring)
+    }
+}
+
+impl LegLaw {
+    /// Whether this is the linear spring (the law of the closed-form stances).
+    #[inline]
+    pub fn is_linear(&self) -> bool {
+        matches!(self, LegLaw::Linear(_))
+    }
+
+    /// The law's name.
+    #[inline]
+    pub fn name(&self) -> &'static str {
+        self.kind().name()
+    }
+
+    /// The leg force at stiffness `k` and compression `c` ([`LegForce::force`]).
+    #[inline]
+    pub fn force(&self, k: f64, c: f64) -> f64 {
+        self.visit(Force(k, c))
+    }
+
+    /// The stored elastic energy ([`LegForce::potential`]).
+    #[inline]
+    pub fn potential(&self, k: f64, c: f64) -> f64 {
+        self.visit(Potential(k, c))
+    }
+
+    /// The joint angle at compression `c`, in radians, if the leg has a joint
+    /// ([`LegForce::joint_angle`]).
+    #[inline]
+    pub fn joint_angle(&self, c: f64) -> Option<f64> {
+        self.visit(JointAngle(c))
+    }
+}
+
+struct Force(f64, f64);
+impl LawVisitor for Force {
+    type Output = f64;
+    #[inline]
+    fn visit<F: LegForce>(self, law: F) -> f64 {
+        law.force(self.0, self.1)
+    }
+}
+
+struct Potential(f64, f64);
+impl LawVisitor for Potential {
+    type Output = f64;
+    #[inline]
+    fn visit<F: LegForce>(self, law: F) -> f64 {
+        law.potential(self.0, self.1)
+    }
+}
+
+struct JointAngle(f64);
+impl LawVisitor for JointAngle {
+    type Output = Option<f64>;
+    #[inline]
+    fn visit<F: LegForce>(self, law: F) -> Option<f64> {
+        law.joint_angle(self.0)
+    }
+}
