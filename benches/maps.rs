@@ -1,6 +1,8 @@
 //! One apex-to-apex map with each stance model, 32 numerical maps one by one and side by side,
 //! and one fixed-point search, at the Seyfarth et al. (2002) setting (80 kg, 1 m, k = 20 kN/m,
-//! alpha0 = 68 deg, apex 1 m at 5 m/s). Target: one numerical map within 1.5 µs.
+//! alpha0 = 68 deg, apex 1 m at 5 m/s). Target: one numerical map within 1.5 µs; the same map
+//! with the segmented leg (knee at 170 deg, the same secant stiffness) or a force table within
+//! 1.5 times the linear map (`cargo bench --bench maps -- '^map/(numerical|segmented|table)$'`).
 //! Run: `cargo bench --bench maps`; the fixed and the retraction map alone:
 //! `cargo bench --bench maps -- '^map/numerical(_retraction(_same_touchdown)?)?$'`.
 
@@ -12,7 +14,9 @@ use hopsim::model::Leg;
 use hopsim::model::{Apex, Body};
 use hopsim::reference::seyfarth2002;
 use hopsim::stance::numerical::SlipRhs;
-use hopsim::stance::{ApproximateStance, AsymptoticStance, GeyerStance, NumericalStance};
+use hopsim::stance::{
+    ApproximateStance, AsymptoticStance, GeyerStance, NumericalStance, SegmentedLeg, TableLeg,
+};
 use std::hint::black_box;
 
 fn setting() -> (Leg, Apex) {
@@ -26,6 +30,32 @@ fn maps(c: &mut Criterion) {
     let numerical = ApexMap::new(NumericalStance::default(), leg, e);
     c.bench_function("map/numerical", |b| {
         b.iter(|| numerical.next_apex(black_box(&apex)).unwrap())
+    });
+    // Other leg force laws: the segmented leg, and a table of the linear spring's forces.
+    let segmented = ApexMap::new(
+        NumericalStance {
+            law: SegmentedLeg::default().into(),
+            ..NumericalStance::default()
+        },
+        leg,
+        e,
+    );
+    c.bench_function("map/segmented", |b| {
+        b.iter(|| segmented.next_apex(black_box(&apex)).unwrap())
+    });
+    let points: Vec<(f64, f64)> = (0..=8)
+        .map(|i| (0.05 * i as f64, 0.05 * i as f64))
+        .collect();
+    let table = ApexMap::new(
+        NumericalStance {
+            law: TableLeg::new(&points).expect("a table").into(),
+            ..NumericalStance::default()
+        },
+        leg,
+        e,
+    );
+    c.bench_function("map/table", |b| {
+        b.iter(|| table.next_apex(black_box(&apex)).unwrap())
     });
     // The same map with swing-leg retraction at 25 deg/s from alpha_R = 68 deg: the touchdown
     // is a scalar root of the flight instead of a closed form.

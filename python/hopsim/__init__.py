@@ -47,6 +47,9 @@ DYNAMICS: tuple = tuple(_hopsim.DYNAMICS)
 CRITERIA: tuple = tuple(_hopsim.CRITERIA)
 #: The names of the ways a step can fail.
 FAILURES: tuple = tuple(_hopsim.FAILURES)
+#: The leg force laws: ``linear`` (the paper's spring), ``segmented`` (two segments and a
+#: knee spring), ``table`` (a measured force-length curve, from a scenario).
+LAWS: tuple = tuple(_hopsim.LAWS)
 
 __all__ = [
     "CRITERIA",
@@ -104,7 +107,14 @@ def _axis(name: str, value: Any, what: str) -> np.ndarray:
     return a
 
 
-def solve(vx: float, vy: float, alpha: float, dynamics: str = "numerical") -> Dict[str, Any]:
+def solve(
+    vx: float,
+    vy: float,
+    alpha: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+) -> Dict[str, Any]:
     """The boundary-value problem (15) of the symmetric stance for one touchdown.
 
     Finds the stiffness ``K*`` and the contact time ``T*`` with which a stance that starts
@@ -117,6 +127,10 @@ def solve(vx: float, vy: float, alpha: float, dynamics: str = "numerical") -> Di
         vy: downward speed at touchdown, Froude number ``V_Y`` (> 0 when falling).
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         dynamics: the stance model, one of :data:`DYNAMICS` (each has its own ``K*``).
+        law: the leg force law, one of :data:`LAWS` (``K`` is its secant stiffness at 10 %
+            compression; the closed forms apply to ``"linear"`` only). ``"table"`` is read
+            from a scenario's ``leg.force_table`` (:func:`simulate`).
+        knee_rest_deg: with ``law="segmented"``, the knee angle at rest (default 170).
 
     Returns:
         A dict with ``vx``, ``vy``, ``alpha_rad``, ``k_star``, ``t_star`` (dimensionless),
@@ -134,11 +148,21 @@ def solve(vx: float, vy: float, alpha: float, dynamics: str = "numerical") -> Di
         (15.4936, 0.6216)
     """
     return _hopsim.solve(
-        _number("vx", vx), _number("vy", vy), _number("alpha", alpha), _text("dynamics", dynamics)
+        _number("vx", vx),
+        _number("vy", vy),
+        _number("alpha", alpha),
+        _text("dynamics", dynamics),
+        *_law(law, knee_rest_deg),
     )
 
 
-def _map(y: Any, K: Any, alpha: Any, energy: Any, dynamics: str):
+def _law(law: Any, knee_rest_deg: Any):
+    """The compiled module's ``law`` and ``knee_rest_deg`` arguments."""
+    knee = None if knee_rest_deg is None else _number("knee_rest_deg", knee_rest_deg)
+    return _text("law", law), knee
+
+
+def _map(y: Any, K: Any, alpha: Any, energy: Any, dynamics: str, law: Any, knee_rest_deg: Any):
     ys = _array("y", y, "apex heights (units of l0)")
     values, codes = _hopsim.apex_map(
         ys.ravel(),
@@ -146,12 +170,20 @@ def _map(y: Any, K: Any, alpha: Any, energy: Any, dynamics: str):
         _number("alpha", alpha),
         _number("energy", energy),
         _text("dynamics", dynamics),
+        *_law(law, knee_rest_deg),
     )
     return values.reshape(ys.shape), codes.reshape(ys.shape)
 
 
 def apex_map(
-    y: Any, *, K: float, alpha: float, energy: float, dynamics: str = "numerical"
+    y: Any,
+    *,
+    K: float,
+    alpha: float,
+    energy: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> Union[np.ndarray, float]:
     """The apex return map ``P_e(y)``: the next apex height from an apex at height ``y``.
 
@@ -167,6 +199,7 @@ def apex_map(
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         energy: system energy ``e = y + v^2 / 2`` (units of ``m g l0``).
         dynamics: the stance model, one of :data:`DYNAMICS`.
+        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
 
     Returns:
         ``P_e(y)`` as a float array of the shape of ``y`` (a float for a number), NaN where
@@ -181,12 +214,19 @@ def apex_map(
         >>> p.shape, round(hopsim.apex_map(1.0, K=25.484, alpha=0.384, energy=2.274), 4)
         ((10000,), 0.9558)
     """
-    values, _ = _map(y, K, alpha, energy, dynamics)
+    values, _ = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg)
     return float(values) if values.ndim == 0 else values
 
 
 def apex_map_failures(
-    y: Any, *, K: float, alpha: float, energy: float, dynamics: str = "numerical"
+    y: Any,
+    *,
+    K: float,
+    alpha: float,
+    energy: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> Union[np.ndarray, str]:
     """Why the apex return map ``P_e(y)`` is undefined at each apex height of ``y``.
 
@@ -196,20 +236,26 @@ def apex_map_failures(
         A str array of the shape of ``y`` (a str for a number): ``""`` where ``P_e(y)`` is
         defined, else the failure's name (one of :data:`FAILURES`): ``stumble`` (the apex is
         not above the touchdown height ``cos(alpha)``), ``bounce_backwards`` (no forward speed
-        at lift-off, or ``y >= energy``), ``no_flight``, ``fall``, ``no_lift_off`` or
-        ``integration_failed``.
+        at lift-off, or ``y >= energy``), ``no_flight``, ``fall``, ``no_lift_off``,
+        ``integration_failed``, or for other legs ``knee_folded`` and ``beyond_force_table``.
 
     Example:
         >>> hopsim.apex_map_failures([0.9, 1.0], K=25.484, alpha=0.384, energy=2.274)
         array(['stumble', ''], dtype='<U18')
     """
-    _, codes = _map(y, K, alpha, energy, dynamics)
+    _, codes = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg)
     names = _FAILURE_NAMES[codes]
     return str(names) if names.ndim == 0 else names
 
 
 def fixed_points(
-    *, K: float, alpha: float, energy: float, dynamics: str = "numerical"
+    *,
+    K: float,
+    alpha: float,
+    energy: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> List[Dict[str, Any]]:
     """The fixed points ``y* = P_e(y*)`` of the apex return map and their stability.
 
@@ -223,6 +269,7 @@ def fixed_points(
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         energy: system energy (units of ``m g l0``).
         dynamics: the stance model, one of :data:`DYNAMICS`.
+        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
 
     Returns:
         A list, in increasing height, of dicts with ``apex_height`` (units of ``l0``),
@@ -236,7 +283,11 @@ def fixed_points(
         [(0.94, True), (1.337, False)]
     """
     return _hopsim.fixed_points(
-        _number("K", K), _number("alpha", alpha), _number("energy", energy), _text("dynamics", dynamics)
+        _number("K", K),
+        _number("alpha", alpha),
+        _number("energy", energy),
+        _text("dynamics", dynamics),
+        *_law(law, knee_rest_deg),
     )
 
 
@@ -249,6 +300,8 @@ def stability(
     steps: int = 24,
     criterion: str = "steps",
     dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> Dict[str, Any]:
     """A stability chart: every (angle of attack, stiffness) cell of a grid, from one apex.
 
@@ -272,6 +325,7 @@ def stability(
             are in units of ``l0``; speeds in m/s are ``sqrt(9.80665 m/s^2 * 1 m)`` times the
             Froude speed), and ``stable_mask`` by its own rule.
         dynamics: the stance model, one of :data:`DYNAMICS`.
+        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
 
     Returns:
         A dict of arrays of shape ``(len(alpha), len(K))`` (row ``i`` is ``alpha[i]``, column
@@ -314,6 +368,7 @@ def stability(
         n,
         _text("criterion", criterion),
         _text("dynamics", dynamics),
+        *_law(law, knee_rest_deg),
     )
     if "failure_code" in out:
         out["failure"] = _FAILURE_NAMES[out.pop("failure_code")]

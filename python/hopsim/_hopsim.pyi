@@ -9,14 +9,33 @@ import numpy.typing as npt
 DYNAMICS: List[str]
 CRITERIA: List[str]
 FAILURES: List[str]
+LAWS: List[str]
 VERSION: str
 
-def solve(vx: float, vy: float, alpha: float, dynamics: str = "numerical") -> Dict[str, Any]: ...
+def solve(
+    vx: float,
+    vy: float,
+    alpha: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+) -> Dict[str, Any]: ...
 def apex_map(
-    y: npt.NDArray[np.float64], k: float, alpha: float, energy: float, dynamics: str = "numerical"
+    y: npt.NDArray[np.float64],
+    k: float,
+    alpha: float,
+    energy: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]: ...
 def fixed_points(
-    k: float, alpha: float, energy: float, dynamics: str = "numerical"
+    k: float,
+    alpha: float,
+    energy: float,
+    dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> List[Dict[str, Any]]: ...
 def stability(
     k: npt.NDArray[np.float64],
@@ -26,6 +45,8 @@ def stability(
     steps: int = 24,
     criterion: str = "steps",
     dynamics: str = "numerical",
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 def simulate(
     path: Optional[str] = None,

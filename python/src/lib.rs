@@ -14,7 +14,7 @@ use hopsim::scenario::{
     AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
-use hopsim::stance::{Dynamics, NumericalStance, Stance};
+use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance};
 use hopsim::table::{record_values, Table, Value};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
@@ -62,10 +62,48 @@ fn choice<T: Choice + std::str::FromStr<Err = hopsim::choice::UnknownChoice>>(
         .map_err(|e| bad(format!("{argument}: {e}")))
 }
 
-/// The stance model of `dynamics` with the default numerical settings.
-fn model(dynamics: &str) -> PyResult<Stance> {
+/// The leg force law `law` (`linear`, or `segmented` with its rest knee angle in degrees,
+/// 170 by default; a table law is read from a scenario's `leg.force_table`).
+fn leg_law(law: &str, knee_rest_deg: Option<f64>) -> PyResult<LegLaw> {
+    let kind: LawKind = choice("law", law)?;
+    if kind != LawKind::Segmented && knee_rest_deg.is_some() {
+        return Err(bad(format!(
+            "knee_rest_deg: applies only to law = \"segmented\" (the law is \"{kind}\")"
+        )));
+    }
+    match kind {
+        LawKind::Linear => Ok(LegLaw::default()),
+        LawKind::Segmented => SegmentedLeg::from_degrees(
+            knee_rest_deg.unwrap_or(hopsim::stance::force::segmented::DEFAULT_KNEE_REST_DEG),
+        )
+        .map(LegLaw::from)
+        .map_err(|e| bad(format!("knee_rest_deg: {e}"))),
+        LawKind::Table => Err(bad(
+            "law: a \"table\" leg is given by a scenario's leg.force_table: pass the scenario \
+             (simulate, scenario_stability) instead",
+        )),
+    }
+}
+
+/// The stance model of `dynamics` with the default numerical settings and the leg force law
+/// `law` ([`leg_law`]); a closed form applies to the linear leg only.
+fn model(dynamics: &str, law: &str, knee_rest_deg: Option<f64>) -> PyResult<Stance> {
     let d: Dynamics = choice("dynamics", dynamics)?;
-    Ok(Stance::new(d, NumericalStance::default()))
+    let law = leg_law(law, knee_rest_deg)?;
+    if !law.is_linear() && !d.integrates() {
+        return Err(bad(format!(
+            "dynamics: the closed-form stance \"{d}\" is derived for the linear leg only, \
+             and law = \"{}\": use dynamics = \"numerical\"",
+            law.name()
+        )));
+    }
+    Ok(Stance::new(
+        d,
+        NumericalStance {
+            law,
+            ..NumericalStance::default()
+        },
+    ))
 }
 
 /// Checks that `v` is positive and finite.
@@ -91,7 +129,14 @@ fn angle(argument: &str, v: f64) -> PyResult<f64> {
 }
 
 /// The apex map of a dimensionless setting, its arguments checked.
-fn apex_map_of(k: f64, alpha: f64, energy: f64, dynamics: &str) -> PyResult<apex::ApexMap<Stance>> {
+fn apex_map_of(
+    k: f64,
+    alpha: f64,
+    energy: f64,
+    dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
+) -> PyResult<apex::ApexMap<Stance>> {
     let k = positive("K", "dimensionless stiffness", k)?;
     let alpha = angle("alpha", alpha)?;
     if !energy.is_finite() {
@@ -100,7 +145,7 @@ fn apex_map_of(k: f64, alpha: f64, energy: f64, dynamics: &str) -> PyResult<apex
         )));
     }
     Ok(apex::ApexMap::new(
-        model(dynamics)?,
+        model(dynamics, law, knee_rest_deg)?,
         Leg { k, alpha },
         energy,
     ))
@@ -212,13 +257,15 @@ fn scenario(path: Option<PathBuf>, text: Option<&str>, source: &str) -> PyResult
 /// The boundary-value problem (15) for a touchdown: `K*`, `T*` and the paper's
 /// approximations, as `hopsim solve --json` reports them.
 #[pyfunction]
-#[pyo3(signature = (vx, vy, alpha, dynamics = "numerical"))]
+#[pyo3(signature = (vx, vy, alpha, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
 fn solve<'py>(
     py: Python<'py>,
     vx: f64,
     vy: f64,
     alpha: f64,
     dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
     for (name, v) in [("vx", vx), ("vy", vy), ("alpha", alpha)] {
         if !v.is_finite() {
@@ -236,7 +283,7 @@ fn solve<'py>(
         )));
     }
     angle("alpha", alpha)?;
-    let stance = model(dynamics)?;
+    let stance = model(dynamics, law, knee_rest_deg)?;
     let td = Touchdown::new(vx, vy, alpha);
     let r = py
         .detach(|| hopsim::bvp::report(&td, &stance))
@@ -247,7 +294,7 @@ fn solve<'py>(
 /// `P_e(y)` at each apex height of `y` (NaN where undefined) and the failure of each point
 /// (an index into `FAILURES` plus one; 0 where defined), in parallel without the GIL.
 #[pyfunction]
-#[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical"))]
+#[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
 fn apex_map<'py>(
     py: Python<'py>,
     y: PyReadonlyArray1<'py, f64>,
@@ -255,8 +302,10 @@ fn apex_map<'py>(
     alpha: f64,
     energy: f64,
     dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let map = apex_map_of(k, alpha, energy, dynamics)?;
+    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg)?;
     let ys = y.as_array().to_vec();
     if let Some(i) = ys.iter().position(|v| !v.is_finite()) {
         return Err(bad(format!(
@@ -284,15 +333,17 @@ fn failure_code(f: Option<&Failure>) -> u8 {
 
 /// The fixed points of `P_e` (default search settings), as a list of dicts.
 #[pyfunction]
-#[pyo3(signature = (k, alpha, energy, dynamics = "numerical"))]
+#[pyo3(signature = (k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
 fn fixed_points<'py>(
     py: Python<'py>,
     k: f64,
     alpha: f64,
     energy: f64,
     dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let map = apex_map_of(k, alpha, energy, dynamics)?;
+    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg)?;
     let r = py.detach(|| map.fixed_points(&FixedPointOptions::default()));
     let list = PyList::empty(py);
     for p in &r.fixed_points {
@@ -311,7 +362,7 @@ fn fixed_points<'py>(
 /// A stability sweep of the grid `alpha` (rows) x `K` (columns) from a start apex, as 2-D
 /// arrays; the GIL is released for the sweep.
 #[pyfunction]
-#[pyo3(signature = (k, alpha, start_height, start_speed, steps = 24, criterion = "steps", dynamics = "numerical"))]
+#[pyo3(signature = (k, alpha, start_height, start_speed, steps = 24, criterion = "steps", dynamics = "numerical", law = "linear", knee_rest_deg = None))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
@@ -322,6 +373,8 @@ fn stability<'py>(
     steps: i64,
     criterion: &str,
     dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ks = k.as_array().to_vec();
     let alphas = alpha.as_array().to_vec();
@@ -347,7 +400,7 @@ fn stability<'py>(
         )));
     }
     let criterion: Criterion = choice("criterion", criterion)?;
-    let stance = model(dynamics)?;
+    let stance = model(dynamics, law, knee_rest_deg)?;
     let measure = CriterionMeasure::new(criterion, steps as usize);
     let grid = Grid::new(ks, alphas);
     let start = Apex { height, speed };
@@ -551,6 +604,7 @@ fn _hopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DYNAMICS", <Dynamics as Choice>::NAMES.to_vec())?;
     m.add("CRITERIA", <Criterion as Choice>::NAMES.to_vec())?;
     m.add("FAILURES", <Failure as Choice>::NAMES.to_vec())?;
+    m.add("LAWS", <LawKind as Choice>::NAMES.to_vec())?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -7,6 +7,7 @@ use super::common::figures::run::{
     StepPoint,
 };
 use super::common::output::Outputs;
+use super::common::reports::with_leg;
 use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use anyhow::anyhow;
@@ -215,8 +216,14 @@ fn stream_trajectory(
 pub fn table(s: &RunSummary) -> String {
     let mut t = String::new();
     t.push_str(&format!(
-        "{}: {} dynamics, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal)\n",
-        s.scenario, s.dynamics, s.k, s.k_kn_per_m, s.stiffness_source, s.alpha_rad, s.alpha0_deg
+        "{}: {}, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal)\n",
+        s.scenario,
+        with_leg(s.dynamics.as_str(), s.leg_law.as_deref()),
+        s.k,
+        s.k_kn_per_m,
+        s.stiffness_source,
+        s.alpha_rad,
+        s.alpha0_deg
     ));
     t.push_str(" step  apex height (m)  apex speed (m/s)  contact (s)  aerial (s)  step length (m)  outcome\n");
     let dash = |v: Option<f64>, w: usize, p: usize| match v {

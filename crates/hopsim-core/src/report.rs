@@ -145,9 +145,15 @@ pub struct RunSummary {
     pub retraction_deg_s: Option<f64>,
     /// Deadbeat policy: the target apex height (m); null for the other policies.
     pub target_apex_height_m: Option<f64>,
+    /// The leg force law, when it is not the linear spring (`segmented (knee at rest 170
+    /// deg)`, ...).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub leg_law: Option<String>,
 }
 
 /// Inputs of a summary that the run itself does not carry.
+///
+/// [`LegLaw::describe`]: crate::stance::LegLaw::describe
 pub struct SummaryContext<'a> {
     /// Name of the scenario.
     pub scenario: &'a str,
@@ -167,6 +173,8 @@ pub struct SummaryContext<'a> {
     pub retraction_deg_s: Option<f64>,
     /// Target apex height (m), with the deadbeat policy.
     pub target_apex_height_m: Option<f64>,
+    /// The leg force law, when it is not the linear spring ([`LegLaw::describe`]).
+    pub leg_law: Option<String>,
 }
 
 impl RunSummary {
@@ -206,6 +214,7 @@ impl RunSummary {
             leg_policy: ctx.leg_policy.to_string(),
             retraction_deg_s: ctx.retraction_deg_s,
             target_apex_height_m: ctx.target_apex_height_m,
+            leg_law: ctx.leg_law.clone(),
         }
     }
 }

@@ -288,6 +288,7 @@ impl Simulation {
                 leg_policy: policy.kind().name(),
                 retraction_deg_s,
                 target_apex_height_m,
+                leg_law: s.law.describe(),
             },
         );
         Ok(Outcome {

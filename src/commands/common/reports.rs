@@ -112,6 +112,18 @@ pub struct FixedPointsReport {
     /// With `--full-state`: the fixed points of the full-state map.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub full_state_fixed_points: Option<Vec<FullStateReport>>,
+    /// The leg force law, when it is not the linear spring.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub leg_law: Option<String>,
+}
+
+/// The dynamics named with the leg when the leg is not the linear spring: `numerical dynamics
+/// of the segmented (knee at rest 170 deg) leg`; else `numerical dynamics`.
+pub fn with_leg(dynamics: &str, leg_law: Option<&str>) -> String {
+    match leg_law {
+        Some(law) => format!("{dynamics} dynamics of the {law} leg"),
+        None => format!("{dynamics} dynamics"),
+    }
 }
 
 impl FixedPointsReport {
@@ -148,6 +160,7 @@ impl FixedPointsReport {
                 })
                 .collect(),
             full_state_fixed_points: None,
+            leg_law: s.law.describe(),
         }
     }
 
@@ -164,9 +177,9 @@ impl FixedPointsReport {
     /// The table printed without `--json`.
     pub fn table(&self) -> String {
         let mut t = format!(
-            "{}: {} dynamics, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal), energy e = {:.6} ({:.1} J)\n",
+            "{}: {}, K = {:.4} (k = {:.3} kN/m, {}), alpha = {:.4} rad from vertical ({:.2} deg from horizontal), energy e = {:.6} ({:.1} J)\n",
             self.scenario,
-            self.dynamics,
+            with_leg(self.dynamics, self.leg_law.as_deref()),
             self.k,
             self.k_kn_per_m,
             self.stiffness_source,

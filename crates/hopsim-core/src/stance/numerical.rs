@@ -34,7 +34,7 @@ impl<F: LegForce> Rhs for SlipRhs<F> {
 
     #[inline]
     fn step_hint(&self) -> Option<f64> {
-        Some(STEP_HINT / (self.k + 1.0).sqrt())
+        Some(STEP_HINT / (self.law.stiffness_scale(self.k) + 1.0).sqrt())
     }
 
     #[inline(always)]

@@ -41,6 +41,13 @@ pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
     /// `F = dU/dc` and energy is checked for every law.
     fn potential(&self, k: f64, c: f64) -> f64;
 
+    /// The leg's stiffest slope `dF/dc` over a stance (default `k`, the linear spring's), which
+    /// sets the time scale of the first integration step.
+    #[inline(always)]
+    fn stiffness_scale(&self, k: f64) -> f64 {
+        k
+    }
+
     /// Compressions `[0, c_max)` where the law is valid; a stance that compresses the leg
     /// beyond `c_max` is outside the model. `None`: valid up to full compression.
     #[inline]
@@ -189,6 +196,23 @@ impl LegLaw {
     #[inline]
     pub fn name(&self) -> &'static str {
         self.kind().name()
+    }
+
+    /// The law with its parameters in words, for reports; `None` for the linear spring (the
+    /// reports of the paper's leg stay as they were).
+    pub fn describe(&self) -> Option<String> {
+        match self {
+            LegLaw::Linear(_) => None,
+            LegLaw::Segmented(s) => Some(format!(
+                "segmented (knee at rest {} deg)",
+                crate::text::fmt_num(s.knee_rest().to_degrees())
+            )),
+            LegLaw::Table(t) => Some(format!(
+                "table ({} points to {} % compression)",
+                t.points().len(),
+                crate::text::fmt_num(100.0 * t.points().last().map_or(0.0, |p| p.0))
+            )),
+        }
     }
 
     /// The leg force at stiffness `k` and compression `c` ([`LegForce::force`]).

@@ -19,9 +19,9 @@ pub const DEFAULT_KNEE_REST_DEG: f64 = 170.0;
 /// The compression at which the stiffness `K` is the leg's secant stiffness.
 const SECANT_COMPRESSION: f64 = 0.1;
 
-/// Squared leg length below which the knee has folded flat (`beta` near zero: the segments
-/// lie on each other); the same bound as the integrated stance's full compression.
-const FOLDED_L2: f64 = 1e-6;
+/// The knee angle below which the knee has folded flat (the segments nearly on each other),
+/// degrees: a stance that bends the knee further is the failure [`Failure::KneeFolded`].
+pub const KNEE_FOLDED_DEG: f64 = 10.0;
 
 /// A segmented leg with the rest knee angle `beta0`, its segment length and the knee
 /// stiffness per unit `K`.
@@ -34,6 +34,10 @@ pub struct SegmentedLeg {
     segment: f64,
     /// Knee stiffness `c / K` (torque per radian per unit `K`, dimensionless).
     torque_per_k: f64,
+    /// `1 / (2 l1)`.
+    half_inverse: f64,
+    /// The squared leg length at the folded knee angle [`KNEE_FOLDED_DEG`].
+    folded_l2: f64,
 }
 
 /// Why a rest knee angle is not one of a segmented leg.
@@ -66,6 +70,8 @@ impl SegmentedLeg {
             knee_rest,
             segment,
             torque_per_k: 1.0,
+            half_inverse: 0.5 / segment,
+            folded_l2: (2.0 * segment * (0.5 * KNEE_FOLDED_DEG.to_radians()).sin()).powi(2),
         };
         // c so that F(0.9) = 0.1 K: the force of the unit torque spring at 0.9, scaled.
         let l = 1.0 - SECANT_COMPRESSION;
@@ -102,31 +108,31 @@ impl SegmentedLeg {
         2.0 * (l / (2.0 * self.segment)).clamp(0.0, 1.0).asin()
     }
 
-    /// `sin(beta / 2)` and `cos(beta / 2)` at leg length `l`, the sine kept below one (the
-    /// knee straight).
+    /// `sin(beta / 2)`, `cos(beta / 2)` and `beta0 - beta` at leg length `l`, the sine kept
+    /// below one (the knee straight).
     #[inline(always)]
-    fn half_angle(&self, l: f64) -> (f64, f64) {
-        let s = (l / (2.0 * self.segment)).clamp(0.0, 1.0 - 1e-15);
-        (s, (1.0 - s * s).sqrt())
+    fn angles(&self, l: f64) -> (f64, f64, f64) {
+        let s = (l * self.half_inverse).clamp(0.0, 1.0 - 1e-15);
+        (s, (1.0 - s * s).sqrt(), self.knee_rest - 2.0 * s.asin())
     }
 
-    /// The leg force at leg length `l`, continued smoothly beyond the rest length (where the
-    /// stance has ended; the integrator's trial stages may look there).
+    /// The leg force and `dF/dL` at leg length `l`, continued smoothly beyond the rest length
+    /// (where the stance has ended; the integrator's trial stages may look there):
+    /// `F = c (beta0 - beta) / (l1 cos(beta/2))` and `dF/dL = dF/dbeta / (dL/dbeta)` with
+    /// `dL/dbeta = l1 cos(beta/2)`, `dF/dbeta = c/l1 [-cos(b/2) + (beta0 - b) sin(b/2) / 2] /
+    /// cos^2(b/2)`.
+    #[inline(always)]
+    fn force_and_slope(&self, k: f64, l: f64) -> (f64, f64) {
+        let (s, cb, d) = self.angles(l);
+        let q = k * self.torque_per_k / (self.segment * cb);
+        (q * d, q * (0.5 * d * s - cb) / (self.segment * cb * cb))
+    }
+
+    /// The leg force at leg length `l` ([`force_and_slope`](Self::force_and_slope)).
     #[inline(always)]
     fn force_at(&self, k: f64, l: f64) -> f64 {
-        let (s, cb) = self.half_angle(l);
-        let beta = 2.0 * s.asin();
-        k * self.torque_per_k * (self.knee_rest - beta) / (self.segment * cb)
-    }
-
-    /// `dF/dL` at leg length `l`: `dF/dbeta / (dL/dbeta)` with `dL/dbeta = l1 cos(beta/2)`.
-    #[inline(always)]
-    fn slope_at(&self, k: f64, l: f64) -> f64 {
-        let (s, cb) = self.half_angle(l);
-        let beta = 2.0 * s.asin();
-        let l1 = self.segment;
-        // dF/dbeta = c/l1 [-cos(b/2) + (beta0 - b) sin(b/2) / 2] / cos^2(b/2).
-        k * self.torque_per_k * (-cb + 0.5 * (self.knee_rest - beta) * s) / (l1 * l1 * cb * cb * cb)
+        let (_, cb, d) = self.angles(l);
+        k * self.torque_per_k * d / (self.segment * cb)
     }
 }
 
@@ -175,7 +181,7 @@ impl LegForce for SegmentedLeg {
     #[inline]
     fn stiffness(&self, k: f64, c: f64) -> f64 {
         if c > 0.0 {
-            -self.slope_at(k, 1.0 - c)
+            -self.force_and_slope(k, 1.0 - c).1
         } else {
             0.0
         }
@@ -191,9 +197,15 @@ impl LegForce for SegmentedLeg {
         }
     }
 
+    /// The slope at rest, the stiffest of the stance: the knee is nearly straight there.
+    #[inline(always)]
+    fn stiffness_scale(&self, k: f64) -> f64 {
+        -self.force_and_slope(k, 1.0).1
+    }
+
     #[inline(always)]
     fn limit(&self, l2: f64) -> Option<Failure> {
-        (l2 < FOLDED_L2).then_some(Failure::KneeFolded)
+        (l2 < self.folded_l2).then_some(Failure::KneeFolded)
     }
 
     #[inline]
@@ -212,9 +224,9 @@ impl LegForce for SegmentedLeg {
     fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
         let l2 = s[0] * s[0] + s[1] * s[1];
         let l = l2.sqrt();
-        let f = self.force_at(k, l);
+        let (f, slope) = self.force_and_slope(k, l);
         // d(F/L)/dL = (dF/dL L - F) / L^2.
-        let d = (self.slope_at(k, l) * l - f) / l2;
+        let d = (slope * l - f) / l2;
         let ld = (s[0] * s[2] + s[1] * s[3]) / l;
         let q = f / l;
         [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
@@ -267,6 +279,9 @@ mod tests {
         assert!((leg.force(k, 1.0) - full).abs() < 1e-12 * full);
         assert!(leg.force(k, 0.999) < full);
         assert_eq!(leg.limit(1e-7), Some(Failure::KneeFolded));
+        let folded = 2.0 * leg.segment() * 5f64.to_radians().sin();
+        assert_eq!(leg.limit((0.99 * folded).powi(2)), Some(Failure::KneeFolded));
+        assert_eq!(leg.limit((1.01 * folded).powi(2)), None);
         assert_eq!(leg.limit(0.5), None);
     }
 }
