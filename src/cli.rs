@@ -17,7 +17,7 @@ use hopsim::apex::continuation::Param;
 use hopsim::apex::viability::FailureSet;
 use hopsim::choice::Choice;
 use hopsim::scenario::Criterion;
-use hopsim::stance::Dynamics;
+use hopsim::stance::{Dynamics, LawKind};
 use std::ffi::OsStr;
 use std::marker::PhantomData;
 use std::path::PathBuf;
@@ -265,6 +265,17 @@ pub struct SolveArgs {
     /// Stance model whose symmetric stiffness is solved for (default numerical).
     #[arg(long, value_name = "D", value_parser = ChoiceParser::<Dynamics>::new())]
     pub dynamics: Option<Dynamics>,
+    /// Leg force law (default linear); K* is then the law's secant stiffness at 10 %
+    /// compression (a "table" leg is solved through a scenario with leg.stiffness = "symmetric").
+    #[arg(long, value_name = "L", value_parser = ChoiceParser::<LawKind>::new())]
+    pub law: Option<LawKind>,
+    /// The segmented leg's knee angle at rest, degrees in (0, 180) (default 170).
+    #[arg(
+        long = "knee-rest-deg",
+        value_name = "DEG",
+        allow_negative_numbers = true
+    )]
+    pub knee_rest_deg: Option<f64>,
     /// Print JSON on stdout instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -515,8 +526,9 @@ pub struct PlotArgs {
 )))]
 pub struct SweepArgs {
     /// An axis KEY=A:B:N: a dotted numeric scenario key (leg.k_kn_per_m, leg.K,
-    /// leg.alpha0_deg, start.apex_speed_m_s, body.mass_kg, ...) and N values from A to B;
-    /// one to four, the first varying slowest.
+    /// leg.alpha0_deg, start.apex_speed_m_s, body.mass_kg, ...) and N values from A to B, or
+    /// KEY=NAME,NAME,... for a key of names (leg.law=linear,segmented); one to four, the
+    /// first varying slowest.
     #[arg(long = "axis", value_name = "KEY=A:B:N", required = true)]
     pub axis: Vec<String>,
     /// What each cell computes.
@@ -628,6 +640,8 @@ impl From<SolveArgs> for solve::Options {
             vy_m_s: a.vy_m_s,
             alpha0_deg: a.alpha0_deg,
             dynamics: a.dynamics,
+            law: a.law,
+            knee_rest_deg: a.knee_rest_deg,
             json: a.json,
         }
     }

@@ -252,3 +252,131 @@ fn a_table_leg_runs_through_the_analyses_and_equals_the_linear_leg_it_samples() 
         "{sweep}"
     );
 }
+
+#[test]
+fn a_sweep_takes_the_law_as_an_axis_of_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = repo("scenarios/segmented_leg.toml");
+    let o = hopsim()
+        .args([
+            "sweep",
+            s.to_str().unwrap(),
+            "--axis",
+            "leg.law=linear,segmented",
+            "--axis",
+        ])
+        .args([
+            "leg.alpha0_deg=60:64:3",
+            "--criterion",
+            "fixed-points",
+            "--quiet",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let csv =
+        std::fs::read_to_string(dir.path().join("segmented_leg/sweep_numerical.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows[0][..2], ["leg.law", "leg.alpha0_deg"]);
+    let laws: Vec<&str> = rows[1..].iter().map(|r| r[0]).collect();
+    assert_eq!(
+        laws,
+        ["linear"; 3]
+            .iter()
+            .chain(&["segmented"; 3])
+            .copied()
+            .collect::<Vec<_>>()
+    );
+    // At 5 m/s the linear leg is stable at none of 60, 62, 64 deg; the segmented at all.
+    let col = rows[0].iter().position(|c| *c == "stable").unwrap();
+    let stable: Vec<&str> = rows[1..].iter().map(|r| r[col]).collect();
+    assert_eq!(
+        stable,
+        ["false", "false", "false", "true", "true", "true"],
+        "{csv}"
+    );
+    // A name that is no law makes its cells invalid, with the reason; an empty name is an
+    // input error.
+    let o = hopsim()
+        .args([
+            "sweep",
+            s.to_str().unwrap(),
+            "--axis",
+            "leg.law=linear,springy",
+            "--criterion",
+        ])
+        .args(["fixed-points", "--quiet", "--out"])
+        .arg(dir.path().join("b"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let csv =
+        std::fs::read_to_string(dir.path().join("b/segmented_leg/sweep_numerical.csv")).unwrap();
+    assert!(
+        csv.contains("springy") && csv.contains("expected one of"),
+        "{csv}"
+    );
+    let err = input_error(&[
+        "sweep",
+        s.to_str().unwrap(),
+        "--axis",
+        "leg.law=linear,",
+        "--criterion",
+        "steps",
+    ]);
+    assert!(
+        err.contains("leg.law takes names: expected leg.law=NAME,NAME,..."),
+        "{err}"
+    );
+}
+
+#[test]
+fn solve_finds_the_symmetric_scale_of_a_segmented_leg() {
+    let out = hopsim()
+        .args([
+            "solve", "--vx", "1.6", "--vy", "0.245", "--alpha", "0.5", "--law",
+        ])
+        .args(["segmented", "--json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let k = r["k_star"].as_f64().unwrap();
+    // A stiffer secant than the linear leg's 15.49: the segmented leg is soft when bent.
+    assert!((k - 18.924116).abs() < 1e-5, "{k}");
+    // Symmetric: the lift-off velocity mirrors the touchdown's.
+    assert!((r["lift_off_vx"].as_f64().unwrap() - 1.6).abs() < 1e-9);
+    assert!((r["lift_off_vy"].as_f64().unwrap() - 0.245).abs() < 1e-9);
+    assert!(r["k_tilde"].is_null() && r["k_tilde_star"].is_null());
+    let err = input_error(&[
+        "solve",
+        "--vx",
+        "1.6",
+        "--vy",
+        "0.245",
+        "--alpha",
+        "0.5",
+        "--knee-rest-deg",
+        "150",
+    ]);
+    assert!(
+        err.contains("--knee-rest-deg: applies only to --law segmented"),
+        "{err}"
+    );
+    let err = input_error(&[
+        "solve",
+        "--vx",
+        "1.6",
+        "--vy",
+        "0.245",
+        "--alpha",
+        "0.5",
+        "--law",
+        "segmented",
+        "--dynamics",
+        "geyer",
+    ]);
+    assert!(err.contains("derived for the linear leg only"), "{err}");
+}

@@ -459,9 +459,10 @@ def load_scenario(
         ``start_apex_speed`` (dimensionless; also ``_m`` and ``_m_s``), ``touchdown_vx``,
         ``touchdown_vy`` (Froude numbers), ``energy`` (dimensionless) and ``energy_j``,
         ``steps``, ``dynamics``, ``integrator``, ``rtol``, ``atol``, ``max_stance_time``,
-        ``sample_rate_hz``, ``plots`` and ``stability`` (``None``, or the grid of its
+        ``sample_rate_hz``, ``plots``, ``stability`` (``None``, or the grid of its
         ``[stability]`` table: ``K``, ``alpha_rad``, ``k_kn_per_m``, ``alpha0_deg`` arrays,
-        ``steps``, ``criterion``). ``K``, ``alpha_rad`` and ``energy`` are the arguments of
+        ``steps``, ``criterion``), ``law`` (the leg force law, one of :data:`LAWS`) and
+        ``knee_rest_deg`` (the segmented leg's, else ``None``). ``K``, ``alpha_rad`` and ``energy`` are the arguments of
         :func:`apex_map` and :func:`fixed_points`; ``start_apex_height`` and
         ``start_apex_speed`` those of :func:`stability`.
 

@@ -240,7 +240,8 @@ fn record_columns<'py, T: Serialize + Default>(
     rows: &[T],
 ) -> PyResult<Bound<'py, PyDict>> {
     let t = Table::from_records(rows).map_err(|e| bad(e.to_string()))?;
-    let kinds = record_values(&T::default()).map_err(|e| bad(e.to_string()))?;
+    let kinds =
+        record_values(rows.first().unwrap_or(&T::default())).map_err(|e| bad(e.to_string()))?;
     columns(py, &t, &kinds)
 }
 
@@ -285,9 +286,15 @@ fn solve<'py>(
     angle("alpha", alpha)?;
     let stance = model(dynamics, law, knee_rest_deg)?;
     let td = Touchdown::new(vx, vy, alpha);
-    let r = py
+    let mut r = py
         .detach(|| hopsim::bvp::report(&td, &stance))
         .map_err(|e| bad_error(&e))?;
+    if law != "linear" {
+        // The paper's closed forms are those of the linear leg.
+        r.k_tilde = None;
+        r.k_tilde_star = f64::NAN;
+        r.t_c_tilde = None;
+    }
     to_py(py, &r)
 }
 
@@ -295,6 +302,7 @@ fn solve<'py>(
 /// (an index into `FAILURES` plus one; 0 where defined), in parallel without the GIL.
 #[pyfunction]
 #[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
+#[allow(clippy::too_many_arguments)]
 fn apex_map<'py>(
     py: Python<'py>,
     y: PyReadonlyArray1<'py, f64>,
@@ -563,6 +571,11 @@ fn load_scenario<'py>(
         "sample_rate_hz": s.sample_rate_hz,
         "plots": s.plots,
         "stability": stability,
+        "law": s.law.name(),
+        "knee_rest_deg": match s.law {
+            LegLaw::Segmented(l) => Some(l.knee_rest().to_degrees()),
+            _ => None,
+        },
     });
     json_to_py(py, &v)
 }

@@ -19,8 +19,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-SPEEDS = "1:8:29"
-ANGLES = "40:85:181"
+SPEEDS = "1:8:57"
+ANGLES = "30:88:233"
 
 
 def sweep(hopsim, scenario, out, sets):
@@ -42,33 +42,41 @@ def main():
     p.add_argument("--hopsim", default="target/release/hopsim")
     p.add_argument("--scenario", default="scenarios/segmented_leg.toml")
     p.add_argument("--out", default="docs/figures/segmented_leg")
-    a = p.parse_args()
+    args = p.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        seg = sweep(a.hopsim, a.scenario, tmp + "/seg", [])
-        lin = sweep(a.hopsim, a.scenario, tmp + "/lin", ["leg.law=linear"])
+        seg = sweep(args.hopsim, args.scenario, tmp + "/seg", [])
+        lin = sweep(args.hopsim, args.scenario, tmp + "/lin", ["leg.law=linear"])
     plt.rcParams.update({"font.size": 8, "axes.titlesize": 8, "axes.labelsize": 8})
-    fig, axes = plt.subplots(1, 2, figsize=(170 / 25.4, 62 / 25.4), sharey=True,
+    fig, axes = plt.subplots(1, 2, figsize=(170 / 25.4, 70 / 25.4), sharey=True,
                              constrained_layout=True)
     for ax, cells, title in [(axes[0], lin, "linear leg"),
                              (axes[1], seg, "segmented leg (knee at rest 170 deg)")]:
-        xs = [v for (v, a), s in cells.items() if s]
-        ys = [a for (v, a), s in cells.items() if s]
-        ax.scatter(xs, ys, s=3, marker="s", color="#1f5fa8", linewidths=0)
+        bands = {}
+        for (v, angle), stable in cells.items():
+            if stable:
+                bands.setdefault(v, []).append(angle)
+        vs = sorted(bands)
+        lo = [min(bands[v]) for v in vs]
+        hi = [max(bands[v]) for v in vs]
+        ax.fill_between(vs, lo, hi, color="#1f5fa8", alpha=0.35, lw=0, step=None,
+                        label="stable landing angles")
+        ax.plot(vs, lo, color="#1f5fa8", lw=0.8)
+        ax.plot(vs, hi, color="#1f5fa8", lw=0.8)
         ax.set_title(title)
         ax.set_xlabel("speed at the 1 m apex (m/s)")
         ax.set_xlim(0.8, 8.2)
-        ax.set_ylim(40, 85)
+        ax.set_ylim(30, 88)
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.axvline(5.0, color="0.4", lw=0.6, ls="--")
-        band = sorted(a for (v, a), s in cells.items() if s and v == 5.0)
+        band = sorted(bands.get(5.0, []))
         if band:
             ax.annotate(f"5 m/s: {band[0]:g}-{band[-1]:g} deg", (5.0, band[-1]),
-                        xytext=(5.3, 82), fontsize=7,
+                        xytext=(5.4, 80), fontsize=7,
                         arrowprops={"arrowstyle": "-", "lw": 0.5, "color": "0.3"})
     axes[0].set_ylabel("landing angle from the horizontal (deg)")
-    fig.suptitle("Self-stable running (a stable fixed point of the apex map): 80 kg, l0 1 m, "
+    fig.suptitle("Self-stable running (a stable fixed point of the apex map), 80 kg, l0 = 1 m, "
                  "secant stiffness 20 kN/m at 10 % compression", fontsize=8)
-    out = pathlib.Path(a.out)
+    out = pathlib.Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out.with_suffix(".png"), dpi=200)
     fig.savefig(out.with_suffix(".svg"))

@@ -322,6 +322,7 @@ fn run_meta(dir: &Path) -> anyhow::Result<RunMeta> {
         setting: setting(
             &txt("scenario"),
             &txt("dynamics"),
+            v["leg_law"].as_str(),
             num("K")?,
             num("alpha0_deg")?,
         ),

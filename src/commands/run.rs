@@ -282,7 +282,13 @@ fn write_outputs(
     )?;
     if let Some((style, window)) = plots {
         let meta = RunMeta {
-            setting: setting(&s.scenario, &s.dynamics.to_string(), s.k, s.alpha0_deg),
+            setting: setting(
+                &s.scenario,
+                &s.dynamics.to_string(),
+                s.leg_law.as_deref(),
+                s.k,
+                s.alpha0_deg,
+            ),
             start_apex_height_m: s.start_apex_height_m,
         };
         let data = RunData {

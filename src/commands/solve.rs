@@ -5,7 +5,7 @@ use anyhow::anyhow;
 use hopsim::bvp;
 use hopsim::export::fmt_num;
 use hopsim::model::{alpha_from_horizontal_deg, Body, Touchdown};
-use hopsim::stance::{Dynamics, NumericalStance, Stance};
+use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance};
 use serde::Serialize;
 
 /// The options of `hopsim solve`: the touchdown, dimensionless or in SI units.
@@ -29,6 +29,10 @@ pub struct Options {
     pub alpha0_deg: Option<f64>,
     /// Stance model whose symmetric stiffness is solved for (default numerical).
     pub dynamics: Option<Dynamics>,
+    /// The leg force law (default linear).
+    pub law: Option<LawKind>,
+    /// The segmented leg's knee angle at rest, degrees.
+    pub knee_rest_deg: Option<f64>,
     /// Print JSON on stdout instead of the table.
     pub json: bool,
 }
@@ -176,6 +180,29 @@ struct SiReport<'a> {
     contact_time_s: f64,
 }
 
+/// The leg force law of `--law` and `--knee-rest-deg`.
+fn leg_law(a: &Options) -> Result<LegLaw, CommandError> {
+    let kind = a.law.unwrap_or_default();
+    if kind != LawKind::Segmented && a.knee_rest_deg.is_some() {
+        return Err(CommandError::input(anyhow!(
+            "--knee-rest-deg: applies only to --law segmented (the law is \"{kind}\")"
+        )));
+    }
+    match kind {
+        LawKind::Linear => Ok(LegLaw::default()),
+        LawKind::Segmented => SegmentedLeg::from_degrees(
+            a.knee_rest_deg
+                .unwrap_or(hopsim::stance::force::segmented::DEFAULT_KNEE_REST_DEG),
+        )
+        .map(LegLaw::from)
+        .map_err(|e| CommandError::input(anyhow!("--knee-rest-deg: {e}"))),
+        LawKind::Table => Err(CommandError::input(anyhow!(
+            "--law table: a force table is given in a scenario (leg.force_table); solve it with \
+             leg.stiffness = \"symmetric\" and hopsim run"
+        ))),
+    }
+}
+
 /// Solves the boundary-value problem and prints its solution with the approximations.
 pub fn execute(a: Options) -> Result<(), CommandError> {
     let (a_vx, a_vy, a_alpha, body) = inputs(&a)?;
@@ -198,8 +225,29 @@ pub fn execute(a: Options) -> Result<(), CommandError> {
         )));
     }
     let td = Touchdown::new(a_vx, a_vy, a_alpha);
-    let model = Stance::new(a.dynamics.unwrap_or_default(), NumericalStance::default());
-    let r = bvp::report(&td, &model).map_err(CommandError::input)?;
+    let law = leg_law(&a)?;
+    let dynamics = a.dynamics.unwrap_or_default();
+    if !law.is_linear() && !dynamics.integrates() {
+        return Err(CommandError::input(anyhow!(
+            "--dynamics {dynamics}: the closed-form stances are derived for the linear leg only, \
+             and --law is \"{}\": use --dynamics numerical",
+            law.name()
+        )));
+    }
+    let model = Stance::new(
+        dynamics,
+        NumericalStance {
+            law,
+            ..NumericalStance::default()
+        },
+    );
+    let mut r = bvp::report(&td, &model).map_err(CommandError::input)?;
+    if !law.is_linear() {
+        // The paper's closed forms are those of the linear leg.
+        r.k_tilde = None;
+        r.k_tilde_star = f64::NAN;
+        r.t_c_tilde = None;
+    }
     let si = body.map(|b| SiReport {
         report: &r,
         mass_kg: b.mass_kg,
@@ -247,9 +295,16 @@ pub fn execute(a: Options) -> Result<(), CommandError> {
         println!("k*   = {:.6} kN/m   K* m g / l0", si.k_kn_per_m);
         println!("t_c* = {:.6} s   T* sqrt(l0 / g)", si.contact_time_s);
     }
-    println!("K~   = {}   approximation (22)", opt(r.k_tilde));
-    println!("K~*  = {:.6}   approximation (24)", r.k_tilde_star);
-    println!("T~c  = {}   approximation (19)", opt(r.t_c_tilde));
+    if law.is_linear() {
+        println!("K~   = {}   approximation (22)", opt(r.k_tilde));
+        println!("K~*  = {:.6}   approximation (24)", r.k_tilde_star);
+        println!("T~c  = {}   approximation (19)", opt(r.t_c_tilde));
+    } else {
+        println!(
+            "leg: {} (K* is its secant stiffness at 10 % compression; the paper's approximations are the linear leg's)",
+            law.describe().unwrap_or_default()
+        );
+    }
     println!(
         "lift-off: V_X = {:.9}, V_Y = {:.9}; largest compression {:.6} l0",
         r.lift_off_vx, r.lift_off_vy, r.max_compression

@@ -122,7 +122,9 @@ impl Table {
     /// order, nested structs flattened with `#[serde(flatten)]`). With no rows the columns
     /// come from `T::default()`.
     pub fn from_records<T: Serialize + Default>(rows: &[T]) -> Result<Table, RecordError> {
-        let columns = record_columns(&T::default())?;
+        // The first row names the columns (a record may leave out an optional column, the
+        // same in every row); without rows, the record type's default does.
+        let columns = record_columns(rows.first().unwrap_or(&T::default()))?;
         let mut t = Table::new(columns);
         for r in rows {
             t.rows.push(record_values(r)?);

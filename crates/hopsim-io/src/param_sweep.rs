@@ -32,14 +32,22 @@ pub const MAX_AXES: usize = 4;
 /// Most cells of a sweep.
 pub const MAX_SWEEP_CELLS: usize = 100_000_000;
 
-/// One axis: a dotted scenario key and the range `A:B:N` of its values.
+/// One axis: a dotted scenario key and the range `A:B:N` of its values, or for a key whose
+/// values are names (`leg.law`, [`NAMED`]) the list `NAME,NAME,...` of them.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ParamAxis {
     /// Dotted scenario key, e.g. `leg.k_kn_per_m`.
     pub key: String,
-    /// Its values.
+    /// Its values; for an axis of names, their indices `0:N-1:N`.
     pub range: Range,
+    /// The names of an axis of names (empty for a numeric axis).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub names: Vec<String>,
 }
+
+/// The keys whose values are names that a sweep may take as an axis (`KEY=NAME,NAME,...`).
+/// `simulation.dynamics` is not one: a sweep's dynamics is `--dynamics`.
+pub const NAMED: &[&str] = &["leg.law", "leg.policy", "simulation.integrator"];
 
 /// Why an axis or a grid of axes is not valid.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -69,6 +77,19 @@ pub enum AxisSpecError {
         /// Why.
         why: String,
     },
+    /// An axis of names with an empty name.
+    #[error(
+        "--axis {}: {} takes names: expected {}=NAME,NAME,..., e.g. leg.law=linear,segmented",
+        crate::export::cut_text(text),
+        crate::export::cut_text(key),
+        crate::export::cut_text(key)
+    )]
+    Names {
+        /// The axis as given.
+        text: String,
+        /// The key.
+        key: String,
+    },
     /// No axis, or too many.
     #[error("expected 1 to {MAX_AXES} --axis, got {0}")]
     Count(usize),
@@ -93,13 +114,31 @@ pub enum AxisSpecError {
 impl FromStr for ParamAxis {
     type Err = AxisSpecError;
 
-    /// `KEY=A:B:N`.
+    /// `KEY=A:B:N`, or `KEY=NAME,NAME,...` for a key of [`NAMED`].
     fn from_str(text: &str) -> Result<ParamAxis, AxisSpecError> {
         let (key, range) = text
             .split_once('=')
             .map(|(k, r)| (k.trim(), r.trim()))
             .filter(|(k, _)| !k.is_empty())
             .ok_or_else(|| AxisSpecError::Syntax(text.to_string()))?;
+        if NAMED.contains(&key) {
+            let names: Vec<String> = range.split(',').map(|n| n.trim().to_string()).collect();
+            if names.iter().any(|n| n.is_empty()) {
+                return Err(AxisSpecError::Names {
+                    text: text.to_string(),
+                    key: key.to_string(),
+                });
+            }
+            return Ok(ParamAxis {
+                key: key.to_string(),
+                range: Range {
+                    from: 0.0,
+                    to: (names.len() - 1) as f64,
+                    count: names.len(),
+                },
+                names,
+            });
+        }
         let range = range
             .parse::<Range>()
             .map_err(|error| AxisSpecError::Range {
@@ -125,6 +164,7 @@ impl FromStr for ParamAxis {
         Ok(ParamAxis {
             key: key.to_string(),
             range,
+            names: Vec::new(),
         })
     }
 }
@@ -145,8 +185,8 @@ const NOT_NUMERIC: &[&str] = &[
     "name",
     "description",
     "leg.stiffness",
+    "leg.force_table",
     "simulation.dynamics",
-    "simulation.integrator",
     "output.plots",
     "stability.k_kn_per_m",
     "stability.K",
@@ -159,14 +199,21 @@ const NOT_NUMERIC: &[&str] = &[
 ];
 
 impl ParamAxis {
-    /// `KEY=A:B:N`, as given on the command line.
+    /// `KEY=A:B:N` (or `KEY=NAME,NAME,...`), as given on the command line.
     pub fn text(&self) -> String {
-        format!("{}={}", self.key, self.range)
+        if self.names.is_empty() {
+            format!("{}={}", self.key, self.range)
+        } else {
+            format!("{}={}", self.key, self.names.join(","))
+        }
     }
 
     /// The axis value `v` as an override of its key: an integer when the range's values are
     /// all integers (for integer keys such as `simulation.steps`), else a float.
     pub fn value(&self, v: f64) -> toml::Value {
+        if !self.names.is_empty() {
+            return toml::Value::String(self.names[v as usize].clone());
+        }
         let integral = |x: f64| x.fract() == 0.0 && x.abs() < 9e15;
         if integral(self.range.from)
             && integral(self.range.to)
@@ -185,11 +232,23 @@ impl ParamAxis {
 
     /// The override of value `v`, named `--axis KEY=A:B:N (value v)` in messages.
     pub fn override_of(&self, v: f64) -> Override {
+        let shown = match self.names.get(v as usize) {
+            Some(name) if !self.names.is_empty() => format!("\"{name}\""),
+            _ => v.to_string(),
+        };
         Override::new(
             self.key.clone(),
             self.value(v),
-            format!("--axis {} (value {v})", self.text()),
+            format!("--axis {} (value {shown})", self.text()),
         )
+    }
+
+    /// The table value of the axis at its `j`-th value: the number, or the name.
+    fn cell_value(&self, values: &[f64], j: usize) -> Value {
+        match self.names.get(j) {
+            Some(name) => Value::Text(name.clone().into()),
+            None => Value::Float(values[j]),
+        }
     }
 }
 
@@ -499,8 +558,8 @@ pub fn sweep_table(
         let mut row: Vec<Value> = grid
             .indices(first + n)
             .iter()
-            .zip(&values)
-            .map(|(&j, v)| Value::Float(v[j]))
+            .zip(grid.axes.iter().zip(&values))
+            .map(|(&j, (a, v))| a.cell_value(v, j))
             .collect();
         match out {
             CellOutcome::Done {

@@ -199,7 +199,7 @@ pub static KEYS: &[Key] = &[
         name: "leg.knee_rest_deg",
         meaning: "rest knee angle `beta0` of the segmented leg (two equal segments of length `l0 / sqrt(2 (1 - cos beta0))`)",
         values: "degrees, in (0, 180); only with `law = \"segmented\"`",
-        default: KeyDefault::Value("170"),
+        default: KeyDefault::Rule("170 with `law = \"segmented\"`"),
         expected: "a knee angle in degrees, in (0, 180)",
     },
     Key {

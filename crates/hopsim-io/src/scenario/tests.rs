@@ -146,6 +146,7 @@ fn every_shipped_scenario_parses() {
             "long_distance",
             "mcmahon_cheng",
             "retraction",
+            "segmented_leg",
             "seyfarth2002",
             "sprinter",
             "vibly_slip"
@@ -1397,7 +1398,7 @@ fn table_defaults_are_the_defaults() {
             assert_ne!(given, plain, "{}", k.name);
         }
     }
-    assert_eq!(checked, 14);
+    assert_eq!(checked, 15);
 }
 
 #[test]

@@ -52,10 +52,18 @@ impl<T> Decimated<T> {
     }
 }
 
-/// The setting line of the run figures.
-pub fn setting(scenario: &str, dynamics: &str, k: f64, alpha0_deg: f64) -> String {
+/// The setting line of the run figures (with the leg's force law when it is not the linear
+/// spring).
+pub fn setting(
+    scenario: &str,
+    dynamics: &str,
+    leg_law: Option<&str>,
+    k: f64,
+    alpha0_deg: f64,
+) -> String {
+    let leg = leg_law.map_or_else(String::new, |l| format!(" of the {l} leg"));
     format!(
-        "{scenario}, {dynamics} dynamics, K = {k:.2}, alpha0 = {alpha0_deg:.1} deg from horizontal"
+        "{scenario}, {dynamics} dynamics{leg}, K = {k:.2}, alpha0 = {alpha0_deg:.1} deg from horizontal"
     )
 }
 

@@ -146,8 +146,12 @@ impl Columns {
 
 /// The setting of the stability figures, for their subtitle.
 pub fn setting(s: &Scenario) -> String {
+    let leg = s
+        .law
+        .describe()
+        .map_or_else(String::new, |l| format!(" ({l} leg)"));
     format!(
-        "{}, start apex {:.2} m at {:.2} m/s",
+        "{}{leg}, start apex {:.2} m at {:.2} m/s",
         s.name,
         s.start_apex().height * s.body.leg_length_m,
         s.start_apex().speed * s.body.speed_scale()

@@ -280,7 +280,10 @@ mod tests {
         assert!(leg.force(k, 0.999) < full);
         assert_eq!(leg.limit(1e-7), Some(Failure::KneeFolded));
         let folded = 2.0 * leg.segment() * 5f64.to_radians().sin();
-        assert_eq!(leg.limit((0.99 * folded).powi(2)), Some(Failure::KneeFolded));
+        assert_eq!(
+            leg.limit((0.99 * folded).powi(2)),
+            Some(Failure::KneeFolded)
+        );
         assert_eq!(leg.limit((1.01 * folded).powi(2)), None);
         assert_eq!(leg.limit(0.5), None);
     }

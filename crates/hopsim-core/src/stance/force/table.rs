@@ -204,7 +204,7 @@ impl TableData {
             return Err(TableError::NotIncreasing(row));
         }
         let last = points[points.len() - 1].0;
-        if !(last >= SECANT_COMPRESSION && last < 1.0) {
+        if !(SECANT_COMPRESSION..1.0).contains(&last) {
             return Err(TableError::Range(last));
         }
         let c: Vec<f64> = points.iter().map(|p| p.0).collect();
@@ -394,14 +394,19 @@ mod tests {
             let f = t.force(k, c);
             assert!(f > prev, "{c}");
             prev = f;
-            // Simpson's rule of the force against the closed-form integral.
-            let n = 200;
-            let h = c / n as f64;
-            let mut s = t.force(k, 0.0) + t.force(k, c);
-            for j in 1..n {
-                s += if j % 2 == 1 { 4.0 } else { 2.0 } * t.force(k, j as f64 * h);
-            }
-            assert!((s * h / 3.0 - t.potential(k, c)).abs() < 1e-9, "{c}");
+            // Simpson's rule on each piece between knots (exact for a cubic) against the
+            // closed-form integral.
+            let mut edges: Vec<f64> = pts.iter().map(|p| p.0).filter(|&x| x < c).collect();
+            edges.push(c);
+            let simpson: f64 = edges
+                .windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0], w[1]);
+                    (b - a) / 6.0
+                        * (t.force(k, a) + 4.0 * t.force(k, 0.5 * (a + b)) + t.force(k, b))
+                })
+                .sum();
+            assert!((simpson - t.potential(k, c)).abs() < 1e-12, "{c}");
         }
     }
 

@@ -1,0 +1,60 @@
+"""The leg force laws from Python: ``law=`` and ``knee_rest_deg=`` arguments, scenarios with
+``leg.law``, against the command line."""
+
+import pytest
+from conftest import SCENARIOS
+
+import hopsim
+
+
+def test_the_laws_are_named():
+    assert hopsim.LAWS == ("linear", "segmented", "table")
+    assert "knee_folded" in hopsim.FAILURES and "beyond_force_table" in hopsim.FAILURES
+
+
+def test_segmented_fixed_points_are_those_of_the_command_line(cli):
+    expected = cli.json("fixed-points", SCENARIOS / "segmented_leg.toml", "--json")
+    s = hopsim.load_scenario(SCENARIOS / "segmented_leg.toml")
+    assert s["law"] == "segmented" and s["knee_rest_deg"] == pytest.approx(170.0, abs=1e-12)
+    got = hopsim.fixed_points(
+        K=s["K"], alpha=s["alpha_rad"], energy=s["energy"], law=s["law"],
+        knee_rest_deg=s["knee_rest_deg"],
+    )
+    assert [p["apex_height"] for p in got] == [p["apex_height"] for p in expected["fixed_points"]]
+    assert [p["stable"] for p in got] == [True, False]
+    # The linear leg of the same secant stiffness has no stable fixed point at 62 deg.
+    linear = hopsim.fixed_points(K=s["K"], alpha=s["alpha_rad"], energy=s["energy"])
+    assert not any(p["stable"] for p in linear)
+
+
+def test_a_segmented_run_has_the_knee_angle():
+    r = hopsim.simulate(SCENARIOS / "segmented_leg.toml")
+    knee = r["trajectory"]["knee_angle_deg"]
+    assert knee[0] == 170.0
+    assert 104.0 < min(knee) < 104.6  # vibly's nslip: 104.26 deg in the first stance
+
+
+def test_a_table_scenario_dict_gives_the_linear_results():
+    rows = [[0.02 * i, 400.0 * i] for i in range(21)]  # 20 kN/m to 40 cm
+    base = {
+        "body": {"mass_kg": 80.0, "leg_length_m": 1.0},
+        "leg": {"k_kn_per_m": 20.0, "alpha0_deg": 68.0},
+        "start": {"apex_height_m": 1.0, "apex_speed_m_s": 5.0},
+    }
+    table = {**base, "leg": {**base["leg"], "law": "table", "force_table": rows}}
+    a, b = hopsim.simulate(base), hopsim.simulate(table)
+    for x, y in zip(a["steps"]["apex_height_m"], b["steps"]["apex_height_m"]):
+        assert abs(x - y) < 1e-6
+
+
+def test_bad_law_arguments_say_which():
+    with pytest.raises(ValueError, match="law: unknown"):
+        hopsim.fixed_points(K=25.0, alpha=0.4, energy=2.3, law="springy")
+    with pytest.raises(ValueError, match="knee_rest_deg: the knee must be bent at rest"):
+        hopsim.fixed_points(K=25.0, alpha=0.4, energy=2.3, law="segmented", knee_rest_deg=180)
+    with pytest.raises(ValueError, match="knee_rest_deg: applies only to law"):
+        hopsim.fixed_points(K=25.0, alpha=0.4, energy=2.3, knee_rest_deg=150)
+    with pytest.raises(ValueError, match="derived for the linear leg only"):
+        hopsim.solve(1.6, 0.245, 0.5, dynamics="approximate", law="segmented")
+    with pytest.raises(ValueError, match="scenario's leg.force_table"):
+        hopsim.solve(1.6, 0.245, 0.5, law="table")
