@@ -139,12 +139,14 @@ pub trait StanceModel: Send + Sync {
 }
 
 /// Everything a stance model may be configured with, in one value: the integration settings
-/// (tolerances, driver and method, stance time bound; those of [`NumericalStance`]) for the
-/// models that integrate. A model's parameters join it here, so that they reach every model
-/// through [`Stance::with_settings`] without a change of signature.
+/// (tolerances, driver and method, stance time bound) and the leg force law, those of
+/// [`NumericalStance`], for the models that integrate (the closed forms are the linear leg's
+/// and ignore the law; the scenario layer refuses another law with them). A model's
+/// parameters join it here, so that they reach every model through [`Stance::with_settings`]
+/// without a change of signature.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StanceSettings {
-    /// How an integrated stance integrates.
+    /// How an integrated stance integrates, and the leg force law it integrates.
     pub integration: NumericalStance,
 }
 
