@@ -380,3 +380,95 @@ fn solve_finds_the_symmetric_scale_of_a_segmented_leg() {
     ]);
     assert!(err.contains("derived for the linear leg only"), "{err}");
 }
+
+/// The files of a folder without shard parts and manifests, with their bytes.
+fn folder(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| !p.to_string_lossy().contains(".part-") && p.is_file())
+        .map(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_segmented_leg_takes_shards_policies_and_terrain() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = repo("scenarios/segmented_leg.toml");
+    let s = s.to_str().unwrap();
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "stability",
+            s,
+            "--k-kn",
+            "15:25:4",
+            "--alpha0-deg",
+            "56:70:5",
+            "--criterion",
+            "both",
+            "--steps",
+            "10",
+            "--quiet",
+            "--no-plots",
+            "--out",
+        ]
+        .iter()
+        .map(|a| a.to_string())
+        .chain([out.to_str().unwrap().to_string()])
+        .collect()
+    };
+    let whole = dir.path().join("whole");
+    assert!(hopsim()
+        .args(args(&whole))
+        .output()
+        .unwrap()
+        .status
+        .success());
+    let parts = dir.path().join("parts");
+    for shard in ["2/2", "1/2"] {
+        let o = hopsim()
+            .args(args(&parts))
+            .args(["--shard", shard])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{o:?}");
+    }
+    let merged = parts.join("segmented_leg");
+    let o = hopsim().arg("merge").arg(&merged).output().unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let (a, b) = (folder(&whole.join("segmented_leg")), folder(&merged));
+    assert!(!a.is_empty());
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.1 == y.1, "{} differs from the unsharded run's", x.0);
+    }
+    // Swing-leg retraction and a step in the ground: the run completes, and the step moves
+    // the apex heights.
+    let run = |sets: &[&str], out: &str| -> serde_json::Value {
+        let mut c = hopsim();
+        c.args(["run", s, "--no-plots", "--json", "--out"])
+            .arg(dir.path().join(out));
+        for set in sets {
+            c.args(["--set", set]);
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{o:?}");
+        serde_json::from_slice(&o.stdout).unwrap()
+    };
+    let plain = run(&[], "plain");
+    let retracted = run(&["leg.policy=retraction", "leg.retraction_deg_s=30"], "r");
+    assert_eq!(retracted["outcome"], "completed", "{retracted}");
+    assert_eq!(retracted["leg_law"], "segmented (knee at rest 170 deg)");
+    let stepped = run(&["terrain.profile=[0.0, -0.02, 0.0]"], "t");
+    let h = |v: &serde_json::Value, i: usize| v["steps"][i]["apex_height_m"].as_f64().unwrap();
+    assert_eq!(h(&plain, 0), h(&stepped, 0));
+    assert!((h(&plain, 1) - h(&stepped, 1)).abs() > 1e-3, "{stepped}");
+}
