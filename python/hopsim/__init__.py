@@ -114,6 +114,7 @@ def solve(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
 ) -> Dict[str, Any]:
     """The boundary-value problem (15) of the symmetric stance for one touchdown.
 
@@ -128,9 +129,12 @@ def solve(
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         dynamics: the stance model, one of :data:`DYNAMICS` (each has its own ``K*``).
         law: the leg force law, one of :data:`LAWS` (``K`` is its secant stiffness at 10 %
-            compression; the closed forms apply to ``"linear"`` only). ``"table"`` is read
-            from a scenario's ``leg.force_table`` (:func:`simulate`).
+            compression; the closed forms apply to ``"linear"`` only).
         knee_rest_deg: with ``law="segmented"``, the knee angle at rest (default 170).
+        force_table: with ``law="table"``, the points ``[(compression, force), ...]`` in leg
+            lengths and body weights, from ``(0, 0)``, increasing in both, reaching 0.1; ``K``
+            scales them to their secant stiffness at 10 % compression (the table's own
+            ``F(0.1) / 0.1`` is the table as given).
 
     Returns:
         A dict with ``vx``, ``vy``, ``alpha_rad``, ``k_star``, ``t_star`` (dimensionless),
@@ -152,17 +156,25 @@ def solve(
         _number("vy", vy),
         _number("alpha", alpha),
         _text("dynamics", dynamics),
-        *_law(law, knee_rest_deg),
+        *_law(law, knee_rest_deg, force_table),
     )
 
 
-def _law(law: Any, knee_rest_deg: Any):
-    """The compiled module's ``law`` and ``knee_rest_deg`` arguments."""
+def _law(law: Any, knee_rest_deg: Any, force_table: Any = None):
+    """The compiled module's ``law``, ``knee_rest_deg`` and ``force_table`` arguments."""
     knee = None if knee_rest_deg is None else _number("knee_rest_deg", knee_rest_deg)
-    return _text("law", law), knee
+    table = None
+    if force_table is not None:
+        t = _array("force_table", force_table, "(compression, force) points")
+        if t.ndim != 2 or t.shape[1] != 2:
+            raise ValueError(
+                f"force_table: expected (compression, force) pairs, shape (n, 2), got {t.shape}"
+            )
+        table = [(float(c), float(f)) for c, f in t]
+    return _text("law", law), knee, table
 
 
-def _map(y: Any, K: Any, alpha: Any, energy: Any, dynamics: str, law: Any, knee_rest_deg: Any):
+def _map(y, K, alpha, energy, dynamics, law, knee_rest_deg, force_table):
     ys = _array("y", y, "apex heights (units of l0)")
     values, codes = _hopsim.apex_map(
         ys.ravel(),
@@ -170,7 +182,7 @@ def _map(y: Any, K: Any, alpha: Any, energy: Any, dynamics: str, law: Any, knee_
         _number("alpha", alpha),
         _number("energy", energy),
         _text("dynamics", dynamics),
-        *_law(law, knee_rest_deg),
+        *_law(law, knee_rest_deg, force_table),
     )
     return values.reshape(ys.shape), codes.reshape(ys.shape)
 
@@ -184,6 +196,7 @@ def apex_map(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
 ) -> Union[np.ndarray, float]:
     """The apex return map ``P_e(y)``: the next apex height from an apex at height ``y``.
 
@@ -199,7 +212,8 @@ def apex_map(
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         energy: system energy ``e = y + v^2 / 2`` (units of ``m g l0``).
         dynamics: the stance model, one of :data:`DYNAMICS`.
-        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
+        law, knee_rest_deg, force_table: the leg force law and its parameters, as in
+            :func:`solve`.
 
     Returns:
         ``P_e(y)`` as a float array of the shape of ``y`` (a float for a number), NaN where
@@ -214,7 +228,7 @@ def apex_map(
         >>> p.shape, round(hopsim.apex_map(1.0, K=25.484, alpha=0.384, energy=2.274), 4)
         ((10000,), 0.9558)
     """
-    values, _ = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg)
+    values, _ = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg, force_table)
     return float(values) if values.ndim == 0 else values
 
 
@@ -227,6 +241,7 @@ def apex_map_failures(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
 ) -> Union[np.ndarray, str]:
     """Why the apex return map ``P_e(y)`` is undefined at each apex height of ``y``.
 
@@ -243,7 +258,7 @@ def apex_map_failures(
         >>> hopsim.apex_map_failures([0.9, 1.0], K=25.484, alpha=0.384, energy=2.274)
         array(['stumble', ''], dtype='<U18')
     """
-    _, codes = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg)
+    _, codes = _map(y, K, alpha, energy, dynamics, law, knee_rest_deg, force_table)
     names = _FAILURE_NAMES[codes]
     return str(names) if names.ndim == 0 else names
 
@@ -256,6 +271,7 @@ def fixed_points(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
 ) -> List[Dict[str, Any]]:
     """The fixed points ``y* = P_e(y*)`` of the apex return map and their stability.
 
@@ -269,7 +285,8 @@ def fixed_points(
         alpha: angle of attack in radians from the vertical, in (0, pi/2).
         energy: system energy (units of ``m g l0``).
         dynamics: the stance model, one of :data:`DYNAMICS`.
-        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
+        law, knee_rest_deg, force_table: the leg force law and its parameters, as in
+            :func:`solve`.
 
     Returns:
         A list, in increasing height, of dicts with ``apex_height`` (units of ``l0``),
@@ -287,7 +304,7 @@ def fixed_points(
         _number("alpha", alpha),
         _number("energy", energy),
         _text("dynamics", dynamics),
-        *_law(law, knee_rest_deg),
+        *_law(law, knee_rest_deg, force_table),
     )
 
 
@@ -302,6 +319,7 @@ def stability(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
 ) -> Dict[str, Any]:
     """A stability chart: every (angle of attack, stiffness) cell of a grid, from one apex.
 
@@ -325,7 +343,8 @@ def stability(
             are in units of ``l0``; speeds in m/s are ``sqrt(9.80665 m/s^2 * 1 m)`` times the
             Froude speed), and ``stable_mask`` by its own rule.
         dynamics: the stance model, one of :data:`DYNAMICS`.
-        law, knee_rest_deg: the leg force law and its knee angle at rest, as in :func:`solve`.
+        law, knee_rest_deg, force_table: the leg force law and its parameters, as in
+            :func:`solve`.
 
     Returns:
         A dict of arrays of shape ``(len(alpha), len(K))`` (row ``i`` is ``alpha[i]``, column
@@ -368,7 +387,7 @@ def stability(
         n,
         _text("criterion", criterion),
         _text("dynamics", dynamics),
-        *_law(law, knee_rest_deg),
+        *_law(law, knee_rest_deg, force_table),
     )
     if "failure_code" in out:
         out["failure"] = _FAILURE_NAMES[out.pop("failure_code")]

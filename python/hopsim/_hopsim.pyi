@@ -19,6 +19,7 @@ def solve(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
 ) -> Dict[str, Any]: ...
 def apex_map(
     y: npt.NDArray[np.float64],
@@ -28,6 +29,7 @@ def apex_map(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
 ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.uint8]]: ...
 def fixed_points(
     k: float,
@@ -36,6 +38,7 @@ def fixed_points(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
 ) -> List[Dict[str, Any]]: ...
 def stability(
     k: npt.NDArray[np.float64],
@@ -47,6 +50,7 @@ def stability(
     dynamics: str = "numerical",
     law: str = "linear",
     knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
 ) -> Dict[str, Any]: ...
 def simulate(
     path: Optional[str] = None,

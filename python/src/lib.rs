@@ -14,7 +14,7 @@ use hopsim::scenario::{
     AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
-use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance};
+use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance, TableLeg};
 use hopsim::table::{record_values, Table, Value};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
@@ -62,13 +62,23 @@ fn choice<T: Choice + std::str::FromStr<Err = hopsim::choice::UnknownChoice>>(
         .map_err(|e| bad(format!("{argument}: {e}")))
 }
 
-/// The leg force law `law` (`linear`, or `segmented` with its rest knee angle in degrees,
-/// 170 by default; a table law is read from a scenario's `leg.force_table`).
-fn leg_law(law: &str, knee_rest_deg: Option<f64>) -> PyResult<LegLaw> {
+/// The leg force law `law`: `linear`, `segmented` with its rest knee angle in degrees (170
+/// by default), or `table` with its points (compression in leg lengths, force in body
+/// weights).
+fn leg_law(
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<LegLaw> {
     let kind: LawKind = choice("law", law)?;
     if kind != LawKind::Segmented && knee_rest_deg.is_some() {
         return Err(bad(format!(
             "knee_rest_deg: applies only to law = \"segmented\" (the law is \"{kind}\")"
+        )));
+    }
+    if kind != LawKind::Table && force_table.is_some() {
+        return Err(bad(format!(
+            "force_table: applies only to law = \"table\" (the law is \"{kind}\")"
         )));
     }
     match kind {
@@ -78,18 +88,28 @@ fn leg_law(law: &str, knee_rest_deg: Option<f64>) -> PyResult<LegLaw> {
         )
         .map(LegLaw::from)
         .map_err(|e| bad(format!("knee_rest_deg: {e}"))),
-        LawKind::Table => Err(bad(
-            "law: a \"table\" leg is given by a scenario's leg.force_table: pass the scenario \
-             (simulate, scenario_stability) instead",
-        )),
+        LawKind::Table => {
+            let points = force_table.ok_or_else(|| {
+                bad("force_table: law = \"table\" needs the points [(compression, force), ...] \
+                     in leg lengths and body weights")
+            })?;
+            TableLeg::new(&points)
+                .map(LegLaw::from)
+                .map_err(|e| bad(format!("force_table: {e}")))
+        }
     }
 }
 
 /// The stance model of `dynamics` with the default numerical settings and the leg force law
 /// `law` ([`leg_law`]); a closed form applies to the linear leg only.
-fn model(dynamics: &str, law: &str, knee_rest_deg: Option<f64>) -> PyResult<Stance> {
+fn model(
+    dynamics: &str,
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<Stance> {
     let d: Dynamics = choice("dynamics", dynamics)?;
-    let law = leg_law(law, knee_rest_deg)?;
+    let law = leg_law(law, knee_rest_deg, force_table)?;
     if !law.is_linear() && !d.integrates() {
         return Err(bad(format!(
             "dynamics: the closed-form stance \"{d}\" is derived for the linear leg only, \
@@ -136,6 +156,7 @@ fn apex_map_of(
     dynamics: &str,
     law: &str,
     knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<apex::ApexMap<Stance>> {
     let k = positive("K", "dimensionless stiffness", k)?;
     let alpha = angle("alpha", alpha)?;
@@ -145,7 +166,7 @@ fn apex_map_of(
         )));
     }
     Ok(apex::ApexMap::new(
-        model(dynamics, law, knee_rest_deg)?,
+        model(dynamics, law, knee_rest_deg, force_table)?,
         Leg { k, alpha },
         energy,
     ))
@@ -258,7 +279,8 @@ fn scenario(path: Option<PathBuf>, text: Option<&str>, source: &str) -> PyResult
 /// The boundary-value problem (15) for a touchdown: `K*`, `T*` and the paper's
 /// approximations, as `hopsim solve --json` reports them.
 #[pyfunction]
-#[pyo3(signature = (vx, vy, alpha, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
+#[pyo3(signature = (vx, vy, alpha, dynamics = "numerical", law = "linear", knee_rest_deg = None, force_table = None))]
+#[allow(clippy::too_many_arguments)]
 fn solve<'py>(
     py: Python<'py>,
     vx: f64,
@@ -267,6 +289,7 @@ fn solve<'py>(
     dynamics: &str,
     law: &str,
     knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     for (name, v) in [("vx", vx), ("vy", vy), ("alpha", alpha)] {
         if !v.is_finite() {
@@ -284,7 +307,7 @@ fn solve<'py>(
         )));
     }
     angle("alpha", alpha)?;
-    let stance = model(dynamics, law, knee_rest_deg)?;
+    let stance = model(dynamics, law, knee_rest_deg, force_table)?;
     let td = Touchdown::new(vx, vy, alpha);
     let mut r = py
         .detach(|| hopsim::bvp::report(&td, &stance))
@@ -301,7 +324,7 @@ fn solve<'py>(
 /// `P_e(y)` at each apex height of `y` (NaN where undefined) and the failure of each point
 /// (an index into `FAILURES` plus one; 0 where defined), in parallel without the GIL.
 #[pyfunction]
-#[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
+#[pyo3(signature = (y, k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None, force_table = None))]
 #[allow(clippy::too_many_arguments)]
 fn apex_map<'py>(
     py: Python<'py>,
@@ -312,8 +335,9 @@ fn apex_map<'py>(
     dynamics: &str,
     law: &str,
     knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg)?;
+    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg, force_table)?;
     let ys = y.as_array().to_vec();
     if let Some(i) = ys.iter().position(|v| !v.is_finite()) {
         return Err(bad(format!(
@@ -341,7 +365,8 @@ fn failure_code(f: Option<&Failure>) -> u8 {
 
 /// The fixed points of `P_e` (default search settings), as a list of dicts.
 #[pyfunction]
-#[pyo3(signature = (k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None))]
+#[pyo3(signature = (k, alpha, energy, dynamics = "numerical", law = "linear", knee_rest_deg = None, force_table = None))]
+#[allow(clippy::too_many_arguments)]
 fn fixed_points<'py>(
     py: Python<'py>,
     k: f64,
@@ -350,8 +375,9 @@ fn fixed_points<'py>(
     dynamics: &str,
     law: &str,
     knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<Bound<'py, PyList>> {
-    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg)?;
+    let map = apex_map_of(k, alpha, energy, dynamics, law, knee_rest_deg, force_table)?;
     let r = py.detach(|| map.fixed_points(&FixedPointOptions::default()));
     let list = PyList::empty(py);
     for p in &r.fixed_points {
@@ -370,7 +396,7 @@ fn fixed_points<'py>(
 /// A stability sweep of the grid `alpha` (rows) x `K` (columns) from a start apex, as 2-D
 /// arrays; the GIL is released for the sweep.
 #[pyfunction]
-#[pyo3(signature = (k, alpha, start_height, start_speed, steps = 24, criterion = "steps", dynamics = "numerical", law = "linear", knee_rest_deg = None))]
+#[pyo3(signature = (k, alpha, start_height, start_speed, steps = 24, criterion = "steps", dynamics = "numerical", law = "linear", knee_rest_deg = None, force_table = None))]
 #[allow(clippy::too_many_arguments)]
 fn stability<'py>(
     py: Python<'py>,
@@ -383,6 +409,7 @@ fn stability<'py>(
     dynamics: &str,
     law: &str,
     knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ks = k.as_array().to_vec();
     let alphas = alpha.as_array().to_vec();
@@ -408,7 +435,7 @@ fn stability<'py>(
         )));
     }
     let criterion: Criterion = choice("criterion", criterion)?;
-    let stance = model(dynamics, law, knee_rest_deg)?;
+    let stance = model(dynamics, law, knee_rest_deg, force_table)?;
     let measure = CriterionMeasure::new(criterion, steps as usize);
     let grid = Grid::new(ks, alphas);
     let start = Apex { height, speed };

@@ -56,5 +56,22 @@ def test_bad_law_arguments_say_which():
         hopsim.fixed_points(K=25.0, alpha=0.4, energy=2.3, knee_rest_deg=150)
     with pytest.raises(ValueError, match="derived for the linear leg only"):
         hopsim.solve(1.6, 0.245, 0.5, dynamics="approximate", law="segmented")
-    with pytest.raises(ValueError, match="scenario's leg.force_table"):
+    with pytest.raises(ValueError, match="force_table: law = \"table\" needs the points"):
         hopsim.solve(1.6, 0.245, 0.5, law="table")
+    with pytest.raises(ValueError, match="force_table: applies only to law"):
+        hopsim.solve(1.6, 0.245, 0.5, force_table=[(0, 0), (0.2, 3)])
+    with pytest.raises(ValueError, match="force_table: point 3 must have a larger compression"):
+        hopsim.solve(1.6, 0.245, 0.5, law="table", force_table=[(0, 0), (0.2, 3), (0.1, 4)])
+
+
+def test_a_table_argument_of_the_linear_spring_gives_the_linear_results():
+    k, alpha, e = 25.484, 0.384, 2.274
+    table = [(0.02 * i, k * 0.02 * i) for i in range(21)]
+    a = hopsim.fixed_points(K=k, alpha=alpha, energy=e)
+    b = hopsim.fixed_points(K=k, alpha=alpha, energy=e, law="table", force_table=table)
+    assert len(a) == len(b) == 2
+    for p, q in zip(a, b):
+        assert abs(p["apex_height"] - q["apex_height"]) < 1e-6
+        assert abs(p["slope"] - q["slope"]) < 1e-6
+    s = hopsim.solve(1.6, 0.245, 0.5, law="table", force_table=table)
+    assert abs(s["k_star"] - 15.4936) < 1e-4 and s["k_tilde"] is None
