@@ -62,6 +62,10 @@ fn choice<T: Choice + std::str::FromStr<Err = hopsim::choice::UnknownChoice>>(
         .map_err(|e| bad(format!("{argument}: {e}")))
 }
 
+/// The error of a table law without its points.
+const TABLE_NEEDED: &str = "force_table: law = \"table\" needs the points \
+    [(compression, force), ...] in leg lengths and body weights";
+
 /// The leg force law `law`: `linear`, `segmented` with its rest knee angle in degrees (170
 /// by default), or `table` with its points (compression in leg lengths, force in body
 /// weights).
@@ -89,10 +93,7 @@ fn leg_law(
         .map(LegLaw::from)
         .map_err(|e| bad(format!("knee_rest_deg: {e}"))),
         LawKind::Table => {
-            let points = force_table.ok_or_else(|| {
-                bad("force_table: law = \"table\" needs the points [(compression, force), ...] \
-                     in leg lengths and body weights")
-            })?;
+            let points = force_table.ok_or_else(|| bad(TABLE_NEEDED))?;
             TableLeg::new(&points)
                 .map(LegLaw::from)
                 .map_err(|e| bad(format!("force_table: {e}")))
