@@ -14,7 +14,8 @@ use hopsim::scenario::{
     AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
-use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance, TableLeg};
+use hopsim::stance::force::{LawError, LawParameter};
+use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use hopsim::table::{record_values, Table, Value};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
@@ -75,30 +76,20 @@ fn leg_law(
     force_table: Option<Vec<(f64, f64)>>,
 ) -> PyResult<LegLaw> {
     let kind: LawKind = choice("law", law)?;
-    if kind != LawKind::Segmented && knee_rest_deg.is_some() {
-        return Err(bad(format!(
-            "knee_rest_deg: applies only to law = \"segmented\" (the law is \"{kind}\")"
-        )));
-    }
-    if kind != LawKind::Table && force_table.is_some() {
-        return Err(bad(format!(
-            "force_table: applies only to law = \"table\" (the law is \"{kind}\")"
-        )));
-    }
-    match kind {
-        LawKind::Linear => Ok(LegLaw::default()),
-        LawKind::Segmented => SegmentedLeg::from_degrees(
-            knee_rest_deg.unwrap_or(hopsim::stance::force::segmented::DEFAULT_KNEE_REST_DEG),
-        )
-        .map(LegLaw::from)
-        .map_err(|e| bad(format!("knee_rest_deg: {e}"))),
-        LawKind::Table => {
-            let points = force_table.ok_or_else(|| bad(TABLE_NEEDED))?;
-            TableLeg::new(&points)
-                .map(LegLaw::from)
-                .map_err(|e| bad(format!("force_table: {e}")))
-        }
-    }
+    let name = |p: LawParameter| match p {
+        LawParameter::KneeRestDeg => "knee_rest_deg",
+        LawParameter::ForceTable => "force_table",
+    };
+    LegLaw::with_parameters(kind, knee_rest_deg, force_table.as_deref()).map_err(|e| match e {
+        LawError::Stray { parameter, law } => bad(format!(
+            "{}: applies only to law = \"{}\" (the law is \"{law}\")",
+            name(parameter),
+            parameter.law()
+        )),
+        LawError::Missing(_) => bad(TABLE_NEEDED),
+        LawError::Knee(e) => bad(format!("knee_rest_deg: {e}")),
+        LawError::Table(e) => bad(format!("force_table: {e}")),
+    })
 }
 
 /// The stance model of `dynamics` with the default numerical settings and the leg force law

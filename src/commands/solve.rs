@@ -5,7 +5,8 @@ use anyhow::anyhow;
 use hopsim::bvp;
 use hopsim::export::fmt_num;
 use hopsim::model::{alpha_from_horizontal_deg, Body, Touchdown};
-use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, SegmentedLeg, Stance};
+use hopsim::stance::force::LawError;
+use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use serde::Serialize;
 
 /// The options of `hopsim solve`: the touchdown, dimensionless or in SI units.
@@ -183,24 +184,19 @@ struct SiReport<'a> {
 /// The leg force law of `--law` and `--knee-rest-deg`.
 fn leg_law(a: &Options) -> Result<LegLaw, CommandError> {
     let kind = a.law.unwrap_or_default();
-    if kind != LawKind::Segmented && a.knee_rest_deg.is_some() {
-        return Err(CommandError::input(anyhow!(
-            "--knee-rest-deg: applies only to --law segmented (the law is \"{kind}\")"
-        )));
-    }
-    match kind {
-        LawKind::Linear => Ok(LegLaw::default()),
-        LawKind::Segmented => SegmentedLeg::from_degrees(
-            a.knee_rest_deg
-                .unwrap_or(hopsim::stance::force::segmented::DEFAULT_KNEE_REST_DEG),
-        )
-        .map(LegLaw::from)
-        .map_err(|e| CommandError::input(anyhow!("--knee-rest-deg: {e}"))),
-        LawKind::Table => Err(CommandError::input(anyhow!(
-            "--law table: a force table is given in a scenario (leg.force_table); solve it with \
-             leg.stiffness = \"symmetric\" and hopsim run"
-        ))),
-    }
+    LegLaw::with_parameters(kind, a.knee_rest_deg, None).map_err(|e| {
+        CommandError::input(match e {
+            LawError::Stray { law, .. } => {
+                anyhow!("--knee-rest-deg: applies only to --law segmented (the law is \"{law}\")")
+            }
+            LawError::Knee(e) => anyhow!("--knee-rest-deg: {e}"),
+            // The command line takes no table.
+            LawError::Missing(_) | LawError::Table(_) => anyhow!(
+                "--law table: a force table is given in a scenario (leg.force_table); solve it \
+                 with leg.stiffness = \"symmetric\" and hopsim run"
+            ),
+        })
+    })
 }
 
 /// Solves the boundary-value problem and prints its solution with the approximations.

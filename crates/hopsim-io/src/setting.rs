@@ -49,16 +49,11 @@ pub fn check_law(s: &Scenario, dynamics: Dynamics) -> Result<(), SettingError> {
     if s.law.is_linear() || dynamics.integrates() {
         return Ok(());
     }
-    let integrating: Vec<String> = Dynamics::ALL
-        .iter()
-        .filter(|d| d.integrates())
-        .map(|d| format!("\"{d}\""))
-        .collect();
     Err(SettingError::LawNeedsIntegration {
         file: s.source.clone(),
         law: s.law.name(),
         dynamics: dynamics.name(),
-        integrating: integrating.join(" or "),
+        integrating: Dynamics::integrating_quoted(),
     })
 }
 

@@ -394,6 +394,17 @@ impl Dynamics {
             .expect("the registry has a reference model")
     }
 
+    /// The dynamics that integrate their stance (and so take any leg force law), quoted and
+    /// joined by "or", for messages: `"numerical"`.
+    pub fn integrating_quoted() -> String {
+        let names: Vec<String> = Dynamics::ALL
+            .iter()
+            .filter(|d| d.integrates())
+            .map(|d| format!("\"{d}\""))
+            .collect();
+        names.join(" or ")
+    }
+
     /// Whether this is an approximation of the reference dynamics.
     #[inline]
     pub fn is_approximation(self) -> bool {

@@ -17,8 +17,8 @@ use super::{
 use hopsim_core::integrate::Tolerances;
 use hopsim_core::leg::PolicyKind;
 use hopsim_core::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
-use hopsim_core::stance::force::{segmented, TableError};
-use hopsim_core::stance::{Dynamics, LawKind, LegLaw, LinearSpring, SegmentedLeg, TableLeg};
+use hopsim_core::stance::force::{LawError, LawParameter, TableError};
+use hopsim_core::stance::{Dynamics, LegLaw};
 use hopsim_core::terrain::Terrain;
 use hopsim_core::text::fmt_num;
 use std::path::Path;
@@ -246,16 +246,11 @@ pub(super) fn scenario(
 
 /// The problem of a closed-form `dynamics` asked for with the leg force law `law` (any but
 /// the linear spring): both keys named, and the dynamics that do integrate the law.
-pub fn law_needs_integration(law: LegLaw, dynamics: Dynamics) -> Problem {
-    let integrating: Vec<String> = Dynamics::ALL
-        .iter()
-        .filter(|d| d.integrates())
-        .map(|d| format!("\"{d}\""))
-        .collect();
+fn law_needs_integration(law: LegLaw, dynamics: Dynamics) -> Problem {
     Problem::LawNeedsIntegration {
         law: law.name(),
         dynamics: dynamics.name(),
-        integrating: integrating.join(" or "),
+        integrating: Dynamics::integrating_quoted(),
     }
 }
 
@@ -264,55 +259,40 @@ pub fn law_needs_integration(law: LegLaw, dynamics: Dynamics) -> Problem {
 /// dimensionless with `body`.
 fn leg_law(c: &Checker<'_, '_, '_>, l: &LegTable, body: &Body) -> Result<LegLaw, ScenarioError> {
     let kind = l.law.unwrap_or_default();
-    let stray = |key: &'static str, applies: &'static str| {
-        c.err(
-            key,
-            Problem::NotForLaw {
-                applies,
-                law: kind.name(),
-            },
-            c.at.at(key),
-        )
+    let weight = body.mass_kg * body.gravity_m_s2;
+    let points: Option<Vec<(f64, f64)>> = l.force_table.as_ref().map(|rows| {
+        rows.iter()
+            .map(|[x, f]| (x.get() / body.leg_length_m, f.get() / weight))
+            .collect()
+    });
+    let key = |p: LawParameter| match p {
+        LawParameter::KneeRestDeg => "leg.knee_rest_deg",
+        LawParameter::ForceTable => "leg.force_table",
     };
-    if kind != LawKind::Segmented && l.knee_rest_deg.is_some() {
-        return Err(stray("leg.knee_rest_deg", "segmented"));
-    }
-    if kind != LawKind::Table && l.force_table.is_some() {
-        return Err(stray("leg.force_table", "table"));
-    }
     let bad =
         |key: &'static str, message: String| c.err(key, Problem::Law { message }, c.at.at(key));
-    Ok(match kind {
-        LawKind::Linear => LegLaw::Linear(LinearSpring),
-        LawKind::Segmented => {
-            let deg = l
-                .knee_rest_deg
-                .map_or(segmented::DEFAULT_KNEE_REST_DEG, |d| d.get());
-            SegmentedLeg::from_degrees(deg)
-                .map_err(|e| bad("leg.knee_rest_deg", e.to_string()))?
-                .into()
-        }
-        LawKind::Table => {
-            let rows = l.force_table.as_ref().ok_or_else(|| {
-                c.err(
-                    "leg.force_table",
-                    Problem::MissingForLaw {
-                        expected: keys::expected("leg.force_table"),
-                        law: kind.name(),
-                    },
-                    c.at.at("leg.law"),
-                )
-            })?;
-            let weight = body.mass_kg * body.gravity_m_s2;
-            let points: Vec<(f64, f64)> = rows
-                .iter()
-                .map(|[x, f]| (x.get() / body.leg_length_m, f.get() / weight))
-                .collect();
-            TableLeg::new(&points)
-                .map_err(|e| bad("leg.force_table", table_message(&e, body)))?
-                .into()
-        }
-    })
+    LegLaw::with_parameters(kind, l.knee_rest_deg.map(|d| d.get()), points.as_deref()).map_err(
+        |e| match e {
+            LawError::Stray { parameter, law } => c.err(
+                key(parameter),
+                Problem::NotForLaw {
+                    applies: parameter.law().name(),
+                    law: law.name(),
+                },
+                c.at.at(key(parameter)),
+            ),
+            LawError::Missing(parameter) => c.err(
+                key(parameter),
+                Problem::MissingForLaw {
+                    expected: keys::expected(key(parameter)),
+                    law: kind.name(),
+                },
+                c.at.at("leg.law"),
+            ),
+            LawError::Knee(e) => bad("leg.knee_rest_deg", e.to_string()),
+            LawError::Table(e) => bad("leg.force_table", table_message(&e, body)),
+        },
+    )
 }
 
 /// A table's error in the scenario's units (metres rather than leg lengths).

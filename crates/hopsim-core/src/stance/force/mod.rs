@@ -16,7 +16,7 @@ pub mod segmented;
 pub mod table;
 
 pub use linear::LinearSpring;
-pub use segmented::SegmentedLeg;
+pub use segmented::{KneeAngleError, SegmentedLeg};
 pub use table::{TableError, TableLeg};
 
 #[cfg(test)]
@@ -72,12 +72,27 @@ pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
         None
     }
 
+    /// The leg force at leg length `l`, as the integrator sees it: [`force`](Self::force) by
+    /// default; a law may continue it smoothly beyond the rest length (where the stance has
+    /// ended, but the trial stages of a step may look).
+    #[inline(always)]
+    fn force_at_length(&self, k: f64, l: f64) -> f64 {
+        self.force(k, 1.0 - l)
+    }
+
+    /// The leg force and `dF/dL` at leg length `l`, continued as
+    /// [`force_at_length`](Self::force_at_length) is (default: from `force` and `stiffness`).
+    #[inline(always)]
+    fn force_and_slope_at_length(&self, k: f64, l: f64) -> (f64, f64) {
+        (self.force(k, 1.0 - l), -self.stiffness(k, 1.0 - l))
+    }
+
     /// The stance acceleration from the leg in Cartesian components, `(F(1 - L) / L) (X, Y)`,
     /// at the body position `(x, y)` relative to the foot.
     #[inline(always)]
     fn pull(&self, k: f64, x: f64, y: f64) -> (f64, f64) {
         let l = (x * x + y * y).sqrt();
-        let s = self.force(k, 1.0 - l) / l;
+        let s = self.force_at_length(k, l) / l;
         (s * x, s * y)
     }
 
@@ -87,9 +102,9 @@ pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
     fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
         let l2 = s[0] * s[0] + s[1] * s[1];
         let l = l2.sqrt();
-        let f = self.force(k, 1.0 - l);
-        // d(F/L)/dL = (dF/dL L - F) / L^2 = -(stiffness L + F) / L^2.
-        let d = -(self.stiffness(k, 1.0 - l) * l + f) / l2;
+        let (f, slope) = self.force_and_slope_at_length(k, l);
+        // d(F/L)/dL = (dF/dL L - F) / L^2.
+        let d = (slope * l - f) / l2;
         let ld = (s[0] * s[2] + s[1] * s[3]) / l;
         let q = f / l;
         [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
@@ -185,7 +200,77 @@ impl Default for LegLaw {
     }
 }
 
+/// A parameter of one of the laws.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawParameter {
+    /// The segmented leg's rest knee angle, degrees.
+    KneeRestDeg,
+    /// The table law's points.
+    ForceTable,
+}
+
+impl LawParameter {
+    /// The law the parameter belongs to.
+    pub fn law(self) -> LawKind {
+        match self {
+            LawParameter::KneeRestDeg => LawKind::Segmented,
+            LawParameter::ForceTable => LawKind::Table,
+        }
+    }
+}
+
+/// Why parameters do not make a law ([`LegLaw::with_parameters`]); each edge (scenario keys,
+/// command-line flags, Python arguments) says it with its own names.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawError {
+    /// A parameter of another law than `law`.
+    Stray {
+        /// The parameter given.
+        parameter: LawParameter,
+        /// The law chosen.
+        law: LawKind,
+    },
+    /// The law needs the parameter.
+    Missing(LawParameter),
+    /// Not a rest knee angle of a segmented leg.
+    Knee(KneeAngleError),
+    /// Not a force table.
+    Table(TableError),
+}
+
 impl LegLaw {
+    /// The law `kind` with its parameters: the rest knee angle of the segmented leg (degrees,
+    /// 170 by default), the points of the table law (compression in leg lengths, force in body
+    /// weights; required); a parameter of another law is an error.
+    pub fn with_parameters(
+        kind: LawKind,
+        knee_rest_deg: Option<f64>,
+        force_table: Option<&[(f64, f64)]>,
+    ) -> Result<LegLaw, LawError> {
+        let stray = |parameter| LawError::Stray {
+            parameter,
+            law: kind,
+        };
+        if kind != LawKind::Segmented && knee_rest_deg.is_some() {
+            return Err(stray(LawParameter::KneeRestDeg));
+        }
+        if kind != LawKind::Table && force_table.is_some() {
+            return Err(stray(LawParameter::ForceTable));
+        }
+        Ok(match kind {
+            LawKind::Linear => LegLaw::Linear(LinearSpring),
+            LawKind::Segmented => SegmentedLeg::from_degrees(
+                knee_rest_deg.unwrap_or(segmented::DEFAULT_KNEE_REST_DEG),
+            )
+            .map_err(LawError::Knee)?
+            .into(),
+            LawKind::Table => {
+                let points = force_table.ok_or(LawError::Missing(LawParameter::ForceTable))?;
+                TableLeg::new(points).map_err(LawError::Table)?.into()
+            }
+        })
+    }
+
     /// Whether this is the linear spring (the law of the closed-form stances).
     #[inline]
     pub fn is_linear(&self) -> bool {

@@ -214,22 +214,13 @@ impl LegForce for SegmentedLeg {
     }
 
     #[inline(always)]
-    fn pull(&self, k: f64, x: f64, y: f64) -> (f64, f64) {
-        let l = (x * x + y * y).sqrt();
-        let q = self.force_at(k, l) / l;
-        (q * x, q * y)
+    fn force_at_length(&self, k: f64, l: f64) -> f64 {
+        self.force_at(k, l)
     }
 
     #[inline(always)]
-    fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
-        let l2 = s[0] * s[0] + s[1] * s[1];
-        let l = l2.sqrt();
-        let (f, slope) = self.force_and_slope(k, l);
-        // d(F/L)/dL = (dF/dL L - F) / L^2.
-        let d = (slope * l - f) / l2;
-        let ld = (s[0] * s[2] + s[1] * s[3]) / l;
-        let q = f / l;
-        [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
+    fn force_and_slope_at_length(&self, k: f64, l: f64) -> (f64, f64) {
+        self.force_and_slope(k, l)
     }
 }
 

@@ -127,22 +127,6 @@ impl TableLeg {
     fn shape(&self, c: f64) -> (f64, f64) {
         self.data.shape(c)
     }
-
-    /// `integral of the normalised force from 0 to c`.
-    #[inline]
-    fn integral(&self, c: f64) -> f64 {
-        let d = self.data;
-        let n = d.c.len();
-        if c <= 0.0 {
-            return 0.0;
-        }
-        if c >= d.c[n - 1] {
-            let e = c - d.c[n - 1];
-            return d.u[n - 1] + d.f[n - 1] * e + 0.5 * d.m[n - 1] * e * e;
-        }
-        let i = d.c.partition_point(|&x| x <= c) - 1;
-        d.u[i] + segment_integral(d, i, (c - d.c[i]) / (d.c[i + 1] - d.c[i]))
-    }
 }
 
 /// `integral over [c_i, c_i + t h]` of the Hermite cubic of segment `i`.
@@ -156,32 +140,88 @@ fn segment_integral(d: &TableData, i: usize, t: f64) -> f64 {
         + (-t3 / 3.0 + 0.25 * t4) * h * d.m[i + 1])
 }
 
+/// Where a compression lies on a table.
+enum Place {
+    /// At or below zero compression, by `c` (the first slope continues the curve).
+    Before(f64),
+    /// Beyond the last point, by `e`.
+    After(f64),
+    /// In segment `i`, at the fraction `t` of its width `h`.
+    Inside { i: usize, t: f64, h: f64 },
+}
+
 impl TableData {
-    /// The interpolated force at `c` and its slope, continued beyond the table by its end
-    /// slopes.
+    /// Where `c` lies: the one interval search of an evaluation.
+    #[inline(always)]
+    fn place(&self, c: f64) -> Place {
+        let n = self.c.len();
+        if c <= 0.0 {
+            return Place::Before(c);
+        }
+        if c >= self.c[n - 1] {
+            return Place::After(c - self.c[n - 1]);
+        }
+        let i = self.c.partition_point(|&x| x <= c) - 1;
+        let h = self.c[i + 1] - self.c[i];
+        Place::Inside {
+            i,
+            t: (c - self.c[i]) / h,
+            h,
+        }
+    }
+
+    /// The interpolated force at `c`, continued beyond the table by its end slopes.
+    #[inline(always)]
+    fn value(&self, c: f64) -> f64 {
+        let d = self;
+        let n = d.c.len();
+        match d.place(c) {
+            Place::Before(c) => d.m[0] * c,
+            Place::After(e) => d.f[n - 1] + d.m[n - 1] * e,
+            Place::Inside { i, t, h } => d.cubic(i, t, h),
+        }
+    }
+
+    /// The Hermite cubic of segment `i` at the fraction `t` of its width `h`.
+    #[inline(always)]
+    fn cubic(&self, i: usize, t: f64, h: f64) -> f64 {
+        let d = self;
+        let (t2, t3) = (t * t, t * t * t);
+        (2.0 * t3 - 3.0 * t2 + 1.0) * d.f[i]
+            + (t3 - 2.0 * t2 + t) * h * d.m[i]
+            + (-2.0 * t3 + 3.0 * t2) * d.f[i + 1]
+            + (t3 - t2) * h * d.m[i + 1]
+    }
+
+    /// The interpolated force at `c` and its slope ([`value`](Self::value)).
     #[inline(always)]
     fn shape(&self, c: f64) -> (f64, f64) {
         let d = self;
         let n = d.c.len();
-        if c <= 0.0 {
-            return (d.m[0] * c, d.m[0]);
+        match d.place(c) {
+            Place::Before(c) => (d.m[0] * c, d.m[0]),
+            Place::After(e) => (d.f[n - 1] + d.m[n - 1] * e, d.m[n - 1]),
+            Place::Inside { i, t, h } => {
+                let t2 = t * t;
+                let slope = ((6.0 * t2 - 6.0 * t) * d.f[i] + (-6.0 * t2 + 6.0 * t) * d.f[i + 1])
+                    / h
+                    + (3.0 * t2 - 4.0 * t + 1.0) * d.m[i]
+                    + (3.0 * t2 - 2.0 * t) * d.m[i + 1];
+                (d.cubic(i, t, h), slope)
+            }
         }
-        if c >= d.c[n - 1] {
-            let e = c - d.c[n - 1];
-            return (d.f[n - 1] + d.m[n - 1] * e, d.m[n - 1]);
+    }
+
+    /// `integral of the force from 0 to c`.
+    #[inline]
+    fn integral(&self, c: f64) -> f64 {
+        let d = self;
+        let n = d.c.len();
+        match d.place(c) {
+            Place::Before(_) => 0.0,
+            Place::After(e) => d.u[n - 1] + d.f[n - 1] * e + 0.5 * d.m[n - 1] * e * e,
+            Place::Inside { i, t, .. } => d.u[i] + segment_integral(d, i, t),
         }
-        let i = d.c.partition_point(|&x| x <= c) - 1;
-        let h = d.c[i + 1] - d.c[i];
-        let t = (c - d.c[i]) / h;
-        let (t2, t3) = (t * t, t * t * t);
-        let value = (2.0 * t3 - 3.0 * t2 + 1.0) * d.f[i]
-            + (t3 - 2.0 * t2 + t) * h * d.m[i]
-            + (-2.0 * t3 + 3.0 * t2) * d.f[i + 1]
-            + (t3 - t2) * h * d.m[i + 1];
-        let slope = ((6.0 * t2 - 6.0 * t) * d.f[i] + (-6.0 * t2 + 6.0 * t) * d.f[i + 1]) / h
-            + (3.0 * t2 - 4.0 * t + 1.0) * d.m[i]
-            + (3.0 * t2 - 2.0 * t) * d.m[i + 1];
-        (value, slope)
     }
 
     fn new(points: &[(f64, f64)]) -> Result<TableData, TableError> {
@@ -313,7 +353,7 @@ impl LegForce for TableLeg {
 
     #[inline]
     fn potential(&self, k: f64, c: f64) -> f64 {
-        k * self.integral(c)
+        k * self.data.integral(c)
     }
 
     #[inline]
@@ -328,24 +368,17 @@ impl LegForce for TableLeg {
         (l2 < l_min * l_min).then_some(Failure::BeyondForceTable)
     }
 
+    /// The interpolant continued by its end slopes (no slope computed: the hot path).
     #[inline(always)]
-    fn pull(&self, k: f64, x: f64, y: f64) -> (f64, f64) {
-        let l = (x * x + y * y).sqrt();
-        let q = k * self.shape(1.0 - l).0 / l;
-        (q * x, q * y)
+    fn force_at_length(&self, k: f64, l: f64) -> f64 {
+        k * self.data.value(1.0 - l)
     }
 
+    /// `dF/dL = -dF/dc`.
     #[inline(always)]
-    fn pull_rate(&self, k: f64, s: &[f64; 4]) -> [f64; 2] {
-        let l2 = s[0] * s[0] + s[1] * s[1];
-        let l = l2.sqrt();
+    fn force_and_slope_at_length(&self, k: f64, l: f64) -> (f64, f64) {
         let (f, slope) = self.shape(1.0 - l);
-        let (f, slope) = (k * f, k * slope);
-        // d(F/L)/dL = (dF/dL L - F) / L^2, dF/dL = -dF/dc.
-        let d = -(slope * l + f) / l2;
-        let ld = (s[0] * s[2] + s[1] * s[3]) / l;
-        let q = f / l;
-        [q * s[2] + d * ld * s[0], q * s[3] + d * ld * s[1]]
+        (k * f, -(k * slope))
     }
 }
 
