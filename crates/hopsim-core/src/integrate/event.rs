@@ -3,7 +3,7 @@
 //! ([`locate`]), and ending an integration there. All drivers end at an event through
 //! [`finish_at_event`].
 
-use super::method::{Dop853, Method, Rkn12};
+use super::method::{Dop853, Rkn12, Stepper};
 use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Vec4};
 
 /// Whether `g` rises through zero between two consecutive values.
@@ -17,22 +17,22 @@ fn rises(g0: f64, g1: f64) -> bool {
 /// step cut at a crossing hidden inside it ([`hidden_crossing`], whose work is added to
 /// `stats`).
 #[inline(always)]
-pub(super) fn crossing_step<M, S, E>(
+pub(super) fn crossing_step<M, S, E, const N: usize>(
     sys: &S,
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     (g0, g1): (f64, f64),
     stats: &mut Stats,
-) -> Option<StepView>
+) -> Option<StepView<N>>
 where
-    M: Method,
-    S: Rhs + ?Sized,
-    E: Event + ?Sized,
+    M: Stepper<N>,
+    S: Rhs<N> + ?Sized,
+    E: Event<N> + ?Sized,
 {
     if rises(g0, g1) {
         Some(*step)
     } else {
-        hidden_crossing::<M, S, E>(sys, event, step, (g0, g1), stats)
+        hidden_crossing::<M, S, E, N>(sys, event, step, (g0, g1), stats)
     }
 }
 
@@ -47,17 +47,17 @@ const PEAK_MARGIN: f64 = 1e-3;
 /// steps would otherwise step over a leg that just regains its rest length and shortens again.
 /// The re-taken step's work is added to `stats`.
 #[inline]
-fn hidden_crossing<M, S, E>(
+fn hidden_crossing<M, S, E, const N: usize>(
     sys: &S,
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     (g0, g1): (f64, f64),
     stats: &mut Stats,
-) -> Option<StepView>
+) -> Option<StepView<N>>
 where
-    M: Method,
-    S: Rhs + ?Sized,
-    E: Event + ?Sized,
+    M: Stepper<N>,
+    S: Rhs<N> + ?Sized,
+    E: Event<N> + ?Sized,
 {
     if !(g0 < 0.0 && g1 < 0.0) {
         return None;
@@ -107,20 +107,20 @@ where
 /// the crossing, shows the observer the step cut there, and returns the state at the event
 /// with `stats` plus the work of locating it.
 #[inline]
-pub(super) fn finish_at_event<M, S, E, O>(
+pub(super) fn finish_at_event<M, S, E, O, const N: usize>(
     sys: &S,
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     mut stats: Stats,
     observer: &mut O,
-) -> Outcome
+) -> Outcome<N>
 where
-    M: Method,
-    S: Rhs + ?Sized,
-    E: Event + ?Sized,
-    O: FnMut(&StepView) -> Control,
+    M: Stepper<N>,
+    S: Rhs<N> + ?Sized,
+    E: Event<N> + ?Sized,
+    O: FnMut(&StepView<N>) -> Control,
 {
-    let (te, ye) = locate_with::<M, S, E>(sys, event, step, &mut stats);
+    let (te, ye) = locate_with::<M, S, E, N>(sys, event, step, &mut stats);
     let fe = sys.rhs(&ye);
     observer(&StepView {
         t1: te,
@@ -144,20 +144,20 @@ pub fn locate<S: Rhs + ?Sized, E: Event + ?Sized>(
     stats: &mut Stats,
 ) -> (f64, Vec4) {
     if backend.rkn12_for::<S>() {
-        locate_with::<Rkn12, S, E>(sys, event, step, stats)
+        locate_with::<Rkn12, S, E, 4>(sys, event, step, stats)
     } else {
-        locate_with::<Dop853, S, E>(sys, event, step, stats)
+        locate_with::<Dop853, S, E, 4>(sys, event, step, stats)
     }
 }
 
 /// [`locate`] with steps of method `M`.
 #[inline]
-fn locate_with<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
+fn locate_with<M: Stepper<N>, S: Rhs<N> + ?Sized, E: Event<N> + ?Sized, const N: usize>(
     sys: &S,
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     stats: &mut Stats,
-) -> (f64, Vec4) {
+) -> (f64, [f64; N]) {
     // The jerk at both ends, for the septic interpolant and the third-order finish.
     let jerks = if M::JERK_FINISH && S::SECOND_ORDER {
         sys.jerk(&step.y0, &step.f0)
@@ -165,8 +165,8 @@ fn locate_with<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
     } else {
         None
     };
-    let s = interpolated_root::<S, E>(event, step, jerks);
-    newton_on_steps::<M, S, E>(sys, event, step, s, jerks, stats)
+    let s = interpolated_root::<S, E, N>(event, step, jerks);
+    newton_on_steps::<M, S, E, N>(sys, event, step, s, jerks, stats)
 }
 
 /// An interval known to hold the root of a rising function: `g < 0` at `lo`, `g >= 0` at `hi`.
@@ -202,9 +202,9 @@ impl Bracket {
 /// both ends when given, quintic otherwise; cubic Hermite of `g` for others) by safeguarded
 /// Newton in `s`. Costs no evaluation.
 #[inline(always)]
-fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(
+fn interpolated_root<S: Rhs<N> + ?Sized, E: Event<N> + ?Sized, const N: usize>(
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     jerks: Option<([f64; 2], [f64; 2])>,
 ) -> f64 {
     let h1 = step.t1 - step.t0;
@@ -250,14 +250,14 @@ fn interpolated_root<S: Rhs + ?Sized, E: Event + ?Sized>(
 /// step onto the event once the Newton correction is small enough for it: of second order, or
 /// with a method whose steps are long ([`Method::JERK_FINISH`]) and a system that gives its
 /// jerk, of third order, its length the root of `g` along it ([`onto_event`]).
-fn newton_on_steps<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
+fn newton_on_steps<M: Stepper<N>, S: Rhs<N> + ?Sized, E: Event<N> + ?Sized, const N: usize>(
     sys: &S,
     event: &E,
-    step: &StepView,
+    step: &StepView<N>,
     s: f64,
     jerks: Option<([f64; 2], [f64; 2])>,
     stats: &mut Stats,
-) -> (f64, Vec4) {
+) -> (f64, [f64; N]) {
     let h1 = step.t1 - step.t0;
     let mut bracket = Bracket { lo: 0.0, hi: h1 };
     let mut h = (s * h1).clamp(0.0, h1);
@@ -305,7 +305,7 @@ fn newton_on_steps<M: Method, S: Rhs + ?Sized, E: Event + ?Sized>(
 /// Bound on the second derivative of the velocity components over the step, from the change
 /// of acceleration across it.
 #[inline]
-fn velocity_curvature_bound(step: &StepView) -> f64 {
+fn velocity_curvature_bound<const N: usize>(step: &StepView<N>) -> f64 {
     let h1 = step.t1 - step.t0;
     (2..4)
         .map(|d| (step.f1[d] - step.f0[d]).abs())
@@ -318,7 +318,7 @@ fn velocity_curvature_bound(step: &StepView) -> f64 {
 /// Bound on the rate of change of a second-order system's jerk over the step, from the change
 /// of the jerk across it (`j0` at its start, `j1` at its end).
 #[inline]
-fn jerk_change_bound(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
+fn jerk_change_bound<const N: usize>(step: &StepView<N>, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
     let h1 = step.t1 - step.t0;
     (j1[0] - j0[0]).abs().max((j1[1] - j0[1]).abs()) / h1.abs() * 2.0 + 1e-300
 }
@@ -327,7 +327,7 @@ fn jerk_change_bound(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> f64 {
 /// position, the coefficients of `s^0 ... s^7` that match its value, velocity, acceleration and
 /// jerk (`j0`, `j1`) at both ends.
 #[inline]
-fn septic(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
+fn septic<const N: usize>(step: &StepView<N>, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
     // BASIS[i][k]: the coefficient of s^k of the basis polynomial of datum i (value, h q',
     // h^2 q'', h^3 q''' at s = 0, then at s = 1).
     const BASIS: [[f64; 8]; 8] = [
@@ -373,9 +373,9 @@ fn septic(step: &StepView, j0: &[f64; 2], j1: &[f64; 2]) -> [[f64; 8]; 2] {
 /// The state and its time derivative at `s` of the septic interpolant with coefficients `c`
 /// of a step of length `h`.
 #[inline]
-fn septic_at(c: &[[f64; 8]; 2], h: f64, s: f64) -> (Vec4, Vec4) {
-    let mut y = [0.0; 4];
-    let mut f = [0.0; 4];
+fn septic_at<const N: usize>(c: &[[f64; 8]; 2], h: f64, s: f64) -> ([f64; N], [f64; N]) {
+    let mut y = [0.0; N];
+    let mut f = [0.0; N];
     for q in 0..2 {
         let (mut p, mut dp, mut ddp) = (0.0, 0.0, 0.0);
         for k in (0..8).rev() {
@@ -394,7 +394,12 @@ fn septic_at(c: &[[f64; 8]; 2], h: f64, s: f64) -> (Vec4, Vec4) {
 /// The state `dt` after `y` of a second-order system (`f = f(y)`, jerk `j`) by third-order
 /// Taylor in position, second-order in velocity, and its time derivative.
 #[inline]
-fn taylor3(y: &Vec4, f: &Vec4, j: &[f64; 2], dt: f64) -> (Vec4, Vec4) {
+fn taylor3<const N: usize>(
+    y: &[f64; N],
+    f: &[f64; N],
+    j: &[f64; 2],
+    dt: f64,
+) -> ([f64; N], [f64; N]) {
     let mut z = *y;
     let mut dz = *f;
     for d in 0..2 {
@@ -409,13 +414,13 @@ fn taylor3(y: &Vec4, f: &Vec4, j: &[f64; 2], dt: f64) -> (Vec4, Vec4) {
 
 /// The root `dt` of `g` along the third-order Taylor step from `y` ([`taylor3`]), by Newton
 /// from `dt0`, and the state there; `None` if Newton does not settle in a few iterations.
-fn onto_event<E: Event + ?Sized>(
+fn onto_event<E: Event<N> + ?Sized, const N: usize>(
     event: &E,
-    y: &Vec4,
-    f: &Vec4,
+    y: &[f64; N],
+    f: &[f64; N],
     j: &[f64; 2],
     dt0: f64,
-) -> Option<(f64, Vec4)> {
+) -> Option<(f64, [f64; N])> {
     let mut dt = dt0;
     for _ in 0..6 {
         if !dt.is_finite() {
@@ -434,7 +439,7 @@ fn onto_event<E: Event + ?Sized>(
 /// The state `dt` after `y` (with `f = f(y)`): second-order Taylor in position, first-order in
 /// velocity.
 #[inline]
-fn taylor_step(y: &Vec4, f: &Vec4, dt: f64) -> Vec4 {
+fn taylor_step<const N: usize>(y: &[f64; N], f: &[f64; N], dt: f64) -> [f64; N] {
     let mut z = *y;
     for d in 0..2 {
         z[d] = y[d] + dt * f[d] + 0.5 * dt * dt * f[d + 2];
@@ -465,7 +470,7 @@ fn cubic_g(g0: f64, d0: f64, g1: f64, d1: f64, s: f64) -> (f64, f64) {
 /// what an event does not use, such as the accelerations for the leg-length event, is not
 /// computed.)
 #[inline(always)]
-fn quintic(step: &StepView, s: f64) -> (Vec4, Vec4) {
+fn quintic<const N: usize>(step: &StepView<N>, s: f64) -> ([f64; N], [f64; N]) {
     let h = step.t1 - step.t0;
     let (s2, s3, s4, s5) = (s * s, s * s * s, s * s * s * s, s * s * s * s * s);
     let b = [
@@ -492,8 +497,8 @@ fn quintic(step: &StepView, s: f64) -> (Vec4, Vec4) {
         -24.0 * s + 84.0 * s2 - 60.0 * s3,
         0.5 * (6.0 * s - 24.0 * s2 + 20.0 * s3),
     ];
-    let mut y = [0.0; 4];
-    let mut f = [0.0; 4];
+    let mut y = [0.0; N];
+    let mut f = [0.0; N];
     for q in 0..2 {
         let c = [
             step.y0[q],
@@ -555,14 +560,14 @@ mod tests {
     fn a_guess_on_the_root_is_kept() {
         // g = 2 s - 1: the secant guess 1/2 is the root itself (g = 0 there exactly). It must
         // be returned, not replaced by bisection steps away from it.
-        let s = interpolated_root::<Drift, First>(&First, &step(-1.0, 1.0), None);
+        let s = interpolated_root::<Drift, First, 4>(&First, &step(-1.0, 1.0), None);
         assert_eq!(s, 0.5);
     }
 
     #[test]
     fn the_guess_converges_to_the_interpolant_root() {
         // g = 2 s - 0.6 on [0, 1]: root 0.3, reached to the resolution of s.
-        let s = interpolated_root::<Drift, First>(&First, &step(-0.6, 1.4), None);
+        let s = interpolated_root::<Drift, First, 4>(&First, &step(-0.6, 1.4), None);
         assert!((s - 0.3).abs() <= 2e-16, "{s}");
         let (t, y) = locate(
             Backend::Native,

@@ -6,7 +6,7 @@
 
 use super::control::StepControl;
 use super::event::{crossing_step, finish_at_event};
-use super::method::{Dop853, Method, Rkn12};
+use super::method::{Dop853, LaneMethod, Rkn12};
 use super::native::{ending_after_step, first_step, step_underflows};
 use super::step::LaneStages;
 use super::{Backend, Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
@@ -69,7 +69,7 @@ fn batch<M, S, E, O>(
     observers: &mut [O],
 ) -> Vec<Outcome>
 where
-    M: Method,
+    M: LaneMethod,
     S: Rhs + Copy,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
@@ -85,7 +85,7 @@ where
         let mut stats = Stats::default();
         let f = sys.rhs(&y);
         stats.evaluations += 1;
-        let h = first_step::<M, S>(&sys, &y, &f, tol, span, &mut stats);
+        let h = first_step::<M, S, 4>(&sys, &y, &f, tol, span, &mut stats);
         Lane {
             job,
             sys,
@@ -166,7 +166,7 @@ where
 /// the lanes beyond them repeating the first one's step; the first `L` of `room` hold the
 /// stages.
 #[inline(always)]
-fn trials<M: Method, S: Rhs + Copy, const L: usize>(
+fn trials<M: LaneMethod, S: Rhs + Copy, const L: usize>(
     lanes: &[Option<Lane<S>>; LANES],
     live: &[usize],
     tol: &Tolerances,
@@ -198,7 +198,7 @@ fn after_trial<M, S, E, O>(
     observer: &mut O,
 ) -> Option<Outcome>
 where
-    M: Method,
+    M: LaneMethod,
     S: Rhs,
     E: Event + ?Sized,
     O: FnMut(&StepView) -> Control,
@@ -220,9 +220,10 @@ where
         };
         let g_new = event.value(&y_new);
         let ends = (lane.g, g_new);
-        if let Some(end) = crossing_step::<M, _, _>(&lane.sys, event, &step, ends, &mut lane.stats)
+        if let Some(end) =
+            crossing_step::<M, _, _, 4>(&lane.sys, event, &step, ends, &mut lane.stats)
         {
-            return Some(finish_at_event::<M, _, _, _>(
+            return Some(finish_at_event::<M, _, _, _, 4>(
                 &lane.sys, event, &end, lane.stats, observer,
             ));
         }

@@ -5,7 +5,8 @@
 use super::step::LaneStages;
 use super::{Rhs, Tolerances, Vec4};
 
-/// An embedded explicit one-step method as the native drivers use it.
+/// An embedded explicit one-step method as the native drivers use it: its constants and
+/// the controller's error root.
 pub(super) trait Method {
     /// Evaluations of a trial step beyond `f(y)`.
     const TRIAL_EVALUATIONS: u32;
@@ -15,14 +16,29 @@ pub(super) trait Method {
     /// its jerk ([`Rhs::jerk`]); DOP853 keeps the second-order one, as the ode_solvers driver.
     const JERK_FINISH: bool;
 
+    /// `err^(1/(q + 1))`, `q` the order of the error estimate, for the step-size controller.
+    fn error_root(err: f64) -> f64;
+}
+
+/// The steps of a method on `N`-dimensional systems (DOP853 for any `N`, RKN12(10) for the
+/// body state).
+pub(super) trait Stepper<const N: usize>: Method {
     /// A step of size `h` from `y` (`f = f(y)`): the new state and its scaled error.
-    fn trial<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64, tol: &Tolerances)
-        -> (Vec4, f64);
+    fn trial<S: Rhs<N> + ?Sized>(
+        sys: &S,
+        y: &[f64; N],
+        f: &[f64; N],
+        h: f64,
+        tol: &Tolerances,
+    ) -> ([f64; N], f64);
 
     /// A step of size `h` from `y` without the error estimate.
-    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4;
+    fn step<S: Rhs<N> + ?Sized>(sys: &S, y: &[f64; N], f: &[f64; N], h: f64) -> [f64; N];
+}
 
-    /// [`trial`](Self::trial) of `L` lanes side by side, each equal to the bit to its own.
+/// Trial steps of `L` lanes of the body state side by side.
+pub(super) trait LaneMethod: Stepper<4> {
+    /// [`trial`](Stepper::trial) of `L` lanes side by side, each equal to the bit to its own.
     fn trial_lanes<S: Rhs, const L: usize>(
         sys: &[S; L],
         y: &[Vec4; L],
@@ -31,9 +47,6 @@ pub(super) trait Method {
         tol: &Tolerances,
         room: &mut LaneStages<L>,
     ) -> [(Vec4, f64); L];
-
-    /// `err^(1/(q + 1))`, `q` the order of the error estimate, for the step-size controller.
-    fn error_root(err: f64) -> f64;
 }
 
 /// Dormand–Prince 8(5,3) (Hairer's DOP853); its steps are in `step`.

@@ -33,10 +33,12 @@ use serde::{Deserialize, Serialize};
 /// A state vector.
 pub type Vec4 = [f64; 4];
 
-/// An autonomous right-hand side `y' = f(y)`.
-pub trait Rhs {
+/// An autonomous right-hand side `y' = f(y)` of an `N`-dimensional system (by default the
+/// 4-dimensional body state; RKN12(10), the ode_solvers driver and the batches are for those,
+/// DOP853 with the native driver for any `N`, [`integrate_dop853_to_event`]).
+pub trait Rhs<const N: usize = 4> {
     /// `f(y)`.
-    fn rhs(&self, y: &Vec4) -> Vec4;
+    fn rhs(&self, y: &[f64; N]) -> [f64; N];
 
     /// True when `y = (q0, q1, q0', q1')` and `f = (q0', q1', q0'', q1'')`: events are then
     /// first located on a quintic Hermite interpolant of the positions.
@@ -55,17 +57,17 @@ pub trait Rhs {
     /// For a second-order system, the jerk `q'''` at `y` (given `f = f(y)`), if the system
     /// knows it: lets an event located with long steps end with a third-order Taylor step.
     #[inline]
-    fn jerk(&self, _y: &Vec4, _f: &Vec4) -> Option<[f64; 2]> {
+    fn jerk(&self, _y: &[f64; N], _f: &[f64; N]) -> Option<[f64; 2]> {
         None
     }
 }
 
 /// A scalar function of the state whose rising zero crossing is an event.
-pub trait Event {
+pub trait Event<const N: usize = 4> {
     /// `g(y)`.
-    fn value(&self, y: &Vec4) -> f64;
+    fn value(&self, y: &[f64; N]) -> f64;
     /// `dg/dt = grad g . f` at `y`, given `f = y'`.
-    fn rate(&self, y: &Vec4, f: &Vec4) -> f64;
+    fn rate(&self, y: &[f64; N], f: &[f64; N]) -> f64;
 }
 
 crate::choice! {
@@ -156,19 +158,19 @@ impl Stats {
 
 /// One accepted step, as seen by a step observer.
 #[derive(Debug, Clone, Copy)]
-pub struct StepView {
+pub struct StepView<const N: usize = 4> {
     /// Time at the start of the step.
     pub t0: f64,
     /// State at the start of the step.
-    pub y0: Vec4,
+    pub y0: [f64; N],
     /// `f(y0)`.
-    pub f0: Vec4,
+    pub f0: [f64; N],
     /// Time at the end of the step.
     pub t1: f64,
     /// State at the end of the step.
-    pub y1: Vec4,
+    pub y1: [f64; N],
     /// `f(y1)`.
-    pub f1: Vec4,
+    pub f1: [f64; N],
 }
 
 /// What an observer tells the driver after an accepted step.
@@ -195,20 +197,20 @@ pub enum Ending {
 
 /// Result of an integration.
 #[derive(Debug, Clone, Copy)]
-pub struct Outcome {
+pub struct Outcome<const N: usize = 4> {
     /// Why the integration ended.
     pub ending: Ending,
     /// Time of the result.
     pub t: f64,
     /// State of the result.
-    pub y: Vec4,
+    pub y: [f64; N],
     /// Work done.
     pub stats: Stats,
 }
 
-impl Outcome {
+impl<const N: usize> Outcome<N> {
     #[inline]
-    fn new(ending: Ending, t: f64, y: Vec4, stats: Stats) -> Self {
+    fn new(ending: Ending, t: f64, y: [f64; N], stats: Stats) -> Self {
         Self {
             ending,
             t,
@@ -239,15 +241,35 @@ where
 {
     match backend {
         Backend::Rkn12 if backend.rkn12_for::<S>() => {
-            native::integrate::<method::Rkn12, _, _, _>(sys, event, t0, y0, t_max, tol, observer)
+            native::integrate::<method::Rkn12, _, _, _, 4>(sys, event, t0, y0, t_max, tol, observer)
         }
-        Backend::Native | Backend::Rkn12 => {
-            native::integrate::<method::Dop853, _, _, _>(sys, event, t0, y0, t_max, tol, observer)
-        }
+        Backend::Native | Backend::Rkn12 => native::integrate::<method::Dop853, _, _, _, 4>(
+            sys, event, t0, y0, t_max, tol, observer,
+        ),
         Backend::OdeSolvers => {
             ode_solvers_driver::integrate(sys, event, t0, y0, t_max, tol, observer)
         }
     }
+}
+
+/// [`integrate_to_event`] for a system of any dimension `N`: DOP853 with the native driver
+/// (the same steps, controller and event location as for the body state).
+#[inline]
+pub fn integrate_dop853_to_event<S, E, O, const N: usize>(
+    sys: &S,
+    event: &E,
+    t0: f64,
+    y0: [f64; N],
+    t_max: f64,
+    tol: &Tolerances,
+    observer: O,
+) -> Outcome<N>
+where
+    S: Rhs<N> + ?Sized,
+    E: Event<N> + ?Sized,
+    O: FnMut(&StepView<N>) -> Control,
+{
+    native::integrate::<method::Dop853, _, _, _, N>(sys, event, t0, y0, t_max, tol, observer)
 }
 
 #[cfg(test)]

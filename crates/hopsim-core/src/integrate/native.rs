@@ -4,26 +4,26 @@
 
 use super::control::StepControl;
 use super::event::{crossing_step, finish_at_event};
-use super::method::Method;
+use super::method::{Method, Stepper};
 use super::step::initial_step;
-use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances, Vec4};
+use super::{Control, Ending, Event, Outcome, Rhs, Stats, StepView, Tolerances};
 
 /// [`integrate_to_event`](super::integrate_to_event) with the native stepper of method `M`.
 #[inline]
-pub(super) fn integrate<M, S, E, O>(
+pub(super) fn integrate<M, S, E, O, const N: usize>(
     sys: &S,
     event: &E,
     t0: f64,
-    y0: Vec4,
+    y0: [f64; N],
     t_max: f64,
     tol: &Tolerances,
     mut observer: O,
-) -> Outcome
+) -> Outcome<N>
 where
-    M: Method,
-    S: Rhs + ?Sized,
-    E: Event + ?Sized,
-    O: FnMut(&StepView) -> Control,
+    M: Stepper<N>,
+    S: Rhs<N> + ?Sized,
+    E: Event<N> + ?Sized,
+    O: FnMut(&StepView<N>) -> Control,
 {
     let span = t_max - t0;
     let mut ctl = StepControl::new(span);
@@ -31,7 +31,7 @@ where
     let (mut t, mut y) = (t0, y0);
     let mut f = sys.rhs(&y);
     stats.evaluations += 1;
-    let mut h = first_step::<M, S>(sys, &y, &f, tol, span, &mut stats);
+    let mut h = first_step::<M, S, N>(sys, &y, &f, tol, span, &mut stats);
     let mut g = event.value(&y);
     for _ in 0..StepControl::MAX_STEPS {
         if step_underflows(h, t) {
@@ -57,8 +57,10 @@ where
                 f1: f_new,
             };
             let g_new = event.value(&y_new);
-            if let Some(end) = crossing_step::<M, _, _>(sys, event, &step, (g, g_new), &mut stats) {
-                return finish_at_event::<M, _, _, _>(sys, event, &end, stats, &mut observer);
+            if let Some(end) =
+                crossing_step::<M, _, _, N>(sys, event, &step, (g, g_new), &mut stats)
+            {
+                return finish_at_event::<M, _, _, _, N>(sys, event, &end, stats, &mut observer);
             }
             let control = observer(&step);
             (t, y, f, g) = (t + h, y_new, f_new, g_new);
@@ -76,10 +78,10 @@ where
 /// The first step size: the system's hint scaled for method `M` (capped at `span`), or
 /// Hairer's estimate, whose evaluation is counted in `stats`.
 #[inline(always)]
-pub(super) fn first_step<M: Method, S: Rhs + ?Sized>(
+pub(super) fn first_step<M: Method, S: Rhs<N> + ?Sized, const N: usize>(
     sys: &S,
-    y: &Vec4,
-    f: &Vec4,
+    y: &[f64; N],
+    f: &[f64; N],
     tol: &Tolerances,
     span: f64,
     stats: &mut Stats,

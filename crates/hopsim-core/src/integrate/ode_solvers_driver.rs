@@ -65,8 +65,13 @@ where
         };
         let g = self.event.value(&y1);
         let ends = (w.g_prev, g);
-        w.crossing =
-            crossing_step::<method::Dop853, _, _>(self.sys, self.event, &step, ends, &mut w.extra);
+        w.crossing = crossing_step::<method::Dop853, _, _, 4>(
+            self.sys,
+            self.event,
+            &step,
+            ends,
+            &mut w.extra,
+        );
         if w.crossing.is_some() {
             return true;
         }
@@ -124,7 +129,7 @@ where
     };
     stats.add(&watch.extra);
     if let Some(step) = watch.crossing {
-        return finish_at_event::<method::Dop853, _, _, _>(
+        return finish_at_event::<method::Dop853, _, _, _, 4>(
             sys,
             event,
             &step,

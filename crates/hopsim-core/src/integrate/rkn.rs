@@ -4,7 +4,7 @@
 //! `(q0, q1, q0', q1')` so that no step allocates. Only the accelerations `f[2], f[3]` of an
 //! evaluation are used.
 
-use super::method::{root11, Method, Rkn12};
+use super::method::{root11, LaneMethod, Method, Rkn12, Stepper};
 use super::rkn12_tableau as tab;
 use super::step::{scale, LaneStages};
 use super::{Rhs, Tolerances, Vec4};
@@ -117,6 +117,14 @@ impl Method for Rkn12 {
     const HINT_SCALE: f64 = 2.0;
     const JERK_FINISH: bool = true;
 
+    /// `err^(1/11)` (the estimate is that of the 10th-order solution), by [`root11`].
+    #[inline(always)]
+    fn error_root(err: f64) -> f64 {
+        root11(err)
+    }
+}
+
+impl Stepper<4> for Rkn12 {
     /// One step of size `h` from `y` with `f = f(y)`: the new state and its scaled error (16
     /// evaluations).
     #[inline(always)]
@@ -137,7 +145,9 @@ impl Method for Rkn12 {
     fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
         rkn12_step(sys, y, f, h)
     }
+}
 
+impl LaneMethod for Rkn12 {
     /// The trials of `L` independent steps at once, the stages of every lane before the next
     /// stage (so that the lanes' dependent chains overlap), with `room` for the stages: each
     /// lane's result equal to the bit to that of [`trial`](Self::trial).
@@ -168,12 +178,6 @@ impl Method for Rkn12 {
             out[l] = (y_new, scaled_error(&y[l], &y_new, &e, tol));
         }
         out
-    }
-
-    /// `err^(1/11)` (the estimate is that of the 10th-order solution), by [`root11`].
-    #[inline(always)]
-    fn error_root(err: f64) -> f64 {
-        root11(err)
     }
 }
 

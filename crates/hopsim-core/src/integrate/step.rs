@@ -1,20 +1,19 @@
 //! One Dormand–Prince 8(5,3) step: the twelve stages, the 8th-order solution, DOP853's
 //! combined 5th/3rd-order error estimate, and Hairer's first step size, all written out for a
-//! 4-dimensional state so that no step allocates.
+//! state of fixed dimension `N` (4, the body's, in most uses) so that no step allocates.
 
 use super::dop853_tableau as tab;
-use super::method::{Dop853, Method};
+use super::method::{Dop853, LaneMethod, Method, Stepper};
 use super::{Rhs, Tolerances, Vec4};
 
 /// `y + h k`.
 #[inline(always)]
-pub(super) fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
-    [
-        y[0] + h * k[0],
-        y[1] + h * k[1],
-        y[2] + h * k[2],
-        y[3] + h * k[3],
-    ]
+pub(super) fn axpy<const N: usize>(y: &[f64; N], h: f64, k: &[f64; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for d in 0..N {
+        out[d] = y[d] + h * k[d];
+    }
+    out
 }
 
 /// `y + h * sum(c_j k_j)` over the listed stages, written out so that the coefficients are
@@ -22,10 +21,10 @@ pub(super) fn axpy(y: &Vec4, h: f64, k: &Vec4) -> Vec4 {
 /// (`(y + h sum_earlier) + (h c_last) k_last`): what the stage waits for is one product and
 /// one sum, the rest is computed while the newest stage is.
 macro_rules! lin {
-    ($y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),* ; $last:literal) => {{
-        let mut out = [0.0; 4];
+    ($n:expr; $y:expr, $h:expr, $k:expr, $s:literal; $($j:literal),* ; $last:literal) => {{
+        let mut out = [0.0; $n];
         let h_last = $h * tab::A[$s][$last];
-        for d in 0..4 {
+        for d in 0..$n {
             #[allow(unused_mut)]
             let mut acc = 0.0;
             $( acc += tab::A[$s][$j] * $k[$j][d]; )*
@@ -37,28 +36,33 @@ macro_rules! lin {
 
 /// The twelve stages of one step of size `h` from `y0` with `f0 = f(y0)` (11 evaluations).
 #[inline(always)]
-fn stages<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> [Vec4; 12] {
-    let mut k = [[0.0; 4]; 12];
+fn stages<S: Rhs<N> + ?Sized, const N: usize>(
+    sys: &S,
+    y0: &[f64; N],
+    f0: &[f64; N],
+    h: f64,
+) -> [[f64; N]; 12] {
+    let mut k = [[0.0; N]; 12];
     k[0] = *f0;
-    k[1] = sys.rhs(&lin!(y0, h, k, 1; ; 0));
-    k[2] = sys.rhs(&lin!(y0, h, k, 2; 0; 1));
-    k[3] = sys.rhs(&lin!(y0, h, k, 3; 0; 2));
-    k[4] = sys.rhs(&lin!(y0, h, k, 4; 0, 2; 3));
-    k[5] = sys.rhs(&lin!(y0, h, k, 5; 0, 3; 4));
-    k[6] = sys.rhs(&lin!(y0, h, k, 6; 0, 3, 4; 5));
-    k[7] = sys.rhs(&lin!(y0, h, k, 7; 0, 3, 4, 5; 6));
-    k[8] = sys.rhs(&lin!(y0, h, k, 8; 0, 3, 4, 5, 6; 7));
-    k[9] = sys.rhs(&lin!(y0, h, k, 9; 0, 3, 4, 5, 6, 7; 8));
-    k[10] = sys.rhs(&lin!(y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8; 9));
-    k[11] = sys.rhs(&lin!(y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9; 10));
+    k[1] = sys.rhs(&lin!(N; y0, h, k, 1; ; 0));
+    k[2] = sys.rhs(&lin!(N; y0, h, k, 2; 0; 1));
+    k[3] = sys.rhs(&lin!(N; y0, h, k, 3; 0; 2));
+    k[4] = sys.rhs(&lin!(N; y0, h, k, 4; 0, 2; 3));
+    k[5] = sys.rhs(&lin!(N; y0, h, k, 5; 0, 3; 4));
+    k[6] = sys.rhs(&lin!(N; y0, h, k, 6; 0, 3, 4; 5));
+    k[7] = sys.rhs(&lin!(N; y0, h, k, 7; 0, 3, 4, 5; 6));
+    k[8] = sys.rhs(&lin!(N; y0, h, k, 8; 0, 3, 4, 5, 6; 7));
+    k[9] = sys.rhs(&lin!(N; y0, h, k, 9; 0, 3, 4, 5, 6, 7; 8));
+    k[10] = sys.rhs(&lin!(N; y0, h, k, 10; 0, 3, 4, 5, 6, 7, 8; 9));
+    k[11] = sys.rhs(&lin!(N; y0, h, k, 11; 0, 3, 4, 5, 6, 7, 8, 9; 10));
     k
 }
 
 /// The 8th-order increment `sum(b_i k_i)`.
 #[inline(always)]
-fn combine(k: &[Vec4; 12]) -> Vec4 {
-    let mut s = [0.0; 4];
-    for d in 0..4 {
+fn combine<const N: usize>(k: &[[f64; N]; 12]) -> [f64; N] {
+    let mut s = [0.0; N];
+    for d in 0..N {
         s[d] = tab::B[0] * k[0][d]
             + tab::B[5] * k[5][d]
             + tab::B[6] * k[6][d]
@@ -73,10 +77,10 @@ fn combine(k: &[Vec4; 12]) -> Vec4 {
 
 /// The two error estimates of DOP853 (5th- and 3rd-order), per component.
 #[inline(always)]
-fn error_terms(k: &[Vec4; 12], bsum: &Vec4) -> (Vec4, Vec4) {
-    let mut e5 = [0.0; 4];
-    let mut e3 = [0.0; 4];
-    for d in 0..4 {
+fn error_terms<const N: usize>(k: &[[f64; N]; 12], bsum: &[f64; N]) -> ([f64; N], [f64; N]) {
+    let mut e5 = [0.0; N];
+    let mut e3 = [0.0; N];
+    for d in 0..N {
         e5[d] = tab::E[0] * k[0][d]
             + tab::E[5] * k[5][d]
             + tab::E[6] * k[6][d]
@@ -99,9 +103,15 @@ pub(super) fn scale(tol: &Tolerances, size: f64) -> f64 {
 /// DOP853's scaled error of a step of size `h` from `y` to `y_new` (as in ode_solvers): the
 /// 5th-order estimate, damped by the 3rd-order one; the step is acceptable when it is <= 1.
 #[inline(always)]
-fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &Tolerances) -> f64 {
+fn scaled_error<const N: usize>(
+    y: &[f64; N],
+    y_new: &[f64; N],
+    (e5, e3): ([f64; N], [f64; N]),
+    h: f64,
+    tol: &Tolerances,
+) -> f64 {
     let (mut err, mut err2) = (0.0, 0.0);
-    for i in 0..4 {
+    for i in 0..N {
         let sc = scale(tol, y[i].abs().max(y_new[i].abs()));
         err += (e5[i] / sc).powi(2);
         err2 += (e3[i] / sc).powi(2);
@@ -110,7 +120,7 @@ fn scaled_error(y: &Vec4, y_new: &Vec4, (e5, e3): (Vec4, Vec4), h: f64, tol: &To
     if deno <= 0.0 {
         deno = 1.0;
     }
-    h.abs() * err * (1.0 / (deno * 4.0)).sqrt()
+    h.abs() * err * (1.0 / (deno * N as f64)).sqrt()
 }
 
 /// The twelve stages of `L` independent steps at once (lane `l`: system `sys[l]`, size `h[l]`
@@ -134,7 +144,7 @@ fn stages_lanes<S: Rhs, const L: usize>(
     macro_rules! stage {
         ($s:literal; $($j:literal),* ; $last:literal) => {
             for l in 0..L {
-                k[l][$s] = sys[l].rhs(&lin!(y0[l], h[l], k[l], $s; $($j),* ; $last));
+                k[l][$s] = sys[l].rhs(&lin!(4; y0[l], h[l], k[l], $s; $($j),* ; $last));
             }
         };
     }
@@ -156,7 +166,12 @@ fn stages_lanes<S: Rhs, const L: usize>(
 pub(super) type LaneStages<const L: usize> = [[Vec4; 17]; L];
 
 /// One Dormand–Prince 8th-order step of size `h` (no error estimate): 11 evaluations.
-pub fn dop853_step<S: Rhs + ?Sized>(sys: &S, y0: &Vec4, f0: &Vec4, h: f64) -> Vec4 {
+pub fn dop853_step<S: Rhs<N> + ?Sized, const N: usize>(
+    sys: &S,
+    y0: &[f64; N],
+    f0: &[f64; N],
+    h: f64,
+) -> [f64; N] {
     let k = stages(sys, y0, f0, h);
     axpy(y0, h, &combine(&k))
 }
@@ -166,16 +181,25 @@ impl Method for Dop853 {
     const HINT_SCALE: f64 = 1.0;
     const JERK_FINISH: bool = false;
 
+    /// `err^(1/8)` by three square roots (as ode_solvers' controller for beta = 0, without
+    /// `powf`).
+    #[inline(always)]
+    fn error_root(err: f64) -> f64 {
+        err.sqrt().sqrt().sqrt()
+    }
+}
+
+impl<const N: usize> Stepper<N> for Dop853 {
     /// One step of size `h` with its error estimate: the new state and the scaled error
     /// (11 evaluations).
     #[inline(always)]
-    fn trial<S: Rhs + ?Sized>(
+    fn trial<S: Rhs<N> + ?Sized>(
         sys: &S,
-        y: &Vec4,
-        f: &Vec4,
+        y: &[f64; N],
+        f: &[f64; N],
         h: f64,
         tol: &Tolerances,
-    ) -> (Vec4, f64) {
+    ) -> ([f64; N], f64) {
         let k = stages(sys, y, f, h);
         let bsum = combine(&k);
         let y_new = axpy(y, h, &bsum);
@@ -184,10 +208,12 @@ impl Method for Dop853 {
     }
 
     #[inline(always)]
-    fn step<S: Rhs + ?Sized>(sys: &S, y: &Vec4, f: &Vec4, h: f64) -> Vec4 {
+    fn step<S: Rhs<N> + ?Sized>(sys: &S, y: &[f64; N], f: &[f64; N], h: f64) -> [f64; N] {
         dop853_step(sys, y, f, h)
     }
+}
 
+impl LaneMethod for Dop853 {
     /// The trials of `L` independent steps at once (see [`stages_lanes`]), with `room` for
     /// the stages: each lane's new state and scaled error, equal to the bit to those of
     /// [`trial`](Self::trial).
@@ -212,25 +238,18 @@ impl Method for Dop853 {
         }
         out
     }
-
-    /// `err^(1/8)` by three square roots (as ode_solvers' controller for beta = 0, without
-    /// `powf`).
-    #[inline(always)]
-    fn error_root(err: f64) -> f64 {
-        err.sqrt().sqrt().sqrt()
-    }
 }
 
 /// Hairer's initial step-size guess (as in ode_solvers' `hinit`): 1 evaluation.
-pub(super) fn initial_step<S: Rhs + ?Sized>(
+pub(super) fn initial_step<S: Rhs<N> + ?Sized, const N: usize>(
     sys: &S,
-    y: &Vec4,
-    f0: &Vec4,
+    y: &[f64; N],
+    f0: &[f64; N],
     tol: &Tolerances,
     h_max: f64,
 ) -> f64 {
     let (mut d0, mut d1) = (0.0, 0.0);
-    for i in 0..4 {
+    for i in 0..N {
         let sc = scale(tol, y[i].abs());
         d0 += (y[i] / sc).powi(2);
         d1 += (f0[i] / sc).powi(2);
@@ -243,7 +262,7 @@ pub(super) fn initial_step<S: Rhs + ?Sized>(
     h0 = h0.min(h_max);
     let f1 = sys.rhs(&axpy(y, h0, f0));
     let mut d2 = 0.0;
-    for i in 0..4 {
+    for i in 0..N {
         d2 += ((f1[i] - f0[i]) / scale(tol, y[i].abs())).powi(2);
     }
     d2 = d2.sqrt() / h0;
