@@ -14,7 +14,7 @@ use hopsim::scenario::{
     AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
 };
 use hopsim::setting::{self, Axes};
-use hopsim::stance::force::{LawError, LawParameter};
+use hopsim::stance::force::{LawError, LawParameter, LawParameters};
 use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use hopsim::table::{record_values, Table, Value};
 use numpy::ndarray::Array2;
@@ -79,16 +79,33 @@ fn leg_law(
     let name = |p: LawParameter| match p {
         LawParameter::KneeRestDeg => "knee_rest_deg",
         LawParameter::ForceTable => "force_table",
+        LawParameter::ActuatorFraction => "actuator_fraction",
+        LawParameter::DampingTime => "damping_s",
+        LawParameter::Nominal => "nominal",
+        LawParameter::Damping => "damping_n_s_per_m",
+        LawParameter::Thrust => "thrust_m",
     };
-    LegLaw::with_parameters(kind, knee_rest_deg, force_table.as_deref()).map_err(|e| match e {
+    let params = LawParameters {
+        knee_rest_deg,
+        force_table: force_table.as_deref(),
+        ..LawParameters::default()
+    };
+    LegLaw::with_parameters(kind, &params).map_err(|e| match e {
         LawError::Stray { parameter, law } => bad(format!(
             "{}: applies only to law = \"{}\" (the law is \"{law}\")",
             name(parameter),
             parameter.law()
         )),
-        LawError::Missing(_) => bad(TABLE_NEEDED),
+        LawError::Missing(LawParameter::ForceTable) => bad(TABLE_NEEDED),
+        LawError::Missing(p) => bad(format!(
+            "law = \"{kind}\" needs {}, which only a scenario gives: load one with \
+             hopsim.load_scenario and run it",
+            name(p)
+        )),
         LawError::Knee(e) => bad(format!("knee_rest_deg: {e}")),
         LawError::Table(e) => bad(format!("force_table: {e}")),
+        LawError::Daslip(e) => bad(format!("law = \"daslip\": {e}")),
+        LawError::Damped(e) => bad(format!("law = \"damped\": {e}")),
     })
 }
 

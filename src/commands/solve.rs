@@ -5,7 +5,7 @@ use anyhow::anyhow;
 use hopsim::bvp;
 use hopsim::export::fmt_num;
 use hopsim::model::{alpha_from_horizontal_deg, Body, Touchdown};
-use hopsim::stance::force::LawError;
+use hopsim::stance::force::{LawError, LawParameters};
 use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use serde::Serialize;
 
@@ -184,14 +184,28 @@ struct SiReport<'a> {
 /// The leg force law of `--law` and `--knee-rest-deg`.
 fn leg_law(a: &Options) -> Result<LegLaw, CommandError> {
     let kind = a.law.unwrap_or_default();
-    LegLaw::with_parameters(kind, a.knee_rest_deg, None).map_err(|e| {
+    if matches!(kind, LawKind::Daslip | LawKind::Damped) {
+        return Err(CommandError::input(anyhow!(
+            "--law {kind}: solve finds the stiffness of the symmetric stance of an elastic leg; \
+             a leg that loses or gains energy has no symmetric stance (run its scenario with \
+             hopsim run or hopsim fixed-points)"
+        )));
+    }
+    let params = LawParameters {
+        knee_rest_deg: a.knee_rest_deg,
+        ..LawParameters::default()
+    };
+    LegLaw::with_parameters(kind, &params).map_err(|e| {
         CommandError::input(match e {
             LawError::Stray { law, .. } => {
                 anyhow!("--knee-rest-deg: applies only to --law segmented (the law is \"{law}\")")
             }
             LawError::Knee(e) => anyhow!("--knee-rest-deg: {e}"),
             // The command line takes no table.
-            LawError::Missing(_) | LawError::Table(_) => anyhow!(
+            LawError::Missing(_)
+            | LawError::Table(_)
+            | LawError::Daslip(_)
+            | LawError::Damped(_) => anyhow!(
                 "--law table: a force table is given in a scenario (leg.force_table); solve it \
                  with leg.stiffness = \"symmetric\" and hopsim run"
             ),

@@ -61,6 +61,17 @@ pub struct StepSummary {
     /// Deadbeat placement: whether the touchdown angle reached the target apex height (null
     /// for the other policies).
     pub target_reached: Option<bool>,
+    /// A leg that loses or gains energy: the damper's work on the body over the stance (J,
+    /// never positive); the column is absent for an elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damper_work_j: Option<f64>,
+    /// The actuator's work on the body over the stance (J); absent for an elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_work_j: Option<f64>,
+    /// The body's apex energy after the step minus before (J), which the two works balance;
+    /// absent for an elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_change_j: Option<f64>,
 }
 
 impl StepSummary {
@@ -89,6 +100,9 @@ impl StepSummary {
             touchdown_alpha_rad: s.touchdown_alpha,
             ground_height_m: s.ground_height * l,
             target_reached: s.target_reached,
+            damper_work_j: s.work.map(|w| w.damper * body.energy_scale()),
+            actuator_work_j: s.work.map(|w| w.actuator * body.energy_scale()),
+            energy_change_j: s.work.map(|_| s.energy_change * body.energy_scale()),
         }
     }
 }
@@ -149,6 +163,17 @@ pub struct RunSummary {
     /// deg)`, ...).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub leg_law: Option<String>,
+    /// A leg that loses or gains energy: the damper's work over the completed steps (J);
+    /// absent for an elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub damper_work_j: Option<f64>,
+    /// The actuator's work over the completed steps (J); absent for an elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuator_work_j: Option<f64>,
+    /// The apex energy after the last completed step minus the start's (J); absent for an
+    /// elastic leg.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_change_j: Option<f64>,
 }
 
 /// Inputs of a summary that the run itself does not carry.
@@ -185,6 +210,15 @@ impl RunSummary {
             RunOutcome::Completed => ("completed".to_string(), None),
             RunOutcome::Failed { failure, step } => (failure.name().to_string(), Some(step)),
         };
+        // The works of a lossy leg, summed over the completed steps.
+        let lossy = run.steps.iter().any(|s| s.work.is_some());
+        let sum = |part: &dyn Fn(&crate::stance::EnergyFlow) -> f64| -> f64 {
+            run.steps
+                .iter()
+                .filter_map(|s| s.work.as_ref())
+                .map(part)
+                .sum()
+        };
         Self {
             scenario: ctx.scenario.to_string(),
             dynamics: ctx.dynamics.to_string(),
@@ -215,6 +249,11 @@ impl RunSummary {
             retraction_deg_s: ctx.retraction_deg_s,
             target_apex_height_m: ctx.target_apex_height_m,
             leg_law: ctx.leg_law.clone(),
+            damper_work_j: lossy.then(|| sum(&|w| w.damper) * body.energy_scale()),
+            actuator_work_j: lossy.then(|| sum(&|w| w.actuator) * body.energy_scale()),
+            energy_change_j: lossy.then(|| {
+                run.steps.iter().map(|s| s.energy_change).sum::<f64>() * body.energy_scale()
+            }),
         }
     }
 }
@@ -308,6 +347,8 @@ mod tests {
             touchdown_alpha: 0.4,
             ground_height: -0.05,
             target_reached: None,
+            work: None,
+            energy_change: 0.0,
         };
         let step = StepSummary::new(&rec, &body);
         assert_eq!(

@@ -64,6 +64,12 @@ pub struct StepRecord {
     /// Deadbeat placement: whether this touchdown reached the target apex; `None` for the
     /// other policies.
     pub target_reached: Option<bool>,
+    /// A leg that loses or gains energy: the work of its damper and actuator over the stance
+    /// (`None` for an elastic leg).
+    pub work: Option<crate::stance::EnergyFlow>,
+    /// The body's energy change over the step (lift-off minus touchdown, which the flights
+    /// keep: the apex energy after the step minus before, on the stance's ground).
+    pub energy_change: f64,
 }
 
 /// How a run ended.
@@ -294,12 +300,11 @@ fn flight_sample(s: &State, t: f64) -> Sample {
     }
 }
 
-/// A stance state (foot-centred) as a global trajectory sample with its leg force.
+/// A stance state (foot-centred) with its leg force `f` as a global trajectory sample.
 #[inline]
-fn stance_sample<M: StanceModel>(model: &M, s: &State, t: f64, foot: f64, k: f64) -> Sample {
+fn stance_sample<M: StanceModel>(model: &M, s: &State, f: f64, t: f64, foot: f64) -> Sample {
     let l = s.leg_length();
     // The leg pushes the body away from the foot, along (X, Y) / L.
-    let f = model.leg_force(k, 1.0 - l);
     Sample {
         t,
         x: s.x + foot,
@@ -412,7 +417,7 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
             foot,
             ground,
         };
-        let (hop, states) = match hops.next_sampled(&local_times) {
+        let (hop, states) = match hops.next_traced(&local_times) {
             Some(Ok(v)) => v,
             Some(Err(failure)) => {
                 // A failed stance follows a flight down to its touchdown.
@@ -431,8 +436,8 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
         let lo = hop.lift_off;
         run.stats.add(&lo.stats);
         // The same grid points, as global times.
-        for (g, s) in grid_times(opts, t_td, t_td + lo.duration).zip(states) {
-            sink.push(lifted(stance_sample(model, &s, g, foot, leg.k), ground))?;
+        for (g, (s, f)) in grid_times(opts, t_td, t_td + lo.duration).zip(states) {
+            sink.push(lifted(stance_sample(model, &s, f, g, foot), ground))?;
         }
         let t_lo = t_td + lo.duration;
         let t_apex = t_lo + rise_time(&lo.state);
@@ -448,7 +453,10 @@ pub fn simulate_into<M: StanceModel + Copy, S: SampleSink>(
             t_lo,
             t_apex,
             foot,
-            model.leg_force(leg.k, hop.lift_off.max_compression),
+            match hop.lift_off.work {
+                Some(w) => w.peak_force,
+                None => model.leg_force(leg.k, hop.lift_off.max_compression),
+            },
         );
         record.ground_height = ground;
         run.steps.push(record);
@@ -543,6 +551,8 @@ fn step_record(
         touchdown_alpha: td.alpha,
         ground_height: 0.0,
         target_reached: hop.target_reached,
+        work: lo.work,
+        energy_change: lo.state.flight_energy() - td.state().flight_energy(),
     }
 }
 

@@ -283,7 +283,7 @@ impl Simulation {
                 leg_policy: policy.kind().name(),
                 retraction_deg_s,
                 target_apex_height_m,
-                leg_law: s.law.describe(),
+                leg_law: s.law.describe_for(&s.body),
             },
         );
         Ok(Outcome {

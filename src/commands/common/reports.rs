@@ -160,7 +160,7 @@ impl FixedPointsReport {
                 })
                 .collect(),
             full_state_fixed_points: None,
-            leg_law: s.law.describe(),
+            leg_law: s.law.describe_for(&s.body),
         }
     }
 

@@ -686,6 +686,7 @@ mod tests {
                 max_compression: 0.0,
                 energy_drift: 0.0,
                 stats: Stats::default(),
+                work: None,
             })
         }
 

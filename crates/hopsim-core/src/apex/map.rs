@@ -354,6 +354,17 @@ impl<M: StanceModel> Hops<'_, M> {
         self.advance(|td| model.stance_sampled(k, td, times))
     }
 
+    /// [`next_sampled`](Self::next_sampled) with the leg force at each state
+    /// ([`StanceModel::stance_traced`]).
+    #[inline]
+    pub fn next_traced(
+        &mut self,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Option<Result<(Hop, crate::stance::force::Trace), Failure>> {
+        let (model, k) = (&self.map.model, self.map.leg.k);
+        self.advance(|td| model.stance_traced(k, td, times))
+    }
+
     #[inline]
     fn advance<T>(
         &mut self,

@@ -239,6 +239,7 @@ impl StanceModel for AsymptoticStance {
             max_compression,
             energy_drift: (state.flight_energy() - e0) / e0,
             stats: Stats::default(),
+            work: None,
         })
     }
 

@@ -18,7 +18,10 @@ pub mod numerical;
 
 pub use approximate::ApproximateStance;
 pub use asymptotic::AsymptoticStance;
-pub use force::{LawKind, LegForce, LegLaw, LinearSpring, SegmentedLeg, TableLeg};
+pub use force::{
+    DampedLeg, DaslipLeg, LawKind, LegForce, LegLaw, LinearSpring, LossyLeg, NominalGait,
+    SegmentedLeg, TableLeg,
+};
 pub use geyer::GeyerStance;
 pub use numerical::{IntegratedStance, NumericalStance};
 
@@ -40,6 +43,31 @@ pub struct LiftOff {
     pub energy_drift: f64,
     /// Integration work (zero for closed forms).
     pub stats: Stats,
+    /// The work of the leg's damper and actuator, for a leg that loses or gains energy
+    /// ([`force::LossyLeg`]); `None` for an elastic leg.
+    pub work: Option<EnergyFlow>,
+}
+
+/// Where a lossy leg's energy goes over a stance (dimensionless, in `m g l0`): the damper's
+/// work (never positive) and the actuator's; their sum is the body's energy change from
+/// touchdown to lift-off. Also the peak leg force, which for such a leg need not be at the
+/// largest compression.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct EnergyFlow {
+    /// Work done on the body by the damper.
+    pub damper: f64,
+    /// Work done on the body by the actuator.
+    pub actuator: f64,
+    /// The largest leg force over the stance (body weights), at the accepted steps.
+    pub peak_force: f64,
+}
+
+impl EnergyFlow {
+    /// The net work on the body, `damper + actuator`.
+    #[inline]
+    pub fn total(&self) -> f64 {
+        self.damper + self.actuator
+    }
 }
 
 /// A stance model: the contact phase at dimensionless stiffness `K`.
@@ -90,6 +118,27 @@ pub trait StanceModel: Send + Sync {
         let lo = self.stance(k, td)?;
         let t = times(lo.duration);
         Ok((lo, self.sample(k, td, &t)))
+    }
+
+    /// [`stance_sampled`](Self::stance_sampled) with the leg force at each state (body
+    /// weights), for trajectories: by default [`leg_force`](Self::leg_force) at its
+    /// compression; a lossy leg's force depends on more than its length.
+    #[inline]
+    fn stance_traced(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, force::Trace), Failure> {
+        let (lo, states) = self.stance_sampled(k, td, times)?;
+        let trace = states
+            .into_iter()
+            .map(|s| {
+                let f = self.leg_force(k, 1.0 - s.leg_length());
+                (s, f)
+            })
+            .collect();
+        Ok((lo, trace))
     }
 
     /// The leg force at dimensionless stiffness `k` and compression `c = 1 - L` (for
@@ -199,6 +248,7 @@ pub(crate) fn closed_form_lift_off(
         max_compression,
         energy_drift: (state.energy(k) - e0) / e0,
         stats: Stats::default(),
+        work: None,
     })
 }
 
@@ -340,6 +390,17 @@ macro_rules! stance_models {
             ) -> Result<(LiftOff, Vec<State>), Failure> {
                 match self {
                     $( Stance::$variant(s) => s.stance_sampled(k, td, times) ),+
+                }
+            }
+
+            fn stance_traced(
+                &self,
+                k: f64,
+                td: &Touchdown,
+                times: &dyn Fn(f64) -> Vec<f64>,
+            ) -> Result<(LiftOff, force::Trace), Failure> {
+                match self {
+                    $( Stance::$variant(s) => s.stance_traced(k, td, times) ),+
                 }
             }
 

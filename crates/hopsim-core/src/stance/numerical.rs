@@ -3,7 +3,8 @@
 //! 12th-order Runge–Kutta–Nyström method (or DOP853), lift-off located as the rising zero of
 //! `L^2 - 1`.
 
-use super::force::{LawVisitor, LegForce, LegLaw, LinearSpring};
+use super::force::lossy::LossyStance;
+use super::force::{LawVisitor, LegForce, LegLaw, LinearSpring, LossyLeg, Trace};
 use super::{check_lift_off, Failure, LiftOff, StanceModel, StanceSettings};
 use crate::integrate::{
     integrate_batch, integrate_to_event, locate, single_step, Backend, Control, Ending, Event,
@@ -352,6 +353,7 @@ fn finish<F: LegForce>(
         max_compression: 1.0 - w.min_l2.sqrt(),
         energy_drift: (e1 - e0) / e0,
         stats,
+        work: None,
     })
 }
 
@@ -452,6 +454,12 @@ macro_rules! on_law {
                 let $s = IntegratedStance::with_law(stance, law);
                 $body
             }
+            #[inline]
+            fn visit_lossy<F: LossyLeg>(self, law: F) -> $out {
+                let OnLaw { stance, $($name,)* } = self;
+                let $s = LossyStance::with_law(stance, law);
+                $body
+            }
         }
         let stance: &NumericalStance = $stance;
         stance.law.visit(OnLaw { stance, $($name: $value,)* })
@@ -531,6 +539,17 @@ impl StanceModel for NumericalStance {
     ) -> Result<(LiftOff, Vec<State>), Failure> {
         on_law!(self, [k: f64 = k, td: &'a Touchdown = td, times: &'a dyn Fn(f64) -> Vec<f64> = times],
             Result<(LiftOff, Vec<State>), Failure>, |s| s.stance_sampled(k, td, times))
+    }
+
+    #[inline]
+    fn stance_traced(
+        &self,
+        k: f64,
+        td: &Touchdown,
+        times: &dyn Fn(f64) -> Vec<f64>,
+    ) -> Result<(LiftOff, Trace), Failure> {
+        on_law!(self, [k: f64 = k, td: &'a Touchdown = td, times: &'a dyn Fn(f64) -> Vec<f64> = times],
+            Result<(LiftOff, Trace), Failure>, |s| s.stance_traced(k, td, times))
     }
 
     #[inline]

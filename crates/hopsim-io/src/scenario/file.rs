@@ -87,6 +87,27 @@ pub struct LegTable {
     pub knee_rest_deg: Option<Finite>,
     /// `leg.force_table`: `[[compression_m, force_n], ...]`.
     pub force_table: Option<Vec<[Finite; 2]>>,
+    /// `leg.actuator_fraction`.
+    pub actuator_fraction: Option<Finite>,
+    /// `leg.damping_s`.
+    pub damping_s: Option<Positive>,
+    /// `[leg.nominal]`.
+    pub nominal: Option<NominalTable>,
+    /// `leg.damping_n_s_per_m`.
+    pub damping_n_s_per_m: Option<Finite>,
+    /// `leg.thrust_m`.
+    pub thrust_m: Option<Finite>,
+}
+
+/// `[leg.nominal]`: the nominal gait of the damper-actuator leg (each key defaults to the
+/// start apex's).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NominalTable {
+    /// `leg.nominal.apex_height_m`.
+    pub apex_height_m: Option<Positive>,
+    /// `leg.nominal.apex_speed_m_s`.
+    pub apex_speed_m_s: Option<Positive>,
 }
 
 /// `[start]`: exactly one group of two keys.

@@ -16,8 +16,11 @@ use super::{
 };
 use hopsim_core::integrate::Tolerances;
 use hopsim_core::leg::PolicyKind;
-use hopsim_core::model::{alpha_from_horizontal_deg, Body, STANDARD_GRAVITY};
-use hopsim_core::stance::force::{LawError, LawParameter, TableError};
+use hopsim_core::model::{alpha_from_horizontal_deg, Apex, Body, Touchdown, STANDARD_GRAVITY};
+use hopsim_core::stance::force::{
+    DampedError, DaslipError, LawError, LawKind, LawParameter, LawParameters, NominalGait,
+    TableError,
+};
 use hopsim_core::stance::{Dynamics, LegLaw};
 use hopsim_core::terrain::Terrain;
 use hopsim_core::text::fmt_num;
@@ -151,11 +154,21 @@ pub(super) fn scenario(
     )?;
 
     let leg_control = leg_control(&c, &l)?;
-    let law = leg_law(&c, &l, &body)?;
 
     // [start]
     let s = c.required("start", f.start)?;
     let start = start_state(&c, &s, &body, alpha_rad)?;
+
+    let law = leg_law(
+        &c,
+        &l,
+        &LegContext {
+            body: &body,
+            stiffness: &stiffness,
+            alpha_rad,
+            start: &start,
+        },
+    )?;
 
     // [simulation]
     let sim = f.simulation.unwrap_or_default();
@@ -254,10 +267,40 @@ fn law_needs_integration(law: LegLaw, dynamics: Dynamics) -> Problem {
     }
 }
 
-/// `leg.law` and the keys that go with it: `knee_rest_deg` with `"segmented"` only (170
-/// degrees by default), `force_table` with `"table"` only (required there), in SI units made
-/// dimensionless with `body`.
-fn leg_law(c: &Checker<'_, '_, '_>, l: &LegTable, body: &Body) -> Result<LegLaw, ScenarioError> {
+/// What a law's keys are read against: the body (for the units), the stiffness, the angle of
+/// attack and the start state (the damper-actuator leg's nominal gait is by default the start
+/// apex at the leg's stiffness and angle).
+struct LegContext<'a> {
+    body: &'a Body,
+    stiffness: &'a Stiffness,
+    alpha_rad: f64,
+    start: &'a StartState,
+}
+
+/// The scenario key of a law's parameter.
+fn law_key(p: LawParameter) -> &'static str {
+    match p {
+        LawParameter::KneeRestDeg => "leg.knee_rest_deg",
+        LawParameter::ForceTable => "leg.force_table",
+        LawParameter::ActuatorFraction => "leg.actuator_fraction",
+        LawParameter::DampingTime => "leg.damping_s",
+        LawParameter::Nominal => "leg.nominal",
+        LawParameter::Damping => "leg.damping_n_s_per_m",
+        LawParameter::Thrust => "leg.thrust_m",
+    }
+}
+
+/// `leg.law` and the keys that go with it (each only with its law): `knee_rest_deg` (170
+/// degrees by default) with `"segmented"`, `force_table` (required) with `"table"`,
+/// `actuator_fraction` (0.1), `damping_s` (required) and `[leg.nominal]` (the start apex)
+/// with `"daslip"`, `damping_n_s_per_m` (required) and `thrust_m` (0) with `"damped"`; in SI
+/// units made dimensionless with the body.
+fn leg_law(
+    c: &Checker<'_, '_, '_>,
+    l: &LegTable,
+    ctx: &LegContext<'_>,
+) -> Result<LegLaw, ScenarioError> {
+    let body = ctx.body;
     let kind = l.law.unwrap_or_default();
     let weight = body.mass_kg * body.gravity_m_s2;
     let points: Option<Vec<(f64, f64)>> = l.force_table.as_ref().map(|rows| {
@@ -265,34 +308,137 @@ fn leg_law(c: &Checker<'_, '_, '_>, l: &LegTable, body: &Body) -> Result<LegLaw,
             .map(|[x, f]| (x.get() / body.leg_length_m, f.get() / weight))
             .collect()
     });
-    let key = |p: LawParameter| match p {
-        LawParameter::KneeRestDeg => "leg.knee_rest_deg",
-        LawParameter::ForceTable => "leg.force_table",
-    };
     let bad =
         |key: &'static str, message: String| c.err(key, Problem::Law { message }, c.at.at(key));
-    LegLaw::with_parameters(kind, l.knee_rest_deg.map(|d| d.get()), points.as_deref()).map_err(
-        |e| match e {
-            LawError::Stray { parameter, law } => c.err(
-                key(parameter),
-                Problem::NotForLaw {
-                    applies: parameter.law().name(),
-                    law: law.name(),
-                },
-                c.at.at(key(parameter)),
+    let nominal = if kind == LawKind::Daslip {
+        Some(nominal_gait(c, l, ctx)?)
+    } else if l.nominal.is_some() {
+        return Err(c.err(
+            "leg.nominal",
+            Problem::NotForLaw {
+                applies: LawKind::Daslip.name(),
+                law: kind.name(),
+            },
+            c.at.at("leg.nominal"),
+        ));
+    } else {
+        None
+    };
+    let params = LawParameters {
+        knee_rest_deg: l.knee_rest_deg.map(|d| d.get()),
+        force_table: points.as_deref(),
+        actuator_fraction: l.actuator_fraction.map(|f| f.get()),
+        damping_time: l.damping_s.map(|d| d.get() / body.time_scale()),
+        nominal,
+        damping: l
+            .damping_n_s_per_m
+            .map(|d| d.get() / (body.mass_kg * (body.gravity_m_s2 / body.leg_length_m).sqrt())),
+        thrust: l.thrust_m.map(|t| t.get() / body.leg_length_m),
+    };
+    if kind == LawKind::Damped && *ctx.stiffness == Stiffness::Symmetric {
+        return Err(c.err(
+            "leg.stiffness",
+            Problem::Law {
+                message: "leg.law = \"damped\" loses and gains energy and has no symmetric stance: give leg.k_kn_per_m or leg.K".to_string(),
+            },
+            c.at.at("leg.stiffness"),
+        ));
+    }
+    LegLaw::with_parameters(kind, &params).map_err(|e| match e {
+        LawError::Stray { parameter, law } => c.err(
+            law_key(parameter),
+            Problem::NotForLaw {
+                applies: parameter.law().name(),
+                law: law.name(),
+            },
+            c.at.at(law_key(parameter)),
+        ),
+        LawError::Missing(parameter) => c.err(
+            law_key(parameter),
+            Problem::MissingForLaw {
+                expected: keys::expected(law_key(parameter)),
+                law: kind.name(),
+            },
+            c.at.at("leg.law"),
+        ),
+        LawError::Knee(e) => bad("leg.knee_rest_deg", e.to_string()),
+        LawError::Table(e) => bad("leg.force_table", table_message(&e, body)),
+        LawError::Daslip(e) => match e {
+            DaslipError::Fraction(_) => bad("leg.actuator_fraction", e.to_string()),
+            DaslipError::Damping(_) => bad("leg.damping_s", e.to_string()),
+            DaslipError::NominalBelowTouchdown(h, t) => bad(
+                "leg.nominal.apex_height_m",
+                format!(
+                    "the nominal apex ({} m) must be above the touchdown height l0 cos(alpha) ({} m)",
+                    fmt_num(h * body.leg_length_m),
+                    fmt_num(t * body.leg_length_m)
+                ),
             ),
-            LawError::Missing(parameter) => c.err(
-                key(parameter),
-                Problem::MissingForLaw {
-                    expected: keys::expected(key(parameter)),
-                    law: kind.name(),
-                },
-                c.at.at("leg.law"),
-            ),
-            LawError::Knee(e) => bad("leg.knee_rest_deg", e.to_string()),
-            LawError::Table(e) => bad("leg.force_table", table_message(&e, body)),
+            DaslipError::NominalStance(_) | DaslipError::NominalStiffness(_) => {
+                bad("leg.nominal", e.to_string())
+            }
         },
-    )
+        LawError::Damped(e) => match e {
+            DampedError::Damping(_) => bad("leg.damping_n_s_per_m", e.to_string()),
+            DampedError::Thrust(t) => bad(
+                "leg.thrust_m",
+                format!(
+                    "the thrust must be at least 0 and less than the leg length ({} m), got {} m",
+                    fmt_num(body.leg_length_m),
+                    fmt_num(t * body.leg_length_m)
+                ),
+            ),
+        },
+    })
+}
+
+/// The damper-actuator leg's nominal gait: `[leg.nominal]`'s apex (each key by default the
+/// start apex's) at the leg's stiffness, which must be given (the nominal stance is computed
+/// with it, before any analysis could solve for one).
+fn nominal_gait(
+    c: &Checker<'_, '_, '_>,
+    l: &LegTable,
+    ctx: &LegContext<'_>,
+) -> Result<NominalGait, ScenarioError> {
+    let body = ctx.body;
+    let k = match *ctx.stiffness {
+        Stiffness::Physical { k_n_per_m } => body.dimensionless_stiffness(k_n_per_m),
+        Stiffness::Dimensionless(k) => k,
+        Stiffness::Symmetric => {
+            return Err(c.err(
+                "leg.stiffness",
+                Problem::Law {
+                    message: "leg.law = \"daslip\" replays the nominal gait at the leg's stiffness: give leg.k_kn_per_m or leg.K (hopsim solve gives the symmetric stiffness of a touchdown)".to_string(),
+                },
+                c.at.at("leg.stiffness"),
+            ))
+        }
+    };
+    let start = match *ctx.start {
+        StartState::Apex {
+            height_m,
+            speed_m_s,
+        } => Apex {
+            height: height_m / body.leg_length_m,
+            speed: body.froude(speed_m_s),
+        },
+        StartState::Touchdown { vx_m_s, vy_m_s } => {
+            Touchdown::new(body.froude(vx_m_s), body.froude(vy_m_s), ctx.alpha_rad).apex()
+        }
+    };
+    let n = l.nominal.unwrap_or_default();
+    Ok(NominalGait {
+        k,
+        alpha: ctx.alpha_rad,
+        apex: Apex {
+            height: n
+                .apex_height_m
+                .map_or(start.height, |h| h.get() / body.leg_length_m),
+            speed: n
+                .apex_speed_m_s
+                .map_or(start.speed, |v| body.froude(v.get())),
+        },
+    })
 }
 
 /// A table's error in the scenario's units (metres rather than leg lengths).

@@ -8,14 +8,23 @@
 //! `c = 1 - L`; for every law `K` is the secant stiffness at 10 % compression,
 //! `F(c = 0.1) = 0.1 K` (for the linear spring, its slope).
 //!
-//! A new law is one file implementing [`LegForce`] and one line in the registry below (its
-//! keys are read by the scenario layer).
+//! A leg that loses or gains energy (a damper, an actuator: [`lossy`]) has states of its
+//! own and integrates its stance itself ([`LossyLeg`]); it is a law like the others.
+//!
+//! A new law is one file implementing [`LegForce`] (and [`LossyLeg`] for a lossy one) and one
+//! line in the registry below (its keys are read by the scenario layer).
 
+pub mod damped;
+pub mod daslip;
 pub mod linear;
+pub mod lossy;
 pub mod segmented;
 pub mod table;
 
+pub use damped::{DampedError, DampedLeg};
+pub use daslip::{DaslipError, DaslipLeg, NominalGait};
 pub use linear::LinearSpring;
+pub use lossy::{LossyLeg, LossySettings, Trace};
 pub use segmented::{KneeAngleError, SegmentedLeg};
 pub use table::{TableError, TableLeg};
 
@@ -121,7 +130,7 @@ pub trait LegForce: Copy + Debug + PartialEq + Send + Sync {
 /// Declares the leg force laws: the [`LawKind`] choice (name and description of each, as
 /// `leg.law` names them) and the [`LegLaw`] value that holds any of them with its parameters.
 macro_rules! leg_laws {
-    ($( $(#[$doc:meta])* $variant:ident($ty:ty) = $name:literal : $describe:literal ),+ $(,)?) => {
+    ($( $(#[$doc:meta])* $variant:ident($ty:ty) [$visit:ident] = $name:literal : $describe:literal ),+ $(,)?) => {
         crate::choice! {
             /// The kind of leg force law, as `leg.law` names it.
             pub enum LawKind: "leg law" {
@@ -146,11 +155,21 @@ macro_rules! leg_laws {
             }
 
             /// Calls `visitor` with the law itself (statically typed), so that an
-            /// integration is compiled for each law and chosen once per stance.
+            /// integration is compiled for each law and chosen once per stance: an elastic
+            /// law through [`LawVisitor::visit`], a lossy one through
+            /// [`LawVisitor::visit_lossy`].
             #[inline]
             pub fn visit<V: LawVisitor>(&self, visitor: V) -> V::Output {
                 match *self {
-                    $( LegLaw::$variant(law) => visitor.visit(law) ),+
+                    $( LegLaw::$variant(law) => visitor.$visit(law) ),+
+                }
+            }
+
+            /// Whether the law loses or gains energy (has states of its own).
+            #[inline]
+            pub fn is_lossy(&self) -> bool {
+                match self {
+                    $( LegLaw::$variant(_) => stringify!($visit) == "visit_lossy" ),+
                 }
             }
         }
@@ -166,22 +185,33 @@ macro_rules! leg_laws {
     };
 }
 
-// The registry: one line per law (and its `pub mod` above): its type, name and description.
+// The registry: one line per law (and its `pub mod` above): its type, whether it is elastic
+// (`visit`) or loses and gains energy (`visit_lossy`), its name and description.
 leg_laws! {
     /// The linear spring, the paper's leg.
-    Linear(LinearSpring) = "linear": "linear spring F = k (l0 - L), the paper's leg",
+    Linear(LinearSpring) [visit] = "linear": "linear spring F = k (l0 - L), the paper's leg",
     /// Two equal segments and a knee torsion spring.
-    Segmented(SegmentedLeg) = "segmented": "two equal segments and a knee torsion spring (Rummel & Seyfarth 2008)",
+    Segmented(SegmentedLeg) [visit] = "segmented": "two equal segments and a knee torsion spring (Rummel & Seyfarth 2008)",
     /// A measured force-length curve.
-    Table(TableLeg) = "table": "a measured force-length curve, monotone cubic interpolation",
+    Table(TableLeg) [visit] = "table": "a measured force-length curve, monotone cubic interpolation",
+    /// A spring in series with a damped actuator that replays the nominal gait's force.
+    Daslip(DaslipLeg) [visit_lossy] = "daslip": "spring in series with an actuator and its parallel damper, the actuator replaying the nominal gait's force (vibly's daslip)",
+    /// A spring and a damper in parallel, with a thrust in extension.
+    Damped(DampedLeg) [visit_lossy] = "damped": "spring and damper in parallel, the rest length growing by a thrust in extension",
 }
 
 /// What is done with a law once its type is known ([`LegLaw::visit`]).
-pub trait LawVisitor {
+pub trait LawVisitor: Sized {
     /// The result.
     type Output;
     /// Does it with the law `law`.
     fn visit<F: LegForce>(self, law: F) -> Self::Output;
+    /// Does it with the lossy law `law` (by default as with any law, through its elastic
+    /// part; a visitor that integrates a stance integrates the lossy leg's own).
+    #[inline]
+    fn visit_lossy<F: LossyLeg>(self, law: F) -> Self::Output {
+        self.visit(law)
+    }
 }
 
 impl Default for LawKind {
@@ -207,6 +237,16 @@ pub enum LawParameter {
     KneeRestDeg,
     /// The table law's points.
     ForceTable,
+    /// The damper-actuator leg's actuator fraction of the leg.
+    ActuatorFraction,
+    /// The damper-actuator leg's damping time `D`.
+    DampingTime,
+    /// The damper-actuator leg's nominal gait.
+    Nominal,
+    /// The damped leg's damper coefficient.
+    Damping,
+    /// The damped leg's thrust.
+    Thrust,
 }
 
 impl LawParameter {
@@ -215,9 +255,57 @@ impl LawParameter {
         match self {
             LawParameter::KneeRestDeg => LawKind::Segmented,
             LawParameter::ForceTable => LawKind::Table,
+            LawParameter::ActuatorFraction | LawParameter::DampingTime | LawParameter::Nominal => {
+                LawKind::Daslip
+            }
+            LawParameter::Damping | LawParameter::Thrust => LawKind::Damped,
         }
     }
 }
+
+/// The parameters a law may be given (each edge gives what it has: scenario keys, command-line
+/// flags, Python arguments), dimensionless; a parameter of another law than the one chosen is
+/// an error ([`LegLaw::with_parameters`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LawParameters<'a> {
+    /// The segmented leg's rest knee angle, degrees (170 by default).
+    pub knee_rest_deg: Option<f64>,
+    /// The table law's points, compression in leg lengths and force in body weights
+    /// (required).
+    pub force_table: Option<&'a [(f64, f64)]>,
+    /// The damper-actuator leg's actuator fraction of the leg (0.1 by default).
+    pub actuator_fraction: Option<f64>,
+    /// The damper-actuator leg's damping time `D = c / k` in units of `sqrt(l0 / g)`
+    /// (required).
+    pub damping_time: Option<f64>,
+    /// The damper-actuator leg's nominal gait (required).
+    pub nominal: Option<NominalGait>,
+    /// The damped leg's damper coefficient in units of `m sqrt(g / l0)` (required).
+    pub damping: Option<f64>,
+    /// The damped leg's thrust in leg lengths (0 by default).
+    pub thrust: Option<f64>,
+}
+
+impl LawParameters<'_> {
+    /// The parameters given, each with the law it belongs to.
+    fn given(&self) -> [(LawParameter, bool); 7] {
+        [
+            (LawParameter::KneeRestDeg, self.knee_rest_deg.is_some()),
+            (LawParameter::ForceTable, self.force_table.is_some()),
+            (
+                LawParameter::ActuatorFraction,
+                self.actuator_fraction.is_some(),
+            ),
+            (LawParameter::DampingTime, self.damping_time.is_some()),
+            (LawParameter::Nominal, self.nominal.is_some()),
+            (LawParameter::Damping, self.damping.is_some()),
+            (LawParameter::Thrust, self.thrust.is_some()),
+        ]
+    }
+}
+
+/// The actuator's fraction of the damper-actuator leg when none is given.
+pub const DEFAULT_ACTUATOR_FRACTION: f64 = 0.1;
 
 /// Why parameters do not make a law ([`LegLaw::with_parameters`]); each edge (scenario keys,
 /// command-line flags, Python arguments) says it with its own names.
@@ -236,38 +324,53 @@ pub enum LawError {
     Knee(KneeAngleError),
     /// Not a force table.
     Table(TableError),
+    /// Not a damper-actuator leg.
+    Daslip(DaslipError),
+    /// Not a damped leg.
+    Damped(DampedError),
 }
 
 impl LegLaw {
-    /// The law `kind` with its parameters: the rest knee angle of the segmented leg (degrees,
-    /// 170 by default), the points of the table law (compression in leg lengths, force in body
-    /// weights; required); a parameter of another law is an error.
-    pub fn with_parameters(
-        kind: LawKind,
-        knee_rest_deg: Option<f64>,
-        force_table: Option<&[(f64, f64)]>,
-    ) -> Result<LegLaw, LawError> {
-        let stray = |parameter| LawError::Stray {
-            parameter,
-            law: kind,
-        };
-        if kind != LawKind::Segmented && knee_rest_deg.is_some() {
-            return Err(stray(LawParameter::KneeRestDeg));
+    /// The law `kind` with its parameters `p` (see [`LawParameters`] for the defaults and
+    /// the required ones); a parameter of another law is an error.
+    pub fn with_parameters(kind: LawKind, p: &LawParameters<'_>) -> Result<LegLaw, LawError> {
+        if let Some((parameter, _)) = p
+            .given()
+            .into_iter()
+            .find(|(q, given)| *given && q.law() != kind)
+        {
+            return Err(LawError::Stray {
+                parameter,
+                law: kind,
+            });
         }
-        if kind != LawKind::Table && force_table.is_some() {
-            return Err(stray(LawParameter::ForceTable));
-        }
+        let need = |v: Option<f64>, q| v.ok_or(LawError::Missing(q));
         Ok(match kind {
             LawKind::Linear => LegLaw::Linear(LinearSpring),
             LawKind::Segmented => SegmentedLeg::from_degrees(
-                knee_rest_deg.unwrap_or(segmented::DEFAULT_KNEE_REST_DEG),
+                p.knee_rest_deg.unwrap_or(segmented::DEFAULT_KNEE_REST_DEG),
             )
             .map_err(LawError::Knee)?
             .into(),
             LawKind::Table => {
-                let points = force_table.ok_or(LawError::Missing(LawParameter::ForceTable))?;
+                let points = p
+                    .force_table
+                    .ok_or(LawError::Missing(LawParameter::ForceTable))?;
                 TableLeg::new(points).map_err(LawError::Table)?.into()
             }
+            LawKind::Daslip => DaslipLeg::new(
+                p.actuator_fraction.unwrap_or(DEFAULT_ACTUATOR_FRACTION),
+                need(p.damping_time, LawParameter::DampingTime)?,
+                p.nominal.ok_or(LawError::Missing(LawParameter::Nominal))?,
+            )
+            .map_err(LawError::Daslip)?
+            .into(),
+            LawKind::Damped => DampedLeg::new(
+                need(p.damping, LawParameter::Damping)?,
+                p.thrust.unwrap_or(0.0),
+            )
+            .map_err(LawError::Damped)?
+            .into(),
         })
     }
 
@@ -297,6 +400,34 @@ impl LegLaw {
                 t.points().len(),
                 crate::text::fmt_num(100.0 * t.points().last().map_or(0.0, |p| p.0))
             )),
+            LegLaw::Daslip(d) => Some(format!(
+                "daslip (actuator {} % of the leg, damping D = {} sqrt(l0/g))",
+                crate::text::fmt_num(100.0 * d.fraction()),
+                crate::text::fmt_num(d.damping())
+            )),
+            LegLaw::Damped(d) => Some(format!(
+                "damped (damping {} m sqrt(g/l0), thrust {} l0)",
+                crate::text::fmt_num(d.damping),
+                crate::text::fmt_num(d.thrust)
+            )),
+        }
+    }
+
+    /// [`describe`](Self::describe) with the parameters in SI units of `body`.
+    pub fn describe_for(&self, body: &crate::model::Body) -> Option<String> {
+        use crate::text::fmt_num;
+        match self {
+            LegLaw::Daslip(d) => Some(format!(
+                "daslip (actuator {} % of the leg, damping D = {} s)",
+                fmt_num(100.0 * d.fraction()),
+                fmt_num(d.damping() * body.time_scale())
+            )),
+            LegLaw::Damped(d) => Some(format!(
+                "damped (damping {} N s/m, thrust {} m)",
+                fmt_num(d.damping * body.mass_kg * (body.gravity_m_s2 / body.leg_length_m).sqrt()),
+                fmt_num(d.thrust * body.leg_length_m)
+            )),
+            _ => self.describe(),
         }
     }
 
