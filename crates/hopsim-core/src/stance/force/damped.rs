@@ -2,7 +2,8 @@
 //! `F = K (l_r - L) - c L'`, with energy put back by a thrust: the rest length `l_r` is `l0`
 //! until the largest compression and then grows with the leg's extension, linearly, by
 //! `thrust` where the leg is back at `l0`: `l_r = 1 + thrust (L - L_min) / (1 - L_min)` for
-//! `L_min <= L <= 1` (and `1 + thrust` beyond). A damper can pull, so lift-off is where the
+//! `L >= L_min` (smooth, so that the integration sees no kink; the leg lifts off once the
+//! spring no longer pushes harder than the damper holds). A damper can pull, so lift-off is where the
 //! leg force falls to zero, not where the leg regains a length; a stance where it never does
 //! ends as `no_lift_off`. At lift-off the spring still holds `(K (l_r - L))^2 / (2 K)`, which
 //! the massless leg's damper dissipates as it relaxes in flight: the damper's work includes
@@ -120,8 +121,6 @@ impl DampedRhs {
                 let s = (l - lm) / (1.0 - lm);
                 if s <= 0.0 {
                     (1.0, 0.0)
-                } else if s >= 1.0 {
-                    (1.0 + self.thrust, 0.0)
                 } else {
                     (1.0 + self.thrust * s, self.thrust * rate / (1.0 - lm))
                 }
