@@ -9,6 +9,7 @@ pub mod measure;
 pub mod sweep;
 pub mod validity;
 pub mod viability;
+pub mod viability2d;
 
 pub use basin::{
     Basin, BasinBound, BasinOptions, BoundKind, ChartCell, ChartOptions, StartOutcome,

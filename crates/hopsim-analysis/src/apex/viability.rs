@@ -118,36 +118,44 @@ pub fn transition<M: StanceModel>(
     set: FailureSet,
 ) -> Transition {
     let e = map.energy();
-    let fail = |f: Failure| Transition::failed(PairFailure::of(f, set));
     let Some(apex) = Apex::at_energy(s * e, e) else {
-        return fail(Failure::BounceBackwards);
+        return Transition::failed(PairFailure::of(Failure::BounceBackwards, set));
     };
-    let td = match set {
-        FailureSet::Hopsim => match touchdown_after(&apex, alpha) {
-            Ok(td) => td,
-            Err(f) => return fail(f),
+    match step(map, &apex, alpha, set) {
+        Ok(next) => Transition {
+            next_s: Some(next.height / next.energy()),
+            failure: None,
         },
+        Err(f) => Transition::failed(f),
+    }
+}
+
+/// The next apex after `apex` with the angle of attack `alpha` (rad from the vertical,
+/// negative allowed) and the map's stiffness, or the failure in the terms of `set`: the step
+/// of every viability computation. A non-finite next apex is `integration_failed`.
+pub fn step<M: StanceModel>(
+    map: &ApexMap<M>,
+    apex: &Apex,
+    alpha: f64,
+    set: FailureSet,
+) -> Result<Apex, PairFailure> {
+    let fail = |f: Failure| PairFailure::of(f, set);
+    let td = match set {
+        FailureSet::Hopsim => touchdown_after(apex, alpha).map_err(fail)?,
         FailureSet::Vibly => {
             let drop = apex.height - alpha.cos();
             if drop < 0.0 {
-                return fail(Failure::Stumble);
+                return Err(fail(Failure::Stumble));
             }
             Touchdown::new(apex.speed, (2.0 * drop).sqrt(), alpha)
         }
     };
-    let lo = match map.model().stance(map.leg().k, &td) {
-        Ok(lo) => lo,
-        Err(f) => return fail(f),
-    };
+    let lo = map.model().stance(map.leg().k, &td).map_err(fail)?;
     let next = apex_after(&lo.state);
-    let next_s = next.height / next.energy();
-    if !(next_s.is_finite() && next.speed.is_finite()) {
-        return fail(Failure::IntegrationFailed);
+    if !(next.height.is_finite() && next.speed.is_finite() && next.energy() > 0.0) {
+        return Err(fail(Failure::IntegrationFailed));
     }
-    Transition {
-        next_s: Some(next_s),
-        failure: None,
-    }
+    Ok(next)
 }
 
 /// The grid of a viability computation.
