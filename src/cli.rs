@@ -444,10 +444,24 @@ pub struct ViabilityArgs {
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
     #[arg(long, value_name = "A:B:N", allow_hyphen_values = true)]
     pub states: Option<String>,
-    /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
+    /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in [-90, 90]
     /// (negative: the foot lands behind the hip).
     #[arg(long = "alpha-deg", value_name = "A:B:N", allow_hyphen_values = true)]
     pub alpha_deg: Option<String>,
+    /// State axis A:B:N of the two-dimensional kernel (legs that lose and gain energy): apex
+    /// heights in m; with --speeds.
+    #[arg(long, value_name = "A:B:N")]
+    pub heights: Option<String>,
+    /// State axis A:B:N of the two-dimensional kernel: forward apex speeds in m/s; with
+    /// --heights.
+    #[arg(long, value_name = "A:B:N")]
+    pub speeds: Option<String>,
+    /// Sweep the two-dimensional kernel over a scenario key: KEY=LIST, LIST numbers and
+    /// ranges A:B:N separated by commas (vibly's damping study:
+    /// leg.damping_s=0.001,0.005,0.01:0.19:19); writes sweep.csv, the mean measure per value.
+    /// `none`: one kernel, even if the scenario's viability.sweep gives a sweep.
+    #[arg(long, value_name = "KEY=LIST")]
+    pub sweep: Option<String>,
     /// The failure rules (default: `viability.failure_set`, or hopsim).
     #[arg(long = "failure-set", value_name = "SET", value_parser = ChoiceParser::<FailureSet>::new())]
     pub failure_set: Option<FailureSet>,
@@ -751,6 +765,9 @@ impl From<ViabilityArgs> for viability::Options {
             set: a.scenario.set,
             states: a.states,
             alpha_deg: a.alpha_deg,
+            heights: a.heights,
+            speeds: a.speeds,
+            sweep: a.sweep,
             failure_set: a.failure_set,
             max_work: a.max_work,
             report: a.report.into(),

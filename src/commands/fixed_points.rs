@@ -29,6 +29,9 @@ pub struct Options {
     pub full_state: bool,
 }
 
+/// What `fixed-points` says of a leg that loses and gains energy.
+pub const LOSSY_NOTE: &str = "the leg loses and gains energy, so its apex state is (height, speed): the fixed points are those of the full-state map, judged by its eigenvalues; the fixed points of P_e at the start energy (fixed_points) only seed them";
+
 /// Finds the fixed points of each dynamics and prints them.
 pub fn execute(a: Options) -> Result<(), CommandError> {
     let s = load_scenario(&a.scenario, &a.set)?;
@@ -40,9 +43,19 @@ pub fn execute(a: Options) -> Result<(), CommandError> {
         let r = map.fixed_points(&FixedPointOptions::default());
         let b = basins(&map, &r, &BasinOptions::default());
         let mut report = FixedPointsReport::new(&s, d, &m, &r).with_basins(&b, s.body.leg_length_m);
-        if a.full_state {
-            let fs = full_state::search(&map, &FullStateOptions::default());
+        // A leg that changes the energy: the full-state map is the map of its gait.
+        let lossy = s.law.is_lossy();
+        if a.full_state || lossy {
+            let starts = if lossy {
+                vec![s.start_apex()]
+            } else {
+                Vec::new()
+            };
+            let fs = full_state::search_from(&map, &starts, &FullStateOptions::default());
             report.full_state_fixed_points = Some(FullStateReport::list(&s, &fs));
+        }
+        if lossy {
+            report.note = Some(LOSSY_NOTE);
         }
         reports.push(report);
     }

@@ -19,3 +19,4 @@ pub mod stability;
 pub mod sweep;
 pub mod validity;
 pub mod viability;
+pub mod viability_plane;

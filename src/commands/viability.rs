@@ -9,6 +9,7 @@ use super::common::progress::{Bar, ProgressOptions};
 use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
+use super::viability_plane::{execute_plane, plane_spec};
 use anyhow::anyhow;
 use hopsim::apex::viability::{viability, FailureSet, Viability, ViabilityGrid};
 use hopsim::apex::ApexMap;
@@ -32,9 +33,15 @@ pub struct Options {
     pub set: Vec<String>,
     /// State axis A:B:N: normalised apex heights s = y / e, in (0, 1).
     pub states: Option<String>,
-    /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in (-90, 90)
+    /// Action axis A:B:N: angles of attack in degrees from the VERTICAL, in [-90, 90]
     /// (negative: the foot lands behind the hip).
     pub alpha_deg: Option<String>,
+    /// State axis A:B:N of the two-dimensional kernel: apex heights in m.
+    pub heights: Option<String>,
+    /// State axis A:B:N of the two-dimensional kernel: forward apex speeds in m/s.
+    pub speeds: Option<String>,
+    /// A sweep of the two-dimensional kernel over a scenario key, KEY=LIST.
+    pub sweep: Option<String>,
     /// The failure rules (default: `viability.failure_set`, or hopsim).
     pub failure_set: Option<FailureSet>,
     /// Largest number of evaluations of the apex map the kernel may take (estimated: states x
@@ -92,7 +99,7 @@ fn resolve(a: &Options, s: &Scenario) -> Result<ViabilitySpec, CommandError> {
             "no {key} axis: give {flag} A:B:N, or set viability.{key} in {file}"
         ))),
     };
-    let states = range("--states", &a.states, table.map(|t| t.s), "s")?;
+    let states = range("--states", &a.states, table.and_then(|t| t.s), "s")?;
     let alpha = range(
         "--alpha-deg",
         &a.alpha_deg,
@@ -131,9 +138,15 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    if let Some(plane) = plane_spec(a, &s)? {
+        return execute_plane(a, &s, &plane, outputs);
+    }
     let spec = resolve(a, &s)?;
     let d = s.dynamics;
-    let (ns, na) = (spec.s.count, spec.alpha_deg.count);
+    let states_range = spec
+        .s
+        .expect("the kernel at the start energy has its s axis");
+    let (ns, na) = (states_range.count, spec.alpha_deg.count);
     check_work(
         "this viability kernel",
         &format!("{ns} states x {na} angles, one step each, + {na} for the start state"),
@@ -145,7 +158,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     outputs.prepare(&dir)?;
     let alpha_deg = spec.alpha_deg.values();
     let grid = ViabilityGrid {
-        s: spec.s.values(),
+        s: states_range.values(),
         alpha: alpha_deg.iter().map(|x| x.to_radians()).collect(),
     };
     let map = ApexMap::new(setting::stance(&s, d), m.leg(), m.energy);

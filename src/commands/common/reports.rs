@@ -115,6 +115,9 @@ pub struct FixedPointsReport {
     /// The leg force law, when it is not the linear spring.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub leg_law: Option<String>,
+    /// What the reader must know of these fixed points (a leg that changes the energy).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
 }
 
 /// The dynamics named with the leg when the leg is not the linear spring: `numerical dynamics
@@ -161,6 +164,7 @@ impl FixedPointsReport {
                 .collect(),
             full_state_fixed_points: None,
             leg_law: s.law.describe_for(&s.body),
+            note: None,
         }
     }
 
@@ -196,6 +200,12 @@ impl FixedPointsReport {
             None => {
                 t.push_str("no admissible apex height (the energy is below the touchdown height)\n")
             }
+        }
+        if let Some(note) = self.note {
+            // The full-state map alone: P_e at one energy is not this leg's map.
+            t.push_str(&format!("note: {note}\n"));
+            t.push_str(&self.full_state_table());
+            return t;
         }
         if self.fixed_points.is_empty() {
             t.push_str("no fixed points found\n");

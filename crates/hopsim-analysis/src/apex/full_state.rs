@@ -102,6 +102,9 @@ impl FullStateSearch {
     }
 }
 
+/// Steps of the orbit from a start apex whose end seeds Newton's method ([`search_from`]).
+pub const ORBIT_SEED_STEPS: usize = 30;
+
 /// Counts the evaluations of the full-state map.
 struct Counted<'a, M> {
     map: &'a ApexMap<M>,
@@ -288,16 +291,45 @@ fn assess(
 /// assert!(stable.neutral.is_some());
 /// ```
 pub fn search<M: StanceModel>(map: &ApexMap<M>, opts: &FullStateOptions) -> FullStateSearch {
+    search_from(map, &[], opts)
+}
+
+/// [`search`] with more seeds: each of `starts`, and where the map takes it after
+/// [`ORBIT_SEED_STEPS`] steps (an orbit that settles on a stable fixed point of a map that
+/// changes the energy ends next to it, whatever the energy it started at).
+pub fn search_from<M: StanceModel>(
+    map: &ApexMap<M>,
+    starts: &[Apex],
+    opts: &FullStateOptions,
+) -> FullStateSearch {
     let seeds = map.fixed_points(&opts.seed_search);
     let mut c = Counted {
         map,
         evaluations: seeds.evaluations,
     };
+    let mut all: Vec<Apex> = seeds
+        .fixed_points
+        .iter()
+        .filter_map(|fp| Apex::at_energy(fp.apex_height, map.energy()))
+        .collect();
+    for start in starts {
+        all.push(*start);
+        let mut a = *start;
+        let mut steps = 0;
+        while steps < ORBIT_SEED_STEPS {
+            match map.next_apex(&a) {
+                Ok(next) => a = next,
+                Err(_) => break,
+            }
+            steps += 1;
+        }
+        c.evaluations += steps;
+        if steps == ORBIT_SEED_STEPS {
+            all.push(a);
+        }
+    }
     let mut out: Vec<FullStateFixedPoint> = Vec::new();
-    for fp in &seeds.fixed_points {
-        let Some(seed) = Apex::at_energy(fp.apex_height, map.energy()) else {
-            continue;
-        };
+    for seed in all {
         if let Some(p) = newton_counted(&mut c, seed, opts) {
             let dup = out
                 .iter()

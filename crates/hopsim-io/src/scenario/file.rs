@@ -7,7 +7,8 @@
 //! reported with what it should hold rather than as a bare deserialisation error.
 
 use super::grid::{
-    Alpha0DegRange, AlphaRadRange, Criterion, KRange, KnPerMRange, SRange, SignedAlphaDegRange,
+    Alpha0DegRange, AlphaRadRange, Criterion, HeightMRange, KRange, KnPerMRange, SRange,
+    SignedAlphaDegRange, SpeedMSRange,
 };
 use super::values::{
     AngleDeg, AngleRad, Finite, NonNegative, Positive, SampleRate, StabilitySteps, Steps,
@@ -178,7 +179,7 @@ pub struct StabilityTable {
 }
 
 /// `[viability]`: the grid of `hopsim viability`, both axes required.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ViabilityTable {
     /// `viability.s`.
@@ -187,6 +188,12 @@ pub struct ViabilityTable {
     pub alpha_deg: Option<SignedAlphaDegRange>,
     /// `viability.failure_set`.
     pub failure_set: Option<FailureSet>,
+    /// `viability.heights_m`.
+    pub heights_m: Option<HeightMRange>,
+    /// `viability.speeds_m_s`.
+    pub speeds_m_s: Option<SpeedMSRange>,
+    /// `viability.sweep`.
+    pub sweep: Option<String>,
 }
 
 /// `[terrain]`: exactly one of a profile and a random sequence.

@@ -244,13 +244,25 @@ pub enum AxisError {
         /// The last value.
         to: f64,
     },
-    /// A signed angle axis (degrees from the vertical) not inside (-90, 90).
-    #[error("expected angles of attack from the vertical in (-90, 90) degrees, got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
+    /// A signed angle axis (degrees from the vertical) not inside [-90, 90].
+    #[error("expected angles of attack from the vertical in [-90, 90] degrees, got {}..{}", crate::export::fmt_num(*from), crate::export::fmt_num(*to))]
     SignedAlphaDeg {
         /// The first value.
         from: f64,
         /// The last value.
         to: f64,
+    },
+    /// An apex height axis (m) that starts at or below zero.
+    #[error("expected apex heights > 0 m, got a range starting at {} m", crate::export::fmt_num(*from))]
+    ApexHeight {
+        /// The first value.
+        from: f64,
+    },
+    /// An apex speed axis (m/s) that starts below zero.
+    #[error("expected forward apex speeds >= 0 m/s, got a range starting at {} m/s", crate::export::fmt_num(*from))]
+    ApexSpeed {
+        /// The first value.
+        from: f64,
     },
 }
 
@@ -350,15 +362,22 @@ impl AngleAxis {
 pub enum ViabilityAxis {
     /// Normalised apex heights `s = y / e`, in (0, 1).
     S(Range),
-    /// Angles of attack from the vertical in degrees, in (-90, 90) (negative: foot behind).
+    /// Angles of attack from the vertical in degrees, in [-90, 90] (negative: foot behind).
     AlphaDeg(Range),
+    /// Apex heights in m, > 0 (the two-dimensional kernel).
+    HeightM(Range),
+    /// Forward apex speeds in m/s, >= 0 (the two-dimensional kernel).
+    SpeedMS(Range),
 }
 
 impl ViabilityAxis {
     /// The range as given.
     pub fn range(&self) -> &Range {
         match self {
-            ViabilityAxis::S(r) | ViabilityAxis::AlphaDeg(r) => r,
+            ViabilityAxis::S(r)
+            | ViabilityAxis::AlphaDeg(r)
+            | ViabilityAxis::HeightM(r)
+            | ViabilityAxis::SpeedMS(r) => r,
         }
     }
 
@@ -369,9 +388,11 @@ impl ViabilityAxis {
             ViabilityAxis::S(_) if !(from > 0.0 && to < 1.0) => {
                 Err(AxisError::NormalisedHeight { from, to })
             }
-            ViabilityAxis::AlphaDeg(_) if !(from > -90.0 && to < 90.0) => {
+            ViabilityAxis::AlphaDeg(_) if !(from >= -90.0 && to <= 90.0) => {
                 Err(AxisError::SignedAlphaDeg { from, to })
             }
+            ViabilityAxis::HeightM(_) if !(from > 0.0) => Err(AxisError::ApexHeight { from }),
+            ViabilityAxis::SpeedMS(_) if !(from >= 0.0) => Err(AxisError::ApexSpeed { from }),
             _ => Ok(()),
         }
     }
@@ -436,8 +457,16 @@ axis_range!(
     SRange => ViabilityAxis::S
 );
 axis_range!(
-    /// A signed angle axis from the vertical in degrees (`viability.alpha_deg`): in (-90, 90).
+    /// A signed angle axis from the vertical in degrees (`viability.alpha_deg`): in [-90, 90].
     SignedAlphaDegRange => ViabilityAxis::AlphaDeg
+);
+axis_range!(
+    /// An apex height axis in m (`viability.heights_m`): heights `> 0`.
+    HeightMRange => ViabilityAxis::HeightM
+);
+axis_range!(
+    /// A forward apex speed axis in m/s (`viability.speeds_m_s`): speeds `>= 0`.
+    SpeedMSRange => ViabilityAxis::SpeedMS
 );
 
 /// Why a stability grid is not admissible.
@@ -518,15 +547,27 @@ impl StabilityGrid {
     }
 }
 
-/// The grid and failure rules of a viability computation (`[viability]`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The grid and failure rules of a viability computation (`[viability]`): the normalised
+/// apex heights of the kernel at the start energy, and, for the two-dimensional kernel, apex
+/// heights and speeds and a sweep of a scenario key.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ViabilitySpec {
-    /// Normalised apex heights `s = y / e`.
-    pub s: Range,
+    /// Normalised apex heights `s = y / e` (the kernel at the start energy).
+    pub s: Option<Range>,
     /// Angles of attack from the vertical, degrees.
     pub alpha_deg: Range,
     /// Which failure rules.
     pub failure_set: hopsim_analysis::apex::viability::FailureSet,
+    /// Apex heights in m (the two-dimensional kernel).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heights_m: Option<Range>,
+    /// Forward apex speeds in m/s (the two-dimensional kernel).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speeds_m_s: Option<Range>,
+    /// A sweep of the two-dimensional kernel over a scenario key, `KEY=LIST`
+    /// (`leg.damping_s=0.001,0.005,0.01:0.19:19`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<String>,
 }
 
 impl ViabilitySpec {
@@ -550,9 +591,12 @@ impl ViabilitySpec {
             });
         }
         Ok(ViabilitySpec {
-            s,
+            s: Some(s),
             alpha_deg,
             failure_set,
+            heights_m: None,
+            speeds_m_s: None,
+            sweep: None,
         })
     }
 }

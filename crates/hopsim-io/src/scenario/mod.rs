@@ -89,9 +89,9 @@ pub use file::{
     StabilityTable, StartTable, TerrainTable, ViabilityTable,
 };
 pub use grid::{
-    parse_range, Alpha0DegRange, AlphaRadRange, AngleAxis, AxisError, Criterion, GridError, KRange,
-    KnPerMRange, NamedRangeError, Range, RangeError, SRange, SignedAlphaDegRange, StabilityGrid,
-    StiffnessAxis, ViabilityAxis, ViabilitySpec,
+    parse_range, Alpha0DegRange, AlphaRadRange, AngleAxis, AxisError, Criterion, GridError,
+    HeightMRange, KRange, KnPerMRange, NamedRangeError, Range, RangeError, SRange,
+    SignedAlphaDegRange, SpeedMSRange, StabilityGrid, StiffnessAxis, ViabilityAxis, ViabilitySpec,
 };
 pub use keys::{Key, KeyDefault, KEYS};
 pub use overrides::{Overlay, Override, SetSyntaxError};

@@ -778,8 +778,32 @@ fn viability_grid(
     c: &Checker<'_, '_, '_>,
     t: &ViabilityTable,
 ) -> Result<ViabilitySpec, ScenarioError> {
-    let s = c.required("viability.s", t.s)?.range();
     let alpha = c.required("viability.alpha_deg", t.alpha_deg)?.range();
-    ViabilitySpec::new(s, alpha, t.failure_set.unwrap_or_default())
-        .map_err(|e| c.err("viability", Problem::Grid(e), c.at.at("viability")))
+    let set = t.failure_set.unwrap_or_default();
+    // The two-dimensional kernel: both of heights and speeds, or neither.
+    let plane = match (t.heights_m, t.speeds_m_s) {
+        (Some(h), Some(v)) => Some((h.range(), v.range())),
+        (None, None) => None,
+        (Some(_), None) => return Err(c.required("viability.speeds_m_s", None::<()>).unwrap_err()),
+        (None, Some(_)) => return Err(c.required("viability.heights_m", None::<()>).unwrap_err()),
+    };
+    let mut spec = match (t.s, plane) {
+        (Some(s), _) => ViabilitySpec::new(s.range(), alpha, set)
+            .map_err(|e| c.err("viability", Problem::Grid(e), c.at.at("viability")))?,
+        (None, Some(_)) => ViabilitySpec {
+            s: None,
+            alpha_deg: alpha,
+            failure_set: set,
+            heights_m: None,
+            speeds_m_s: None,
+            sweep: None,
+        },
+        (None, None) => return Err(c.required("viability.s", None::<()>).unwrap_err()),
+    };
+    if let Some((h, v)) = plane {
+        spec.heights_m = Some(h);
+        spec.speeds_m_s = Some(v);
+    }
+    spec.sweep = t.sweep.clone();
+    Ok(spec)
 }
