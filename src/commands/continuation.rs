@@ -152,6 +152,9 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
     check_range(a)?;
+    if s.law.is_lossy() {
+        return super::continuation_plane::execute_full_state(a, &s, outputs);
+    }
     let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let settings = dynamics
         .iter()

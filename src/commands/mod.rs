@@ -8,6 +8,7 @@ pub mod common;
 
 pub mod basin;
 pub mod continuation;
+pub mod continuation_plane;
 pub mod fixed_points;
 pub mod merge;
 pub mod paper;

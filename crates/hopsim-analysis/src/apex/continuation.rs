@@ -74,6 +74,8 @@ hopsim_core::choice! {
         Flip = "flip": "period doubling: the slope passes -1",
         /// The map becomes undefined on the branch (admissible range or failure region).
         Boundary = "boundary": "the branch reaches the edge of the admissible range or a failure region",
+        /// A complex pair of eigenvalues of a two-dimensional map crosses the unit circle.
+        NeimarkSacker = "neimark_sacker": "a complex pair of eigenvalues of the full-state map crosses the unit circle (torus bifurcation)",
     }
 }
 

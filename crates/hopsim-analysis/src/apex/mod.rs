@@ -4,6 +4,7 @@
 
 pub mod basin;
 pub mod continuation;
+pub mod continuation2d;
 pub mod full_state;
 pub mod measure;
 pub mod sweep;
