@@ -533,3 +533,91 @@ fn thrust_puts_energy_back() {
         "thrust: work {w1}, change {e1} against {e0}"
     );
 }
+
+#[test]
+fn full_state_eigenvalues_of_the_damped_leg_are_those_of_central_differences() {
+    // The lossy robot's balanced gait (scenarios/lossy_robot.toml), dimensionless: 20 kg,
+    // l0 0.6 m, k 8.2 kN/m, c 20 N s/m, thrust 1 cm, alpha 20 deg.
+    use hopsim::apex::full_state::{search_from, FullStateOptions};
+    let (m, l0) = (20.0, 0.6);
+    let k = 8200.0 * l0 / (m * G);
+    let c = 20.0 / (m * (G / l0).sqrt());
+    let stance = NumericalStance {
+        tolerances: tight(),
+        law: LegLaw::Damped(DampedLeg::new(c, 0.01 / l0).unwrap()),
+        ..NumericalStance::default()
+    };
+    let start = Apex {
+        height: 0.5734480062005104 / l0,
+        speed: 3.133669758786414 / (G * l0).sqrt(),
+    };
+    let map = ApexMap::new(
+        stance,
+        Leg {
+            k,
+            alpha: 20f64.to_radians(),
+        },
+        start.energy(),
+    );
+    let opts = FullStateOptions {
+        map_noise: 1e-13,
+        ..FullStateOptions::default()
+    };
+    let r = search_from(&map, &[start], &opts);
+    let p = r
+        .fixed_points
+        .iter()
+        .min_by(|a, b| {
+            let d = |p: &&hopsim::apex::full_state::FullStateFixedPoint| {
+                (p.apex.height - start.height).hypot(p.apex.speed - start.speed)
+            };
+            d(a).total_cmp(&d(b))
+        })
+        .expect("the balanced gait");
+    assert!((p.apex.height - start.height).abs() < 1e-7, "{p:?}");
+    // An independent Jacobian: plain central differences of the map at h = 1e-5.
+    let h = 1e-5;
+    let n = |y: f64, v: f64| {
+        let a = map.next_apex(&Apex { height: y, speed: v }).unwrap();
+        [a.height, a.speed]
+    };
+    let (y, v) = (p.apex.height, p.apex.speed);
+    let (a, b) = (n(y + h, v), n(y - h, v));
+    let (c1, d) = (n(y, v + h), n(y, v - h));
+    let j = [
+        [(a[0] - b[0]) / (2.0 * h), (c1[0] - d[0]) / (2.0 * h)],
+        [(a[1] - b[1]) / (2.0 * h), (c1[1] - d[1]) / (2.0 * h)],
+    ];
+    let (tr, det) = (j[0][0] + j[1][1], j[0][0] * j[1][1] - j[0][1] * j[1][0]);
+    let disc = tr * tr / 4.0 - det;
+    assert!(disc > 0.0, "real eigenvalues here");
+    let mut want = [tr / 2.0 + disc.sqrt(), tr / 2.0 - disc.sqrt()];
+    want.sort_by(|x, y| y.abs().total_cmp(&x.abs()));
+    for (got, want) in p.eigenvalues.iter().zip(want) {
+        assert!(
+            (got[0] - want).abs() < 1e-6 && got[1] == 0.0,
+            "{:?} against {want:?}",
+            p.eigenvalues
+        );
+    }
+    // The damper and the thrust balance there, weakly unstably.
+    assert!(p.eigenvalues[0][0] > 1.0 && p.eigenvalues[0][0] < 1.1 && !p.stable);
+}
+
+#[test]
+fn the_guinea_fowl_scenario_has_the_periodic_stiffness() {
+    let s = hopsim::scenario::Scenario::from_file(std::path::Path::new(
+        "scenarios/guineafowl_daslip.toml",
+    ))
+    .unwrap();
+    let td = s.touchdown();
+    let k_star = hopsim::bvp::solve(&td, &NumericalStance::default())
+        .unwrap()
+        .k_star;
+    let k = match s.stiffness {
+        hopsim::scenario::Stiffness::Dimensionless(k) => k,
+        other => panic!("{other:?}"),
+    };
+    assert!((k - k_star).abs() < 1e-8 * k_star, "{k} against {k_star}");
+    assert!((k - nominal_k()).abs() < 1e-8 * k);
+}

@@ -157,6 +157,13 @@ pub trait StanceModel: Send + Sync {
         None
     }
 
+    /// Whether the model's leg loses and gains energy (a damper, an actuator), so that its
+    /// apex map is the full-state map (default false).
+    #[inline]
+    fn lossy(&self) -> bool {
+        false
+    }
+
     /// What a reader of a stability chart of this model must know (a long form for JSON and
     /// reports, a short one for a figure's caption), if anything: the approximate stance says
     /// why it has no stable region.
@@ -401,6 +408,13 @@ macro_rules! stance_models {
             ) -> Result<(LiftOff, force::Trace), Failure> {
                 match self {
                     $( Stance::$variant(s) => s.stance_traced(k, td, times) ),+
+                }
+            }
+
+            #[inline]
+            fn lossy(&self) -> bool {
+                match self {
+                    $( Stance::$variant(s) => s.lossy() ),+
                 }
             }
 

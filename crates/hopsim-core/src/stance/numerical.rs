@@ -499,6 +499,11 @@ impl StanceModel for NumericalStance {
     }
 
     #[inline]
+    fn lossy(&self) -> bool {
+        self.law.is_lossy()
+    }
+
+    #[inline]
     fn leg_force(&self, k: f64, compression: f64) -> f64 {
         self.law.force(k, compression)
     }
