@@ -578,7 +578,12 @@ fn full_state_eigenvalues_of_the_damped_leg_are_those_of_central_differences() {
     // An independent Jacobian: plain central differences of the map at h = 1e-5.
     let h = 1e-5;
     let n = |y: f64, v: f64| {
-        let a = map.next_apex(&Apex { height: y, speed: v }).unwrap();
+        let a = map
+            .next_apex(&Apex {
+                height: y,
+                speed: v,
+            })
+            .unwrap();
         [a.height, a.speed]
     };
     let (y, v) = (p.apex.height, p.apex.speed);

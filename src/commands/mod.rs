@@ -14,6 +14,7 @@ pub mod merge;
 pub mod paper;
 pub mod plot;
 pub mod return_map;
+pub mod return_map_plane;
 pub mod run;
 pub mod solve;
 pub mod stability;

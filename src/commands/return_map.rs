@@ -209,6 +209,9 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let zoom: Zoom = a.zoom.parse().map_err(CommandError::input)?;
     let s = load_scenario(&a.scenario, &a.set)?;
     let steps = check_args(a, &s)?;
+    if s.law.is_lossy() {
+        return super::return_map_plane::execute_full_state(a, &s, steps, outputs);
+    }
     let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let m = MapSetting::of(&s, dynamics[0]).map_err(CommandError::input)?;
     let Some((lo, hi)) = m.apex_map(&s).range() else {

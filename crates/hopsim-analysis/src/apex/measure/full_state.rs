@@ -52,7 +52,11 @@ impl Measure for FullStateMeasure {
     fn compute<M: StanceModel + Copy>(&self, map: &ApexMap<M>, start: Apex) -> FullStateOutput {
         // A lossy leg's fixed points need not lie at the start energy: its start apex's orbit
         // seeds them too.
-        let starts = if map.model().lossy() { vec![start] } else { Vec::new() };
+        let starts = if map.model().lossy() {
+            vec![start]
+        } else {
+            Vec::new()
+        };
         let r = full_state::search_from(map, &starts, &self.options);
         FullStateOutput {
             fixed_points: r.fixed_points.len(),
