@@ -185,7 +185,20 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
         },
         options: BasinOptions::default(),
     };
-    let basin = measure.compute(&m.apex_map(&s), start);
+    // (A leg that changes the energy has no energy level of its own: the chart alone.)
+    let lossy = s.law.is_lossy();
+    let basin = if lossy {
+        hopsim::apex::measure::BasinOutput {
+            range: None,
+            fixed_point: None,
+            low: None,
+            high: None,
+            start_in_basin: false,
+            evaluations: 0,
+        }
+    } else {
+        measure.compute(&m.apex_map(&s), start)
+    };
 
     let csv_name = format!("basin_{d}.csv");
     outputs.write(
@@ -195,6 +208,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     )?;
     let settings = FigureSettings {
         scenario: s.name.clone(),
+        leg_law: s.law.describe_for(&s.body),
         dynamics: d,
         leg_length_m: l0,
         gravity_m_s2: s.body.gravity_m_s2,
@@ -287,6 +301,9 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
                 summary.basin_low_bound.unwrap_or(""),
                 summary.basin_high_bound.unwrap_or(""),
                 if basin.start_in_basin { "inside" } else { "outside" }
+            ),
+            _ if lossy => println!(
+                "  the leg loses and gains energy: the runs are those of the full-state map, and no energy level has a basin of its own"
             ),
             _ => println!("  on the start apex's energy level: no stable fixed point"),
         }

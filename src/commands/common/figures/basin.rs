@@ -47,6 +47,9 @@ impl Axis {
 pub struct FigureSettings {
     /// The scenario's name.
     pub scenario: String,
+    /// The leg force law, when it is not the linear spring.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leg_law: Option<String>,
     /// The stance dynamics.
     pub dynamics: Dynamics,
     /// Leg length in m.
@@ -161,8 +164,11 @@ pub fn figure(s: &FigureSettings, cats: &[usize]) -> HeatMap {
         missing_label: String::new(),
         title: format!("Runs from start apexes, {d} dynamics ({steps} steps)"),
         subtitle: format!(
-            "{}, K = {:.2}, alpha = {:.1} deg from vertical",
+            "{}{}, K = {:.2}, alpha = {:.1} deg from vertical",
             s.scenario,
+            s.leg_law
+                .as_deref()
+                .map_or(String::new(), |l| format!(", {l}")),
             s.k,
             s.alpha_rad.to_degrees()
         ),
