@@ -409,6 +409,9 @@ fn taylor3<const N: usize>(
         dz[d] = z[d + 2];
         dz[d + 2] = a + dt * j[d];
     }
+    for d in 4..N {
+        z[d] = y[d] + dt * f[d];
+    }
     (z, dz)
 }
 
@@ -437,13 +440,17 @@ fn onto_event<E: Event<N> + ?Sized, const N: usize>(
 }
 
 /// The state `dt` after `y` (with `f = f(y)`): second-order Taylor in position, first-order in
-/// velocity.
+/// velocity and in any further state.
 #[inline]
 fn taylor_step<const N: usize>(y: &[f64; N], f: &[f64; N], dt: f64) -> [f64; N] {
     let mut z = *y;
     for d in 0..2 {
         z[d] = y[d] + dt * f[d] + 0.5 * dt * dt * f[d + 2];
         z[d + 2] = y[d + 2] + dt * f[d + 2];
+    }
+    // The states beyond the body's (a lossy leg's), to first order.
+    for d in 4..N {
+        z[d] = y[d] + dt * f[d];
     }
     z
 }
