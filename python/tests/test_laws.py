@@ -8,8 +8,18 @@ import hopsim
 
 
 def test_the_laws_are_named():
-    assert hopsim.LAWS == ("linear", "segmented", "table")
+    assert hopsim.LAWS == ("linear", "segmented", "table", "daslip", "damped")
     assert "knee_folded" in hopsim.FAILURES and "beyond_force_table" in hopsim.FAILURES
+
+
+def test_a_lossy_law_needs_its_scenario():
+    # The damper-actuator and the damped leg take their parameters from a scenario's keys.
+    with pytest.raises(ValueError, match="damping_n_s_per_m, which only a scenario gives"):
+        hopsim.fixed_points(K=20.0, alpha=0.4, energy=2.0, law="damped")
+    with pytest.raises(ValueError, match="damping_s, which only a scenario gives"):
+        hopsim.fixed_points(K=20.0, alpha=0.4, energy=2.0, law="daslip")
+    s = hopsim.load_scenario(SCENARIOS / "guineafowl_daslip.toml")
+    assert s["law"] == "daslip"
 
 
 def test_segmented_fixed_points_are_those_of_the_command_line(cli):

@@ -8,17 +8,14 @@ pub mod common;
 
 pub mod basin;
 pub mod continuation;
-pub mod continuation_plane;
 pub mod fixed_points;
 pub mod merge;
 pub mod paper;
 pub mod plot;
 pub mod return_map;
-pub mod return_map_plane;
 pub mod run;
 pub mod solve;
 pub mod stability;
 pub mod sweep;
 pub mod validity;
 pub mod viability;
-pub mod viability_plane;

@@ -255,7 +255,7 @@ pub static KEYS: &[Key] = &[
         name: "leg.thrust_m",
         meaning: "the damped leg's thrust: its rest length grows by this much, linearly with the leg's extension from the largest compression back to `l0`",
         values: "m, >= 0 and less than `l0`; only with `law = \"damped\"`",
-        default: KeyDefault::Value("0"),
+        default: KeyDefault::Rule("0 with `law = \"damped\"`"),
         expected: "a thrust length in metres, at least 0",
     },
     Key {

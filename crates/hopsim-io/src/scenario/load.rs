@@ -204,6 +204,7 @@ mod tests {
             ("", serde_message::<ScenarioFile>("zzz = 1")),
             ("body", serde_message::<BodyTable>("zzz = 1")),
             ("leg", serde_message::<LegTable>("zzz = 1")),
+            ("leg.nominal", serde_message::<NominalTable>("zzz = 1")),
             ("start", serde_message::<StartTable>("zzz = 1")),
             ("simulation", serde_message::<SimulationTable>("zzz = 1")),
             ("output", serde_message::<OutputTable>("zzz = 1")),
@@ -238,6 +239,7 @@ mod tests {
             [
                 "body",
                 "leg",
+                "leg.nominal",
                 "start",
                 "simulation",
                 "output",

@@ -615,7 +615,8 @@ mod tests {
             msg(&["leg.KK=3"]),
             "run.toml: leg.KK: unknown key, expected one of `k_kn_per_m`, `K`, `stiffness`, \
              `alpha_rad`, `alpha_deg`, `alpha0_deg`, `policy`, `retraction_deg_s`, \
-             `target_apex_height_m`, `law`, `knee_rest_deg`, `force_table` (from --set leg.KK=3)"
+             `target_apex_height_m`, `law`, `knee_rest_deg`, `force_table`, `actuator_fraction`, \
+             `damping_s`, `nominal`, `damping_n_s_per_m`, `thrust_m` (from --set leg.KK=3)"
         );
         assert!(
             msg(&["legs.K=3"]).starts_with("run.toml: legs: unknown key, expected one of `name`")

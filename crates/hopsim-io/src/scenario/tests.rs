@@ -143,7 +143,9 @@ fn every_shipped_scenario_parses() {
     assert_eq!(
         names,
         [
+            "guineafowl_daslip",
             "long_distance",
+            "lossy_robot",
             "mcmahon_cheng",
             "retraction",
             "segmented_leg",
@@ -162,7 +164,7 @@ fn vibly_slip_values() {
     assert!((s.dimensionless_stiffness().unwrap() - 8200.0 / (80.0 * 9.81)).abs() < 1e-12);
     assert!((s.alpha_rad - 36f64.to_radians()).abs() < 1e-15);
     let v = s.viability.unwrap();
-    let states = v.s.values();
+    let states = v.s.unwrap().values();
     assert_eq!(states.len(), 180);
     for (i, x) in states.iter().enumerate() {
         assert!(
@@ -1460,7 +1462,8 @@ fn a_file_built_in_code_becomes_a_scenario() {
 fn viability_table_is_read_and_checked() {
     use hopsim_analysis::apex::viability::FailureSet;
     let v = parse(FULL).unwrap().viability.unwrap();
-    assert_eq!((v.s.from, v.s.to, v.s.count), (0.1, 0.9, 5));
+    let s = v.s.unwrap();
+    assert_eq!((s.from, s.to, s.count), (0.1, 0.9, 5));
     assert_eq!((v.alpha_deg.from, v.alpha_deg.count), (-10.0, 5));
     assert_eq!(v.failure_set, FailureSet::Vibly);
     let base = FULL.split("[viability]").next().unwrap().to_string();
@@ -1480,9 +1483,9 @@ fn viability_table_is_read_and_checked() {
             "in (0, 1)",
         ),
         (
-            "s = \"0.2:0.8:7\"\nalpha_deg = \"-90:60:4\"",
+            "s = \"0.2:0.8:7\"\nalpha_deg = \"-91:60:4\"",
             "viability.alpha_deg",
-            "(-90, 90)",
+            "[-90, 90]",
         ),
         (
             "s = \"0.2:0.8\"\nalpha_deg = \"0:60:4\"",

@@ -9,7 +9,9 @@ use super::common::progress::{Bar, ProgressOptions};
 use super::common::scenario::load_scenario;
 use super::common::style::FigureOptions;
 use super::common::work::check_work;
-use super::viability_plane::{execute_plane, plane_spec};
+use plane::{execute_plane, plane_spec};
+
+mod plane;
 use anyhow::anyhow;
 use hopsim::apex::viability::{viability, FailureSet, Viability, ViabilityGrid};
 use hopsim::apex::ApexMap;

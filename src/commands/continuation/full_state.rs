@@ -3,9 +3,9 @@
 //! stiffness, with their eigenvalues and events (`fold`, `flip`, `neimark_sacker`,
 //! `boundary`); CSV, JSON and the bifurcation diagram.
 
-use super::common::error::CommandError;
-use super::common::output::Outputs;
-use super::continuation::Options;
+use super::Options;
+use crate::commands::common::error::CommandError;
+use crate::commands::common::output::Outputs;
 use anyhow::anyhow;
 use hopsim::apex::continuation::{EventKind, Family, Param};
 use hopsim::apex::continuation2d::{continue_fixed_point, Branch2, FullStateFamily, Options2};

@@ -3,9 +3,9 @@
 //! fixed points, drawn as a vector field with the fixed points (by their eigenvalues) and the
 //! scenario's orbit; CSV and JSON.
 
-use super::common::error::CommandError;
-use super::common::output::Outputs;
-use super::return_map::Options;
+use super::Options;
+use crate::commands::common::error::CommandError;
+use crate::commands::common::output::Outputs;
 use hopsim::apex::full_state::{self, FullStateOptions};
 use hopsim::export::{csv_records, json_bytes};
 use hopsim::model::Apex;

@@ -18,6 +18,8 @@ use hopsim::stance::Dynamics;
 use serde::Serialize;
 use std::path::PathBuf;
 
+mod full_state;
+
 /// The options of `hopsim return-map`.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -210,7 +212,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let s = load_scenario(&a.scenario, &a.set)?;
     let steps = check_args(a, &s)?;
     if s.law.is_lossy() {
-        return super::return_map_plane::execute_full_state(a, &s, steps, outputs);
+        return full_state::execute_full_state(a, &s, steps, outputs);
     }
     let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let m = MapSetting::of(&s, dynamics[0]).map_err(CommandError::input)?;

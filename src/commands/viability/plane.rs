@@ -3,12 +3,12 @@
 //! of it over a scenario key (`--sweep leg.damping_s=LIST`, vibly's damping study); CSV, the
 //! measure over the (height, speed) plane and the mean measure against the swept key.
 
-use super::common::error::CommandError;
-use super::common::output::Outputs;
-use super::common::progress::Bar;
-use super::common::scenario::load_scenario;
-use super::common::work::check_work;
-use super::viability::Options;
+use super::Options;
+use crate::commands::common::error::CommandError;
+use crate::commands::common::output::Outputs;
+use crate::commands::common::progress::Bar;
+use crate::commands::common::scenario::load_scenario;
+use crate::commands::common::work::check_work;
 use anyhow::anyhow;
 use hopsim::apex::viability::FailureSet;
 use hopsim::apex::viability2d::{viability2, Grid2, Viability2};

@@ -26,6 +26,8 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+mod full_state;
+
 /// The options of `hopsim continuation`.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -153,7 +155,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let s = load_scenario(&a.scenario, &a.set)?;
     check_range(a)?;
     if s.law.is_lossy() {
-        return super::continuation_plane::execute_full_state(a, &s, outputs);
+        return full_state::execute_full_state(a, &s, outputs);
     }
     let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;
     let settings = dynamics
