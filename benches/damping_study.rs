@@ -5,7 +5,7 @@
 //! one damping value (D = 0.1 s) under 10 s, all 21 of the study under 2 minutes.
 //!
 //! `cargo bench --bench damping_study -- one_damping` (about a minute);
-//! `cargo bench --bench damping_study -- all_21` (ten runs of the study: about 13 minutes).
+//! `cargo bench --bench damping_study -- all_21` (ten runs of the study: about 15 minutes).
 //! vibly's own step (scipy's solve_ivp with vibly's settings) takes about 60 ms per
 //! transition on one core here (`scripts/peer/daslip/daslip_timing.py`, 300 transitions of the
 //! same grid): 14 hours for one damping value on one core.
