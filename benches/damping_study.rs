@@ -14,49 +14,19 @@ use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use hopsim::apex::viability::FailureSet;
 use hopsim::apex::viability2d::{viability2, Grid2};
 use hopsim::apex::{linspace, ApexMap};
-use hopsim::model::{Apex, Body, Leg};
-use hopsim::stance::{DaslipLeg, NominalGait, NumericalStance};
+use hopsim::reference::{guineafowl, guineafowl_daslip};
+use hopsim::stance::NumericalStance;
 use std::hint::black_box;
 use std::time::Duration;
 
-fn body() -> Body {
-    Body {
-        mass_kg: 1.3667,
-        leg_length_m: 0.215689,
-        gravity_m_s2: 9.81,
-    }
-}
-
 /// The guinea fowl's map with damping `d_s` seconds.
 fn map(d_s: f64) -> ApexMap<NumericalStance> {
-    let b = body();
-    let apex = Apex {
-        height: 0.19611 / b.leg_length_m,
-        speed: b.froude(2.662274),
-    };
-    let leg = Leg {
-        k: 13.519378165433434,
-        alpha: 0.596013,
-    };
-    let law = DaslipLeg::new(
-        0.1,
-        d_s / b.time_scale(),
-        NominalGait {
-            k: leg.k,
-            alpha: leg.alpha,
-            apex,
-        },
-    )
-    .expect("a daslip leg");
-    let stance = NumericalStance {
-        law: law.into(),
-        ..NumericalStance::default()
-    };
-    ApexMap::new(stance, leg, apex.energy())
+    let s = guineafowl();
+    ApexMap::new(guineafowl_daslip(d_s), s.leg, s.energy())
 }
 
 fn grid() -> Grid2 {
-    let b = body();
+    let b = guineafowl().body;
     Grid2 {
         heights: linspace(0.05, 0.5, 91)
             .into_iter()

@@ -12,50 +12,17 @@ use hopsim::integrate::{dop853_step, rkn12_step, Backend, Rhs};
 use hopsim::leg::LegPolicy;
 use hopsim::model::Leg;
 use hopsim::model::{Apex, Body};
-use hopsim::reference::seyfarth2002;
+use hopsim::reference::{guineafowl, guineafowl_daslip, seyfarth2002};
 use hopsim::stance::numerical::SlipRhs;
 use hopsim::stance::{
-    ApproximateStance, AsymptoticStance, DampedLeg, DaslipLeg, GeyerStance, NominalGait,
-    NumericalStance, SegmentedLeg, TableLeg,
+    ApproximateStance, AsymptoticStance, DampedLeg, GeyerStance, NumericalStance, SegmentedLeg,
+    TableLeg,
 };
 use std::hint::black_box;
 
 fn setting() -> (Leg, Apex) {
     let s = seyfarth2002();
     (s.leg, s.start)
-}
-
-/// vibly's daslip with its first guinea-fowl fit (1.3667 kg, l0 0.215689 m, alpha 0.596013
-/// rad, apex 0.19611 m at 2.662274 m/s, K* = 13.5193781654), D = 0.1 s.
-pub fn daslip_setting() -> (NumericalStance, Leg, Apex) {
-    let body = Body {
-        mass_kg: 1.3667,
-        leg_length_m: 0.215689,
-        gravity_m_s2: 9.81,
-    };
-    let apex = Apex {
-        height: 0.19611 / body.leg_length_m,
-        speed: body.froude(2.662274),
-    };
-    let leg = Leg {
-        k: 13.519378165433434,
-        alpha: 0.596013,
-    };
-    let law = DaslipLeg::new(
-        0.1,
-        0.1 / body.time_scale(),
-        NominalGait {
-            k: leg.k,
-            alpha: leg.alpha,
-            apex,
-        },
-    )
-    .expect("a daslip leg");
-    let stance = NumericalStance {
-        law: law.into(),
-        ..NumericalStance::default()
-    };
-    (stance, leg, apex)
 }
 
 fn maps(c: &mut Criterion) {
@@ -93,10 +60,10 @@ fn maps(c: &mut Criterion) {
     });
     // The lossy legs: vibly's damper-actuator leg on its guinea-fowl gait (D = 0.1 s), and
     // the damped, thrusting leg.
-    let (daslip, daslip_leg, daslip_apex) = daslip_setting();
-    let daslip_map = ApexMap::new(daslip, daslip_leg, daslip_apex.energy());
+    let bird = guineafowl();
+    let daslip_map = ApexMap::new(guineafowl_daslip(0.1), bird.leg, bird.energy());
     c.bench_function("map/daslip", |b| {
-        b.iter(|| daslip_map.next_apex(black_box(&daslip_apex)).unwrap())
+        b.iter(|| daslip_map.next_apex(black_box(&bird.start)).unwrap())
     });
     let damped = ApexMap::new(
         NumericalStance {

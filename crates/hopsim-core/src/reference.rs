@@ -1,5 +1,6 @@
 //! Reference cases from the literature, shared by the tests, the benchmarks and the examples:
-//! the Seyfarth et al. (2002) runner and the paper's section 4 example (McMahon & Cheng).
+//! the Seyfarth et al. (2002) runner, the paper's section 4 example (McMahon & Cheng) and
+//! vibly's guinea fowl with the damper-actuator leg.
 
 use crate::model::{alpha_from_horizontal_deg, Apex, Body, Touchdown};
 use crate::sim::Leg;
@@ -37,6 +38,49 @@ pub fn seyfarth2002() -> Setting {
             height: 1.0,
             speed: body.froude(5.0),
         },
+    }
+}
+
+/// vibly's first guinea-fowl fit (Heim, Millard, Le Mouel & Badri-Sproewitz 2020): 1.3667 kg,
+/// virtual leg 0.215689 m, landing angle 0.596013 rad from the vertical, apex 0.19611 m at
+/// 2.662274 m/s, K* = 13.5193781654 (the stiffness for which that apex is periodic, as
+/// `scenarios/guineafowl_daslip.toml` gives it).
+pub fn guineafowl() -> Setting {
+    let body = Body {
+        mass_kg: 1.3667,
+        leg_length_m: 0.215689,
+        gravity_m_s2: 9.81,
+    };
+    Setting {
+        body,
+        leg: Leg {
+            k: 13.519378165433434,
+            alpha: 0.596013,
+        },
+        start: Apex {
+            height: 0.19611 / body.leg_length_m,
+            speed: body.froude(2.662274),
+        },
+    }
+}
+
+/// The numerical stance of [`guineafowl`] with the damper-actuator leg (actuator 10 % of the
+/// leg) of damping `damping_s` seconds, its nominal gait the setting's start apex.
+pub fn guineafowl_daslip(damping_s: f64) -> crate::stance::NumericalStance {
+    let s = guineafowl();
+    let law = crate::stance::DaslipLeg::new(
+        0.1,
+        damping_s / s.body.time_scale(),
+        crate::stance::NominalGait {
+            k: s.leg.k,
+            alpha: s.leg.alpha,
+            apex: s.start,
+        },
+    )
+    .expect("the guinea fowl's daslip leg");
+    crate::stance::NumericalStance {
+        law: law.into(),
+        ..crate::stance::NumericalStance::default()
     }
 }
 

@@ -215,14 +215,26 @@ pub fn stays_viable(s: &[f64], states: &[bool], t: &Transition) -> bool {
 pub fn kernel(s: &[f64], n_alpha: usize, transitions: &[Transition]) -> Kernel {
     let n = s.len();
     assert_eq!(transitions.len(), n * n_alpha, "one transition per pair");
-    let ends: Vec<Option<(usize, usize)>> = transitions
+    let ends: Vec<Option<[usize; 2]>> = transitions
         .iter()
-        .map(|t| t.next_s.and_then(|x| interval(s, x)))
+        .map(|t| t.next_s.and_then(|x| interval(s, x)).map(|(a, b)| [a, b]))
         .collect();
-    let mut pairs: Vec<bool> = ends.iter().map(Option::is_some).collect();
+    prune(&ends, n, n_alpha)
+}
+
+/// The viable set of `n` states with `n_action` pairs each (state-major) by iterated pruning:
+/// pair `p` stays viable while every state of `needs[p]` (the grid points around its next
+/// state) is viable; `None` (the step fails or leaves the grid) is never viable. A state is
+/// viable while any of its pairs is; its measure is the fraction of its pairs that are.
+pub(crate) fn prune<const C: usize>(
+    needs: &[Option<[usize; C]>],
+    n: usize,
+    n_action: usize,
+) -> Kernel {
+    let mut pairs: Vec<bool> = needs.iter().map(Option::is_some).collect();
     let project = |pairs: &[bool]| -> Vec<bool> {
         (0..n)
-            .map(|i| pairs[i * n_alpha..(i + 1) * n_alpha].iter().any(|&v| v))
+            .map(|i| pairs[i * n_action..(i + 1) * n_action].iter().any(|&v| v))
             .collect()
     };
     let mut states = project(&pairs);
@@ -230,8 +242,8 @@ pub fn kernel(s: &[f64], n_alpha: usize, transitions: &[Transition]) -> Kernel {
     loop {
         iterations += 1;
         let mut changed = false;
-        for (p, e) in pairs.iter_mut().zip(&ends) {
-            if *p && !e.is_some_and(|(a, b)| states[a] && states[b]) {
+        for (p, c) in pairs.iter_mut().zip(needs) {
+            if *p && !c.is_some_and(|c| c.iter().all(|&i| states[i])) {
                 *p = false;
                 changed = true;
             }
@@ -243,8 +255,8 @@ pub fn kernel(s: &[f64], n_alpha: usize, transitions: &[Transition]) -> Kernel {
     }
     let measure = (0..n)
         .map(|i| {
-            let row = &pairs[i * n_alpha..(i + 1) * n_alpha];
-            row.iter().filter(|&&v| v).count() as f64 / n_alpha.max(1) as f64
+            let row = &pairs[i * n_action..(i + 1) * n_action];
+            row.iter().filter(|&&v| v).count() as f64 / n_action.max(1) as f64
         })
         .collect();
     Kernel {

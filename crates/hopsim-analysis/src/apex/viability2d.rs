@@ -11,7 +11,7 @@
 
 use super::map::ApexMap;
 use super::sweep::{par_map, Progress};
-use super::viability::{interval, step, FailureSet, Kernel, PairFailure};
+use super::viability::{interval, prune, step, FailureSet, Kernel, PairFailure};
 use hopsim_core::model::Apex;
 use hopsim_core::stance::StanceModel;
 use serde::Serialize;
@@ -103,40 +103,7 @@ pub fn kernel2(grid: &Grid2, transitions: &[Transition2]) -> Kernel {
         .iter()
         .map(|t| t.next.and_then(|x| cell(grid, &x)))
         .collect();
-    let mut pairs: Vec<bool> = corners.iter().map(Option::is_some).collect();
-    let project = |pairs: &[bool]| -> Vec<bool> {
-        (0..n)
-            .map(|i| pairs[i * na..(i + 1) * na].iter().any(|&v| v))
-            .collect()
-    };
-    let mut states = project(&pairs);
-    let mut iterations = 0;
-    loop {
-        iterations += 1;
-        let mut changed = false;
-        for (p, c) in pairs.iter_mut().zip(&corners) {
-            if *p && !c.is_some_and(|c| c.iter().all(|&i| states[i])) {
-                *p = false;
-                changed = true;
-            }
-        }
-        if !changed {
-            break;
-        }
-        states = project(&pairs);
-    }
-    let measure = (0..n)
-        .map(|i| {
-            let row = &pairs[i * na..(i + 1) * na];
-            row.iter().filter(|&&v| v).count() as f64 / na.max(1) as f64
-        })
-        .collect();
-    Kernel {
-        viable_pairs: pairs,
-        viable_states: states,
-        measure,
-        iterations,
-    }
+    prune(&corners, n, na)
 }
 
 /// A two-dimensional viability computation: the transitions of every pair and the viable set.
@@ -215,34 +182,13 @@ mod tests {
     use super::*;
     use crate::apex::linspace;
     use hopsim_core::model::{Failure, Leg};
-    use hopsim_core::stance::{DaslipLeg, NominalGait, NumericalStance};
+    use hopsim_core::reference::{guineafowl, guineafowl_daslip};
+    use hopsim_core::stance::NumericalStance;
 
-    /// vibly's daslip with its first guinea-fowl fit, D = 0.1 s (dimensionless, l0 0.215689 m).
+    /// vibly's daslip with its first guinea-fowl fit, D = 0.1 s.
     fn daslip_map() -> ApexMap<NumericalStance> {
-        let (l0, g): (f64, f64) = (0.215689, 9.81);
-        let leg = Leg {
-            k: 13.519378165433434,
-            alpha: 0.596013,
-        };
-        let apex = Apex {
-            height: 0.19611 / l0,
-            speed: 2.662274 / (g * l0).sqrt(),
-        };
-        let law = DaslipLeg::new(
-            0.1,
-            0.1 / (l0 / g).sqrt(),
-            NominalGait {
-                k: leg.k,
-                alpha: leg.alpha,
-                apex,
-            },
-        )
-        .unwrap();
-        let stance = NumericalStance {
-            law: law.into(),
-            ..NumericalStance::default()
-        };
-        ApexMap::new(stance, leg, apex.energy())
+        let s = guineafowl();
+        ApexMap::new(guineafowl_daslip(0.1), s.leg, s.energy())
     }
 
     /// A coarse part of the damping study's grid around the nominal gait.
