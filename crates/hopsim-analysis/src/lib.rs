@@ -10,3 +10,4 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod apex;
+pub mod bipedal;

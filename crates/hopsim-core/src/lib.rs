@@ -5,7 +5,8 @@
 //! Modules from the bottom up: [`text`] (message text), [`table`] (typed rows), [`choice`],
 //! [`model`], [`terrain`] and [`numeric`] (shared numerics); [`integrate`] (the stance integrators and event location);
 //! [`stance`] (the stance models), [`flight`] and [`leg`] (leg placement); [`apex`] (the
-//! apex return map and its fixed points); [`sim`] (multi-step runs), [`bvp`] (the symmetric
+//! apex return map and its fixed points); [`bipedal`] (the two-legged model of walking and
+//! running); [`sim`] (multi-step runs), [`bvp`] (the symmetric
 //! stance `K*`, `T*`), [`reference`] (reference cases) and [`report`] (a run in SI units).
 //!
 //! ```
@@ -33,6 +34,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod apex;
+pub mod bipedal;
 pub mod bvp;
 pub mod choice;
 pub mod flight;

@@ -280,6 +280,10 @@ crate::choice! {
         KneeFolded = "knee_folded": "the segmented leg's knee folds flat: the leg collapses under the load",
         /// The leg is compressed beyond the last point of its measured force table.
         BeyondForceTable = "beyond_force_table": "the leg is compressed beyond the last point of its force table",
+        /// The forward speed reverses (the bipedal model): the body falls back.
+        FallBackwards = "fall_backwards": "the forward speed reverses: the body falls back",
+        /// A step of the bipedal model never reaches its Poincare section.
+        NoSection = "no_section": "the step never reaches its Poincare section (the vertical leg orientation)",
     }
 }
 
