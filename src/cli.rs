@@ -355,6 +355,10 @@ pub struct StabilityArgs {
     /// scenario's stiffness; the angle axis is the angle at the apex).
     #[arg(long = "retraction-deg-s", value_name = "A:B:N", conflicts_with_all = ["k_kn", "big_k"])]
     pub retraction_deg_s: Option<String>,
+    /// The bipedal model: a system-energy axis A:B:N in J, in place of the stiffness axis (at
+    /// the scenario's stiffness).
+    #[arg(long = "energy-j", value_name = "A:B:N", conflicts_with_all = ["k_kn", "big_k", "retraction_deg_s"])]
+    pub energy_j: Option<String>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
     #[arg(long, value_name = "N")]
     pub steps: Option<usize>,
@@ -709,6 +713,7 @@ impl From<StabilityArgs> for stability::Options {
             dynamics: a.dynamics,
             axes: a.axes.into(),
             retraction_deg_s: a.retraction_deg_s,
+            energy_j: a.energy_j,
             steps: a.steps,
             criterion: a.criterion,
             speed_range: a.speed_range,

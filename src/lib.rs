@@ -40,6 +40,14 @@
 #![warn(missing_docs)]
 
 pub use hopsim_analysis::apex;
+
+/// The bipedal model ([`hopsim_core::bipedal`]) and its analyses on the Poincare sections
+/// ([`hopsim_analysis::bipedal`], also as `analysis`).
+pub mod bipedal {
+    pub use hopsim_analysis::bipedal as analysis;
+    pub use hopsim_analysis::bipedal::{BipedFixedPoint, ChartCell, Family, FamilyParam};
+    pub use hopsim_core::bipedal::*;
+}
 pub use hopsim_core::{
     bvp, choice, flight, integrate, leg, model, reference, report, sim, stance, table, terrain,
     text,

@@ -11,7 +11,9 @@ arrays, dicts and lists:
 - :func:`fixed_points`: the fixed points of ``P_e`` and their stability;
 - :func:`stability`: a stability chart over a grid of stiffness x angle of attack;
 - :func:`simulate`, :func:`load_scenario`: scenarios (TOML files, TOML text or dicts);
-- :func:`dimensionless`, :func:`si`: unit conversions for a body.
+- :func:`dimensionless`, :func:`si`: unit conversions for a body;
+- :func:`bipedal_fixed_points`, :func:`bipedal_simulate`, :func:`bipedal_stability`: the
+  bipedal spring-mass model (two legs: walking, grounded running and running).
 
 Units are the paper's dimensionless ones unless a name says otherwise: lengths in units of
 the leg length ``l0``, time in ``sqrt(l0/g)``, speeds in ``sqrt(g l0)`` (Froude numbers),
@@ -50,13 +52,20 @@ FAILURES: tuple = tuple(_hopsim.FAILURES)
 #: The leg force laws: ``linear`` (the paper's spring), ``segmented`` (two segments and a
 #: knee spring), ``table`` (a measured force-length curve, from a scenario).
 LAWS: tuple = tuple(_hopsim.LAWS)
+#: The gaits of the bipedal model: ``walking`` (no flight, the body highest at the vertical
+#: leg orientation), ``grounded_running`` (no flight, the body lowest there), ``running``.
+GAITS: tuple = tuple(_hopsim.GAITS)
 
 __all__ = [
     "CRITERIA",
     "DYNAMICS",
     "FAILURES",
+    "GAITS",
     "apex_map",
     "apex_map_failures",
+    "bipedal_fixed_points",
+    "bipedal_simulate",
+    "bipedal_stability",
     "dimensionless",
     "fixed_points",
     "load_scenario",
@@ -69,6 +78,8 @@ __all__ = [
 
 # Failure codes from the compiled module: 0 = no failure, i + 1 = FAILURES[i].
 _FAILURE_NAMES = np.array(("",) + FAILURES)
+# Gait codes from the compiled module: 0 = no gait, i + 1 = GAITS[i].
+_GAIT_NAMES = np.array(("",) + GAITS)
 
 ScenarioLike = Union[str, "os.PathLike[str]", Mapping]
 
@@ -391,6 +402,226 @@ def stability(
     )
     if "failure_code" in out:
         out["failure"] = _FAILURE_NAMES[out.pop("failure_code")]
+    out["K"] = ks.copy()
+    out["alpha"] = alphas.copy()
+    return out
+
+
+def _steps(name: str, steps: Any, most: int) -> int:
+    """``steps`` as an int in ``1..=most``, or a ValueError naming the argument."""
+    message = f"{name}: expected an integer in 1..={most}, got {steps!r}"
+    if isinstance(steps, (bool, np.bool_)):
+        raise ValueError(message)
+    try:
+        n = operator.index(steps)
+    except TypeError:
+        raise ValueError(message) from None
+    if not 1 <= n <= most:
+        raise ValueError(f"{name}: expected an integer in 1..={most}, got {n}")
+    return n
+
+
+def bipedal_fixed_points(
+    K: float,
+    alpha: float,
+    energy: float,
+    *,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
+) -> List[Dict[str, Any]]:
+    """The periodic gaits of the bipedal spring-mass model (Geyer, Seyfarth & Blickhan 2006).
+
+    A point mass on two massless legs of the same law, stiffness ``K`` and rest length ``l0``:
+    the swing leg lands at the angle of attack ``alpha`` when the body, moving down, reaches
+    the height ``cos(alpha)``; a leg takes off when it regains its rest length. Walking,
+    grounded running and running are fixed points of its return map. The search (the
+    library's default, ``hopsim_analysis::bipedal::fixed_points``) scans the symmetric states
+    ``(y, 0)`` of the vertical leg orientation (VLO: the single-support leg vertical) on the
+    energy level from 0.7 to 1 leg length, refines each sign change by Newton's method and
+    takes the Jacobian of the map by central differences, the model integrated at tolerance
+    1e-12. A walking or grounded-running gait is given at the VLO; a running gait at the apex
+    of its flight, where the map of ``(height, forward speed)`` keeps the energy, so that one
+    eigenvalue is 1 (*neutral*, left out of the stability). The interpreter lock is released
+    during the search.
+
+    Args:
+        K: dimensionless stiffness of each leg, ``K = k l0 / (m g)`` (> 0).
+        alpha: angle of attack in radians from the vertical, in (0, pi/2) (``alpha0 = 90 deg -
+            alpha`` from the horizontal).
+        energy: system energy (units of ``m g l0``, > 0): ``y + v^2 / 2`` plus the energy of
+            the compressed legs.
+        law: the legs' force law: ``"linear"``, ``"segmented"`` or ``"table"`` (the lossy
+            laws of :data:`LAWS` are refused: the model's legs are elastic).
+        knee_rest_deg, force_table: the law's parameters, as in :func:`solve`.
+
+    Returns:
+        A list, in increasing VLO height, of dicts with
+
+        - ``section`` (``"vlo"`` or ``"apex"``), ``height``, ``vertical_speed`` (0 at an apex),
+          ``forward_speed``: the gait's state on its section; ``vlo``: its VLO state
+          ``[height, vertical_speed]``;
+        - ``jacobian`` (2 x 2 nested lists, in the section's state) and ``eigenvalues``
+          (``[[re, im], [re, im]]``, largest modulus first), ``neutral`` (the index of the
+          neutral eigenvalue, or ``None``), ``spectral_radius`` (the largest modulus of the
+          others), ``stable`` (``spectral_radius < 1``);
+        - ``gait`` (one of :data:`GAITS`), ``step_length`` (foot to foot, units of ``l0``),
+          ``step_time``, ``single_support``, ``double_support``, ``flight`` (durations per
+          step, units of ``sqrt(l0/g)``), ``mean_speed`` (Froude number), ``peak_force``
+          (body weights: the largest leg force at the integrator's steps, a lower bound of
+          the curve's peak) and ``residual`` (``|N(x) - x|``).
+
+    Raises:
+        ValueError: a bad argument (``K`` not positive, ``alpha`` outside (0, pi/2), a lossy
+            law, ...).
+
+    Example:
+        >>> K, alpha, e = 14000 / (80 * 9.81), np.radians(20), 820 / (80 * 9.81)
+        >>> [(p["gait"], round(p["height"], 4), p["stable"])
+        ...  for p in hopsim.bipedal_fixed_points(K, alpha, e)]
+        [('walking', 0.9792, True)]
+    """
+    return _hopsim.bipedal_fixed_points(
+        _number("K", K),
+        _number("alpha", alpha),
+        _number("energy", energy),
+        *_law(law, knee_rest_deg, force_table),
+    )
+
+
+def bipedal_simulate(
+    K: float,
+    alpha: float,
+    steps: int,
+    *,
+    start: str = "vlo",
+    height: float,
+    speed: float,
+    vertical_speed: float = 0.0,
+    sample_interval: Optional[float] = None,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
+) -> Dict[str, Any]:
+    """Runs the bipedal spring-mass model for ``steps`` steps, each to the next vertical leg
+    orientation (VLO), from a VLO or an apex.
+
+    The model of :func:`bipedal_fixed_points`, integrated at tolerance 1e-10. A step that
+    fails (the body falls, stumbles, reverses, ...) ends the run and is reported by its
+    failure name, not raised. The interpreter lock is released during the run.
+
+    Args:
+        K: dimensionless stiffness of each leg (> 0).
+        alpha: angle of attack in radians from the vertical, in (0, pi/2).
+        steps: steps to take, 1 to 100000.
+        start: ``"vlo"``: at the VLO on leg 0 (its foot at ``x = 0``, leg 1 swinging) at
+            ``height`` (in (0, 1]) with forward speed ``speed`` and vertical speed
+            ``vertical_speed``; ``"apex"``: at the apex of a flight at ``height`` with forward
+            speed ``speed`` (``vertical_speed`` must be 0), leg 0 to land first.
+        height: start height (units of ``l0``).
+        speed: start forward speed (Froude number, > 0).
+        vertical_speed: start vertical speed at a VLO (Froude number, up is positive).
+        sample_interval: sample the trajectory every ``sample_interval`` (units of
+            ``sqrt(l0/g)``), or ``None`` for no trajectory. A run may have at most 2,000,000
+            samples (as ``hopsim run``); more raise ValueError before the samples are taken.
+        law, knee_rest_deg, force_table: the legs' force law and its parameters, as in
+            :func:`bipedal_fixed_points`.
+
+    Returns:
+        A dict with
+
+        - ``steps``: a dict of arrays, one value per step taken: ``step`` (1-based),
+          ``gait`` (str array, one of :data:`GAITS`), ``t_start``, ``t_end``,
+          ``single_support``, ``double_support``, ``flight`` (durations), ``touchdowns``,
+          ``step_length`` (foot to foot, NaN before the second foot), ``distance`` (of the
+          body), ``mean_speed``, ``peak_force_0``, ``peak_force_1`` (each leg's largest
+          force, body weights, and ``peak_vertical_force``, the ground's: the largest at the
+          integrator's steps, a lower bound of the curve's peak), ``vlo_height``,
+          ``vlo_vertical_speed``, ``vlo_forward_speed``, ``vlo_force`` (the step's end, at
+          the VLO), ``apex_height``, ``apex_forward_speed`` (the step's flight apex, NaN
+          without flight) and ``energy_drift`` (``|e_end - e_start| / e_start``);
+        - ``outcome``: ``"completed"`` or the failure's name (one of :data:`FAILURES`),
+          ``failed_step`` (the 1-based step that failed, or ``None``), ``steps_completed``,
+          ``energy`` (the start's energy) and ``max_energy_drift``;
+        - with ``sample_interval``, ``trajectory``: a dict of arrays ``t``, ``x``, ``y``,
+          ``vx``, ``vy`` (the body), ``phase`` (str array: ``flight``, ``single_support``,
+          ``double_support``), ``force_0``, ``force_1`` (each leg's force, body weights),
+          ``grf_x``, ``grf_y`` (the ground reaction force on the body) and ``foot_0``,
+          ``foot_1`` (each foot's position on the ground, NaN while the leg swings).
+
+    Raises:
+        ValueError: a bad argument, or a trajectory over the sample limit.
+
+    Example:
+        >>> K, alpha = 14000 / (80 * 9.81), np.radians(20)
+        >>> run = hopsim.bipedal_simulate(K, alpha, 10, height=0.97919, speed=0.35157,
+        ...                               sample_interval=0.01)
+        >>> run["outcome"], run["steps"]["gait"][:2].tolist(), len(run["trajectory"]["t"])
+        ('completed', ['walking', 'walking'], 1315)
+        >>> round(float(run["steps"]["vlo_height"][-1]), 4), run["max_energy_drift"] < 1e-9
+        (0.9792, True)
+    """
+    out = _hopsim.bipedal_simulate(
+        _number("K", K),
+        _number("alpha", alpha),
+        _steps("steps", steps, 100_000),
+        _text("start", start),
+        _number("height", height),
+        _number("speed", speed),
+        _number("vertical_speed", vertical_speed),
+        None if sample_interval is None else _number("sample_interval", sample_interval),
+        *_law(law, knee_rest_deg, force_table),
+    )
+    out["steps"] = _columns(out["steps"])
+    if "trajectory" in out:
+        out["trajectory"] = _columns(out["trajectory"])
+    return out
+
+
+def bipedal_stability(
+    K: Any,
+    alpha: Any,
+    energy: float,
+    *,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[Any] = None,
+) -> Dict[str, Any]:
+    """A chart of the bipedal model's periodic gaits over a grid of stiffness x angle of attack.
+
+    Each cell is the search of :func:`bipedal_fixed_points` at the energy ``energy``, run in
+    parallel with the interpreter lock released (``hopsim_analysis::bipedal::chart``); the
+    cell describes the gait of least spectral radius (the stable one, if one is).
+
+    Args:
+        K: 1-D array of dimensionless leg stiffnesses (the columns).
+        alpha: 1-D array of angles of attack, radians from the vertical (the rows).
+        energy: system energy (units of ``m g l0``, > 0).
+        law, knee_rest_deg, force_table: the legs' force law and its parameters, as in
+            :func:`bipedal_fixed_points`.
+
+    Returns:
+        A dict of arrays of shape ``(len(alpha), len(K))`` (row ``i`` is ``alpha[i]``, column
+        ``j`` is ``K[j]``): ``stable`` (bool: a stable gait exists), ``gait`` (str: the gait
+        of the least unstable fixed point, ``""`` where there is none), ``spectral_radius``,
+        ``mean_speed``, ``step_length`` (of that gait; NaN where none) and ``fixed_points``
+        (int: the gaits found); and ``K``, ``alpha`` (the axes) and ``energy``.
+
+    Raises:
+        ValueError: a bad argument, or a grid of more than 1,000,000 cells.
+
+    Example:
+        >>> chart = hopsim.bipedal_stability([14000 / (80 * 9.81)], [np.radians(20)],
+        ...                                  820 / (80 * 9.81))
+        >>> chart["stable"], chart["gait"]
+        (array([[ True]]), array([['walking']], dtype='<U16'))
+    """
+    ks = _axis("K", K, "dimensionless stiffnesses")
+    alphas = _axis("alpha", alpha, "angles of attack (rad from the vertical)")
+    out = _hopsim.bipedal_stability(
+        ks, alphas, _number("energy", energy), *_law(law, knee_rest_deg, force_table)
+    )
+    out["gait"] = _GAIT_NAMES[out.pop("gait_code")]
     out["K"] = ks.copy()
     out["alpha"] = alphas.copy()
     return out

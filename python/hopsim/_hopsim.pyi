@@ -10,6 +10,7 @@ DYNAMICS: List[str]
 CRITERIA: List[str]
 FAILURES: List[str]
 LAWS: List[str]
+GAITS: List[str]
 VERSION: str
 
 def solve(
@@ -67,3 +68,32 @@ def load_scenario(
 def body_scales(
     mass_kg: float, leg_length_m: float, gravity_m_s2: float = 9.81
 ) -> Dict[str, float]: ...
+def bipedal_fixed_points(
+    k: float,
+    alpha: float,
+    energy: float,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
+) -> List[Dict[str, Any]]: ...
+def bipedal_simulate(
+    k: float,
+    alpha: float,
+    steps: int,
+    start: str,
+    height: float,
+    speed: float,
+    vertical_speed: float = 0.0,
+    sample_interval: Optional[float] = None,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
+) -> Dict[str, Any]: ...
+def bipedal_stability(
+    k: npt.NDArray[np.float64],
+    alpha: npt.NDArray[np.float64],
+    energy: float,
+    law: str = "linear",
+    knee_rest_deg: Optional[float] = None,
+    force_table: Optional[List[Tuple[float, float]]] = None,
+) -> Dict[str, Any]: ...

@@ -11,12 +11,18 @@ use hopsim::apex::{self, CriterionMeasure, FixedPointOptions, Grid, SweepOptions
 use hopsim::choice::Choice;
 use hopsim::model::{alpha0_deg_from_vertical, Apex, Body, Failure, Leg, Touchdown};
 use hopsim::scenario::{
-    AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_GRID_CELLS, MAX_STABILITY_STEPS,
+    AngleAxis, Criterion, Scenario, StartState, StiffnessAxis, MAX_ENERGY, MAX_GRID_CELLS,
+    MAX_STABILITY_STEPS, MAX_TRAJECTORY_SAMPLES,
 };
 use hopsim::setting::{self, Axes};
 use hopsim::stance::force::{LawError, LawParameter, LawParameters};
 use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use hopsim::table::{record_values, Table, Value};
+use hopsim_analysis::bipedal::{self, BipedFixedPoint, ChartCell, SearchOptions};
+use hopsim_core::bipedal::{
+    Biped, BipedError, BipedRun, BipedSample, BipedStep, Config, Gait, RunEnd, Section,
+    MAX_RUN_STEPS,
+};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
@@ -504,6 +510,405 @@ fn stability<'py>(
     Ok(dict)
 }
 
+/// The legs of the bipedal model: an elastic force law ([`leg_law`]). A lossy law (`daslip`,
+/// `damped`) is refused with the model's own message, before its missing parameters are.
+fn biped_law(
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<LegLaw> {
+    let kind: LawKind = choice("law", law)?;
+    if matches!(kind, LawKind::Daslip | LawKind::Damped) {
+        return Err(bad(format!("law: {}", BipedError::LossyLaw(kind.name()))));
+    }
+    leg_law(law, knee_rest_deg, force_table)
+}
+
+/// The bipedal model with legs of `law` at stiffness `k` and angle of attack `alpha` (from
+/// the vertical), default settings; `k_name` and `alpha_name` name the arguments in errors.
+fn biped_of(law: LegLaw, k: f64, alpha: f64, k_name: &str, alpha_name: &str) -> PyResult<Biped> {
+    let k = positive(k_name, "dimensionless stiffness", k)?;
+    let alpha = angle(alpha_name, alpha)?;
+    Biped::new(law, k, alpha).map_err(|e| bad(format!("{k_name}, {alpha_name}: {e}")))
+}
+
+/// Checks that `energy` is a positive dimensionless energy of at most [`MAX_ENERGY`].
+fn biped_energy(argument: &str, energy: f64) -> PyResult<f64> {
+    if energy.is_finite() && energy > 0.0 && energy <= MAX_ENERGY {
+        Ok(energy)
+    } else {
+        Err(bad(format!(
+            "{argument}: expected a positive finite dimensionless energy (units of m g l0) of \
+             at most {MAX_ENERGY:e}, got {energy}"
+        )))
+    }
+}
+
+/// A fixed point of the bipedal model as a dict (its section's state, the Jacobian and its
+/// eigenvalues, the gait and the step's times).
+fn biped_fixed_point<'py>(py: Python<'py>, p: &BipedFixedPoint) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("section", p.section.name())?;
+    d.set_item("height", p.height)?;
+    d.set_item("vertical_speed", p.vertical_speed)?;
+    d.set_item("forward_speed", p.forward_speed)?;
+    d.set_item("vlo", p.vlo.to_vec())?;
+    d.set_item(
+        "jacobian",
+        p.jacobian.iter().map(|r| r.to_vec()).collect::<Vec<_>>(),
+    )?;
+    d.set_item(
+        "eigenvalues",
+        p.eigenvalues.iter().map(|e| e.to_vec()).collect::<Vec<_>>(),
+    )?;
+    d.set_item("neutral", p.neutral)?;
+    d.set_item("spectral_radius", p.spectral_radius)?;
+    d.set_item("stable", p.stable)?;
+    d.set_item("gait", p.gait.name())?;
+    d.set_item("step_length", p.step_length)?;
+    d.set_item("step_time", p.step_time)?;
+    d.set_item("mean_speed", p.mean_speed)?;
+    d.set_item("single_support", p.single_support)?;
+    d.set_item("double_support", p.double_support)?;
+    d.set_item("flight", p.flight)?;
+    d.set_item("peak_force", p.peak_force)?;
+    d.set_item("residual", p.residual)?;
+    Ok(d)
+}
+
+/// The periodic gaits of the bipedal model at `energy` (the library's default search), as a
+/// list of dicts; the GIL is released for the search.
+#[pyfunction]
+#[pyo3(signature = (k, alpha, energy, law = "linear", knee_rest_deg = None, force_table = None))]
+fn bipedal_fixed_points<'py>(
+    py: Python<'py>,
+    k: f64,
+    alpha: f64,
+    energy: f64,
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<Bound<'py, PyList>> {
+    let law = biped_law(law, knee_rest_deg, force_table)?;
+    let biped = biped_of(law, k, alpha, "K", "alpha")?;
+    let energy = biped_energy("energy", energy)?;
+    let points = py.detach(|| bipedal::fixed_points(&biped, energy, &SearchOptions::default()));
+    let list = PyList::empty(py);
+    for p in &points {
+        list.append(biped_fixed_point(py, p)?)?;
+    }
+    Ok(list)
+}
+
+/// Why a bipedal run is refused once started.
+enum BipedRunError {
+    /// Its trajectory would exceed [`MAX_TRAJECTORY_SAMPLES`]: the samples it needs (at
+    /// least) and the time the run reaches.
+    Samples { needed: f64, t_end: f64 },
+}
+
+/// A column of floats, one per step.
+fn step_column<'py>(
+    py: Python<'py>,
+    steps: &[BipedStep],
+    f: impl Fn(&BipedStep) -> f64,
+) -> Bound<'py, PyAny> {
+    steps
+        .iter()
+        .map(f)
+        .collect::<Vec<f64>>()
+        .into_pyarray(py)
+        .into_any()
+}
+
+/// A column of floats, one per sample.
+fn sample_column<'py>(
+    py: Python<'py>,
+    samples: &[BipedSample],
+    f: impl Fn(&BipedSample) -> f64,
+) -> Bound<'py, PyAny> {
+    samples
+        .iter()
+        .map(f)
+        .collect::<Vec<f64>>()
+        .into_pyarray(py)
+        .into_any()
+}
+
+/// `steps` steps of the bipedal model (each to the next VLO) from a VLO or an apex, with the
+/// trajectory sampled every `sample_interval` (at most [`MAX_TRAJECTORY_SAMPLES`] samples, as
+/// `hopsim run`); the GIL is released for the run.
+#[pyfunction]
+#[pyo3(signature = (k, alpha, steps, start, height, speed, vertical_speed = 0.0, sample_interval = None, law = "linear", knee_rest_deg = None, force_table = None))]
+#[allow(clippy::too_many_arguments)]
+fn bipedal_simulate<'py>(
+    py: Python<'py>,
+    k: f64,
+    alpha: f64,
+    steps: i64,
+    start: &str,
+    height: f64,
+    speed: f64,
+    vertical_speed: f64,
+    sample_interval: Option<f64>,
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let law = biped_law(law, knee_rest_deg, force_table)?;
+    let biped = biped_of(law, k, alpha, "K", "alpha")?;
+    if !(1..=MAX_RUN_STEPS as i64).contains(&steps) {
+        return Err(bad(format!(
+            "steps: expected an integer in 1..={MAX_RUN_STEPS}, got {steps}"
+        )));
+    }
+    let steps = steps as usize;
+    let section: Section = choice("start", start)?;
+    let height = positive("height", "dimensionless height (units of l0)", height)?;
+    let speed = positive(
+        "speed",
+        "dimensionless forward speed (Froude number)",
+        speed,
+    )?;
+    if !vertical_speed.is_finite() {
+        return Err(bad(format!(
+            "vertical_speed: expected a finite dimensionless vertical speed, got {vertical_speed}"
+        )));
+    }
+    let config = match section {
+        Section::Vlo => {
+            if height > 1.0 {
+                return Err(bad(format!(
+                    "height: at the vertical leg orientation the stance leg is vertical and at \
+                     most its rest length: expected a height in (0, 1] (units of l0), got {height}"
+                )));
+            }
+            Config::at_vlo(height, speed, vertical_speed)
+        }
+        Section::Apex => {
+            if vertical_speed != 0.0 {
+                return Err(bad(format!(
+                    "vertical_speed: an apex has no vertical speed: expected 0 with \
+                     start = \"apex\", got {vertical_speed}"
+                )));
+            }
+            Config::at_apex(height, speed)
+        }
+    };
+    let energy = biped_energy("height, speed, vertical_speed", biped.energy(&config))?;
+    let interval = sample_interval
+        .map(|dt| {
+            positive(
+                "sample_interval",
+                "dimensionless sampling interval (units of sqrt(l0/g))",
+                dt,
+            )
+        })
+        .transpose()?;
+    let limit = MAX_TRAJECTORY_SAMPLES as usize;
+    let out = py.detach(|| -> Result<BipedRun, BipedRunError> {
+        if let Some(dt) = interval {
+            // The run's duration first (a run without samples is cheap next to its samples),
+            // so that a trajectory over the limit is refused before it is computed.
+            let mut c = config;
+            for _ in 0..steps {
+                if biped.step_to(&mut c, Section::Vlo, None).is_err() {
+                    break;
+                }
+            }
+            let needed = ((c.t - config.t) / dt).floor() + 2.0;
+            if needed.is_nan() || needed > limit as f64 {
+                return Err(BipedRunError::Samples { needed, t_end: c.t });
+            }
+        }
+        let run = biped.run(config, steps, interval, limit);
+        match &run.trace {
+            Some(tr) if tr.dropped > 0 => Err(BipedRunError::Samples {
+                needed: (tr.samples.len() + tr.dropped) as f64,
+                t_end: run.steps.last().map_or(config.t, |s| s.t1),
+            }),
+            _ => Ok(run),
+        }
+    });
+    let run = out.map_err(|e| match e {
+        BipedRunError::Samples { needed, t_end } => bad(format!(
+            "sample_interval: the trajectory of this run ({steps} steps to t = {t_end:.6}, \
+             sampled every {}) needs {needed:.0} samples, over the limit of \
+             {MAX_TRAJECTORY_SAMPLES} (that of hopsim run): raise sample_interval, lower steps, \
+             or sample no trajectory (sample_interval = None)",
+            interval.unwrap_or(f64::NAN)
+        )),
+    })?;
+
+    let dict = PyDict::new(py);
+    let s = &run.steps;
+    let table = PyDict::new(py);
+    table.set_item(
+        "step",
+        s.iter()
+            .map(|x| x.step as i64)
+            .collect::<Vec<i64>>()
+            .into_pyarray(py),
+    )?;
+    table.set_item(
+        "gait",
+        s.iter().map(|x| x.gait.name()).collect::<Vec<&str>>(),
+    )?;
+    table.set_item("t_start", step_column(py, s, |x| x.t0))?;
+    table.set_item("t_end", step_column(py, s, |x| x.t1))?;
+    table.set_item("single_support", step_column(py, s, |x| x.single_support))?;
+    table.set_item("double_support", step_column(py, s, |x| x.double_support))?;
+    table.set_item("flight", step_column(py, s, |x| x.flight))?;
+    table.set_item(
+        "touchdowns",
+        s.iter()
+            .map(|x| x.touchdowns as i64)
+            .collect::<Vec<i64>>()
+            .into_pyarray(py),
+    )?;
+    table.set_item(
+        "step_length",
+        step_column(py, s, |x| x.step_length.unwrap_or(f64::NAN)),
+    )?;
+    table.set_item("distance", step_column(py, s, |x| x.distance))?;
+    table.set_item("mean_speed", step_column(py, s, |x| x.mean_speed()))?;
+    table.set_item("peak_force_0", step_column(py, s, |x| x.peak_force[0]))?;
+    table.set_item("peak_force_1", step_column(py, s, |x| x.peak_force[1]))?;
+    table.set_item(
+        "peak_vertical_force",
+        step_column(py, s, |x| x.peak_vertical_force),
+    )?;
+    let vlo = |f: fn(&hopsim_core::bipedal::Crossing) -> f64| {
+        move |x: &BipedStep| x.vlo.as_ref().map_or(f64::NAN, f)
+    };
+    table.set_item("vlo_height", step_column(py, s, vlo(|c| c.height)))?;
+    table.set_item("vlo_vertical_speed", step_column(py, s, vlo(|c| c.vy)))?;
+    table.set_item("vlo_forward_speed", step_column(py, s, vlo(|c| c.vx)))?;
+    table.set_item("vlo_force", step_column(py, s, vlo(|c| c.force)))?;
+    let apex = |f: fn(&hopsim_core::bipedal::Crossing) -> f64| {
+        move |x: &BipedStep| x.apex.as_ref().map_or(f64::NAN, f)
+    };
+    table.set_item("apex_height", step_column(py, s, apex(|c| c.height)))?;
+    table.set_item("apex_forward_speed", step_column(py, s, apex(|c| c.vx)))?;
+    table.set_item("energy_drift", step_column(py, s, |x| x.energy_drift))?;
+    dict.set_item("steps", table)?;
+    let (outcome, failed_step) = match run.end {
+        RunEnd::Completed => ("completed", None),
+        RunEnd::Failed { step, failure } => (failure.name(), Some(step)),
+    };
+    dict.set_item("outcome", outcome)?;
+    dict.set_item("failed_step", failed_step)?;
+    dict.set_item("steps_completed", run.steps.len())?;
+    dict.set_item("energy", energy)?;
+    dict.set_item("max_energy_drift", run.max_energy_drift)?;
+    if let Some(tr) = &run.trace {
+        let v = &tr.samples;
+        let t = PyDict::new(py);
+        t.set_item("t", sample_column(py, v, |x| x.t))?;
+        t.set_item("x", sample_column(py, v, |x| x.s[0]))?;
+        t.set_item("y", sample_column(py, v, |x| x.s[1]))?;
+        t.set_item("vx", sample_column(py, v, |x| x.s[2]))?;
+        t.set_item("vy", sample_column(py, v, |x| x.s[3]))?;
+        t.set_item(
+            "phase",
+            v.iter().map(|x| x.phase.name()).collect::<Vec<&str>>(),
+        )?;
+        t.set_item("force_0", sample_column(py, v, |x| x.force[0]))?;
+        t.set_item("force_1", sample_column(py, v, |x| x.force[1]))?;
+        t.set_item("grf_x", sample_column(py, v, |x| x.ground[0]))?;
+        t.set_item("grf_y", sample_column(py, v, |x| x.ground[1]))?;
+        t.set_item(
+            "foot_0",
+            sample_column(py, v, |x| x.feet[0].unwrap_or(f64::NAN)),
+        )?;
+        t.set_item(
+            "foot_1",
+            sample_column(py, v, |x| x.feet[1].unwrap_or(f64::NAN)),
+        )?;
+        dict.set_item("trajectory", t)?;
+    }
+    Ok(dict)
+}
+
+/// 0 for no gait, else one plus the gait's index in `Gait::ALL`.
+fn gait_code(g: Option<Gait>) -> u8 {
+    g.and_then(|g| Gait::ALL.iter().position(|x| *x == g))
+        .map_or(0, |i| i as u8 + 1)
+}
+
+/// A chart of the bipedal model over the grid `alpha` (rows) x `K` (columns) at `energy`: per
+/// cell, whether a stable periodic gait exists, the gait of the best one (a code: 0 none, else
+/// one plus its index in `GAITS`), its spectral radius, mean speed and step length (NaN
+/// where none) and the number of gaits found; the GIL is released for the chart.
+#[pyfunction]
+#[pyo3(signature = (k, alpha, energy, law = "linear", knee_rest_deg = None, force_table = None))]
+#[allow(clippy::too_many_arguments)]
+fn bipedal_stability<'py>(
+    py: Python<'py>,
+    k: PyReadonlyArray1<'py, f64>,
+    alpha: PyReadonlyArray1<'py, f64>,
+    energy: f64,
+    law: &str,
+    knee_rest_deg: Option<f64>,
+    force_table: Option<Vec<(f64, f64)>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let ks = k.as_array().to_vec();
+    let alphas = alpha.as_array().to_vec();
+    let law = biped_law(law, knee_rest_deg, force_table)?;
+    for (i, &v) in ks.iter().enumerate() {
+        positive(&format!("K[{i}]"), "dimensionless stiffness", v)?;
+    }
+    for (i, &v) in alphas.iter().enumerate() {
+        angle(&format!("alpha[{i}]"), v)?;
+    }
+    if ks.len().saturating_mul(alphas.len()) > MAX_GRID_CELLS {
+        return Err(bad(format!(
+            "K x alpha: expected at most {MAX_GRID_CELLS} cells, got {} x {} = {}",
+            ks.len(),
+            alphas.len(),
+            ks.len() * alphas.len()
+        )));
+    }
+    let energy = biped_energy("energy", energy)?;
+    let mut cells = Vec::with_capacity(ks.len() * alphas.len());
+    for (i, &a) in alphas.iter().enumerate() {
+        for (j, &kv) in ks.iter().enumerate() {
+            let b = biped_of(law, kv, a, &format!("K[{j}]"), &format!("alpha[{i}]"))?;
+            cells.push((b, energy));
+        }
+    }
+    let r: Vec<ChartCell> = py.detach(|| bipedal::chart(&cells, &SearchOptions::default(), &()));
+    let shape = (alphas.len(), ks.len());
+    macro_rules! array2 {
+        ($ty:ty, $f:expr) => {
+            Array2::<$ty>::from_shape_vec(shape, r.iter().map($f).collect())
+                .map_err(|e| bad(e.to_string()))?
+                .into_pyarray(py)
+        };
+    }
+    let dict = PyDict::new(py);
+    dict.set_item("stable", array2!(bool, |c: &ChartCell| c.stable))?;
+    dict.set_item("gait_code", array2!(u8, |c: &ChartCell| gait_code(c.gait)))?;
+    dict.set_item(
+        "spectral_radius",
+        array2!(f64, |c: &ChartCell| c.spectral_radius.unwrap_or(f64::NAN)),
+    )?;
+    dict.set_item(
+        "mean_speed",
+        array2!(f64, |c: &ChartCell| c.mean_speed.unwrap_or(f64::NAN)),
+    )?;
+    dict.set_item(
+        "step_length",
+        array2!(f64, |c: &ChartCell| c.step_length.unwrap_or(f64::NAN)),
+    )?;
+    dict.set_item(
+        "fixed_points",
+        array2!(i64, |c: &ChartCell| c.fixed_points as i64),
+    )?;
+    dict.set_item("energy", energy)?;
+    Ok(dict)
+}
+
 /// Runs a scenario (a file, or TOML text named `source`) with its dynamics or `dynamics`:
 /// `summary` (`summary.json`), `steps` and `trajectory` (the columns of the CSV files).
 #[pyfunction]
@@ -559,6 +964,10 @@ fn load_scenario<'py>(
         StartState::Touchdown { vx_m_s, vy_m_s } => {
             serde_json::json!({"touchdown_vx_m_s": vx_m_s, "touchdown_vy_m_s": vy_m_s})
         }
+        StartState::Vlo {
+            height_m,
+            speed_m_s,
+        } => serde_json::json!({"vlo_height_m": height_m, "vlo_speed_m_s": speed_m_s}),
     };
     let stability = s.stability.as_ref().map(|g| {
         let axes = Axes::new(g, &b);
@@ -650,10 +1059,14 @@ fn _hopsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(load_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(body_scales, m)?)?;
+    m.add_function(wrap_pyfunction!(bipedal_fixed_points, m)?)?;
+    m.add_function(wrap_pyfunction!(bipedal_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(bipedal_stability, m)?)?;
     m.add("DYNAMICS", <Dynamics as Choice>::NAMES.to_vec())?;
     m.add("CRITERIA", <Criterion as Choice>::NAMES.to_vec())?;
     m.add("FAILURES", <Failure as Choice>::NAMES.to_vec())?;
     m.add("LAWS", <LawKind as Choice>::NAMES.to_vec())?;
+    m.add("GAITS", <Gait as Choice>::NAMES.to_vec())?;
     m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

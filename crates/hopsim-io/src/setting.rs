@@ -195,7 +195,7 @@ impl Simulation {
         let policy = s.leg_policy();
         // A touchdown start puts t = 0 at that touchdown (the first one of the policy).
         let start_time = match s.start {
-            StartState::Apex { .. } => 0.0,
+            StartState::Apex { .. } | StartState::Vlo { .. } => 0.0,
             StartState::Touchdown { .. } => -ApexMap::with_model_as_given(model, leg, 0.0)
                 .with_policy(policy)
                 .place(&start)

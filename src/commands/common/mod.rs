@@ -7,6 +7,7 @@
 pub mod output;
 
 pub mod axes;
+pub mod bipedal;
 pub mod dynamics;
 pub mod error;
 pub mod figures;

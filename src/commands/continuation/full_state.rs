@@ -77,11 +77,12 @@ pub fn execute_full_state(
     s: &Scenario,
     outputs: &mut Outputs,
 ) -> Result<(), CommandError> {
-    if a.param == Param::ApexSpeed {
+    if matches!(a.param, Param::ApexSpeed | Param::EnergyJ) {
         return Err(CommandError::input(anyhow!(
-            "--param apex-speed: sets the energy of the map at one energy; leg.law = \"{}\" \
+            "--param {}: sets the energy of the map at one energy; leg.law = \"{}\" \
              changes the energy, so its map is the full-state map: follow it in alpha0-deg, \
              alpha-rad, k-kn or K",
+            a.param,
             s.law.name()
         )));
     }
@@ -97,6 +98,7 @@ pub fn execute_full_state(
         Param::AlphaRad => m.alpha,
         Param::KKn => s.body.physical_stiffness(m.k) / 1000.0,
         Param::BigK => m.k,
+        Param::EnergyJ => start.energy() * s.body.energy_scale(),
         Param::ApexSpeed => unreachable!("refused above"),
     };
     let p0 = if own >= a.from && own <= a.to {

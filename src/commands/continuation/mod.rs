@@ -26,6 +26,7 @@ use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+mod bipedal;
 mod full_state;
 
 /// The options of `hopsim continuation`.
@@ -154,6 +155,9 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
     check_range(a)?;
+    if let Some(setup) = super::common::bipedal::setup(&s) {
+        return bipedal::execute(a, &s, setup?, outputs);
+    }
     if s.law.is_lossy() {
         return full_state::execute_full_state(a, &s, outputs);
     }
@@ -239,7 +243,8 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
                 .events
                 .iter()
                 .map(|e| {
-                    let energy = (a.param == Param::ApexSpeed).then(|| family.energy_at(e.param));
+                    let energy = matches!(a.param, Param::ApexSpeed | Param::EnergyJ)
+                        .then(|| family.energy_at(e.param));
                     EventReport {
                         kind: e.kind,
                         param: e.param,

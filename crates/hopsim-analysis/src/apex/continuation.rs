@@ -40,6 +40,8 @@ hopsim_core::choice! {
         KKn = "k-kn": "leg stiffness k in kN/m",
         /// The dimensionless leg stiffness.
         BigK = "K": "dimensionless leg stiffness K = k l0 / (m g)",
+        /// The system energy in J.
+        EnergyJ = "energy-j": "system energy E in J",
     }
 }
 
@@ -52,13 +54,14 @@ impl Param {
             Param::AlphaRad => "angle of attack alpha (rad, from vertical)",
             Param::KKn => "leg stiffness k (kN/m)",
             Param::BigK => "dimensionless stiffness K = k l0 / (m g)",
+            Param::EnergyJ => "system energy E (J)",
         }
     }
 
     /// The open interval of admissible values, in the parameter's unit.
     pub fn domain(&self) -> (f64, f64) {
         match self {
-            Param::ApexSpeed | Param::KKn | Param::BigK => (0.0, f64::INFINITY),
+            Param::ApexSpeed | Param::KKn | Param::BigK | Param::EnergyJ => (0.0, f64::INFINITY),
             Param::Alpha0Deg => (0.0, 90.0),
             Param::AlphaRad => (0.0, std::f64::consts::FRAC_PI_2),
         }
@@ -88,6 +91,8 @@ enum Axis {
     Alpha,
     /// The dimensionless stiffness.
     K,
+    /// The dimensionless system energy.
+    Energy,
 }
 
 /// A one-parameter family of apex maps: a base map whose energy, angle of attack or stiffness
@@ -121,6 +126,7 @@ impl<M: StanceModel + Copy> Family<M> {
             Param::AlphaRad => (Axis::Alpha, 1.0, 0.0),
             Param::KKn => (Axis::K, body.dimensionless_stiffness(1000.0), 0.0),
             Param::BigK => (Axis::K, 1.0, 0.0),
+            Param::EnergyJ => (Axis::Energy, 1.0 / body.energy_scale(), 0.0),
         };
         Family {
             base,
@@ -159,6 +165,7 @@ impl<M: StanceModel + Copy> Family<M> {
             Axis::Alpha => (x > 0.0 && x < std::f64::consts::FRAC_PI_2)
                 .then(|| self.base.with_leg(Leg { alpha: x, ..leg })),
             Axis::K => (x > 0.0).then(|| self.base.with_leg(Leg { k: x, ..leg })),
+            Axis::Energy => (x > leg.alpha.cos()).then(|| self.base.at_energy(x)),
         }
     }
 
@@ -169,6 +176,7 @@ impl<M: StanceModel + Copy> Family<M> {
                 let x = self.scale * p + self.offset;
                 height + 0.5 * x * x
             }
+            Axis::Energy => self.scale * p + self.offset,
             _ => self.base.energy(),
         }
     }

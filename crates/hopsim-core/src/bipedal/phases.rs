@@ -8,6 +8,13 @@ use crate::integrate::{integrate_to_event, Control, Ending, Event, Rhs, StepView
 use crate::model::Failure;
 use crate::stance::force::{LawVisitor, LegForce};
 
+/// How far above the landing height the body must rise to arm the swing leg
+/// ([`Landing::Waiting`]). The phase that follows starts with the touchdown's event function
+/// (`h - y`) at `-ARMING_MARGIN`, not at zero: the largest of the event functions must start
+/// below zero for a rising crossing of another event (the stance leg's take-off, just after)
+/// to be seen in the first step.
+const ARMING_MARGIN: f64 = 1e-12;
+
 /// The support phase's right-hand side: the legs whose feet are on the ground.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Legs<F> {
@@ -107,7 +114,9 @@ impl<F: LegForce> Watch<'_, F> {
         let mut out: [Option<(Trigger, f64, f64)>; 6] = [None; 6];
         match self.landing {
             Landing::Armed(h) => out[0] = Some((Trigger::Touchdown, h - y[1], -y[3])),
-            Landing::Waiting(h) => out[0] = Some((Trigger::Armed, y[1] - h, y[3])),
+            Landing::Waiting(h) => {
+                out[0] = Some((Trigger::Armed, y[1] - h - ARMING_MARGIN, y[3]))
+            }
             Landing::None => {}
         }
         for i in 0..2 {

@@ -251,6 +251,10 @@ impl Biped {
             st.foot = Some(foot);
             c.last_foot = Some(foot);
         };
+        // The stance leg has just landed from a flight: the body is at the landing height,
+        // moving down, but the swing leg (the one that took off before the flight) lands only
+        // after the body has risen above that height again.
+        let mut from_flight = false;
         for _ in 0..MAX_PHASES {
             if st.touchdowns > MAX_TOUCHDOWNS {
                 return Err(match section {
@@ -290,9 +294,11 @@ impl Biped {
                     st.flight += dt;
                     let leg = c.next;
                     land(c, &mut st, leg);
+                    from_flight = true;
                 }
                 phase => {
                     let single = phase == BipedPhase::Single;
+                    let after_flight = std::mem::take(&mut from_flight);
                     let stance = if single {
                         usize::from(c.feet[0].is_none())
                     } else {
@@ -301,6 +307,8 @@ impl Biped {
                     let [_, y, _, vy] = c.s;
                     let landing = if !single {
                         Landing::None
+                    } else if after_flight {
+                        Landing::Waiting(h)
                     } else if vy < 0.0 && (y - h).abs() <= LANDING_SLACK {
                         land(c, &mut st, 1 - stance);
                         continue;

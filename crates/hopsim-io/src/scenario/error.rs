@@ -245,6 +245,12 @@ pub enum Problem {
         /// The scenario's law.
         law: &'static str,
     },
+    /// A key that the scenario's model does not take, or a model's rule.
+    #[error("{message}")]
+    Model {
+        /// Why.
+        message: String,
+    },
     /// A law's parameter that does not make a leg.
     #[error("{message}")]
     Law {

@@ -127,6 +127,10 @@ pub struct StartTable {
     pub touchdown_vx_froude: Option<Positive>,
     /// `start.touchdown_vy_froude`.
     pub touchdown_vy_froude: Option<Positive>,
+    /// `start.vlo_height_m` (the bipedal model).
+    pub vlo_height_m: Option<Positive>,
+    /// `start.vlo_speed_m_s` (the bipedal model).
+    pub vlo_speed_m_s: Option<Positive>,
 }
 
 /// `[simulation]`.
@@ -145,6 +149,8 @@ pub struct SimulationTable {
     pub atol: Option<Tolerance>,
     /// `simulation.max_stance_time`.
     pub max_stance_time: Option<Positive>,
+    /// `simulation.model`.
+    pub model: Option<hopsim_core::bipedal::ModelKind>,
 }
 
 /// `[output]`.

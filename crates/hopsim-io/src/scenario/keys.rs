@@ -70,7 +70,7 @@ impl Key {
 }
 
 const ONE_OF_THREE: &str = "required: exactly one of the three";
-const ONE_GROUP: &str = "required: exactly one of the three groups, both keys";
+const ONE_GROUP: &str = "required: exactly one of the groups, both keys";
 const ONE_OF_TWO: &str = "required: exactly one of the two";
 
 /// Every table and key of a scenario file, each table followed by its keys, in the order of
@@ -308,6 +308,20 @@ pub static KEYS: &[Key] = &[
         expected: "a positive finite downward touchdown speed in units of sqrt(g l0)",
     },
     Key {
+        name: "start.vlo_height_m",
+        meaning: "the bipedal model: height at the vertical leg orientation, the single-support leg vertical under the body (with `vlo_speed_m_s`; vertical speed zero)",
+        values: "m, > 0 and at most `l0`; only with `simulation.model = \"bipedal\"`",
+        default: KeyDefault::Rule(ONE_GROUP),
+        expected: "a positive finite height in metres, at most the leg length",
+    },
+    Key {
+        name: "start.vlo_speed_m_s",
+        meaning: "the bipedal model: forward speed at the vertical leg orientation (with `vlo_height_m`)",
+        values: "m/s, > 0",
+        default: KeyDefault::Rule(ONE_GROUP),
+        expected: "a positive finite forward speed in m/s",
+    },
+    Key {
         name: "simulation",
         meaning: "simulation settings",
         values: "table",
@@ -320,6 +334,13 @@ pub static KEYS: &[Key] = &[
         values: "integer, 1..=100000",
         default: KeyDefault::Value("20"),
         expected: "an integer number of steps in 1..=100000",
+    },
+    Key {
+        name: "simulation.model",
+        meaning: "the model: `\"slip\"` the spring-mass runner on one leg, `\"bipedal\"` a point mass on two legs of the same law (walking, grounded running, running)",
+        values: CHOICE,
+        default: KeyDefault::Value("\"slip\""),
+        expected: CHOICE,
     },
     Key {
         name: "simulation.dynamics",
@@ -548,7 +569,10 @@ fn choice_texts(name: &str) -> Option<&'static ChoiceTexts> {
     static FAILURE_SET: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<FailureSet>);
     static POLICY: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<PolicyKind>);
     static LAW: LazyLock<ChoiceTexts> = LazyLock::new(ChoiceTexts::of::<LawKind>);
+    static MODEL: LazyLock<ChoiceTexts> =
+        LazyLock::new(ChoiceTexts::of::<hopsim_core::bipedal::ModelKind>);
     match name {
+        "simulation.model" => Some(&MODEL),
         "leg.policy" => Some(&POLICY),
         "leg.law" => Some(&LAW),
         "simulation.dynamics" => Some(&DYNAMICS),

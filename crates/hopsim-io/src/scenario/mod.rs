@@ -100,6 +100,7 @@ pub use values::{
     Symmetric, Tolerance, ValueError,
 };
 
+use hopsim_core::bipedal::{Biped, BipedError, BipedSettings, Config, ModelKind};
 use hopsim_core::integrate::{Backend, Tolerances};
 use hopsim_core::leg::LegPolicy;
 use hopsim_core::model::{Apex, Body, Touchdown};
@@ -218,6 +219,14 @@ pub enum StartState {
         /// Downward speed, in m/s (positive when falling).
         vy_m_s: f64,
     },
+    /// The bipedal model's vertical leg orientation: the single-support leg vertical, the body
+    /// at `height_m` above its foot moving forward at `speed_m_s`, vertical speed zero.
+    Vlo {
+        /// Height above the ground, in m (at most the leg length).
+        height_m: f64,
+        /// Forward speed, in m/s.
+        speed_m_s: f64,
+    },
 }
 
 /// A validated scenario.
@@ -265,6 +274,13 @@ pub struct Scenario {
     /// The leg's force law with its parameters (`leg.law` and its keys), dimensionless.
     #[serde(default, skip_serializing_if = "LegLaw::is_linear")]
     pub law: LegLaw,
+    /// The model (`simulation.model`): the one-leg runner or the bipedal model.
+    #[serde(default, skip_serializing_if = "is_slip")]
+    pub model: ModelKind,
+}
+
+fn is_slip(m: &ModelKind) -> bool {
+    *m == ModelKind::Slip
 }
 
 impl Scenario {
@@ -305,6 +321,10 @@ impl Scenario {
             StartState::Apex {
                 height_m,
                 speed_m_s,
+            }
+            | StartState::Vlo {
+                height_m,
+                speed_m_s,
             } => {
                 let ya = height_m / b.leg_length_m;
                 let vy = (2.0 * (ya - self.alpha_rad.cos())).max(0.0).sqrt();
@@ -313,10 +333,15 @@ impl Scenario {
         }
     }
 
-    /// The dimensionless apex the start falls from (or is).
+    /// The dimensionless apex the start falls from (or is); a VLO start (the bipedal model's)
+    /// gives its height and forward speed.
     pub fn start_apex(&self) -> Apex {
         match self.start {
             StartState::Apex {
+                height_m,
+                speed_m_s,
+            }
+            | StartState::Vlo {
                 height_m,
                 speed_m_s,
             } => Apex {
@@ -335,6 +360,41 @@ impl Scenario {
     /// The dimensionless terrain (heights in units of `l0`).
     pub fn terrain_dimensionless(&self) -> Terrain {
         self.terrain.scaled(1.0 / self.body.leg_length_m)
+    }
+
+    /// The bipedal model of the scenario (`simulation.model = "bipedal"`): its legs, the
+    /// scenario's tolerances and stance time bound; `None` for the one-leg model.
+    pub fn biped(&self) -> Option<Result<Biped, BipedError>> {
+        (self.model == ModelKind::Bipedal).then(|| {
+            let k = self.dimensionless_stiffness().unwrap_or(f64::NAN);
+            Biped::new(self.law, k, self.alpha_rad).map(|b| {
+                b.with_settings(BipedSettings {
+                    tolerances: self.tolerances,
+                    backend: self.integrator,
+                    max_phase_time: self.max_stance_time,
+                    ..BipedSettings::default()
+                })
+            })
+        })
+    }
+
+    /// The bipedal model's start configuration (dimensionless) and its energy: a VLO on
+    /// leg 0 or an apex.
+    pub fn biped_start(&self, b: &Biped) -> (Config, f64) {
+        let body = &self.body;
+        match self.start {
+            StartState::Vlo {
+                height_m,
+                speed_m_s,
+            } => {
+                let (y, vx) = (height_m / body.leg_length_m, body.froude(speed_m_s));
+                (Config::at_vlo(y, vx, 0.0), b.vlo_energy(y, vx, 0.0))
+            }
+            _ => {
+                let a = self.start_apex();
+                (Config::at_apex(a.height, a.speed), a.energy())
+            }
+        }
     }
 
     /// The dimensionless stiffness `K`, or `None` when it is to be solved for (symmetric).

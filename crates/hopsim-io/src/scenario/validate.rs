@@ -14,6 +14,7 @@ use super::{
     LegControl, Scenario, StartState, Stiffness, DEFAULT_MAX_STANCE_TIME, DEFAULT_SAMPLE_RATE_HZ,
     DEFAULT_STABILITY_STEPS, DEFAULT_STEPS,
 };
+use hopsim_core::bipedal::ModelKind;
 use hopsim_core::integrate::Tolerances;
 use hopsim_core::leg::PolicyKind;
 use hopsim_core::model::{alpha_from_horizontal_deg, Apex, Body, Touchdown, STANDARD_GRAVITY};
@@ -181,6 +182,9 @@ pub(super) fn scenario(
                 .or_else(|| c.at.at("leg.law")),
         ));
     }
+    let model = sim.model.unwrap_or_default();
+    let tables = (f.terrain.is_some(), f.viability.is_some());
+    model_rules(&c, model, tables, &start, &stiffness, law, dynamics, &leg_control)?;
     let sample_rate_hz = f
         .output
         .and_then(|o| o.sample_rate_hz)
@@ -254,7 +258,87 @@ pub(super) fn scenario(
         leg_control,
         terrain,
         law,
+        model,
     })
+}
+
+/// The keys each model takes: a VLO start is the bipedal model's; the bipedal model takes an
+/// elastic leg law at a given stiffness, the numerical dynamics, a fixed leg on flat ground,
+/// and an apex or VLO start.
+#[allow(clippy::too_many_arguments)]
+fn model_rules(
+    c: &Checker<'_, '_, '_>,
+    model: ModelKind,
+    (terrain, viability): (bool, bool),
+    start: &StartState,
+    stiffness: &Stiffness,
+    law: LegLaw,
+    dynamics: Dynamics,
+    leg_control: &LegControl,
+) -> Result<(), ScenarioError> {
+    let refuse = |key: &'static str, message: String| {
+        Err(c.err(
+            key,
+            Problem::Model { message },
+            c.at.at(key).or_else(|| c.at.at("simulation.model")),
+        ))
+    };
+    match model {
+        ModelKind::Slip => {
+            if matches!(start, StartState::Vlo { .. }) {
+                return refuse(
+                    "start.vlo_height_m",
+                    "a start at the vertical leg orientation is the bipedal model's: set simulation.model = \"bipedal\", or start at an apex (start.apex_height_m, start.apex_speed_m_s)".to_string(),
+                );
+            }
+        }
+        ModelKind::Bipedal => {
+            let why = " with simulation.model = \"bipedal\"";
+            if matches!(start, StartState::Touchdown { .. }) {
+                return refuse(
+                    "start",
+                    format!("the bipedal model starts at the vertical leg orientation (start.vlo_height_m, start.vlo_speed_m_s) or at an apex (start.apex_height_m, start.apex_speed_m_s), not at a touchdown{why}"),
+                );
+            }
+            if law.is_lossy() {
+                return refuse(
+                    "leg.law",
+                    format!("the bipedal model's legs are elastic: expected leg.law = \"linear\", \"segmented\" or \"table\", got \"{}\"{why}", law.name()),
+                );
+            }
+            if matches!(stiffness, Stiffness::Symmetric) {
+                return refuse(
+                    "leg.stiffness",
+                    format!("the symmetric stiffness is the one-leg stance's: give leg.k_kn_per_m or leg.K{why}"),
+                );
+            }
+            if dynamics != Dynamics::Numerical {
+                return refuse(
+                    "simulation.dynamics",
+                    format!("the bipedal model is integrated: expected simulation.dynamics = \"numerical\", got \"{dynamics}\"{why}"),
+                );
+            }
+            if *leg_control != LegControl::Fixed {
+                return refuse(
+                    "leg.policy",
+                    format!("the bipedal model's swing leg lands at the angle of attack: expected leg.policy = \"fixed\"{why}"),
+                );
+            }
+            if terrain {
+                return refuse(
+                    "terrain",
+                    format!("the bipedal model walks on flat ground: remove the [terrain] table{why}"),
+                );
+            }
+            if viability {
+                return refuse(
+                    "viability",
+                    format!("viability is computed for the one-leg model: remove the [viability] table{why}"),
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The problem of a closed-form `dynamics` asked for with the leg force law `law` (any but
@@ -425,6 +509,13 @@ fn nominal_gait(
         StartState::Touchdown { vx_m_s, vy_m_s } => {
             Touchdown::new(body.froude(vx_m_s), body.froude(vy_m_s), ctx.alpha_rad).apex()
         }
+        StartState::Vlo {
+            height_m,
+            speed_m_s,
+        } => Apex {
+            height: height_m / body.leg_length_m,
+            speed: body.froude(speed_m_s),
+        },
     };
     let n = l.nominal.unwrap_or_default();
     Ok(NominalGait {
@@ -608,6 +699,13 @@ fn representable(
                 alpha_rad.cos() + 0.5 * (vx * vx + vy * vy),
             )
         }
+        StartState::Vlo {
+            height_m,
+            speed_m_s,
+        } => {
+            let vx = body.froude(speed_m_s);
+            ("start.vlo_speed_m_s", vx, vx, height_m / body.leg_length_m + 0.5 * vx * vx)
+        }
     };
     check(
         keys,
@@ -681,6 +779,13 @@ fn start_state(
                 ("start.touchdown_vy_froude", get(s.touchdown_vy_froude)),
             ],
         },
+        StartGroup {
+            name: "vertical leg orientation",
+            keys: [
+                ("start.vlo_height_m", get(s.vlo_height_m)),
+                ("start.vlo_speed_m_s", get(s.vlo_speed_m_s)),
+            ],
+        },
     ];
     let present: Vec<&'static str> = groups
         .iter()
@@ -742,6 +847,25 @@ fn start_state(
             vx_m_s: a,
             vy_m_s: b,
         },
+        3 => {
+            if !(a <= body.leg_length_m) {
+                return Err(c.err(
+                    ka,
+                    Problem::Model {
+                        message: format!(
+                            "the body at the vertical leg orientation stands on a leg no longer than its rest length: expected a height of at most body.leg_length_m = {} m, got {} m",
+                            fmt_num(body.leg_length_m),
+                            fmt_num(a)
+                        ),
+                    },
+                    c.at.at(ka),
+                ));
+            }
+            StartState::Vlo {
+                height_m: a,
+                speed_m_s: b,
+            }
+        }
         _ => StartState::Touchdown {
             vx_m_s: a * body.speed_scale(),
             vy_m_s: b * body.speed_scale(),

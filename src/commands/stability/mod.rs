@@ -1,6 +1,9 @@
 //! `hopsim stability`: sweeps a (stiffness, angle of attack) grid at a scenario's system energy
 //! with [`hopsim::apex::sweep()`], for one or all stance dynamics; writes one CSV per dynamics,
-//! heat maps, a comparison of the stable regions, and prints a summary.
+//! heat maps, a comparison of the stable regions, and prints a summary (the bipedal model's
+//! chart of gaits in `bipedal`).
+
+mod bipedal;
 
 use super::common::axes::{
     axis_keys, bad_range, resolve_axes, AxisFlags, GridAxes, GridAxesSummary, ResolvedAxes,
@@ -49,6 +52,8 @@ pub struct Options {
     /// Swing-leg retraction axis A:B:N in deg/s, in place of the stiffness axis (at the
     /// scenario's stiffness; the angle axis is the angle at the apex).
     pub retraction_deg_s: Option<String>,
+    /// The bipedal model: a system-energy axis A:B:N in J in place of the stiffness axis.
+    pub energy_j: Option<String>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
     pub steps: Option<usize>,
     /// What to compute (default: `stability.criterion`, or both).
@@ -247,6 +252,15 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    if let Some(setup) = super::common::bipedal::setup(&s) {
+        return bipedal::execute(a, &s, setup?, outputs, &style);
+    }
+    if a.energy_j.is_some() {
+        return Err(bad(
+            "--energy-j",
+            "an energy axis is the bipedal model's (simulation.model = \"bipedal\"); the one-leg model's energy is set by its start apex",
+        ));
+    }
     let grid = resolve_grid(a, &s)?;
     let shard = shard_arg(a.shard.as_deref())?;
     let dynamics = DynamicsChoice::resolve_for(a.dynamics, &s)?;

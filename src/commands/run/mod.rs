@@ -1,4 +1,7 @@
-//! `hopsim run`: a scenario's consecutive hops, as a table, CSV, JSON and plots.
+//! `hopsim run`: a scenario's consecutive hops, as a table, CSV, JSON and plots (the
+//! bipedal model's steps in `bipedal`).
+
+mod bipedal;
 
 use super::common::dynamics::DynamicsChoice;
 use super::common::error::CommandError;
@@ -65,6 +68,9 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
         .map(|w| parse_window(w).map_err(CommandError::input))
         .transpose()?;
     let mut scenario = load_scenario(&a.scenario, &a.set)?;
+    if let Some(setup) = super::common::bipedal::setup(&scenario) {
+        return bipedal::execute(a, &scenario, setup?, outputs);
+    }
     if a.no_trajectory {
         scenario.trajectory = false;
     }

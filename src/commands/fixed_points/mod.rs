@@ -1,5 +1,8 @@
 //! `hopsim fixed-points`: the fixed points of the apex return map `P_e` at a scenario's system
-//! energy, stiffness and angle of attack, with their slopes and stability.
+//! energy, stiffness and angle of attack, with their slopes and stability (the bipedal
+//! model's gaits in `bipedal`).
+
+mod bipedal;
 
 use super::common::dynamics::DynamicsChoice;
 use super::common::error::CommandError;
@@ -35,6 +38,9 @@ pub const LOSSY_NOTE: &str = "the leg loses and gains energy, so its apex state 
 /// Finds the fixed points of each dynamics and prints them.
 pub fn execute(a: Options) -> Result<(), CommandError> {
     let s = load_scenario(&a.scenario, &a.set)?;
+    if let Some(setup) = super::common::bipedal::setup(&s) {
+        return bipedal::execute(&a, &s, setup?);
+    }
     let all = matches!(a.dynamics, Some(DynamicsChoice::All));
     let mut reports = Vec::new();
     for d in DynamicsChoice::resolve_for(a.dynamics, &s)? {
