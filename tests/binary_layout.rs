@@ -352,7 +352,7 @@ fn commands_use_only_common_and_the_library() {
     // Every command and the shared module are there to be checked.
     for f in [
         "mod.rs",
-        "run.rs",
+        "run/mod.rs",
         "plot.rs",
         "merge.rs",
         "common/mod.rs",

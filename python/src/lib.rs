@@ -8,6 +8,11 @@
 //! `hopsim` prints it). A step that fails is data (a failure name), never an exception.
 
 use hopsim::apex::{self, CriterionMeasure, FixedPointOptions, Grid, SweepOptions};
+use hopsim::bipedal::analysis::{self, SearchOptions};
+use hopsim::bipedal::{
+    Biped, BipedError, BipedFixedPoint, BipedRun, BipedSample, BipedStep, ChartCell, Config,
+    Crossing, Gait, RunEnd, Section, MAX_RUN_STEPS,
+};
 use hopsim::choice::Choice;
 use hopsim::model::{alpha0_deg_from_vertical, Apex, Body, Failure, Leg, Touchdown};
 use hopsim::scenario::{
@@ -18,11 +23,6 @@ use hopsim::setting::{self, Axes};
 use hopsim::stance::force::{LawError, LawParameter, LawParameters};
 use hopsim::stance::{Dynamics, LawKind, LegLaw, NumericalStance, Stance};
 use hopsim::table::{record_values, Table, Value};
-use hopsim_analysis::bipedal::{self, BipedFixedPoint, ChartCell, SearchOptions};
-use hopsim_core::bipedal::{
-    Biped, BipedError, BipedRun, BipedSample, BipedStep, Config, Gait, RunEnd, Section,
-    MAX_RUN_STEPS,
-};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
@@ -592,7 +592,7 @@ fn bipedal_fixed_points<'py>(
     let law = biped_law(law, knee_rest_deg, force_table)?;
     let biped = biped_of(law, k, alpha, "K", "alpha")?;
     let energy = biped_energy("energy", energy)?;
-    let points = py.detach(|| bipedal::fixed_points(&biped, energy, &SearchOptions::default()));
+    let points = py.detach(|| analysis::fixed_points(&biped, energy, &SearchOptions::default()));
     let list = PyList::empty(py);
     for p in &points {
         list.append(biped_fixed_point(py, p)?)?;
@@ -778,16 +778,12 @@ fn bipedal_simulate<'py>(
         "peak_vertical_force",
         step_column(py, s, |x| x.peak_vertical_force),
     )?;
-    let vlo = |f: fn(&hopsim_core::bipedal::Crossing) -> f64| {
-        move |x: &BipedStep| x.vlo.as_ref().map_or(f64::NAN, f)
-    };
+    let vlo = |f: fn(&Crossing) -> f64| move |x: &BipedStep| x.vlo.as_ref().map_or(f64::NAN, f);
     table.set_item("vlo_height", step_column(py, s, vlo(|c| c.height)))?;
     table.set_item("vlo_vertical_speed", step_column(py, s, vlo(|c| c.vy)))?;
     table.set_item("vlo_forward_speed", step_column(py, s, vlo(|c| c.vx)))?;
     table.set_item("vlo_force", step_column(py, s, vlo(|c| c.force)))?;
-    let apex = |f: fn(&hopsim_core::bipedal::Crossing) -> f64| {
-        move |x: &BipedStep| x.apex.as_ref().map_or(f64::NAN, f)
-    };
+    let apex = |f: fn(&Crossing) -> f64| move |x: &BipedStep| x.apex.as_ref().map_or(f64::NAN, f);
     table.set_item("apex_height", step_column(py, s, apex(|c| c.height)))?;
     table.set_item("apex_forward_speed", step_column(py, s, apex(|c| c.vx)))?;
     table.set_item("energy_drift", step_column(py, s, |x| x.energy_drift))?;
@@ -877,7 +873,7 @@ fn bipedal_stability<'py>(
             cells.push((b, energy));
         }
     }
-    let r: Vec<ChartCell> = py.detach(|| bipedal::chart(&cells, &SearchOptions::default(), &()));
+    let r: Vec<ChartCell> = py.detach(|| analysis::chart(&cells, &SearchOptions::default(), &()));
     let shape = (alphas.len(), ks.len());
     macro_rules! array2 {
         ($ty:ty, $f:expr) => {

@@ -150,10 +150,11 @@ def test_a_perturbed_walker_returns_to_its_gait():
 
 def test_running_steps_are_running_and_match_the_one_leg_model():
     run = hopsim.bipedal_simulate(
-        RUN_K, RUN_ALPHA, 4, start="apex", height=1.0, speed=RUN_SPEED, sample_interval=0.01
+        RUN_K, RUN_ALPHA, 10, start="apex", height=1.0, speed=RUN_SPEED, sample_interval=0.01
     )
+    assert run["outcome"] == "completed" and run["failed_step"] is None
     s = run["steps"]
-    assert len(s["step"]) >= 4 and set(s["gait"]) == {"running"}
+    assert len(s["step"]) == 10 and set(s["gait"]) == {"running"}
     assert np.all(s["flight"] > 0) and np.all(s["double_support"] == 0)
     assert np.all(s["touchdowns"] == 1) and np.all(s["energy_drift"] < 1e-9)
     assert run["energy"] == pytest.approx(1.0 + 0.5 * RUN_SPEED**2, rel=1e-12)
@@ -163,14 +164,39 @@ def test_running_steps_are_running_and_match_the_one_leg_model():
     # Without double support the legs take turns as the one leg of the spring-mass runner: the
     # apexes are the iterates of its apex return map.
     y, expected = 1.0, []
-    for _ in range(3):
+    for _ in range(9):
         y = hopsim.apex_map(y, K=RUN_K, alpha=RUN_ALPHA, energy=run["energy"])
         expected.append(y)
-    assert s["apex_height"][1:4] == pytest.approx(expected, abs=1e-7)
+    assert s["apex_height"][1:] == pytest.approx(expected, abs=1e-7)
+    # ... converging to its stable fixed point, 0.9403.
+    assert s["apex_height"][-1] == pytest.approx(0.94027, abs=1e-5)
     phases = set(run["trajectory"]["phase"])
     assert phases == {"flight", "single_support"}
     flight = run["trajectory"]["phase"] == "flight"
     assert np.all(run["trajectory"]["grf_y"][flight] == 0.0)
+
+
+def test_running_gaits_are_the_one_leg_fixed_points():
+    energy = 1.0 + 0.5 * RUN_SPEED**2
+    points = hopsim.bipedal_fixed_points(RUN_K, RUN_ALPHA, energy)
+    one_leg = hopsim.fixed_points(K=RUN_K, alpha=RUN_ALPHA, energy=energy)
+    assert len(points) == len(one_leg) == 2
+    # The biped's points in increasing VLO height: the higher VLO is the lower apex.
+    points = sorted(points, key=lambda p: p["height"])
+    for p, q in zip(points, one_leg):
+        assert p["gait"] == "running" and p["section"] == "apex"
+        assert p["vertical_speed"] == 0.0 and p["double_support"] == 0.0 and p["flight"] > 0
+        assert p["height"] == pytest.approx(q["apex_height"], abs=1e-8)
+        assert p["forward_speed"] == pytest.approx(math.sqrt(2 * (energy - p["height"])), rel=1e-9)
+        # On the apex section the energy is kept: one eigenvalue is 1 (neutral); the other is
+        # the slope of the one-leg apex map.
+        n = p["neutral"]
+        assert n is not None and p["eigenvalues"][n] == pytest.approx([1.0, 0.0], abs=1e-6)
+        other = p["eigenvalues"][1 - n]
+        assert other[1] == 0.0 and other[0] == pytest.approx(q["slope"], abs=1e-4)
+        assert p["spectral_radius"] == pytest.approx(abs(q["slope"]), abs=1e-4)
+        assert p["stable"] == q["stable"]
+    assert [p["stable"] for p in points] == [True, False]
 
 
 def test_failures_are_outcomes():

@@ -122,7 +122,10 @@ struct Eval<'a> {
 impl Eval<'_> {
     fn n(&mut self, x: Vector2<f64>) -> Option<Vector2<f64>> {
         self.evaluations += 1;
-        self.map.next([x[0], x[1]]).ok().map(|(y, _)| Vector2::new(y[0], y[1]))
+        self.map
+            .next([x[0], x[1]])
+            .ok()
+            .map(|(y, _)| Vector2::new(y[0], y[1]))
     }
 
     fn jacobian(&mut self, x: Vector2<f64>, h: f64) -> Option<Matrix2<f64>> {
@@ -186,7 +189,12 @@ pub fn newton(map: &SectionMap, seed: [f64; 2], opts: &SearchOptions) -> Option<
 
 /// The fixed point of `biped` at the VLO state `x` (a fixed point of the VLO map at `energy`)
 /// described on its section, with its stability.
-pub fn describe(biped: &Biped, energy: f64, x: [f64; 2], opts: &SearchOptions) -> Option<BipedFixedPoint> {
+pub fn describe(
+    biped: &Biped,
+    energy: f64,
+    x: [f64; 2],
+    opts: &SearchOptions,
+) -> Option<BipedFixedPoint> {
     let b = precise(biped);
     let vlo_map = SectionMap {
         biped: b,
@@ -469,4 +477,3 @@ pub fn vlo_step(biped: &Biped, energy: f64, x: [f64; 2]) -> Result<BipedStep, Fa
     .next(x)
     .map(|(_, s)| s)
 }
-

@@ -5,9 +5,9 @@ use super::dynamics::DynamicsChoice;
 use super::error::CommandError;
 use anyhow::anyhow;
 use hopsim::bipedal::{Biped, BipedFixedPoint, BipedSample, BipedStep, Config};
+use hopsim::choice::Choice;
 use hopsim::model::Body;
 use hopsim::plot::{Figure, LineChart, Series};
-use hopsim::choice::Choice;
 use hopsim::scenario::Scenario;
 use hopsim::stance::Dynamics;
 use serde::Serialize;
@@ -26,9 +26,8 @@ pub struct Setup {
 /// The bipedal setup of `s`, if its model is the bipedal one.
 pub fn setup(s: &Scenario) -> Option<Result<Setup, CommandError>> {
     s.biped().map(|b| {
-        let biped = b.map_err(|e| {
-            CommandError::input(anyhow!("{}: leg: {e}", s.source.display()))
-        })?;
+        let biped =
+            b.map_err(|e| CommandError::input(anyhow!("{}: leg: {e}", s.source.display())))?;
         let (start, energy) = s.biped_start(&biped);
         Ok(Setup {
             biped,
@@ -288,7 +287,11 @@ fn runs(xs: &[f64], ys: &[f64], keep: &[bool]) -> Vec<(f64, f64)> {
 /// The figures of a bipedal run: the path by phase, both legs' forces with the vertical
 /// ground force, and the vertical ground force of the last step (from touchdown to touchdown)
 /// with each leg's share (the double hump of walking).
-pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec<(&'static str, Figure)> {
+pub fn run_figures(
+    rows: &[SampleRow],
+    steps: &[StepRow],
+    subtitle: &str,
+) -> Vec<(&'static str, Figure)> {
     let t: Vec<f64> = rows.iter().map(|r| r.t_s).collect();
     let x: Vec<f64> = rows.iter().map(|r| r.x_m).collect();
     let y: Vec<f64> = rows.iter().map(|r| r.y_m).collect();
@@ -311,16 +314,31 @@ pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec
         series: path_series,
         ..Default::default()
     };
+    // The forces of the last few steps (all of a short run), so that each hump shows.
+    let touchdowns = touchdown_times(rows);
+    let from = touchdowns
+        .len()
+        .checked_sub(FORCE_STEPS + 1)
+        .map_or(f64::NEG_INFINITY, |i| touchdowns[i]);
     let col = |f: &dyn Fn(&SampleRow) -> f64| -> Vec<(f64, f64)> {
-        rows.iter().map(|r| (r.t_s, f(r))).collect()
+        rows.iter()
+            .filter(|r| r.t_s >= from)
+            .map(|r| (r.t_s, f(r)))
+            .collect()
     };
-    let mut vertical = Series::line("vertical ground force", col(&|r| r.grf_y_n)).with_color((158, 202, 225));
+    let force_sub = if from.is_finite() {
+        format!("{subtitle}; the last {FORCE_STEPS} steps")
+    } else {
+        subtitle.to_string()
+    };
+    let mut vertical =
+        Series::line("vertical ground force", col(&|r| r.grf_y_n)).with_color((158, 202, 225));
     vertical.width = 5;
     let leg1 = Series::line("leg 1 force", col(&|r| r.leg1_force_n)).with_color((214, 39, 40));
     let leg2 = Series::dashed("leg 2 force", col(&|r| r.leg2_force_n)).with_color((8, 48, 107));
     let forces = LineChart {
         title: "Leg and ground forces".into(),
-        subtitle: subtitle.to_string(),
+        subtitle: force_sub,
         x_label: "time t (s)".into(),
         y_label: "force (N)".into(),
         series: vec![vertical, leg1, leg2],
@@ -331,7 +349,9 @@ pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec
         ("forces", Figure::Lines(forces)),
     ];
     // The last two steps between touchdowns: the whole stance of one leg.
-    if let Some((a, b)) = last_step_window(rows) {
+    let n = touchdowns.len();
+    if n >= 3 {
+        let (a, b) = (touchdowns[n - 3], touchdowns[n - 1]);
         let keep: Vec<bool> = t.iter().map(|&ti| ti >= a && ti <= b).collect();
         let pick = |f: &dyn Fn(&SampleRow) -> f64| -> Vec<(f64, f64)> {
             (0..rows.len())
@@ -339,7 +359,8 @@ pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec
                 .map(|i| ((t[i] - a) * 1000.0, f(&rows[i])))
                 .collect()
         };
-        let mut total = Series::line("vertical ground force", pick(&|r| r.grf_y_n)).with_color((0, 0, 0));
+        let mut total =
+            Series::line("vertical ground force", pick(&|r| r.grf_y_n)).with_color((0, 0, 0));
         total.width = 3;
         let share = |r: &SampleRow, i: usize| {
             let (foot, force) = if i == 0 {
@@ -352,8 +373,10 @@ pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec
                 force * dy / dx.hypot(dy)
             })
         };
-        let one = Series::dashed("leg 1 (vertical)", pick(&|r| share(r, 0))).with_color((214, 39, 40));
-        let two = Series::dashed("leg 2 (vertical)", pick(&|r| share(r, 1))).with_color((8, 48, 107));
+        let one =
+            Series::dashed("leg 1 (vertical)", pick(&|r| share(r, 0))).with_color((214, 39, 40));
+        let two =
+            Series::dashed("leg 2 (vertical)", pick(&|r| share(r, 1))).with_color((8, 48, 107));
         let gait = steps.last().map_or("", |s| s.gait);
         figs.push((
             "ground_force",
@@ -370,20 +393,21 @@ pub fn run_figures(rows: &[SampleRow], steps: &[StepRow], subtitle: &str) -> Vec
     figs
 }
 
-/// From the third-last to the last touchdown seen in the samples (a foot appearing): two
-/// steps, which hold the whole stance of the leg that landed first.
-fn last_step_window(rows: &[SampleRow]) -> Option<(f64, f64)> {
-    let mut touchdowns = Vec::new();
-    for w in rows.windows(2) {
-        let landed = |a: Option<f64>, b: Option<f64>| match (a, b) {
-            (None, Some(_)) => true,
-            (Some(p), Some(q)) => p != q,
-            _ => false,
-        };
-        if landed(w[0].leg1_foot_x_m, w[1].leg1_foot_x_m) || landed(w[0].leg2_foot_x_m, w[1].leg2_foot_x_m) {
-            touchdowns.push(w[1].t_s);
-        }
-    }
-    let n = touchdowns.len();
-    (n >= 3).then(|| (touchdowns[n - 3], touchdowns[n - 1]))
+/// Steps whose forces `forces.png` shows.
+const FORCE_STEPS: usize = 4;
+
+/// The times of the touchdowns seen in the samples (a foot appearing or moving).
+fn touchdown_times(rows: &[SampleRow]) -> Vec<f64> {
+    let landed = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (None, Some(_)) => true,
+        (Some(p), Some(q)) => p != q,
+        _ => false,
+    };
+    rows.windows(2)
+        .filter(|w| {
+            landed(w[0].leg1_foot_x_m, w[1].leg1_foot_x_m)
+                || landed(w[0].leg2_foot_x_m, w[1].leg2_foot_x_m)
+        })
+        .map(|w| w[1].t_s)
+        .collect()
 }

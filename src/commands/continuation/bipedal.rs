@@ -101,16 +101,17 @@ pub fn execute(
     let body = s.body;
     let b = setup.biped;
     let (fparam, own) = match a.param {
-        Param::KKn => (FamilyParam::Stiffness, body.physical_stiffness(b.k) / 1000.0),
+        Param::KKn => (
+            FamilyParam::Stiffness,
+            body.physical_stiffness(b.k) / 1000.0,
+        ),
         Param::BigK => (FamilyParam::Stiffness, b.k),
         Param::Alpha0Deg => (FamilyParam::Alpha, 90.0 - b.alpha.to_degrees()),
         Param::AlphaRad => (FamilyParam::Alpha, b.alpha),
         Param::EnergyJ => (FamilyParam::Energy, setup.energy * body.energy_scale()),
-        Param::ApexSpeed => {
-            return Err(CommandError::input(anyhow!(
-                "--param apex-speed: the bipedal model's energy is followed with --param energy-j (J)"
-            )))
-        }
+        Param::ApexSpeed => return Err(CommandError::input(anyhow!(
+            "--param apex-speed: the bipedal model's energy is followed with --param energy-j (J)"
+        ))),
     };
     let map = InUnits {
         family: Family {
@@ -143,7 +144,10 @@ pub fn execute(
     }
     check_work(
         "this continuation",
-        &format!("{} branches x about {WORK_PER_BRANCH} map evaluations", starts.len()),
+        &format!(
+            "{} branches x about {WORK_PER_BRANCH} map evaluations",
+            starts.len()
+        ),
         starts.len() as f64 * WORK_PER_BRANCH,
         a.max_work,
     )?;
@@ -185,11 +189,19 @@ pub fn execute(
     let dir = a.out.join(&s.name);
     outputs.prepare(&dir)?;
     let name = "continuation_bipedal.csv";
-    outputs.write(&dir, name, &csv_records(&rows).map_err(CommandError::runtime)?)?;
+    outputs.write(
+        &dir,
+        name,
+        &csv_records(&rows).map_err(CommandError::runtime)?,
+    )?;
     if s.plots && !a.no_plots {
         let fig = diagram(&rows, &events, a.param, &subtitle(s, &b));
-        plot::save_styled(&fig, &outputs.staged(&dir).join("continuation_bipedal"), &style)
-            .map_err(CommandError::runtime)?;
+        plot::save_styled(
+            &fig,
+            &outputs.staged(&dir).join("continuation_bipedal"),
+            &style,
+        )
+        .map_err(CommandError::runtime)?;
     }
     let report = Report {
         scenario: &s.name,

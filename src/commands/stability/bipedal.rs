@@ -3,7 +3,7 @@
 //! running, running) or none, as `stability_bipedal.csv` and one chart of the regions.
 
 use super::{resolve_grid, Options};
-use crate::commands::common::bipedal::{check_dynamics, subtitle, Setup};
+use crate::commands::common::bipedal::{check_dynamics, Setup};
 use crate::commands::common::error::{bad, CommandError};
 use crate::commands::common::output::Outputs;
 use crate::commands::common::progress::Bar;
@@ -58,11 +58,7 @@ struct Summary<'a> {
 }
 
 /// The rows of a chart's cells, and the cells with their models' (K, alpha, energy).
-pub fn rows(
-    s: &Scenario,
-    cells: &[(hopsim::bipedal::Biped, f64)],
-    out: &[ChartCell],
-) -> Vec<Row> {
+pub fn rows(s: &Scenario, cells: &[(hopsim::bipedal::Biped, f64)], out: &[ChartCell]) -> Vec<Row> {
     let b = &s.body;
     cells
         .iter()
@@ -84,11 +80,22 @@ pub fn rows(
 
 /// The chart of the regions: each cell a disc coloured by its stable gait.
 pub fn figure(rows: &[Row], energy_axis: bool, sub: &str) -> Figure {
-    let x = |r: &Row| if energy_axis { r.energy_j } else { r.k_kn_per_m };
+    let x = |r: &Row| {
+        if energy_axis {
+            r.energy_j
+        } else {
+            r.k_kn_per_m
+        }
+    };
     let classes: [(&str, Option<&str>, bool, (u8, u8, u8)); 4] = [
         ("periodic, unstable", None, false, (199, 199, 199)),
         ("stable walking", Some("walking"), true, (214, 39, 40)),
-        ("stable grounded running", Some("grounded_running"), true, (255, 127, 14)),
+        (
+            "stable grounded running",
+            Some("grounded_running"),
+            true,
+            (255, 127, 14),
+        ),
         ("stable running", Some("running"), true, (31, 119, 180)),
     ];
     let series = classes
@@ -97,9 +104,7 @@ pub fn figure(rows: &[Row], energy_axis: bool, sub: &str) -> Figure {
             let pts = rows
                 .iter()
                 .filter(|r| {
-                    r.fixed_points > 0
-                        && r.stable == *stable
-                        && gait.is_none_or(|g| r.gait == g)
+                    r.fixed_points > 0 && r.stable == *stable && gait.is_none_or(|g| r.gait == g)
                 })
                 .map(|r| (x(r), r.alpha0_deg))
                 .collect();
@@ -190,7 +195,10 @@ pub fn execute(
     let work = cells.len() as f64 * WORK_PER_CELL;
     check_work(
         "this chart",
-        &format!("{} cells x about {WORK_PER_CELL} map evaluations", cells.len()),
+        &format!(
+            "{} cells x about {WORK_PER_CELL} map evaluations",
+            cells.len()
+        ),
         work,
         a.max_work,
     )?;
@@ -206,7 +214,22 @@ pub fn execute(
         &csv_records(&rows).map_err(CommandError::runtime)?,
     )?;
     if s.plots && !a.no_plots {
-        let fig = figure(&rows, energies.is_some(), &subtitle(s, &setup.biped));
+        let sub = if energies.is_some() {
+            format!(
+                "{}: bipedal, {} legs, k = {:.1} kN/m",
+                s.name,
+                setup.biped.law.name(),
+                body.physical_stiffness(setup.biped.k) / 1000.0
+            )
+        } else {
+            format!(
+                "{}: bipedal, {} legs, energy {:.1} J",
+                s.name,
+                setup.biped.law.name(),
+                setup.energy * body.energy_scale()
+            )
+        };
+        let fig = figure(&rows, energies.is_some(), &sub);
         plot::save_styled(&fig, &outputs.staged(&dir).join("stability_bipedal"), style)
             .map_err(CommandError::runtime)?;
     }

@@ -8,12 +8,16 @@ use crate::integrate::{integrate_to_event, Control, Ending, Event, Rhs, StepView
 use crate::model::Failure;
 use crate::stance::force::{LawVisitor, LegForce};
 
-/// How far above the landing height the body must rise to arm the swing leg
-/// ([`Landing::Waiting`]). The phase that follows starts with the touchdown's event function
-/// (`h - y`) at `-ARMING_MARGIN`, not at zero: the largest of the event functions must start
-/// below zero for a rising crossing of another event (the stance leg's take-off, just after)
-/// to be seen in the first step.
-const ARMING_MARGIN: f64 = 1e-12;
+/// How far past its exact crossing an event fires that a phase can start at: the body's rise
+/// above the landing height that arms the swing leg ([`Landing::Waiting`]), and a leg's
+/// extension beyond its rest length that lifts it off. The phase that starts there (after the
+/// arming, after a touchdown: the new leg at its rest length, after a flight's touchdown: the
+/// body at the landing height) then has that event's function at `-EVENT_MARGIN`, not at
+/// zero: the largest of the event functions must start below zero for the rising crossing of
+/// another event in the first step (the stance leg's take-off just after the arming, the
+/// trailing leg's just after a touchdown) to be seen. A leg 1e-12 beyond its rest length pulls
+/// with 1e-12 body weights per unit stiffness: the dynamics do not change.
+const EVENT_MARGIN: f64 = 1e-12;
 
 /// The support phase's right-hand side: the legs whose feet are on the ground.
 #[derive(Debug, Clone, Copy)]
@@ -114,16 +118,18 @@ impl<F: LegForce> Watch<'_, F> {
         let mut out: [Option<(Trigger, f64, f64)>; 6] = [None; 6];
         match self.landing {
             Landing::Armed(h) => out[0] = Some((Trigger::Touchdown, h - y[1], -y[3])),
-            Landing::Waiting(h) => {
-                out[0] = Some((Trigger::Armed, y[1] - h - ARMING_MARGIN, y[3]))
-            }
+            Landing::Waiting(h) => out[0] = Some((Trigger::Armed, y[1] - h - EVENT_MARGIN, y[3])),
             Landing::None => {}
         }
         for i in 0..2 {
             if let Some(foot) = self.legs.feet[i] {
                 let (dx, l2) = (y[0] - foot, (y[0] - foot).powi(2) + y[1] * y[1]);
                 // (L^2 - 1)/2 rises with L: its rate is L L' = dx x' + y y'.
-                out[1 + i] = Some((Trigger::TakeOff(i), 0.5 * (l2 - 1.0), dx * y[2] + y[1] * y[3]));
+                out[1 + i] = Some((
+                    Trigger::TakeOff(i),
+                    0.5 * (l2 - 1.0) - EVENT_MARGIN,
+                    dx * y[2] + y[1] * y[3],
+                ));
             }
         }
         if let Some(foot) = self.vlo_foot {
@@ -145,7 +151,8 @@ impl<F: LegForce> Watch<'_, F> {
 impl<F: LegForce> Event for Watch<'_, F> {
     #[inline(always)]
     fn value(&self, y: &Vec4) -> f64 {
-        self.each(y, None).fold(f64::NEG_INFINITY, |m, e| m.max(e.1))
+        self.each(y, None)
+            .fold(f64::NEG_INFINITY, |m, e| m.max(e.1))
     }
 
     #[inline(always)]

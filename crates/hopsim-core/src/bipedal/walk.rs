@@ -564,10 +564,11 @@ impl SectionMap {
                 let vx = self.biped.vlo_speed(self.energy, x[0], x[1])?;
                 Some(Config::at_vlo(x[0], vx, x[1]))
             }
-            Section::Apex => {
-                (x[0] > self.biped.landing_height() && x[1] > 0.0 && x[0].is_finite() && x[1].is_finite())
-                    .then(|| Config::at_apex(x[0], x[1]))
-            }
+            Section::Apex => (x[0] > self.biped.landing_height()
+                && x[1] > 0.0
+                && x[0].is_finite()
+                && x[1].is_finite())
+            .then(|| Config::at_apex(x[0], x[1])),
         }
     }
 

@@ -139,6 +139,8 @@ pub struct StartTable {
 pub struct SimulationTable {
     /// `simulation.steps`.
     pub steps: Option<Steps>,
+    /// `simulation.model`.
+    pub model: Option<hopsim_core::bipedal::ModelKind>,
     /// `simulation.dynamics`.
     pub dynamics: Option<Dynamics>,
     /// `simulation.integrator`.
@@ -149,8 +151,6 @@ pub struct SimulationTable {
     pub atol: Option<Tolerance>,
     /// `simulation.max_stance_time`.
     pub max_stance_time: Option<Positive>,
-    /// `simulation.model`.
-    pub model: Option<hopsim_core::bipedal::ModelKind>,
 }
 
 /// `[output]`.

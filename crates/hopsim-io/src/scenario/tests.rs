@@ -143,6 +143,7 @@ fn every_shipped_scenario_parses() {
     assert_eq!(
         names,
         [
+            "grounded_running",
             "guineafowl_daslip",
             "long_distance",
             "lossy_robot",
@@ -151,7 +152,8 @@ fn every_shipped_scenario_parses() {
             "segmented_leg",
             "seyfarth2002",
             "sprinter",
-            "vibly_slip"
+            "vibly_slip",
+            "walking",
         ]
     );
 }
@@ -1352,7 +1354,7 @@ fn wrong_types_and_unknown_keys_are_typed() {
     assert_eq!(e.key(), Some("simulation.rtool"));
     assert!(matches!(
         e.problem(),
-        Some(Problem::UnknownKey { known }) if known[0] == "steps" && known.len() == 6
+        Some(Problem::UnknownKey { known }) if known[0] == "steps" && known.len() == 7
     ));
     assert_eq!(
         e.location(),
@@ -1400,7 +1402,7 @@ fn table_defaults_are_the_defaults() {
             assert_ne!(given, plain, "{}", k.name);
         }
     }
-    assert_eq!(checked, 15);
+    assert_eq!(checked, 16);
 }
 
 #[test]

@@ -184,7 +184,16 @@ pub(super) fn scenario(
     }
     let model = sim.model.unwrap_or_default();
     let tables = (f.terrain.is_some(), f.viability.is_some());
-    model_rules(&c, model, tables, &start, &stiffness, law, dynamics, &leg_control)?;
+    model_rules(
+        &c,
+        model,
+        tables,
+        &start,
+        &stiffness,
+        law,
+        dynamics,
+        &leg_control,
+    )?;
     let sample_rate_hz = f
         .output
         .and_then(|o| o.sample_rate_hz)
@@ -327,7 +336,9 @@ fn model_rules(
             if terrain {
                 return refuse(
                     "terrain",
-                    format!("the bipedal model walks on flat ground: remove the [terrain] table{why}"),
+                    format!(
+                        "the bipedal model walks on flat ground: remove the [terrain] table{why}"
+                    ),
                 );
             }
             if viability {
@@ -704,7 +715,12 @@ fn representable(
             speed_m_s,
         } => {
             let vx = body.froude(speed_m_s);
-            ("start.vlo_speed_m_s", vx, vx, height_m / body.leg_length_m + 0.5 * vx * vx)
+            (
+                "start.vlo_speed_m_s",
+                vx,
+                vx,
+                height_m / body.leg_length_m + 0.5 * vx * vx,
+            )
         }
     };
     check(

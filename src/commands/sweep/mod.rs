@@ -1,7 +1,10 @@
 //! `hopsim sweep`: any one to four numeric scenario keys as axes
 //! ([`hopsim::param_sweep`]); writes `sweep_<dynamics>.csv` (or `.parquet`) with one column
 //! per axis, the criterion's columns, `in_stable_region` and `reason` (why a cell is not a
-//! valid scenario), or with `--shard` one part of it and a manifest for `hopsim merge`.
+//! valid scenario), or with `--shard` one part of it and a manifest for `hopsim merge` (the
+//! bipedal model's sweep in `bipedal`).
+
+mod bipedal;
 
 use super::common::dynamics::DynamicsChoice;
 use super::common::error::CommandError;
@@ -154,6 +157,12 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     if name.is_empty() || name == "." || name == ".." || name.contains(['/', '\\']) {
         // A bad name is reported by the scenario's own check.
         overlay.scenario().map_err(CommandError::input)?;
+    }
+    if base
+        .as_ref()
+        .is_some_and(|s| s.model == hopsim::bipedal::ModelKind::Bipedal)
+    {
+        return bipedal::execute(a, &overlay, &grid, &name, outputs);
     }
     let steps = a
         .steps

@@ -3,6 +3,8 @@
 //! how), with the exact basin of attraction on the scenario's own energy level; CSV, a
 //! categorical heat map and a summary.
 
+mod bipedal;
+
 use super::common::error::CommandError;
 use super::common::figures::basin::{category, figure, figure_settings_name, Axis, FigureSettings};
 use super::common::output::Outputs;
@@ -121,6 +123,9 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    if let Some(setup) = super::common::bipedal::setup(&s) {
+        return bipedal::execute(a, &s, setup?, outputs);
+    }
     let d = a.dynamics.unwrap_or(s.dynamics);
     let m = MapSetting::of(&s, d).map_err(CommandError::input)?;
     let (l0, v_unit) = (s.body.leg_length_m, s.body.speed_scale());
