@@ -3,7 +3,9 @@
 //! - `bipedal/walking_map`: one VLO-to-VLO step of the stable walking gait (k = 14 kN/m,
 //!   alpha0 = 70 deg) from its fixed point, default tolerances (1e-10): single support, the
 //!   swing leg's touchdown, double support, the trailing leg's take-off, single support to the
-//!   VLO;
+//!   VLO; the force peaks taken at the accepted steps (the map's setting);
+//! - `bipedal/walking_step_exact_peaks`: the same step with each force peak located inside
+//!   the integrator's steps (the setting of runs);
 //! - `bipedal/chart_101x101`: the walking chart over k 5-30 kN/m x alpha0 62-76 deg (101 x
 //!   101 models), each cell the fixed points of the VLO map on the energy level (a scan of 48
 //!   VLO heights, Newton from each sign change, the eigenvalues at tolerance 1e-12), on the
@@ -14,7 +16,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use hopsim_analysis::apex::linspace;
 use hopsim_analysis::bipedal::{chart, fixed_points, SearchOptions};
-use hopsim_core::bipedal::{Biped, Gait, Section, SectionMap};
+use hopsim_core::bipedal::{Biped, BipedSettings, Gait, Section, SectionMap};
 use hopsim_core::stance::LegLaw;
 use std::hint::black_box;
 use std::time::Duration;
@@ -44,12 +46,19 @@ fn walking_map(c: &mut Criterion) {
         .find(|p| p.gait == Gait::Walking && p.stable)
         .expect("the stable walking gait");
     let map = SectionMap {
-        biped: b,
+        biped: b.with_settings(BipedSettings {
+            exact_peaks: false,
+            ..b.settings
+        }),
         section: Section::Vlo,
         energy: e,
     };
     c.bench_function("bipedal/walking_map", |bench| {
         bench.iter(|| map.next(black_box(fp.vlo)).expect("a step"))
+    });
+    let exact = SectionMap { biped: b, ..map };
+    c.bench_function("bipedal/walking_step_exact_peaks", |bench| {
+        bench.iter(|| exact.next(black_box(fp.vlo)).expect("a step"))
     });
 }
 

@@ -20,11 +20,18 @@ for s in scenarios/*.toml; do
   dynamics="numerical approximate geyer asymptotic"
   # The closed forms apply to the linear leg only.
   grep -q '^law = ' "$s" && dynamics=numerical
+  # The bipedal model is integrated; its maps are on its sections (fixed points, continuation).
+  bipedal=false
+  grep -q '^model = "bipedal"' "$s" && dynamics=numerical && bipedal=true
   for d in $dynamics; do
     "$bin" fixed-points "$s" --dynamics "$d" > "$out/$name.fixed-points.$d.txt"
     "$bin" fixed-points "$s" --dynamics "$d" --json > "$out/$name.fixed-points.$d.json"
   done
-  "$bin" return-map "$s" --dynamics all --out "$out/return-map" --no-plots --json > "$out/$name.return-map.json"
+  if $bipedal; then
+    "$bin" continuation "$s" --param k-kn --from 8 --to 20 --out "$out/continuation" --no-plots --json > "$out/$name.continuation.json"
+  else
+    "$bin" return-map "$s" --dynamics all --out "$out/return-map" --no-plots --json > "$out/$name.return-map.json"
+  fi
 done
 "$bin" stability scenarios/seyfarth2002.toml --dynamics all --out "$out/stability" --no-plots --quiet --json > "$out/seyfarth2002.stability.json"
 "$bin" stability scenarios/seyfarth2002.toml --criterion steps --k-kn 10:40:7 --alpha0-deg 60:76:9 --out "$out/stability-steps" --no-plots --quiet --json > "$out/seyfarth2002.stability-steps.json"

@@ -849,17 +849,16 @@ fn the_vlo_map_matches_the_rk4_reference_over_gaits_and_failures() {
     assert!(gaits.iter().all(|&n| n > 0) && failures > 0, "{gaits:?}");
 }
 
-/// Known bug (reported, not fixed): a brief rise of the body above the landing height inside
-/// one integration step is not seen. From the VLO (0.896, -0.05) below the landing height
-/// (0.9511) at k = 12.5 kN/m, alpha0 = 72 deg, 820 J the body rises 1.5e-3 above it for 0.12
-/// (t = 0.647 to 0.769): the swing leg is armed and lands, a double support of 0.042 follows
-/// and the step reaches the next VLO at (0.90611, 0.22079) (the RK4 reference). The library
-/// steps over the rise: the event function is the largest of the armed events', and at the
-/// end of that step the largest is the stance leg's take-off, rising, so the hidden-crossing
-/// test (which needs the largest function to fall at the step's end) does not look; the leg
-/// takes off at t = 0.812 below the landing height and the step fails with `stumble`.
+/// A brief rise of the body above the landing height inside one integration step arms the
+/// swing leg. From the VLO (0.896, -0.05) below the landing height (0.9511) at k = 12.5 kN/m,
+/// alpha0 = 72 deg, 820 J the body rises 1.5e-3 above it for 0.12 (t = 0.647 to 0.769): the
+/// swing leg is armed and lands, a double support of 0.042 follows and the step reaches the
+/// next VLO at (0.90611, 0.22079) (the RK4 reference). The combined event function is the
+/// largest of the armed events', and at the end of that step the largest is the stance leg's
+/// take-off, so the rise is found by the phase's own check of each step where the height
+/// peaks (the step taken again watching the rise alone); without it the leg took off at
+/// t = 0.812 below the landing height and the step failed with `stumble`.
 #[test]
-#[ignore = "known bug: a brief rise above the landing height within one step is missed"]
 fn a_brief_rise_above_the_landing_height_arms_the_swing_leg() {
     let b = precise(walker(12.5, 72.0));
     let e = energy();

@@ -347,6 +347,37 @@ fn sweep_continuation_and_basin_of_the_walking_gait() {
         .collect();
     assert_eq!(ns.len(), 1, "{text}");
     assert!((ns[0] - 16.364).abs() < 0.01, "{ns:?}");
+    // Over 10 to 30 kN/m the branch passes every kind of event once, and turns back onto
+    // itself at the fold at 29.01 kN/m without reporting its events again. The fold at
+    // 13.16 kN/m is where asymmetric gaits branch off the symmetric one (an eigenvalue +1):
+    // a scan of the symmetric gait's eigenvalues at the family's energy puts it at 13.1615.
+    let text = ok(&[
+        "continuation",
+        WALKING,
+        "--param",
+        "k-kn",
+        "--from",
+        "10",
+        "--to",
+        "30",
+        "--out",
+        out,
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let events: Vec<(&str, f64)> = v["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e["kind"].as_str().unwrap(), e["param"].as_f64().unwrap()))
+        .collect();
+    let kinds: Vec<&str> = events.iter().map(|e| e.0).collect();
+    assert_eq!(
+        kinds,
+        ["fold", "neimark_sacker", "flip", "flip", "fold"],
+        "{text}"
+    );
+    assert!((events[0].1 - 13.1615).abs() < 2e-3, "{events:?}");
     for p in ["alpha0-deg", "energy-j"] {
         let (from, to) = if p == "energy-j" {
             ("800", "840")

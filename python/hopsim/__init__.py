@@ -468,8 +468,8 @@ def bipedal_fixed_points(
         - ``gait`` (one of :data:`GAITS`), ``step_length`` (foot to foot, units of ``l0``),
           ``step_time``, ``single_support``, ``double_support``, ``flight`` (durations per
           step, units of ``sqrt(l0/g)``), ``mean_speed`` (Froude number), ``peak_force``
-          (body weights: the largest leg force at the integrator's steps, a lower bound of
-          the curve's peak) and ``residual`` (``|N(x) - x|``).
+          (body weights: the largest leg force, its peak located inside the integrator's
+          steps) and ``residual`` (``|N(x) - x|``).
 
     Raises:
         ValueError: a bad argument (``K`` not positive, ``alpha`` outside (0, pi/2), a lossy
@@ -535,8 +535,8 @@ def bipedal_simulate(
           ``single_support``, ``double_support``, ``flight`` (durations), ``touchdowns``,
           ``step_length`` (foot to foot, NaN before the second foot), ``distance`` (of the
           body), ``mean_speed``, ``peak_force_0``, ``peak_force_1`` (each leg's largest
-          force, body weights, and ``peak_vertical_force``, the ground's: the largest at the
-          integrator's steps, a lower bound of the curve's peak), ``vlo_height``,
+          force, body weights, and ``peak_vertical_force``, the ground's: each peak located
+          inside the integrator's steps), ``vlo_height``,
           ``vlo_vertical_speed``, ``vlo_forward_speed``, ``vlo_force`` (the step's end, at
           the VLO), ``apex_height``, ``apex_forward_speed`` (the step's flight apex, NaN
           without flight) and ``energy_drift`` (``|e_end - e_start| / e_start``);

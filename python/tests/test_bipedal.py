@@ -122,12 +122,12 @@ def test_the_walking_gait_repeats_and_conserves_energy():
         assert np.allclose(force[on], WALK_K * (1 - length), atol=1e-12)
         grf_y[on] += force[on] * tr["y"][on] / length
     assert np.allclose(grf_y, tr["grf_y"], atol=1e-12)
-    # The peaks are the largest forces at the integrator's steps: below the sampled curve's
-    # (a double hump of about 1.133 body weights), and close to it.
+    # The peaks are located inside the integrator's steps: the sampled curve's largest value
+    # (a double hump of about 1.133 body weights) is at most the located peak and close to it.
     for i in (0, 1):
         peaks, curve = s[f"peak_force_{i}"], tr[f"force_{i}"].max()
         assert curve == pytest.approx(1.1332, abs=1e-3)
-        assert np.all(peaks <= curve + 1e-6) and np.all(peaks > 0.97 * curve)
+        assert peaks.max() >= curve - 1e-12 and peaks.max() - curve < 1e-4
     assert np.all(s["vlo_force"] < 1.0)  # walking: the body highest at the VLO
     # The body walks forward; from VLO to VLO the vertical impulse of the ground is the weight's.
     assert np.all(np.diff(tr["x"]) > 0)
@@ -337,3 +337,14 @@ def test_bad_chart_arguments():
         hopsim.bipedal_stability([[WALK_K]], [WALK_ALPHA], WALK_ENERGY)
     with pytest.raises(ValueError, match="cells"):
         hopsim.bipedal_stability(np.full(1001, WALK_K), np.full(1001, WALK_ALPHA), WALK_ENERGY)
+
+
+def test_a_bipedal_scenario_is_not_run_as_the_one_leg_model():
+    walking = {
+        "body": {"mass_kg": 80.0, "leg_length_m": 1.0},
+        "leg": {"k_kn_per_m": 14.0, "alpha0_deg": 70.0},
+        "start": {"vlo_height_m": 0.98, "vlo_speed_m_s": 1.09},
+        "simulation": {"model": "bipedal"},
+    }
+    with pytest.raises(ValueError, match='simulation.model = "bipedal": this is the one-leg'):
+        hopsim.simulate(walking)

@@ -145,6 +145,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let dynamics = resolve_dynamics(a.dynamics)?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    super::common::bipedal::one_leg_only(&s, "validity")?;
     if !s.law.is_linear() {
         return Err(CommandError::input(anyhow!(
             "{}: leg.law = \"{}\": validity compares the closed-form stances with the \

@@ -60,6 +60,16 @@ pub fn precise(b: &Biped) -> Biped {
     })
 }
 
+/// The model for return maps: [`precise`], the force peaks taken at the accepted steps only
+/// (a map needs the next state, not the peaks).
+pub fn for_maps(b: &Biped) -> Biped {
+    let p = precise(b);
+    p.with_settings(BipedSettings {
+        exact_peaks: false,
+        ..p.settings
+    })
+}
+
 /// A periodic gait: a fixed point of the return map on its section.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BipedFixedPoint {
@@ -258,7 +268,7 @@ pub fn describe(
 
 /// The periodic gaits of `biped` at `energy`, ordered by VLO height.
 pub fn fixed_points(biped: &Biped, energy: f64, opts: &SearchOptions) -> Vec<BipedFixedPoint> {
-    let b = precise(biped);
+    let b = for_maps(biped);
     let map = SectionMap {
         biped: b,
         section: Section::Vlo,
@@ -285,7 +295,10 @@ pub fn fixed_points(biped: &Biped, energy: f64, opts: &SearchOptions) -> Vec<Bip
         }
     }
     let mut out: Vec<BipedFixedPoint> = Vec::new();
-    for s in seeds {
+    let mut k = 0;
+    while k < seeds.len() {
+        let s = seeds[k];
+        k += 1;
         let Some(x) = newton(&map, s, opts) else {
             continue;
         };
@@ -294,6 +307,10 @@ pub fn fixed_points(biped: &Biped, energy: f64, opts: &SearchOptions) -> Vec<Bip
             .any(|p| (p.vlo[0] - x[0]).abs() < 1e-7 && (p.vlo[1] - x[1]).abs() < 1e-7)
         {
             continue;
+        }
+        // An asymmetric gait (a vertical speed at its VLO) seeds its mirror image too.
+        if x[1].abs() > 1e-6 {
+            seeds.push([x[0], -x[1]]);
         }
         if let Some(p) = describe(biped, energy, x, opts) {
             out.push(p);
@@ -376,7 +393,7 @@ pub struct Family {
 impl Family {
     /// The model and energy at `p`.
     pub fn at(&self, p: f64) -> Option<(Biped, f64)> {
-        let mut b = precise(&self.base);
+        let mut b = for_maps(&self.base);
         let mut e = self.energy;
         match self.param {
             FamilyParam::Stiffness if p > 0.0 && p.is_finite() => b.k = p,
@@ -442,7 +459,10 @@ pub fn basin(
     progress: &dyn Progress,
 ) -> Vec<BasinOutcome> {
     let map = SectionMap {
-        biped: *biped,
+        biped: biped.with_settings(BipedSettings {
+            exact_peaks: false,
+            ..biped.settings
+        }),
         section: Section::Vlo,
         energy,
     };

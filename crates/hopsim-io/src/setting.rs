@@ -41,6 +41,22 @@ pub enum SettingError {
         /// The dynamics that integrate, quoted.
         integrating: String,
     },
+    /// A bipedal scenario where the one-leg model's setting is asked for.
+    #[error("{}: simulation.model = \"bipedal\": this is the one-leg model's (its apex map, its runs); the bipedal model has its own runs and analyses on its Poincare sections (hopsim::bipedal)", file.display())]
+    Bipedal {
+        /// The scenario file.
+        file: PathBuf,
+    },
+}
+
+/// Refuses a bipedal scenario where the one-leg model is set up.
+fn one_leg(s: &Scenario) -> Result<(), SettingError> {
+    if s.model == hopsim_core::bipedal::ModelKind::Bipedal {
+        return Err(SettingError::Bipedal {
+            file: s.source.clone(),
+        });
+    }
+    Ok(())
 }
 
 /// Whether the model of `dynamics` applies to the scenario's leg: a closed form only to the
@@ -184,6 +200,7 @@ impl Simulation {
     /// Resolves the scenario with its dynamics or `dynamics` (the symmetric stiffness is solved
     /// here, so that a setting without one fails before anything is run).
     pub fn new(s: Scenario, dynamics: Option<Dynamics>) -> Result<Simulation, SettingError> {
+        one_leg(&s)?;
         let dynamics = dynamics.unwrap_or(s.dynamics);
         let ResolvedStiffness { k, source } = resolve_stiffness(&s, dynamics)?;
         let model = stance(&s, dynamics);
@@ -315,6 +332,7 @@ pub struct MapSetting {
 impl MapSetting {
     /// Resolves the stiffness as a run does (including `symmetric`).
     pub fn of(s: &Scenario, dynamics: Dynamics) -> Result<MapSetting, SettingError> {
+        one_leg(s)?;
         let r = resolve_stiffness(s, dynamics)?;
         Ok(MapSetting {
             dynamics,

@@ -37,6 +37,18 @@ pub fn setup(s: &Scenario) -> Option<Result<Setup, CommandError>> {
     })
 }
 
+/// Refuses the bipedal scenario `s` for a command of the one-leg model only, naming those
+/// that take it.
+pub fn one_leg_only(s: &Scenario, command: &str) -> Result<(), CommandError> {
+    if s.model == hopsim::bipedal::ModelKind::Bipedal {
+        return Err(CommandError::input(anyhow!(
+            "{}: simulation.model = \"bipedal\": hopsim {command} is for the one-leg model; the bipedal model's gaits are analysed by run, fixed-points, stability, sweep, continuation and basin",
+            s.source.display()
+        )));
+    }
+    Ok(())
+}
+
 /// Refuses a `--dynamics` other than the numerical one (or `all`, which is that one for the
 /// bipedal model).
 pub fn check_dynamics(choice: Option<DynamicsChoice>) -> Result<(), CommandError> {

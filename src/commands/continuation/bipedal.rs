@@ -109,9 +109,11 @@ pub fn execute(
         Param::Alpha0Deg => (FamilyParam::Alpha, 90.0 - b.alpha.to_degrees()),
         Param::AlphaRad => (FamilyParam::Alpha, b.alpha),
         Param::EnergyJ => (FamilyParam::Energy, setup.energy * body.energy_scale()),
-        Param::ApexSpeed => return Err(CommandError::input(anyhow!(
+        Param::ApexSpeed => {
+            return Err(CommandError::input(anyhow!(
             "--param apex-speed: the bipedal model's energy is followed with --param energy-j (J)"
-        ))),
+        )))
+        }
     };
     let map = InUnits {
         family: Family {

@@ -210,6 +210,7 @@ fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> 
     let style = a.figure.style()?;
     let zoom: Zoom = a.zoom.parse().map_err(CommandError::input)?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    super::common::bipedal::one_leg_only(&s, "return-map")?;
     let steps = check_args(a, &s)?;
     if s.law.is_lossy() {
         return full_state::execute_full_state(a, &s, steps, outputs);

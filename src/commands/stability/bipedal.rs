@@ -87,7 +87,9 @@ pub fn figure(rows: &[Row], energy_axis: bool, sub: &str) -> Figure {
             r.k_kn_per_m
         }
     };
-    let classes: [(&str, Option<&str>, bool, (u8, u8, u8)); 4] = [
+    // (label, gait, stable, colour); an unstable class of any gait.
+    type Class<'a> = (&'a str, Option<&'a str>, bool, (u8, u8, u8));
+    let classes: [Class; 4] = [
         ("periodic, unstable", None, false, (199, 199, 199)),
         ("stable walking", Some("walking"), true, (214, 39, 40)),
         (

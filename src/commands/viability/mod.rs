@@ -140,6 +140,7 @@ pub fn execute(o: Options) -> Result<(), CommandError> {
 fn execute_with(a: &Options, outputs: &mut Outputs) -> Result<(), CommandError> {
     let style = a.figure.style()?;
     let s = load_scenario(&a.scenario, &a.set)?;
+    super::common::bipedal::one_leg_only(&s, "viability")?;
     if let Some(plane) = plane_spec(a, &s)? {
         return execute_plane(a, &s, &plane, outputs);
     }

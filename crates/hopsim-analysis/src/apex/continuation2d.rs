@@ -166,7 +166,9 @@ impl<F: Map2> Tracer<'_, F> {
         through: &Vector3<f64>,
     ) -> Option<Node> {
         let mut u = guess;
-        for _ in 0..12 {
+        // (Next to a branch point Newton converges only linearly, the residual falling by
+        // about 4 per iteration: hence more iterations than the usual handful.)
+        for _ in 0..40 {
             let f = self.f(&u)?;
             let h = normal.dot(&(u - through));
             if f.amax() <= self.opts.tolerance && h.abs() <= 1e-12 {
@@ -185,7 +187,13 @@ impl<F: Map2> Tracer<'_, F> {
                 normal[1],
                 normal[2],
             );
-            let step = m.lu().solve(&Vector3::new(-f[0], -f[1], -h))?;
+            let mut step = m.lu().solve(&Vector3::new(-f[0], -f[1], -h))?;
+            // No longer than the largest step of the branch (Newton's step is long where
+            // J - I is nearly singular, next to a branch point).
+            let len = step.norm();
+            if len > self.opts.max_step {
+                step *= self.opts.max_step / len;
+            }
             u += step;
             if !(u.iter().all(|v| v.is_finite())) {
                 return None;
@@ -251,6 +259,13 @@ impl<F: Map2> Tracer<'_, F> {
                         }
                         return (out, false);
                     }
+                    // Back on the branch's earlier points: it has closed or turned back onto
+                    // itself (past a fold it would leave them).
+                    let near = 0.25 * self.opts.step;
+                    let back = out.len().saturating_sub(5);
+                    if out[..back].iter().any(|n| (n.u - next.u).norm() < near) {
+                        return (out, false);
+                    }
                     out.push(next);
                     cur = next;
                     t = tn;
@@ -267,16 +282,40 @@ impl<F: Map2> Tracer<'_, F> {
         (out, false)
     }
 
-    /// The point between `a` and `b` where test function `k` is zero.
+    /// The point between `a` and `b` where test function `k` is zero: located on the branch,
+    /// or, where the correction onto the branch fails next to the crossing (at a branch
+    /// point, where `dF/du` loses rank), the chord's point where the test function
+    /// interpolates to zero within the bracket so far, with the Jacobian there.
     fn locate(&mut self, a: &Node, b: &Node, k: usize) -> Option<Node> {
+        match self.locate_on_branch(a, b, k) {
+            (Some(n), _) => Some(n),
+            (None, s) => {
+                let u = a.u + s * (b.u - a.u);
+                let (_, j) = self.jacobian(&u)?;
+                Some(Node { u, j })
+            }
+        }
+    }
+
+    /// [`locate`](Self::locate) on the branch: the point, if the corrections succeed, else
+    /// the chord's fraction of the estimate of the crossing where they stopped.
+    fn locate_on_branch(&mut self, a: &Node, b: &Node, k: usize) -> (Option<Node>, f64) {
         let chord = b.u - a.u;
         let at = |tr: &mut Self, s: f64| -> Option<(Node, f64)> {
             let through = a.u + s * chord;
-            let n = tr.correct(through, &chord, &through)?;
+            // Onto the branch across the chord, or else at the chord point's parameter
+            // (which converges next to a branch point, where the first does not).
+            let n = tr.correct(through, &chord, &through).or_else(|| {
+                let q = Vector3::new(0.0, 0.0, 1.0);
+                tr.correct(through, &q, &through)
+            })?;
             Some((n, n.tests()[k]?))
         };
-        let (mut s0, mut g0) = (0.0, a.tests()[k]?);
-        let (mut s1, mut g1) = (1.0, b.tests()[k]?);
+        let (Some(ga), Some(gb)) = (a.tests()[k], b.tests()[k]) else {
+            return (None, 0.5);
+        };
+        let (mut s0, mut g0) = (0.0, ga);
+        let (mut s1, mut g1) = (1.0, gb);
         let mut best = None;
         let mut side = 0;
         for _ in 0..60 {
@@ -286,7 +325,10 @@ impl<F: Map2> Tracer<'_, F> {
             } else {
                 0.5 * (s0 + s1)
             };
-            let (n, g) = at(self, s)?;
+            let Some((n, g)) = at(self, s) else {
+                // The estimate from the bracket so far.
+                return (None, s);
+            };
             best = Some(n);
             if g == 0.0 || (s1 - s0) < 1e-12 {
                 break;
@@ -308,7 +350,7 @@ impl<F: Map2> Tracer<'_, F> {
                 break;
             }
         }
-        best
+        (best, 0.5)
     }
 }
 
@@ -396,6 +438,21 @@ pub fn continue_fixed_point<F: Map2>(
         .map(|n| tr.point(n))
         .collect();
     events.retain(|e| e.point.param >= a.min(b) - 1e-9 && e.point.param <= a.max(b) + 1e-9);
+    // An event met twice where the branch turned back onto itself is one event.
+    let same = |x: &Event2, y: &Event2| {
+        let close = |p: f64, q: f64| (p - q).abs() <= 1e-9 * (1.0 + p.abs());
+        x.kind == y.kind
+            && close(x.point.param, y.point.param)
+            && close(x.point.x[0], y.point.x[0])
+            && close(x.point.x[1], y.point.x[1])
+    };
+    let mut unique: Vec<Event2> = Vec::with_capacity(events.len());
+    for e in events {
+        if !unique.iter().any(|u| same(u, &e)) {
+            unique.push(e);
+        }
+    }
+    let events = unique;
     Some(Branch2 {
         points,
         events,

@@ -5,7 +5,7 @@
 //! The swing leg lands at the angle of attack when the body, moving down, reaches the landing
 //! height `cos(alpha)` (`l0 sin(alpha0)`); a leg takes off when it regains its rest length
 //! while lengthening. Phases: flight, single support, double support ([`BipedPhase`]). The
-//! legs alternate: the leg that lands next is the one that left the ground last.
+//! legs alternate: the leg that lands next is the one that did not land last.
 //!
 //! Its parts: `phases`, the equations of motion and the events of each phase; `walk`, the
 //! steps between Poincare sections (the vertical leg orientation, VLO, and the apex), runs of
@@ -111,6 +111,10 @@ pub struct BipedSettings {
     pub max_phase_time: f64,
     /// The body falls when its height drops to this (default 0: the body at the ground).
     pub fall_height: f64,
+    /// Locate each peak of the leg and ground forces inside the integrator's steps (default
+    /// true); without, the peaks are the largest forces at the accepted steps, which is enough
+    /// for the return map.
+    pub exact_peaks: bool,
 }
 
 impl Default for BipedSettings {
@@ -120,6 +124,7 @@ impl Default for BipedSettings {
             backend: Backend::default(),
             max_phase_time: 10.0,
             fall_height: 0.0,
+            exact_peaks: true,
         }
     }
 }

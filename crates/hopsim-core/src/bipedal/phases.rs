@@ -4,7 +4,9 @@
 //! first of them does.
 
 use super::Biped;
-use crate::integrate::{integrate_to_event, Control, Ending, Event, Rhs, StepView, Vec4};
+use crate::integrate::{
+    integrate_to_event, single_step, Control, Ending, Event, Rhs, StepView, Vec4,
+};
 use crate::model::Failure;
 use crate::stance::force::{LawVisitor, LegForce};
 
@@ -163,6 +165,126 @@ impl<F: LegForce> Event for Watch<'_, F> {
     }
 }
 
+/// The landing height of a landing that waits or is armed.
+fn h_of(l: Landing) -> f64 {
+    match l {
+        Landing::Armed(h) | Landing::Waiting(h) => h,
+        Landing::None => f64::INFINITY,
+    }
+}
+
+/// The rise of the body above the landing height, on its own.
+struct Rise(f64);
+
+impl Event for Rise {
+    #[inline(always)]
+    fn value(&self, y: &Vec4) -> f64 {
+        y[1] - self.0 - EVENT_MARGIN
+    }
+    #[inline(always)]
+    fn rate(&self, y: &Vec4, _f: &Vec4) -> f64 {
+        y[3]
+    }
+}
+
+/// Whether the body, below the landing height `h` at both ends of the step `st`, may rise
+/// above it inside: its height peaks inside the step (rising at the start, falling at the
+/// end) and the cubic Hermite of the height peaks within 1e-3 of `h`.
+fn hidden_rise(st: &StepView, h: f64) -> bool {
+    let (y0, y1) = (st.y0[1], st.y1[1]);
+    if !(y0 < h && y1 < h && st.y0[3] > 0.0 && st.y1[3] < 0.0) {
+        return false;
+    }
+    let dt = st.t1 - st.t0;
+    let (d0, d1) = (st.y0[3] * dt, st.y1[3] * dt);
+    // The cubic's largest value on [0, 1], at the root of its derivative (by bisection).
+    let cubic = |s: f64| {
+        let (s2, s3) = (s * s, s * s * s);
+        (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+            + (s3 - 2.0 * s2 + s) * d0
+            + (-2.0 * s3 + 3.0 * s2) * y1
+            + (s3 - s2) * d1
+    };
+    let slope = |s: f64| {
+        let s2 = s * s;
+        (6.0 * s2 - 6.0 * s) * y0
+            + (3.0 * s2 - 4.0 * s + 1.0) * d0
+            + (-6.0 * s2 + 6.0 * s) * y1
+            + (3.0 * s2 - 2.0 * s) * d1
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..40 {
+        let mid = 0.5 * (lo + hi);
+        if slope(mid) > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    cubic(0.5 * (lo + hi)) >= h - 1e-3
+}
+
+/// Golden-section iterations of a peak inside a step.
+const PEAK_ITERATIONS: usize = 24;
+
+/// The largest value of `g` over the re-taken steps from the start of `st` (fractions of it
+/// in `[0, 1]`), by golden-section search.
+fn peak_in_step<F: LegForce>(
+    legs: &Legs<F>,
+    backend: crate::integrate::Backend,
+    st: &StepView,
+    g: impl Fn(&Vec4) -> f64,
+) -> f64 {
+    let dt = st.t1 - st.t0;
+    let at = |s: f64| g(&single_step(backend, legs, &st.y0, &st.f0, s * dt));
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (0.0, 1.0);
+    let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
+    let (mut gc, mut gd) = (at(c), at(d));
+    for _ in 0..PEAK_ITERATIONS {
+        if gc > gd {
+            b = d;
+            (d, gd) = (c, gc);
+            c = b - r * (b - a);
+            gc = at(c);
+        } else {
+            a = c;
+            (c, gc) = (d, gd);
+            d = a + r * (b - a);
+            gd = at(d);
+        }
+    }
+    gc.max(gd)
+}
+
+/// Raises `peaks` (each leg's force, the vertical ground force) to their largest values inside
+/// the accepted step `st`, where one peaks there: a leg that stops shortening inside it (its
+/// force, which grows with the compression, peaks there), a vertical force whose rate falls
+/// through zero (from the jerk).
+fn refine_peaks<F: LegForce>(
+    legs: &Legs<F>,
+    backend: crate::integrate::Backend,
+    st: &StepView,
+    peaks: &mut [f64; 3],
+) {
+    for (peak, foot) in peaks.iter_mut().zip(legs.feet) {
+        let Some(foot) = foot else { continue };
+        let rate = |y: &Vec4| (y[0] - foot) * y[2] + y[1] * y[3];
+        if rate(&st.y0) < 0.0 && rate(&st.y1) >= 0.0 {
+            let f = peak_in_step(legs, backend, st, |y| {
+                legs.law.force_at_length(legs.k, (y[0] - foot).hypot(y[1]))
+            });
+            *peak = peak.max(f);
+        }
+    }
+    let jerk = |y: &Vec4, f: &Vec4| legs.jerk(y, f).map_or(0.0, |j| j[1]);
+    if jerk(&st.y0, &st.f0) > 0.0 && jerk(&st.y1, &st.f1) <= 0.0 {
+        // The vertical ground force is the vertical acceleration plus the weight.
+        let f = peak_in_step(legs, backend, st, |y| legs.rhs(y)[3] + 1.0);
+        peaks[2] = peaks[2].max(f);
+    }
+}
+
 /// The end of a support phase.
 #[derive(Debug, Clone)]
 pub(super) struct PhaseEnd {
@@ -214,20 +336,20 @@ impl LawVisitor for Integrate<'_> {
         let mut steps = Vec::new();
         let mut peaks = [0.0f64; 3];
         let mut limit: Option<Failure> = None;
-        let out = integrate_to_event(
-            &legs,
-            &watch,
-            sp.t0,
-            sp.s0,
-            sp.t0 + b.settings.max_phase_time,
-            &b.settings.tolerances,
-            b.settings.backend,
-            |st| {
+        let t_max = sp.t0 + b.settings.max_phase_time;
+        let (tol, backend) = (&b.settings.tolerances, b.settings.backend);
+        let (mut t0, mut s0) = (sp.t0, sp.s0);
+        loop {
+            // A step inside which the body may rise above the landing height and fall back
+            // below it (its ends both below): the combined event function sees no crossing
+            // there when another event is the largest at the step's ends.
+            let mut rise: Option<StepView> = None;
+            let out = integrate_to_event(&legs, &watch, t0, s0, t_max, tol, backend, |st| {
                 let y = &st.y1;
                 let mut fy = 0.0;
-                for i in 0..2 {
+                for (i, peak) in peaks.iter_mut().take(2).enumerate() {
                     if let Some((l, f)) = legs.length_and_force(i, y) {
-                        peaks[i] = peaks[i].max(f);
+                        *peak = peak.max(f);
                         fy += f * y[1] / l;
                         if let Some(fail) = law.limit(l * l) {
                             limit = Some(fail);
@@ -235,28 +357,66 @@ impl LawVisitor for Integrate<'_> {
                     }
                 }
                 peaks[2] = peaks[2].max(fy);
+                if b.settings.exact_peaks {
+                    refine_peaks(&legs, backend, st, &mut peaks);
+                }
                 if sp.record {
                     steps.push(*st);
+                }
+                if let Landing::Waiting(h) = sp.landing {
+                    if hidden_rise(st, h) {
+                        rise = Some(*st);
+                        return Control::Abort;
+                    }
                 }
                 if limit.is_some() {
                     Control::Abort
                 } else {
                     Control::Continue
                 }
-            },
-        );
-        let result = match out.ending {
-            Ending::Event => Ok(watch.largest(&out.y)),
-            Ending::Aborted => Err(limit.unwrap_or(Failure::IntegrationFailed)),
-            Ending::TimeLimit => Err(Failure::NoLiftOff),
-            Ending::Failed => Err(Failure::IntegrationFailed),
-        };
-        PhaseEnd {
-            t: out.t,
-            s: out.y,
-            result,
-            steps,
-            peaks,
+            });
+            if let (Ending::Aborted, Some(st), None) = (out.ending, rise, limit) {
+                // The step again, watching the rise alone (a single event function, whose
+                // crossing hidden inside a step the integrator finds).
+                let arm = integrate_to_event(
+                    &legs,
+                    &Rise(h_of(sp.landing)),
+                    st.t0,
+                    st.y0,
+                    st.t1,
+                    tol,
+                    backend,
+                    |_| Control::Continue,
+                );
+                if arm.ending == Ending::Event {
+                    if sp.record {
+                        // The steps past the rise are not this phase's.
+                        steps.retain(|s: &StepView| s.t0 < arm.t);
+                    }
+                    return PhaseEnd {
+                        t: arm.t,
+                        s: arm.y,
+                        result: Ok(Trigger::Armed),
+                        steps,
+                        peaks,
+                    };
+                }
+                (t0, s0) = (st.t1, st.y1);
+                continue;
+            }
+            let result = match out.ending {
+                Ending::Event => Ok(watch.largest(&out.y)),
+                Ending::Aborted => Err(limit.unwrap_or(Failure::IntegrationFailed)),
+                Ending::TimeLimit => Err(Failure::NoLiftOff),
+                Ending::Failed => Err(Failure::IntegrationFailed),
+            };
+            return PhaseEnd {
+                t: out.t,
+                s: out.y,
+                result,
+                steps,
+                peaks,
+            };
         }
     }
 }

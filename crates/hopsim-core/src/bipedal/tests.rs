@@ -34,3 +34,36 @@ fn lossy_laws_and_bad_parameters_are_refused() {
     assert!(Biped::new(LegLaw::default(), -1.0, 0.3).is_err());
     assert!(Biped::new(LegLaw::default(), 20.0, 1.6).is_err());
 }
+
+/// The peaks of each leg's force and of the vertical ground force are located inside the
+/// integrator's steps: they agree with the largest of samples taken every 1e-4 (whose own
+/// error, the force's curvature times the half interval squared, is below 1e-7 body weights)
+/// and are never below them.
+#[test]
+fn the_force_peaks_are_the_trajectory_s_largest_forces() {
+    let b = walker(14.0, 70.0);
+    let (h, vx) = (0.978217, 1.1 / 9.81f64.sqrt());
+    let run = b.run(Config::at_vlo(h, vx, 0.0), 6, Some(1e-4), 1_000_000);
+    assert_eq!(run.end, RunEnd::Completed);
+    let samples = &run.trace.as_ref().unwrap().samples;
+    for st in &run.steps[1..] {
+        let inside: Vec<&BipedSample> = samples
+            .iter()
+            .filter(|p| p.t >= st.t0 && p.t <= st.t1)
+            .collect();
+        for (i, want) in [st.peak_force[0], st.peak_force[1], st.peak_vertical_force]
+            .into_iter()
+            .enumerate()
+        {
+            let got = inside
+                .iter()
+                .map(|p| if i < 2 { p.force[i] } else { p.ground[1] })
+                .fold(0.0, f64::max);
+            assert!(
+                want >= got - 1e-12 && want - got < 1e-7,
+                "step {} peak {i}: located {want}, sampled {got}",
+                st.step
+            );
+        }
+    }
+}
