@@ -357,7 +357,7 @@ pub struct StabilityArgs {
     pub retraction_deg_s: Option<String>,
     /// The bipedal model: a system-energy axis A:B:N in J, in place of the stiffness axis (at
     /// the scenario's stiffness).
-    #[arg(long = "energy-j", value_name = "A:B:N", conflicts_with_all = ["k_kn", "big_k", "retraction_deg_s"])]
+    #[arg(long = "energy-j", value_name = "A:B:N", allow_hyphen_values = true, conflicts_with_all = ["k_kn", "big_k", "retraction_deg_s"])]
     pub energy_j: Option<String>,
     /// Steps a run must survive (default: `stability.steps`, or 24).
     #[arg(long, value_name = "N")]

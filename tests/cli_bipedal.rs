@@ -112,6 +112,25 @@ fn bad_bipedal_settings_name_the_key_and_what_was_expected() {
         e.contains("--dynamics geyer: the bipedal model is integrated"),
         "{e}"
     );
+    // Axes out of the model's range.
+    let e = input_error(&["stability", WALKING, "--energy-j", "-5:10:3"]);
+    assert!(
+        e.contains("--energy-j: expected positive finite energies in J, got -5"),
+        "{e}"
+    );
+    let e = input_error(&["basin", WALKING, "--heights", "0:2:5"]);
+    assert!(
+        e.contains("--heights: expected heights at the vertical leg orientation above 0 and at most the leg length 1 m"),
+        "{e}"
+    );
+    // The one-leg model's commands name the bipedal model's.
+    for cmd in ["return-map", "validity", "viability"] {
+        let e = input_error(&[cmd, WALKING]);
+        assert!(
+            e.contains(&format!("hopsim {cmd} is for the one-leg model")),
+            "{cmd}: {e}"
+        );
+    }
 }
 
 #[test]

@@ -66,7 +66,7 @@ pub fn execute(
     let centre = target.map_or(setup.start.s[1], |t| t[0]);
     let range = |flag: &str, text: &Option<String>, default: (f64, f64, usize)| match text {
         Some(t) => {
-            let r = parse_range(flag, t).map_err(|e| bad(flag, e))?;
+            let r = parse_range(flag, t).map_err(CommandError::input)?;
             Ok::<_, CommandError>((r.from, r.to, r.count))
         }
         None => Ok(default),
@@ -87,6 +87,15 @@ pub fn execute(
         }
     };
     let (hs, ws) = (values(h0, h1, nh), values(w0, w1, nw));
+    if let Some(h) = hs.iter().find(|&&h| !(h > 0.0 && h <= l0)) {
+        return Err(bad(
+            "--heights",
+            format!(
+                "expected heights at the vertical leg orientation above 0 and at most the leg length {} m (the leg is vertical under the body), got {h} m",
+                hopsim::export::fmt_num(l0)
+            ),
+        ));
+    }
     let starts: Vec<[f64; 2]> = ws
         .iter()
         .flat_map(|&w| hs.iter().map(move |&h| [h / l0, w / v]))

@@ -152,7 +152,7 @@ pub fn execute(
     let energies = a
         .energy_j
         .as_deref()
-        .map(|t| parse_range("--energy-j", t).map_err(|e| bad("--energy-j", e)))
+        .map(|t| parse_range("--energy-j", t).map_err(CommandError::input))
         .transpose()?;
     // With an energy axis the stiffness axis is a placeholder (the scenario's stiffness).
     let mut flags = a.clone();
