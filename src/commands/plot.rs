@@ -778,6 +778,15 @@ fn continuation(dir: &Path) -> anyhow::Result<Figure> {
                 ));
             }
             let b = b as usize;
+            // As many branches as rows at most (numbered from 0).
+            if b >= c.rows.len() {
+                return Err(anyhow!(
+                    "{}: row {}, column 'branch': expected a branch number below the number of rows ({}), got {b}",
+                    c.path.display(),
+                    i + 2,
+                    c.rows.len()
+                ));
+            }
             if b >= branches.len() {
                 branches.resize_with(b + 1, || Branch {
                     points: Vec::new(),

@@ -25,13 +25,40 @@ use std::str::FromStr;
 /// The version of the manifest format.
 pub const MANIFEST_FORMAT: &str = "hopsim-shard-1";
 
-/// One of `count` contiguous slices of a cell list; `index` from 1.
+/// One of `count` contiguous slices of a cell list; `index` from 1 (a manifest's shard is
+/// checked as it is read: `1 <= index <= count`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "RawShard")]
 pub struct Shard {
     /// Which slice, from 1.
     pub index: usize,
     /// How many slices.
     pub count: usize,
+}
+
+/// A shard as a manifest holds it, before its check.
+#[derive(Deserialize)]
+struct RawShard {
+    index: usize,
+    count: usize,
+}
+
+impl TryFrom<RawShard> for Shard {
+    type Error = ShardError;
+
+    fn try_from(r: RawShard) -> Result<Shard, ShardError> {
+        if r.index >= 1 && r.index <= r.count {
+            Ok(Shard {
+                index: r.index,
+                count: r.count,
+            })
+        } else {
+            Err(ShardError::Manifest {
+                index: r.index,
+                count: r.count,
+            })
+        }
+    }
 }
 
 /// Why a shard cannot be made or read.
@@ -43,6 +70,14 @@ pub enum ShardError {
     /// A Slurm variable is missing or not what it should be.
     #[error("--shard slurm: {0}")]
     Slurm(String),
+    /// A manifest's shard whose index is not from 1 to its count.
+    #[error("shard: expected an index from 1 to the count, got {index} of {count}")]
+    Manifest {
+        /// The index.
+        index: usize,
+        /// The count.
+        count: usize,
+    },
 }
 
 impl Shard {
