@@ -91,3 +91,25 @@ fn a_continuation_branch_number_beyond_the_rows_is_an_input_error() {
         "{e}"
     );
 }
+
+/// N9: a stiffness axis in kN/m whose dimensionless value overflows (`--k-kn 1e308:1e308:1`)
+/// exited 0 with an empty K column; it is an input error naming the flag.
+#[test]
+fn a_stiffness_axis_that_overflows_is_an_input_error() {
+    let s = seyfarth();
+    for cmd in ["stability", "validity"] {
+        let e = input_error(&[
+            cmd,
+            &s,
+            "--k-kn",
+            "1e308:1e308:1",
+            "--alpha0-deg",
+            "60:70:3",
+            "--no-plots",
+        ]);
+        assert!(
+            e.contains("--k-kn: the dimensionless stiffness K = k l0 / (m g) of this axis is not a finite number"),
+            "{cmd}: {e}"
+        );
+    }
+}

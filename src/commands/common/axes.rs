@@ -92,6 +92,19 @@ pub fn resolve_axes(f: AxisFlags, s: &Scenario) -> Result<ResolvedAxes, CommandE
         }
     };
     stiffness.validate().map_err(|e| bad(&k_name, e))?;
+    // A stiffness in kN/m whose dimensionless value K = k l0 / (m g) overflows.
+    if let Some(k) = stiffness
+        .dimensionless_values(&s.body)
+        .into_iter()
+        .find(|k| !k.is_finite())
+    {
+        return Err(bad(
+            &k_name,
+            format!(
+                "the dimensionless stiffness K = k l0 / (m g) of this axis is not a finite number ({k}) for the body of {file}: expected smaller stiffnesses"
+            ),
+        ));
+    }
     let (angle, a_name) = match (f.alpha0_deg, f.alpha, table) {
         (Some(t), _, _) => (
             AngleAxis::Alpha0Deg(parse_range("--alpha0-deg", t).map_err(bad_range)?),
